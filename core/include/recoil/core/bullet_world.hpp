@@ -1,0 +1,43 @@
+// One Bullet multibody world holding several free-flying airframes.
+//
+// Each airframe is a btMultiBody with no links (a floating base) and no
+// collider: environments never touch, so the world only integrates. The
+// Bullet traps of SPEC §1 are handled here: stepSimulation(dt, 0) (no hidden
+// 1/60 s sub-stepping), coordinate-velocity clamp raised, damping zeroed,
+// sleeping off, small collision pools. Forces are cleared by Bullet after
+// every step, so they are applied before each one.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <vector>
+
+namespace recoil {
+
+struct RigidBodyState {
+  std::array<double, 3> position_m{};        // world
+  std::array<double, 3> velocity_m_s{};      // world
+  std::array<double, 4> attitude_wxyz{1, 0, 0, 0};  // body → world
+  std::array<double, 3> body_rate_rad_s{};   // body frame
+};
+
+class BulletWorld {
+ public:
+  BulletWorld(int body_count, double mass_kg, const std::array<double, 3>& inertia_kg_m2, double gravity_m_s2);
+  ~BulletWorld();
+  BulletWorld(const BulletWorld&) = delete;
+  BulletWorld& operator=(const BulletWorld&) = delete;
+
+  int body_count() const;
+  void set_state(int body, const RigidBodyState& state);
+  RigidBodyState state(int body) const;
+  // Force and torque in the WORLD frame at the centre of mass, for the next step only.
+  void apply(int body, const std::array<double, 3>& force_world_n, const std::array<double, 3>& torque_world_nm);
+  void step(double dt_s);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace recoil

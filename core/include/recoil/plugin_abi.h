@@ -1,0 +1,209 @@
+/* recoil plugin ABI — the contract between the recoil host and its plugins.
+ *
+ * Plain C on purpose: no C++ standard-library type crosses the boundary, so a
+ * plugin does not have to match the host's compiler, flags or library versions.
+ *
+ * A plugin is a shared library that exports two C symbols:
+ *   uint32_t              recoil_plugin_abi_version(void);  // must return RECOIL_ABI_VERSION
+ *   const recoil_plugin*  recoil_plugin_entry(void);        // the descriptor below
+ * The host calls the first, and refuses the library on a mismatch, before it
+ * reads anything else. It then checks recoil_plugin.struct_size and kind.
+ * (recoil/sdk.hpp declares both symbols for a C++ plugin in one macro.)
+ *
+ * Kinds and what each step reads and writes (all arrays are per environment,
+ * row-major, `count` rows; frames: world W is z-up, body B is x forward, z up):
+ *
+ *   DISTURBANCE  reads time_s, shot_time_s, state  writes force_body_n[3], torque_body_nm[3]
+ *                Called once per physics sub-step. Must write the force and
+ *                torque AVERAGED over [time_s, time_s + dt_s), so the impulse
+ *                is exact whatever the step size. Applied at the centre of mass.
+ *   TRIGGER      reads time_s, fire_time_s, expected_shot_time_s   writes trigger[1]
+ *                Called once per policy step, after physics, at the new time_s.
+ *                The value is the warning o_t the policy observes.
+ *   CONTROLLER   reads command[4] (f_a N without gravity compensation,
+ *                ω_ref x,y,z rad/s body), body_rate_rad_s, attitude_wxyz, state
+ *                writes rotor_speed_cmd_rad_s[4] in [0, max_rotor_speed]
+ *                Called once per physics sub-step. Rotors, X frame, arm d:
+ *                1 at (+x,+y), 2 at (-x,+y), 3 at (-x,-y), 4 at (+x,-y) times
+ *                d/sqrt(2); yaw reaction torque +c_q f on rotors 1 and 3, -c_q f
+ *                on 2 and 4.
+ *   POLICY       reads observation[observation_size], state
+ *                writes action[3] in [-1, 1]: collective thrust, ω_ref x, ω_ref y
+ *                Called once per policy step with the whole batch, on one thread.
+ *
+ * Observation (float, per environment): frames of RECOIL_OBS_FRAME_SIZE = 19
+ * values, frame 0 the newest, then the H previous steps (observation_size =
+ * 19 (H + 1)). A frame is [e_p (3, m, world), velocity (3, m/s, world),
+ * R (9, body to world, row-major), body rate (3, rad/s), o_t (1)], with
+ * e_p = position - set point. Action (float, 3): a[0] * max_collective_thrust_n
+ * is the collective thrust f_a (N, without gravity compensation), a[1], a[2]
+ * times max_body_rate_rad_s the body-rate references about x and y (rad/s).
+ *
+ * Call order in one policy step of length policy_dt_s, sub-step dt = policy_dt_s / substeps:
+ *   policy.step (all envs)  ->  for each sub-step { disturbance.step; controller.step; physics }
+ *   ->  trigger.step  ->  observation, reward, resets (reset() of every plugin for ended envs)
+ *
+ * Threading: disturbance, trigger and controller steps may be called
+ * concurrently from several threads on DISJOINT ranges of environments
+ * (first_env, count). They must keep all mutable per-environment data in the
+ * host-owned `state` and must not mutate the instance in step(). Policy steps
+ * are called from one thread with every environment.
+ *
+ * Determinism: every plugin slot has its own random stream per environment
+ * (`rng`); draw only with recoil_rng_uniform() so runs repeat bit for bit.
+ *
+ * Errors: a function that fails returns a non-zero status and writes a
+ * one-line, NUL-terminated message into error->message. The host reports it
+ * with the plugin's name and stops; it never continues on a failed call.
+ */
+#ifndef RECOIL_PLUGIN_ABI_H
+#define RECOIL_PLUGIN_ABI_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Bump on any change of the structs or the meaning of a field. */
+#define RECOIL_ABI_VERSION 1u
+
+#define RECOIL_OBS_FRAME_SIZE 19u
+#define RECOIL_ACTION_SIZE 3u
+
+typedef enum recoil_plugin_kind {
+  RECOIL_KIND_DISTURBANCE = 1,
+  RECOIL_KIND_TRIGGER = 2,
+  RECOIL_KIND_CONTROLLER = 3,
+  RECOIL_KIND_POLICY = 4
+} recoil_plugin_kind;
+
+typedef enum recoil_value_type {
+  RECOIL_VALUE_NUMBER = 1,  /* TOML float or integer, as double */
+  RECOIL_VALUE_INTEGER = 2, /* TOML integer */
+  RECOIL_VALUE_BOOLEAN = 3, /* TOML boolean, passed as 0.0 / 1.0 */
+  RECOIL_VALUE_STRING = 4   /* TOML string */
+} recoil_value_type;
+
+/* One key of a plugin's TOML sub-table. The host checks type and range and
+ * rejects unknown keys before create() is called. */
+typedef struct recoil_config_key {
+  const char* name;          /* snake_case with a unit suffix, e.g. "duration_s" */
+  recoil_value_type type;
+  double default_number;     /* default for NUMBER, INTEGER, BOOLEAN */
+  const char* default_text;  /* default for STRING (may be "") */
+  double min_value;          /* inclusive bounds for NUMBER and INTEGER */
+  double max_value;
+  const char* doc;           /* one line, shown by `recoil plugins` */
+} recoil_config_key;
+
+/* Resolved configuration, one entry per declared key, in declaration order. */
+typedef struct recoil_config {
+  const double* numbers;      /* NUMBER, INTEGER, BOOLEAN values; NaN for strings */
+  const char* const* texts;   /* STRING values; NULL for the other types */
+  uint32_t count;             /* == config_key_count */
+  const char* base_dir;       /* folder of the scenario file, for relative paths */
+} recoil_config;
+
+/* Fixed facts of the simulation, given to create(). */
+typedef struct recoil_setup {
+  uint32_t struct_size;                /* sizeof(recoil_setup) */
+  uint32_t num_envs;                   /* environments in the whole batch */
+  double mass_kg;
+  double inertia_kg_m2[3];             /* principal, body frame */
+  double arm_length_m;                 /* centre to rotor */
+  double thrust_coefficient;           /* c_f, N / (rad/s)^2 */
+  double yaw_torque_per_thrust_m;      /* c_q: rotor yaw torque = c_q * rotor thrust */
+  double max_rotor_speed_rad_s;
+  double gravity_m_s2;
+  double policy_dt_s;                  /* one policy step */
+  double physics_dt_s;                 /* one physics sub-step */
+  double lead_time_s;                  /* T_t: warning lead before the expected shot */
+  uint32_t observation_size;           /* floats per environment in `observation` */
+  uint32_t action_size;                /* floats per environment in `action` (3) */
+  double max_collective_thrust_n;      /* action[0] = ±1 maps to ±this (no gravity) */
+  double max_body_rate_rad_s;          /* action[1..2] = ±1 maps to ±this */
+} recoil_setup;
+
+/* A view of `count` environments starting at global index first_env.
+ * Pointers are already offset to the first row. Fields a kind does not use
+ * may be NULL. No pointer may be kept after the call returns. */
+typedef struct recoil_batch {
+  uint32_t struct_size;                /* sizeof(recoil_batch) */
+  uint32_t count;
+  uint32_t first_env;
+  uint32_t observation_size;           /* floats per row of observation */
+  double dt_s;                         /* length of the interval this call covers */
+  const double* time_s;                /* [1] episode time at the start of the interval */
+  const double* fire_time_s;           /* [1] operator presses fire; +inf: no shot */
+  const double* expected_shot_time_s;  /* [1] fire + lead_time: what the warning announces */
+  const double* shot_time_s;           /* [1] when the shot really lands: expected - delta */
+  const double* position_m;            /* [3] world, relative to the set point */
+  const double* velocity_m_s;          /* [3] world */
+  const double* attitude_wxyz;         /* [4] unit quaternion, body to world */
+  const double* body_rate_rad_s;       /* [3] body frame */
+  const double* rotor_speed_rad_s;     /* [4] current rotor speeds */
+  const double* command;               /* [4] controller input, see CONTROLLER */
+  const float* observation;            /* [observation_size] policy input */
+  double* state;                       /* [state_doubles_per_env] this plugin's, host-owned */
+  uint64_t* rng;                       /* [1] this plugin's random stream */
+  double* force_body_n;                /* [3] DISTURBANCE output */
+  double* torque_body_nm;              /* [3] DISTURBANCE output */
+  double* trigger;                     /* [1] TRIGGER output */
+  double* rotor_speed_cmd_rad_s;       /* [4] CONTROLLER output */
+  float* action;                       /* [3] POLICY output */
+} recoil_batch;
+
+typedef struct recoil_error {
+  char message[512];
+} recoil_error;
+
+typedef struct recoil_plugin {
+  uint32_t abi_version;                /* RECOIL_ABI_VERSION the plugin was built with */
+  uint32_t struct_size;                /* sizeof(recoil_plugin) */
+  recoil_plugin_kind kind;
+  const char* name;                    /* unique per kind, e.g. "pulse" */
+  const char* version;                 /* the plugin's own version, free text */
+  const char* summary;                 /* one line */
+  const recoil_config_key* config_keys;
+  uint32_t config_key_count;
+  uint32_t state_doubles_per_env;      /* host allocates this many doubles per env */
+
+  /* Check the configuration against the setup and build an instance. Return
+   * NULL and fill *error on bad settings (name the key). */
+  void* (*create)(const recoil_config* config, const recoil_setup* setup, recoil_error* error);
+  void (*destroy)(void* instance);
+  /* A new episode starts for the environments env_index[0..n) (indices into
+   * the batch rows). Initialise their state; draw episode randomness here. */
+  int (*reset)(void* instance, const recoil_batch* batch, const uint32_t* env_index, uint32_t n,
+               recoil_error* error);
+  int (*step)(void* instance, const recoil_batch* batch, recoil_error* error);
+} recoil_plugin;
+
+typedef uint32_t (*recoil_plugin_abi_version_fn)(void);
+typedef const recoil_plugin* (*recoil_plugin_entry_fn)(void);
+
+/* The random stream: splitmix64 (Steele, Lea, Flood 2014). Part of the ABI so
+ * that host and plugins draw the same numbers on every compiler. */
+static inline uint64_t recoil_rng_next(uint64_t* state) {
+  uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/* Uniform in [0, 1), 53 bits. */
+static inline double recoil_rng_uniform(uint64_t* state) {
+  return (double)(recoil_rng_next(state) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Uniform in [lo, hi). */
+static inline double recoil_rng_range(uint64_t* state, double lo, double hi) {
+  return lo + (hi - lo) * recoil_rng_uniform(state);
+}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RECOIL_PLUGIN_ABI_H */

@@ -1,0 +1,87 @@
+#include "recoil/core/bullet_world.hpp"
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+
+namespace recoil {
+
+struct BulletWorld::Impl {
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btMultiBody>> bodies;
+};
+
+BulletWorld::BulletWorld(int body_count, double mass_kg, const std::array<double, 3>& inertia, double gravity_m_s2)
+    : impl_(std::make_unique<Impl>()) {
+  btDefaultCollisionConstructionInfo pools;  // the defaults reserve ~7 MB per world; nothing collides here
+  pools.m_defaultMaxPersistentManifoldPoolSize = 16;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = 16;
+  impl_->collision_config = std::make_unique<btDefaultCollisionConfiguration>(pools);
+  impl_->dispatcher = std::make_unique<btCollisionDispatcher>(impl_->collision_config.get());
+  impl_->broadphase = std::make_unique<btDbvtBroadphase>();
+  impl_->solver = std::make_unique<btMultiBodyConstraintSolver>();
+  impl_->world = std::make_unique<btMultiBodyDynamicsWorld>(impl_->dispatcher.get(), impl_->broadphase.get(),
+                                                           impl_->solver.get(), impl_->collision_config.get());
+  impl_->world->setGravity(btVector3(0, 0, -gravity_m_s2));
+  for (int i = 0; i < body_count; ++i) {
+    auto body = std::make_unique<btMultiBody>(0, mass_kg, btVector3(inertia[0], inertia[1], inertia[2]),
+                                              /*fixedBase=*/false, /*canSleep=*/false);
+    body->setLinearDamping(0);
+    body->setAngularDamping(0);
+    body->setMaxCoordinateVelocity(1e30);  // Bullet clamps base speed to 100 by default
+    body->setUseGyroTerm(true);
+    body->setCanSleep(false);
+    body->finalizeMultiDof();
+    impl_->world->addMultiBody(body.get());
+    impl_->bodies.push_back(std::move(body));
+  }
+}
+
+BulletWorld::~BulletWorld() {
+  for (auto& body : impl_->bodies) impl_->world->removeMultiBody(body.get());
+}
+
+int BulletWorld::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+
+void BulletWorld::set_state(int i, const RigidBodyState& s) {
+  btMultiBody& body = *impl_->bodies[i];
+  const btQuaternion body_to_world(s.attitude_wxyz[1], s.attitude_wxyz[2], s.attitude_wxyz[3], s.attitude_wxyz[0]);
+  body.setBasePos(btVector3(s.position_m[0], s.position_m[1], s.position_m[2]));
+  body.setWorldToBaseRot(body_to_world.inverse());
+  body.setBaseVel(btVector3(s.velocity_m_s[0], s.velocity_m_s[1], s.velocity_m_s[2]));
+  const btVector3 omega_world =
+      quatRotate(body_to_world, btVector3(s.body_rate_rad_s[0], s.body_rate_rad_s[1], s.body_rate_rad_s[2]));
+  body.setBaseOmega(omega_world);  // Bullet keeps the base rate in the world frame
+  body.clearForcesAndTorques();
+}
+
+RigidBodyState BulletWorld::state(int i) const {
+  const btMultiBody& body = *impl_->bodies[i];
+  RigidBodyState s;
+  const btVector3& p = body.getBasePos();
+  const btVector3 v = body.getBaseVel();
+  const btQuaternion body_to_world = body.getWorldToBaseRot().inverse();
+  const btVector3 omega_body = quatRotate(body.getWorldToBaseRot(), body.getBaseOmega());
+  s.position_m = {p.x(), p.y(), p.z()};
+  s.velocity_m_s = {v.x(), v.y(), v.z()};
+  s.attitude_wxyz = {body_to_world.w(), body_to_world.x(), body_to_world.y(), body_to_world.z()};
+  s.body_rate_rad_s = {omega_body.x(), omega_body.y(), omega_body.z()};
+  return s;
+}
+
+void BulletWorld::apply(int i, const std::array<double, 3>& f, const std::array<double, 3>& t) {
+  btMultiBody& body = *impl_->bodies[i];
+  body.addBaseForce(btVector3(f[0], f[1], f[2]));
+  body.addBaseTorque(btVector3(t[0], t[1], t[2]));
+}
+
+void BulletWorld::step(double dt_s) { impl_->world->stepSimulation(dt_s, 0); }
+
+}  // namespace recoil
