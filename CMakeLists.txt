@@ -36,6 +36,7 @@ find_package(Threads REQUIRED)
 include(cmake/RecoilPlugin.cmake)
 
 add_subdirectory(core)
+add_custom_target(recoil_plugins)
 add_subdirectory(plugins)
 add_subdirectory(tools)
 if(RECOIL_BUILD_TESTS)

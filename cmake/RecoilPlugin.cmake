@@ -11,6 +11,9 @@ function(recoil_add_plugin name)
   target_link_libraries(${target} PRIVATE recoil::sdk)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  if(TARGET recoil_plugins)  # in-tree: `recoil` depends on every first-party plugin
+    add_dependencies(recoil_plugins ${target})
+  endif()
   if(ARG_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})
   elseif(DEFINED RECOIL_PLUGIN_OUTPUT_DIR)

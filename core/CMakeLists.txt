@@ -11,8 +11,17 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 add_library(recoil_core STATIC
   src/airframe.cpp
   src/bullet_world.cpp
+  src/diagnostics.cpp
+  src/output_file.cpp
+  src/plugin_instance.cpp
+  src/plugin_library.cpp
+  src/rollout.cpp
+  src/scenario.cpp
+  src/table_reader.cpp
+  src/thread_pool.cpp
+  src/vec_env.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(recoil_core
-  PUBLIC recoil_sdk Eigen3::Eigen tomlplusplus::tomlplusplus
-  PRIVATE PkgConfig::BULLET Boost::filesystem Threads::Threads ${CMAKE_DL_LIBS})
+  PUBLIC recoil_sdk Eigen3::Eigen tomlplusplus::tomlplusplus Threads::Threads
+  PRIVATE PkgConfig::BULLET Boost::filesystem ${CMAKE_DL_LIBS})

@@ -1,0 +1,101 @@
+// A scenario: everything one simulation needs, read from a TOML file with
+// optional `--set key=value` overrides. Choices marked (ours) in SPEC.md have
+// their defaults here and are documented in docs/scenarios.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/airframe.hpp"
+
+namespace recoil {
+
+struct TimingParams {
+  double policy_dt_s = 0.01;       // policy acts at 100 Hz
+  uint32_t physics_substeps = 1;   // physics and rate controller run substeps × faster
+  uint32_t episode_steps = 1000;   // 10 s episodes
+  double physics_dt_s() const { return policy_dt_s / physics_substeps; }
+};
+
+struct ActionParams {
+  double max_collective_thrust_n = 30.0;  // action[0] = ±1 → ±30 N around hover (ours)
+  double max_body_rate_rad_s = 3.0;       // action[1..2] = ±1 → ±3 rad/s (ours)
+  double yaw_rate_rad_s = 0.0;            // the mission planner's yaw-rate reference
+};
+
+struct ObservationParams {
+  uint32_t history_steps = 0;  // H: previous frames appended to the current one
+  double position_noise_m = 0, velocity_noise_m_s = 0, attitude_noise = 0, body_rate_noise_rad_s = 0;  // Gaussian σ
+};
+
+// Uniform half-ranges of the initial state around hover at the set point.
+struct InitialStateParams {
+  std::array<double, 3> position_m = {0, 0, 0};
+  std::array<double, 3> velocity_m_s = {0, 0, 0};
+  std::array<double, 3> attitude_rad = {0, 0, 0};  // roll, pitch, yaw
+  std::array<double, 3> body_rate_rad_s = {0, 0, 0};
+};
+
+// When the operator presses fire and when the shot lands (SPEC §3).
+struct ShotParams {
+  bool enabled = true;
+  double fire_time_min_s = 2.0;   // fire uniformly in [min, max] s after episode start (ours)
+  double fire_time_max_s = 6.0;
+  double lead_time_s = 0.5;       // T_t
+  double jitter_s = 0.05;         // δ ~ U(−jitter, jitter); the shot lands at fire + T_t − δ
+};
+
+struct RewardParams {
+  double alpha_per_m = 0.5;     // r_j = max(0, 1 − α |e_j|) (ours)
+  double effort_weight = 0.05;  // k_u (ours)
+  double crash_penalty = 50.0;  // c (ours)
+  double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
+};
+
+// A plugin slot: which plugin, and its own configuration table.
+struct PluginChoice {
+  std::string name_or_path;  // "pulse" or "path/to/trigger_x.so"
+  toml::table config;        // the slot's [<slot>.config] table, source lines kept
+  std::string location;      // "file:line: slot.plugin", for messages
+};
+
+struct Scenario {
+  std::string file;      // as given
+  std::string base_dir;  // folder of the file, for relative paths
+  std::string name = "unnamed";
+  uint64_t seed = 1;
+  uint32_t num_envs = 16;
+  uint32_t threads = 0;   // 0 = all cores
+  uint32_t episodes = 1;  // rollout: episodes per environment
+
+  AirframeParams airframe;
+  TimingParams timing;
+  ActionParams action;
+  ObservationParams observation;
+  InitialStateParams initial;
+  ShotParams shot;
+  RewardParams reward;
+
+  PluginChoice disturbance, trigger, controller, policy;
+  std::vector<std::string> plugin_search_path;  // absolute
+
+  toml::table document;  // the file after --set, for sections other commands own ([train], [eval], ...)
+  toml::table resolved;  // every value, defaults included: written beside results
+
+  uint32_t observation_size() const { return 19u * (observation.history_steps + 1u); }
+};
+
+// Reads and checks a scenario. `overrides` are "dotted.key=value" strings; the
+// value is parsed as TOML and taken as a string if that fails. Throws
+// ScenarioError with every problem found, each "file:line: key: message".
+Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides = {});
+
+// The same from TOML text (tests); `file` names it in messages.
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {});
+
+}  // namespace recoil

@@ -1,0 +1,146 @@
+#include "recoil/core/plugin_library.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+#include <boost/dll/runtime_symbol_info.hpp>
+#include <boost/dll/shared_library.hpp>
+
+namespace recoil {
+
+namespace fs = std::filesystem;
+
+const char* kind_name(recoil_plugin_kind kind) {
+  switch (kind) {
+    case RECOIL_KIND_DISTURBANCE: return "disturbance";
+    case RECOIL_KIND_TRIGGER: return "trigger";
+    case RECOIL_KIND_CONTROLLER: return "controller";
+    case RECOIL_KIND_POLICY: return "policy";
+  }
+  return "unknown";
+}
+
+struct PluginLibrary::Handle {
+  boost::dll::shared_library library;
+};
+
+PluginLibrary::PluginLibrary(std::unique_ptr<Handle> handle, const recoil_plugin* descriptor, std::string path)
+    : handle_(std::move(handle)), descriptor_(descriptor), path_(std::move(path)) {}
+
+PluginLibrary::~PluginLibrary() = default;
+
+std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
+  if (!fs::exists(path)) throw PluginError(path + ": no such plugin file");
+  auto handle = std::make_unique<Handle>();
+  boost::system::error_code ec;
+  // Local symbols: two plugins may both define the same helper names.
+  handle->library.load(path, ec, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+  if (ec) throw PluginError(path + ": cannot load shared library: " + ec.message());
+  if (!handle->library.has("recoil_plugin_abi_version") || !handle->library.has("recoil_plugin_entry"))
+    throw PluginError(path + ": not a recoil plugin (no recoil_plugin_abi_version / recoil_plugin_entry symbol)");
+
+  const uint32_t abi = handle->library.get<uint32_t()>("recoil_plugin_abi_version")();
+  if (abi != RECOIL_ABI_VERSION)
+    throw PluginError(path + ": plugin built for recoil ABI " + std::to_string(abi) + ", this recoil uses ABI " +
+                      std::to_string(RECOIL_ABI_VERSION) + "; rebuild the plugin against this SDK");
+
+  const recoil_plugin* d = handle->library.get<const recoil_plugin*()>("recoil_plugin_entry")();
+  if (!d) throw PluginError(path + ": recoil_plugin_entry() returned no descriptor");
+  if (d->abi_version != RECOIL_ABI_VERSION || d->struct_size != sizeof(recoil_plugin))
+    throw PluginError(path + ": descriptor says ABI " + std::to_string(d->abi_version) + ", size " +
+                      std::to_string(d->struct_size) + " bytes; expected ABI " + std::to_string(RECOIL_ABI_VERSION) +
+                      ", size " + std::to_string(sizeof(recoil_plugin)));
+  if (d->kind < RECOIL_KIND_DISTURBANCE || d->kind > RECOIL_KIND_POLICY)
+    throw PluginError(path + ": unknown plugin kind " + std::to_string(static_cast<int>(d->kind)));
+  if (!d->name || !d->create || !d->destroy || !d->reset || !d->step)
+    throw PluginError(path + ": descriptor lacks a name or a function");
+  if (d->config_key_count > 0 && !d->config_keys) throw PluginError(path + ": descriptor declares keys but no key table");
+  return std::shared_ptr<PluginLibrary>(new PluginLibrary(std::move(handle), d, path));
+}
+
+std::string builtin_plugin_dir() {
+  const fs::path exe = boost::dll::program_location().string();
+  return (exe.parent_path().parent_path() / "lib" / "recoil" / "plugins").lexically_normal().string();
+}
+
+PluginRegistry::PluginRegistry(std::vector<std::string> extra_dirs) : dirs_(std::move(extra_dirs)) {
+  if (const char* env = std::getenv("RECOIL_PLUGIN_PATH")) {
+    std::string all = env;
+    size_t start = 0;
+    while (start <= all.size()) {
+      const size_t colon = std::min(all.find(':', start), all.size());
+      if (colon > start) dirs_.push_back(all.substr(start, colon - start));
+      start = colon + 1;
+    }
+  }
+  dirs_.push_back(builtin_plugin_dir());
+}
+
+std::shared_ptr<PluginLibrary> PluginRegistry::open_cached(const std::string& path) {
+  const std::string key = fs::weakly_canonical(path).string();
+  for (const auto& [cached_path, library] : cache_)
+    if (cached_path == key) return library;
+  auto library = PluginLibrary::open(path);
+  cache_.emplace_back(key, library);
+  return library;
+}
+
+std::shared_ptr<PluginLibrary> PluginRegistry::find(recoil_plugin_kind kind, const std::string& name_or_path) {
+  const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".so");
+  std::shared_ptr<PluginLibrary> library;
+  if (is_path) {
+    library = open_cached(name_or_path);
+  } else {
+    const std::string file = std::string(kind_name(kind)) + "_" + name_or_path + ".so";
+    for (const auto& dir : dirs_) {
+      const fs::path candidate = fs::path(dir) / file;
+      if (fs::exists(candidate)) {
+        library = open_cached(candidate.string());
+        break;
+      }
+    }
+    if (!library) {
+      std::string searched;
+      for (const auto& dir : dirs_) searched += (searched.empty() ? "" : ", ") + dir;
+      throw PluginError("no " + std::string(kind_name(kind)) + " plugin named '" + name_or_path + "' (looked for " +
+                        file + " in " + searched + "; `recoil plugins` lists what is there)");
+    }
+  }
+  const recoil_plugin& d = library->descriptor();
+  if (d.kind != kind)
+    throw PluginError(library->path() + ": plugin '" + d.name + "' is a " + kind_name(d.kind) + " plugin, not a " +
+                      kind_name(kind) + " plugin");
+  if (!is_path && name_or_path != d.name)
+    throw PluginError(library->path() + ": file is named for '" + name_or_path + "' but the plugin calls itself '" +
+                      d.name + "'");
+  return library;
+}
+
+std::vector<PluginListing> PluginRegistry::scan() {
+  std::vector<PluginListing> listings;
+  std::vector<std::string> seen;
+  for (const auto& dir : dirs_) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.path().extension() == ".so") files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& file : files) {
+      const std::string key = fs::weakly_canonical(file).string();
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) continue;
+      seen.push_back(key);
+      PluginListing listing{file.string(), nullptr, ""};
+      try {
+        listing.library = open_cached(file.string());
+      } catch (const PluginError& e) {
+        listing.problem = e.what();
+      }
+      listings.push_back(std::move(listing));
+    }
+  }
+  return listings;
+}
+
+}  // namespace recoil

@@ -1,0 +1,209 @@
+#include "recoil/core/table_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace recoil {
+
+namespace {
+std::string format_number(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+std::string describe_range(Range range) {
+  const bool has_min = std::isfinite(range.min);
+  const bool has_max = std::isfinite(range.max);
+  if (has_min && has_max) return "must be in [" + format_number(range.min) + ", " + format_number(range.max) + "]";
+  if (has_min) return std::string("must be ") + (range.min_exclusive ? "> " : ">= ") + format_number(range.min);
+  return "must be <= " + format_number(range.max);
+}
+
+std::string type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+}  // namespace
+
+std::string node_location(const std::string& file, const toml::node& node) {
+  const auto line = node.source().begin.line;
+  const auto& path = node.source().path;
+  if (line == 0 || (path && *path == "--set")) return "--set";
+  return file + ":" + std::to_string(line);
+}
+
+TableReader::TableReader(const toml::table* table, std::string prefix, std::string file, Diagnostics& diagnostics,
+                         toml::table& resolved)
+    : table_(table), prefix_(std::move(prefix)), file_(std::move(file)), diagnostics_(diagnostics),
+      resolved_(resolved) {}
+
+std::string TableReader::dotted(std::string_view key) const {
+  return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
+}
+
+std::string TableReader::location(std::string_view key) const {
+  const toml::node* node = table_ ? table_->get(key) : nullptr;
+  if (node) return node_location(file_, *node) + ": " + dotted(key);
+  if (table_ && table_->source().begin.line != 0)
+    return file_ + ":" + std::to_string(table_->source().begin.line) + ": " + dotted(key);
+  return file_ + ": " + dotted(key);
+}
+
+const toml::node* TableReader::lookup(std::string_view key) {
+  known_keys_.emplace_back(key);
+  return table_ ? table_->get(key) : nullptr;
+}
+
+bool TableReader::check_range(std::string_view key, double value, Range range) {
+  const bool below = range.min_exclusive ? !(value > range.min) : !(value >= range.min);
+  if (!std::isfinite(value) || below || value > range.max) {
+    diagnostics_.error(location(key) + ": " + describe_range(range) + ", got " + format_number(value));
+    return false;
+  }
+  return true;
+}
+
+double TableReader::number(std::string_view key, double default_value, Range range) {
+  double value = default_value;
+  if (const toml::node* node = lookup(key)) {
+    if (auto f = node->value<double>(); f && (node->is_floating_point() || node->is_integer())) {
+      value = *f;
+      check_range(key, value, range);
+    } else {
+      diagnostics_.error(location(key) + ": expected a number, got " + type_name(*node));
+    }
+  }
+  resolved_.insert_or_assign(key, value);
+  return value;
+}
+
+int64_t TableReader::integer(std::string_view key, int64_t default_value, Range range) {
+  int64_t value = default_value;
+  if (const toml::node* node = lookup(key)) {
+    if (node->is_integer()) {
+      value = node->as_integer()->get();
+      check_range(key, static_cast<double>(value), range);
+    } else {
+      diagnostics_.error(location(key) + ": expected an integer, got " + type_name(*node));
+    }
+  }
+  resolved_.insert_or_assign(key, value);
+  return value;
+}
+
+bool TableReader::boolean(std::string_view key, bool default_value) {
+  bool value = default_value;
+  if (const toml::node* node = lookup(key)) {
+    if (node->is_boolean())
+      value = node->as_boolean()->get();
+    else
+      diagnostics_.error(location(key) + ": expected true or false, got " + type_name(*node));
+  }
+  resolved_.insert_or_assign(key, value);
+  return value;
+}
+
+std::string TableReader::text(std::string_view key, std::string default_value, const std::vector<std::string>& allowed) {
+  std::string value = std::move(default_value);
+  if (const toml::node* node = lookup(key)) {
+    if (node->is_string()) {
+      value = node->as_string()->get();
+      if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+        diagnostics_.error(location(key) + ": \"" + value + "\" is not one of " + list);
+      }
+    } else {
+      diagnostics_.error(location(key) + ": expected a string, got " + type_name(*node));
+    }
+  }
+  resolved_.insert_or_assign(key, value);
+  return value;
+}
+
+std::array<double, 3> TableReader::vec3(std::string_view key, std::array<double, 3> default_value, Range range) {
+  std::array<double, 3> value = default_value;
+  if (const toml::node* node = lookup(key)) {
+    const toml::array* array = node->as_array();
+    bool ok = array && array->size() == 3;
+    for (size_t i = 0; ok && i < 3; ++i) ok = (*array)[i].is_number();
+    if (!ok) {
+      diagnostics_.error(location(key) + ": expected an array of 3 numbers");
+    } else {
+      for (size_t i = 0; i < 3; ++i) value[i] = *(*array)[i].value<double>();
+      for (double v : value)
+        if (!check_range(key, v, range)) break;
+    }
+  }
+  resolved_.insert_or_assign(key, toml::array{value[0], value[1], value[2]});
+  return value;
+}
+
+std::vector<std::string> TableReader::text_list(std::string_view key) {
+  std::vector<std::string> values;
+  if (const toml::node* node = lookup(key)) {
+    const toml::array* array = node->as_array();
+    if (!array) {
+      diagnostics_.error(location(key) + ": expected an array of strings");
+    } else {
+      for (const auto& item : *array) {
+        if (item.is_string())
+          values.push_back(item.as_string()->get());
+        else
+          diagnostics_.error(location(key) + ": expected an array of strings");
+      }
+    }
+  }
+  toml::array out;
+  for (const auto& v : values) out.push_back(v);
+  resolved_.insert_or_assign(key, std::move(out));
+  return values;
+}
+
+TableReader TableReader::child(std::string_view key) {
+  const toml::node* node = lookup(key);
+  const toml::table* table = nullptr;
+  if (node) {
+    table = node->as_table();
+    if (!table) diagnostics_.error(location(key) + ": expected a table, got " + type_name(*node));
+  }
+  auto [it, inserted] = resolved_.insert_or_assign(key, toml::table{});
+  return TableReader(table, dotted(key), file_, diagnostics_, *it->second.as_table());
+}
+
+const toml::table* TableReader::take_table(std::string_view key) {
+  const toml::node* node = lookup(key);
+  if (!node) return nullptr;
+  if (!node->is_table()) {
+    diagnostics_.error(location(key) + ": expected a table, got " + type_name(*node));
+    return nullptr;
+  }
+  return node->as_table();
+}
+
+void TableReader::accept(std::string_view key) {
+  if (const toml::node* node = lookup(key)) resolved_.insert_or_assign(key, *node);
+}
+
+void TableReader::finish() {
+  if (!table_) return;
+  for (const auto& [key, node] : *table_) {
+    const std::string name(key.str());
+    if (std::find(known_keys_.begin(), known_keys_.end(), name) != known_keys_.end()) continue;
+    std::string message = node_location(file_, node) + ": " + dotted(name) + ": unknown key";
+    if (const std::string near = closest_match(name, known_keys_); !near.empty())
+      message += " (did you mean '" + near + "'?)";
+    diagnostics_.error(message);
+  }
+}
+
+}  // namespace recoil

@@ -1,0 +1,481 @@
+#include "recoil/core/vec_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "recoil/core/diagnostics.hpp"
+
+namespace recoil {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Past these the integration has run away, whatever the controller meant.
+constexpr double kRunawayPosition_m = 1e4;
+constexpr double kRunawaySpeed_m_s = 1e3;
+constexpr double kRunawayRate_rad_s = 1e4;
+
+enum StreamSlot : uint32_t { kInitialStream = 0, kNoiseStream = 1, kPluginStreamBase = 2 };
+
+double gaussian(uint64_t* rng) {
+  // Box–Muller; 1 − u keeps the logarithm finite.
+  const double u1 = 1.0 - recoil_rng_uniform(rng);
+  const double u2 = recoil_rng_uniform(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+Eigen::Quaterniond quaternion(const double* wxyz) { return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]); }
+
+}  // namespace
+
+const char* episode_end_name(EpisodeEnd end) {
+  switch (end) {
+    case EpisodeEnd::running: return "running";
+    case EpisodeEnd::time_limit: return "time_limit";
+    case EpisodeEnd::crashed: return "crashed";
+    case EpisodeEnd::diverged: return "diverged";
+  }
+  return "unknown";
+}
+
+uint64_t stream_seed(uint64_t seed, uint32_t slot, uint32_t env) {
+  uint64_t s = seed * 0x9E3779B97F4A7C15ull;
+  recoil_rng_next(&s);
+  s ^= (static_cast<uint64_t>(slot) << 32) ^ env;
+  recoil_rng_next(&s);
+  return recoil_rng_next(&s);
+}
+
+recoil_setup make_setup(const Scenario& scenario) {
+  recoil_setup s{};
+  s.struct_size = sizeof(recoil_setup);
+  s.num_envs = scenario.num_envs;
+  const AirframeParams& a = scenario.airframe;
+  s.mass_kg = a.mass_kg;
+  for (int i = 0; i < 3; ++i) s.inertia_kg_m2[i] = a.inertia_kg_m2[i];
+  s.arm_length_m = a.arm_length_m;
+  s.thrust_coefficient = a.thrust_coefficient;
+  s.yaw_torque_per_thrust_m = a.yaw_torque_per_thrust_m;
+  s.max_rotor_speed_rad_s = a.max_rotor_speed_rad_s;
+  s.gravity_m_s2 = a.gravity_m_s2;
+  s.policy_dt_s = scenario.timing.policy_dt_s;
+  s.physics_dt_s = scenario.timing.physics_dt_s();
+  s.lead_time_s = scenario.shot.lead_time_s;
+  s.observation_size = scenario.observation_size();
+  s.action_size = RECOIL_ACTION_SIZE;
+  s.max_collective_thrust_n = scenario.action.max_collective_thrust_n;
+  s.max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
+  return s;
+}
+
+ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, recoil_plugin_kind kind,
+                              Diagnostics& diagnostics) {
+  const PluginChoice& choice = kind == RECOIL_KIND_DISTURBANCE ? scenario.disturbance
+                               : kind == RECOIL_KIND_TRIGGER   ? scenario.trigger
+                               : kind == RECOIL_KIND_CONTROLLER ? scenario.controller
+                                                                : scenario.policy;
+  ResolvedPlugin resolved;
+  std::string name_or_path = choice.name_or_path;
+  const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".so");
+  if (is_path && name_or_path.front() != '/') name_or_path = scenario.base_dir + "/" + name_or_path;
+  try {
+    resolved.library = registry.find(kind, name_or_path);
+  } catch (const PluginError& e) {
+    diagnostics.error(choice.location + ": " + e.what());
+    return resolved;
+  }
+  resolved.config = check_plugin_config(resolved.library->descriptor(), choice.config, scenario.file, kind_name(kind),
+                                        scenario.base_dir, diagnostics);
+  return resolved;
+}
+
+struct VecEnv::PluginSlot {
+  std::unique_ptr<PluginInstance> instance;
+  uint32_t state_size = 0;
+  std::vector<double> state;
+  std::vector<uint64_t> rng;
+};
+
+struct VecEnv::Chunk {
+  uint32_t first = 0, count = 0;
+  std::unique_ptr<BulletWorld> world;
+  std::vector<uint32_t> ended_local;  // scratch, reserved once
+  std::vector<EpisodeSummary> ended;
+};
+
+VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_policy)
+    : scenario_(scenario),
+      num_envs_(scenario.num_envs),
+      observation_size_(scenario.observation_size()),
+      setup_(make_setup(scenario)),
+      mixer_(scenario.airframe.mixer()) {
+  const uint32_t n = num_envs_;
+  EnvBuffers& b = buffers_;
+  b.time_s.assign(n, 0);
+  b.fire_time_s.assign(n, kInfinity);
+  b.expected_shot_time_s.assign(n, kInfinity);
+  b.shot_time_s.assign(n, kInfinity);
+  b.step_in_episode.assign(n, 0);
+  b.episode_index.assign(n, 0);
+  b.position_m.assign(3 * n, 0);
+  b.velocity_m_s.assign(3 * n, 0);
+  b.attitude_wxyz.assign(4 * n, 0);
+  b.body_rate_rad_s.assign(3 * n, 0);
+  b.rotor_speed_rad_s.assign(4 * n, 0);
+  b.rotor_speed_cmd_rad_s.assign(4 * n, 0);
+  b.command.assign(4 * n, 0);
+  b.force_body_n.assign(3 * n, 0);
+  b.torque_body_nm.assign(3 * n, 0);
+  b.trigger.assign(n, 0);
+  b.step_force_body_n.assign(3 * n, 0);
+  b.step_rotor_speed_rad_s.assign(4 * n, 0);
+  b.observation.assign(static_cast<size_t>(observation_size_) * n, 0.f);
+  b.final_observation.assign(static_cast<size_t>(observation_size_) * n, 0.f);
+  b.action.assign(RECOIL_ACTION_SIZE * n, 0.f);
+  b.reward.assign(n, 0.f);
+  b.ended.assign(n, EpisodeEnd::running);
+  b.episode_return.assign(n, 0);
+
+  initial_rng_.resize(n);
+  noise_rng_.resize(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    initial_rng_[i] = stream_seed(scenario.seed, kInitialStream, i);
+    noise_rng_[i] = stream_seed(scenario.seed, kNoiseStream, i);
+  }
+
+  Diagnostics diagnostics;
+  std::vector<recoil_plugin_kind> kinds = {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER};
+  if (load_policy) kinds.push_back(RECOIL_KIND_POLICY);
+  std::vector<ResolvedPlugin> resolved;
+  for (auto kind : kinds) resolved.push_back(resolve_plugin(scenario, registry, kind, diagnostics));
+  diagnostics.throw_if_any();
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    auto slot = std::make_unique<PluginSlot>();
+    slot->state_size = resolved[k].library->descriptor().state_doubles_per_env;
+    slot->state.assign(static_cast<size_t>(slot->state_size) * n, 0.0);
+    slot->rng.resize(n);
+    for (uint32_t i = 0; i < n; ++i) slot->rng[i] = stream_seed(scenario.seed, kPluginStreamBase + static_cast<uint32_t>(kinds[k]), i);
+    slot->instance = std::make_unique<PluginInstance>(resolved[k].library, std::move(resolved[k].config), setup_);
+    PluginSlot*& target = kinds[k] == RECOIL_KIND_DISTURBANCE ? disturbance_
+                          : kinds[k] == RECOIL_KIND_TRIGGER   ? trigger_
+                          : kinds[k] == RECOIL_KIND_CONTROLLER ? controller_
+                                                               : policy_;
+    target = slot.get();
+    slots_.push_back(std::move(slot));
+  }
+
+  const uint32_t threads = std::min(resolve_thread_count(scenario.threads), n);
+  pool_ = std::make_unique<ThreadPool>(threads);
+  for (uint32_t t = 0; t < threads; ++t) {
+    auto chunk = std::make_unique<Chunk>();
+    chunk->first = static_cast<uint32_t>(static_cast<uint64_t>(n) * t / threads);
+    chunk->count = static_cast<uint32_t>(static_cast<uint64_t>(n) * (t + 1) / threads) - chunk->first;
+    chunk->world = std::make_unique<BulletWorld>(static_cast<int>(chunk->count), scenario.airframe.mass_kg,
+                                                 scenario.airframe.inertia_kg_m2, scenario.airframe.gravity_m_s2);
+    chunk->ended_local.reserve(chunk->count);
+    chunk->ended.reserve(chunk->count);
+    chunks_.push_back(std::move(chunk));
+  }
+  ended_.reserve(n);
+}
+
+VecEnv::~VecEnv() = default;
+
+PluginInstance* VecEnv::plugin(recoil_plugin_kind kind) {
+  PluginSlot* slot = kind == RECOIL_KIND_DISTURBANCE ? disturbance_
+                     : kind == RECOIL_KIND_TRIGGER   ? trigger_
+                     : kind == RECOIL_KIND_CONTROLLER ? controller_
+                                                      : policy_;
+  return slot ? slot->instance.get() : nullptr;
+}
+
+recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, PluginSlot& slot) {
+  EnvBuffers& b = buffers_;
+  recoil_batch batch{};
+  batch.struct_size = sizeof(recoil_batch);
+  batch.count = count;
+  batch.first_env = first;
+  batch.observation_size = observation_size_;
+  batch.dt_s = dt_s;
+  batch.time_s = b.time_s.data() + first;
+  batch.fire_time_s = b.fire_time_s.data() + first;
+  batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
+  batch.shot_time_s = b.shot_time_s.data() + first;
+  batch.position_m = b.position_m.data() + 3 * first;
+  batch.velocity_m_s = b.velocity_m_s.data() + 3 * first;
+  batch.attitude_wxyz = b.attitude_wxyz.data() + 4 * first;
+  batch.body_rate_rad_s = b.body_rate_rad_s.data() + 3 * first;
+  batch.rotor_speed_rad_s = b.rotor_speed_rad_s.data() + 4 * first;
+  batch.command = b.command.data() + 4 * first;
+  batch.observation = b.observation.data() + static_cast<size_t>(observation_size_) * first;
+  batch.state = slot.state.empty() ? nullptr : slot.state.data() + static_cast<size_t>(slot.state_size) * first;
+  batch.rng = slot.rng.data() + first;
+  const recoil_plugin_kind kind = slot.instance->descriptor().kind;
+  if (kind == RECOIL_KIND_DISTURBANCE) {
+    batch.force_body_n = b.force_body_n.data() + 3 * first;
+    batch.torque_body_nm = b.torque_body_nm.data() + 3 * first;
+  } else if (kind == RECOIL_KIND_TRIGGER) {
+    batch.trigger = b.trigger.data() + first;
+  } else if (kind == RECOIL_KIND_CONTROLLER) {
+    batch.rotor_speed_cmd_rad_s = b.rotor_speed_cmd_rad_s.data() + 4 * first;
+  } else {
+    batch.action = b.action.data() + RECOIL_ACTION_SIZE * first;
+  }
+  return batch;
+}
+
+void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
+  uint64_t* rng = &initial_rng_[env];
+  const InitialStateParams& init = scenario_.initial;
+  for (int k = 0; k < 3; ++k) s.position_m[k] = recoil_rng_range(rng, -init.position_m[k], init.position_m[k]);
+  for (int k = 0; k < 3; ++k) s.velocity_m_s[k] = recoil_rng_range(rng, -init.velocity_m_s[k], init.velocity_m_s[k]);
+  double euler[3];
+  for (int k = 0; k < 3; ++k) euler[k] = recoil_rng_range(rng, -init.attitude_rad[k], init.attitude_rad[k]);
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(euler[2], Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(euler[1], Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(euler[0], Eigen::Vector3d::UnitX());
+  s.attitude_wxyz = {q.w(), q.x(), q.y(), q.z()};
+  for (int k = 0; k < 3; ++k)
+    s.body_rate_rad_s[k] = recoil_rng_range(rng, -init.body_rate_rad_s[k], init.body_rate_rad_s[k]);
+
+  EnvBuffers& b = buffers_;
+  const ShotParams& shot = scenario_.shot;
+  if (shot.enabled) {
+    const double fire = recoil_rng_range(rng, shot.fire_time_min_s, shot.fire_time_max_s);
+    const double delta = recoil_rng_range(rng, -shot.jitter_s, shot.jitter_s);
+    b.fire_time_s[env] = fire;
+    b.expected_shot_time_s[env] = fire + shot.lead_time_s;
+    b.shot_time_s[env] = fire + shot.lead_time_s - delta;
+  } else {
+    b.fire_time_s[env] = b.expected_shot_time_s[env] = b.shot_time_s[env] = kInfinity;
+  }
+}
+
+void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
+  if (local_envs.empty()) return;
+  EnvBuffers& b = buffers_;
+  const double hover_rad_s = scenario_.airframe.hover_rotor_speed_rad_s();
+  for (uint32_t local : local_envs) {
+    const uint32_t env = chunk.first + local;
+    RigidBodyState s;
+    sample_initial_state(env, s);
+    chunk.world->set_state(static_cast<int>(local), s);
+    std::copy(s.position_m.begin(), s.position_m.end(), &b.position_m[3 * env]);
+    std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * env]);
+    std::copy(s.attitude_wxyz.begin(), s.attitude_wxyz.end(), &b.attitude_wxyz[4 * env]);
+    std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * env]);
+    for (int r = 0; r < 4; ++r) b.rotor_speed_rad_s[4 * env + r] = b.rotor_speed_cmd_rad_s[4 * env + r] = hover_rad_s;
+    b.time_s[env] = 0;
+    b.step_in_episode[env] = 0;
+    b.episode_return[env] = 0;
+  }
+  for (PluginSlot* slot : {disturbance_, trigger_, controller_}) {
+    const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.physics_dt_s(), *slot);
+    slot->instance->reset(batch, local_envs.data(), static_cast<uint32_t>(local_envs.size()));
+  }
+}
+
+void VecEnv::write_observation(uint32_t env, bool fill_history) {
+  EnvBuffers& b = buffers_;
+  float* obs = &b.observation[static_cast<size_t>(observation_size_) * env];
+  constexpr uint32_t frame = RECOIL_OBS_FRAME_SIZE;
+  if (!fill_history && observation_size_ > frame)  // age the history by one step
+    std::memmove(obs + frame, obs, sizeof(float) * (observation_size_ - frame));
+  const ObservationParams& noise = scenario_.observation;
+  uint64_t* rng = &noise_rng_[env];
+  auto noisy = [&](double value, double sigma) { return static_cast<float>(sigma > 0 ? value + sigma * gaussian(rng) : value); };
+  for (int k = 0; k < 3; ++k) obs[k] = noisy(b.position_m[3 * env + k], noise.position_noise_m);
+  for (int k = 0; k < 3; ++k) obs[3 + k] = noisy(b.velocity_m_s[3 * env + k], noise.velocity_noise_m_s);
+  const Eigen::Matrix3d R = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) obs[6 + 3 * r + c] = noisy(R(r, c), noise.attitude_noise);
+  for (int k = 0; k < 3; ++k) obs[15 + k] = noisy(b.body_rate_rad_s[3 * env + k], noise.body_rate_noise_rad_s);
+  obs[18] = static_cast<float>(b.trigger[env]);
+  if (fill_history)
+    for (uint32_t f = frame; f < observation_size_; f += frame) std::memcpy(obs + f, obs, sizeof(float) * frame);
+}
+
+void VecEnv::reset_all() {
+  pool_->run([this](uint32_t t) {
+    Chunk& chunk = *chunks_[t];
+    std::vector<uint32_t> all(chunk.count);
+    for (uint32_t i = 0; i < chunk.count; ++i) all[i] = i;
+    reset_envs(chunk, all);
+    const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.policy_dt_s, *trigger_);
+    trigger_->instance->step(batch);
+    for (uint32_t i = 0; i < chunk.count; ++i) write_observation(chunk.first + i, true);
+  });
+  std::fill(buffers_.episode_index.begin(), buffers_.episode_index.end(), 0u);
+  std::fill(buffers_.ended.begin(), buffers_.ended.end(), EpisodeEnd::running);
+  if (policy_) {
+    std::vector<uint32_t> all(num_envs_);
+    for (uint32_t i = 0; i < num_envs_; ++i) all[i] = i;
+    policy_->instance->reset(make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_), all.data(), num_envs_);
+  }
+  ended_.clear();
+}
+
+void VecEnv::act() {
+  if (!policy_) throw PluginError("this environment was built without a policy plugin");
+  const recoil_batch batch = make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_);
+  policy_->instance->step(batch);
+  for (uint32_t i = 0; i < num_envs_ * RECOIL_ACTION_SIZE; ++i)
+    if (!std::isfinite(buffers_.action[i]))
+      throw PluginError(policy_->instance->label() + ": returned a non-finite action for env " +
+                        std::to_string(i / RECOIL_ACTION_SIZE));
+}
+
+void VecEnv::step_chunk(Chunk& chunk) {
+  EnvBuffers& b = buffers_;
+  const TimingParams& timing = scenario_.timing;
+  const double dt_s = timing.physics_dt_s();
+  const AirframeParams& air = scenario_.airframe;
+  const ActionParams& act = scenario_.action;
+  const RewardParams& reward = scenario_.reward;
+  const uint32_t first = chunk.first, count = chunk.count;
+
+  for (uint32_t e = first; e < first + count; ++e) {
+    float* a = &b.action[RECOIL_ACTION_SIZE * e];
+    for (uint32_t k = 0; k < RECOIL_ACTION_SIZE; ++k) {
+      if (!std::isfinite(a[k]))
+        throw PluginError("non-finite action for env " + std::to_string(e) + " at step " +
+                          std::to_string(b.step_in_episode[e]));
+      a[k] = std::clamp(a[k], -1.f, 1.f);
+    }
+    b.command[4 * e + 0] = a[0] * act.max_collective_thrust_n;
+    b.command[4 * e + 1] = a[1] * act.max_body_rate_rad_s;
+    b.command[4 * e + 2] = a[2] * act.max_body_rate_rad_s;
+    b.command[4 * e + 3] = act.yaw_rate_rad_s;
+    for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] = 0;
+  }
+
+  // First-order rotor lag, exact for a command held over the sub-step.
+  const double lag_keep = air.rotor_time_constant_s > 0 ? std::exp(-dt_s / air.rotor_time_constant_s) : 0.0;
+  const double max_speed = air.max_rotor_speed_rad_s;
+  for (uint32_t sub = 0; sub < timing.physics_substeps; ++sub) {
+    const recoil_batch disturbance = make_batch(first, count, dt_s, *disturbance_);
+    disturbance_->instance->step(disturbance);
+    const recoil_batch control = make_batch(first, count, dt_s, *controller_);
+    controller_->instance->step(control);
+    for (uint32_t local = 0; local < count; ++local) {
+      const uint32_t e = first + local;
+      std::array<double, 4> thrust_n;
+      for (int r = 0; r < 4; ++r) {
+        const double cmd = b.rotor_speed_cmd_rad_s[4 * e + r];
+        if (!std::isfinite(cmd))
+          throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
+                            std::to_string(e));
+        const double target = std::clamp(cmd, 0.0, max_speed);
+        double& speed = b.rotor_speed_rad_s[4 * e + r];
+        speed = target + (speed - target) * lag_keep;
+        thrust_n[r] = air.thrust_coefficient * speed * speed;
+      }
+      const double* fd = &b.force_body_n[3 * e];
+      const double* td = &b.torque_body_nm[3 * e];
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(fd[k]) || !std::isfinite(td[k]))
+          throw PluginError(disturbance_->instance->label() + ": returned a non-finite force or torque for env " +
+                            std::to_string(e));
+      const Wrench w = mixer_.wrench_from_thrusts(thrust_n);
+      const Eigen::Quaterniond q = quaternion(&b.attitude_wxyz[4 * e]);
+      const Eigen::Vector3d force_world = q * Eigen::Vector3d(fd[0], fd[1], fd[2] + w.thrust_n);
+      const Eigen::Vector3d torque_world =
+          q * Eigen::Vector3d(w.torque_nm[0] + td[0], w.torque_nm[1] + td[1], w.torque_nm[2] + td[2]);
+      chunk.world->apply(static_cast<int>(local), {force_world.x(), force_world.y(), force_world.z()},
+                         {torque_world.x(), torque_world.y(), torque_world.z()});
+      for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] += fd[k] / timing.physics_substeps;
+    }
+    chunk.world->step(dt_s);
+    for (uint32_t local = 0; local < count; ++local) {
+      const uint32_t e = first + local;
+      const RigidBodyState s = chunk.world->state(static_cast<int>(local));
+      std::copy(s.position_m.begin(), s.position_m.end(), &b.position_m[3 * e]);
+      std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * e]);
+      std::copy(s.attitude_wxyz.begin(), s.attitude_wxyz.end(), &b.attitude_wxyz[4 * e]);
+      std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * e]);
+      // From the step count, not by summing dt, so t stays on the grid.
+      b.time_s[e] = timing.policy_dt_s * (b.step_in_episode[e] + double(sub + 1) / timing.physics_substeps);
+    }
+  }
+
+  // Reward (SPEC §4), termination, divergence.
+  chunk.ended_local.clear();
+  chunk.ended.clear();
+  for (uint32_t local = 0; local < count; ++local) {
+    const uint32_t e = first + local;
+    for (int r = 0; r < 4; ++r) b.step_rotor_speed_rad_s[4 * e + r] = b.rotor_speed_rad_s[4 * e + r];
+    b.step_in_episode[e] += 1;
+    const double* p = &b.position_m[3 * e];
+    const double* v = &b.velocity_m_s[3 * e];
+    const double* w = &b.body_rate_rad_s[3 * e];
+    const double error_m = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double rate = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    EpisodeEnd end = EpisodeEnd::running;
+    std::string detail;
+    if (!std::isfinite(error_m) || !std::isfinite(speed) || !std::isfinite(rate) || error_m > kRunawayPosition_m ||
+        speed > kRunawaySpeed_m_s || rate > kRunawayRate_rad_s) {
+      end = EpisodeEnd::diverged;
+      std::ostringstream m;
+      m << "|e_p| = " << error_m << " m, |v| = " << speed << " m/s, |w| = " << rate << " rad/s";
+      detail = m.str();
+    } else if (error_m >= reward.max_error_m) {
+      end = EpisodeEnd::crashed;
+    } else if (b.step_in_episode[e] >= scenario_.timing.episode_steps) {
+      end = EpisodeEnd::time_limit;
+    }
+    double r;
+    if (end == EpisodeEnd::crashed || end == EpisodeEnd::diverged) {
+      r = -reward.crash_penalty;
+    } else {
+      double r_e = 1.0;
+      for (int k = 0; k < 3; ++k) r_e *= std::max(0.0, 1.0 - reward.alpha_per_m * std::abs(p[k]));
+      r_e *= r_e;
+      const float* a = &b.action[RECOIL_ACTION_SIZE * e];
+      const double effort = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+      r = r_e - reward.effort_weight * effort;
+    }
+    b.reward[e] = static_cast<float>(r);
+    b.episode_return[e] += r;
+    b.ended[e] = end;
+    if (end != EpisodeEnd::running) {
+      chunk.ended_local.push_back(local);
+      chunk.ended.push_back({e, b.episode_index[e], b.step_in_episode[e], b.episode_return[e], end, b.time_s[e], detail});
+    }
+  }
+
+  // An ended episode keeps its last observation in final_observation (for
+  // bootstrapping at a time limit; its o_t is the previous step's), then
+  // restarts. The trigger runs once, at the new time, for every environment.
+  for (uint32_t local : chunk.ended_local) {
+    const uint32_t e = first + local;
+    write_observation(e, false);
+    const size_t offset = static_cast<size_t>(observation_size_) * e;
+    std::copy_n(&b.observation[offset], observation_size_, &b.final_observation[offset]);
+    b.episode_index[e] += 1;
+  }
+  reset_envs(chunk, chunk.ended_local);
+  const recoil_batch trigger = make_batch(first, count, timing.policy_dt_s, *trigger_);
+  trigger_->instance->step(trigger);
+  for (uint32_t local = 0; local < count; ++local)
+    write_observation(first + local, b.ended[first + local] != EpisodeEnd::running);
+}
+
+void VecEnv::step() {
+  pool_->run([this](uint32_t t) { step_chunk(*chunks_[t]); });
+  ended_.clear();
+  for (const auto& chunk : chunks_) ended_.insert(ended_.end(), chunk->ended.begin(), chunk->ended.end());
+  if (policy_ && !ended_.empty()) {
+    std::vector<uint32_t> envs;
+    for (const auto& e : ended_) envs.push_back(e.env);
+    policy_->instance->reset(make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_), envs.data(),
+                             static_cast<uint32_t>(envs.size()));
+  }
+}
+
+}  // namespace recoil

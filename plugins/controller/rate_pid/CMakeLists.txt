@@ -1,0 +1,2 @@
+recoil_add_plugin(rate_pid KIND controller SOURCES rate_pid.cpp)
+target_link_libraries(controller_rate_pid PRIVATE recoil_plugin_common)

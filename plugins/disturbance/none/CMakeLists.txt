@@ -1,0 +1,1 @@
+recoil_add_plugin(none KIND disturbance SOURCES none.cpp)

@@ -1,0 +1,2 @@
+recoil_add_plugin(recoil_impulse KIND disturbance SOURCES recoil_impulse.cpp)
+target_link_libraries(disturbance_recoil_impulse PRIVATE recoil_plugin_common)

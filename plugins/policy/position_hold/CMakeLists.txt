@@ -1,0 +1,2 @@
+recoil_add_plugin(position_hold KIND policy SOURCES position_hold.cpp)
+target_link_libraries(policy_position_hold PRIVATE recoil_plugin_common)

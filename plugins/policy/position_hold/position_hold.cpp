@@ -1,0 +1,145 @@
+// policy "position_hold": a classical cascaded position hold, the baseline a
+// learnt policy has to beat. Reads only observation frame 0 (e_p, v, R row-major
+// body→world, ω, o_t; it ignores o_t and the history) and writes normalised
+// actions (f_a / max_collective_thrust_n, ω_ref x, y / max_body_rate_rad_s),
+// clamped to [-1, 1].
+//
+//   a    = -kp ⊙ e_p - kd ⊙ v               desired acceleration, world (m/s²)
+//   F    = m (a + g ẑ)                      desired thrust vector, world (N)
+//   f_a  = F · z_B - m g                    collective without gravity compensation
+//   z_d  = F / |F|, tilt from ẑ limited to max_tilt_rad
+//   e    = Rᵀ (z_B × z_d)                   tilt error, body frame (sin of the angle)
+//   ω_ref x,y = k_att e x,y                 (yaw is left to the host: ω_ref z = 0)
+// Position loop defaults: ω_n = sqrt(2) rad/s, ζ ≈ 0.85 in x, y (critically damped
+// in z, 1.5 rad/s), attitude loop 6 /s: ~4x faster than the position loop.
+//
+// Keys: position_gain_per_s2 (kp x,y), position_gain_z_per_s2 (kp z), 1/s²;
+//       velocity_gain_per_s (kd x,y), velocity_gain_z_per_s (kd z), 1/s;
+//       attitude_gain_per_s (k_att), 1/s; max_tilt_rad (rad). No state.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include "checked_config.hpp"
+#include "recoil/sdk.hpp"
+
+namespace {
+
+const recoil_config_key kKeys[] = {
+    {"position_gain_per_s2", RECOIL_VALUE_NUMBER, 2.0, "", 0.0, 100.0, "x, y position gain kp (m/s² per m)"},
+    {"position_gain_z_per_s2", RECOIL_VALUE_NUMBER, 2.25, "", 0.0, 100.0, "z position gain kp (m/s² per m)"},
+    {"velocity_gain_per_s", RECOIL_VALUE_NUMBER, 2.4, "", 0.0, 100.0, "x, y velocity gain kd (m/s² per m/s)"},
+    {"velocity_gain_z_per_s", RECOIL_VALUE_NUMBER, 3.0, "", 0.0, 100.0, "z velocity gain kd (m/s² per m/s)"},
+    {"attitude_gain_per_s", RECOIL_VALUE_NUMBER, 6.0, "", 0.0, 100.0, "tilt error to body rate (rad/s per rad)"},
+    {"max_tilt_rad", RECOIL_VALUE_NUMBER, 0.6, "", 0.0, 1.5, "largest commanded tilt from vertical (rad)"},
+};
+
+using Vec3 = std::array<double, 3>;
+
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Offsets in an observation frame (plugin_abi.h).
+constexpr uint32_t kPositionErrorOffset = 0;
+constexpr uint32_t kVelocityOffset = 3;
+constexpr uint32_t kAttitudeOffset = 6;  // R, row-major, body to world
+
+class PositionHold {
+ public:
+  PositionHold(const recoil::sdk::Config& config, const recoil_setup& setup)
+      : position_gain_per_s2_{checked("position_gain_per_s2", config), checked("position_gain_per_s2", config),
+                              checked("position_gain_z_per_s2", config)},
+        velocity_gain_per_s_{checked("velocity_gain_per_s", config), checked("velocity_gain_per_s", config),
+                             checked("velocity_gain_z_per_s", config)},
+        attitude_gain_per_s_(checked("attitude_gain_per_s", config)),
+        max_tilt_rad_(checked("max_tilt_rad", config)),
+        mass_kg_(recoil::plugins::positive_setup_value(setup.mass_kg, "mass_kg")),
+        gravity_m_s2_(recoil::plugins::positive_setup_value(setup.gravity_m_s2, "gravity_m_s2")),
+        max_collective_thrust_n_(
+            recoil::plugins::positive_setup_value(setup.max_collective_thrust_n, "max_collective_thrust_n")),
+        max_body_rate_rad_s_(recoil::plugins::positive_setup_value(setup.max_body_rate_rad_s, "max_body_rate_rad_s")) {
+    if (setup.observation_size < RECOIL_OBS_FRAME_SIZE)
+      throw std::invalid_argument("setup.observation_size must hold at least one 19-value frame");
+    if (setup.action_size != RECOIL_ACTION_SIZE) throw std::invalid_argument("setup.action_size must be 3");
+  }
+
+  void reset(const recoil_batch&, const uint32_t*, uint32_t) {}
+
+  void step(const recoil_batch& batch) const {
+    for (uint32_t row = 0; row < batch.count; ++row) {
+      const float* frame = batch.observation + static_cast<size_t>(row) * batch.observation_size;
+      float* action = batch.action + static_cast<size_t>(row) * RECOIL_ACTION_SIZE;
+      const Action a = act(frame);
+      action[0] = static_cast<float>(recoil::sdk::clamp(a.collective_thrust_n / max_collective_thrust_n_, -1.0, 1.0));
+      action[1] = static_cast<float>(recoil::sdk::clamp(a.body_rate_rad_s[0] / max_body_rate_rad_s_, -1.0, 1.0));
+      action[2] = static_cast<float>(recoil::sdk::clamp(a.body_rate_rad_s[1] / max_body_rate_rad_s_, -1.0, 1.0));
+    }
+  }
+
+ private:
+  struct Action {
+    double collective_thrust_n;  // without gravity compensation
+    std::array<double, 2> body_rate_rad_s;
+  };
+
+  Action act(const float* frame) const {
+    std::array<double, 9> r;  // body to world, row-major
+    for (int i = 0; i < 9; ++i) r[i] = frame[kAttitudeOffset + i];
+    const Vec3 body_z = {r[2], r[5], r[8]};
+
+    Vec3 thrust_vector_n;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double acceleration_m_s2 = -position_gain_per_s2_[axis] * frame[kPositionErrorOffset + axis] -
+                                       velocity_gain_per_s_[axis] * frame[kVelocityOffset + axis];
+      thrust_vector_n[axis] = mass_kg_ * (acceleration_m_s2 + (axis == 2 ? gravity_m_s2_ : 0.0));
+    }
+    const double collective_thrust_n = dot(thrust_vector_n, body_z) - mass_kg_ * gravity_m_s2_;
+
+    const Vec3 desired_body_z = tilt_limited_direction(thrust_vector_n);
+    Vec3 tilt_error_world = cross(body_z, desired_body_z);
+    // Past 90° of error sin falls again; command the full unit error instead.
+    const double error_sin = std::sqrt(dot(tilt_error_world, tilt_error_world));
+    if (dot(body_z, desired_body_z) < 0.0) {
+      if (error_sin > 0.0)
+        for (double& component : tilt_error_world) component /= error_sin;
+      else
+        tilt_error_world = {r[0], r[3], r[6]};  // upside down: roll about body x
+    }
+    // Rᵀ v: the columns of R dotted with v.
+    const double tilt_error_body_x = r[0] * tilt_error_world[0] + r[3] * tilt_error_world[1] + r[6] * tilt_error_world[2];
+    const double tilt_error_body_y = r[1] * tilt_error_world[0] + r[4] * tilt_error_world[1] + r[7] * tilt_error_world[2];
+    return {collective_thrust_n, {attitude_gain_per_s_ * tilt_error_body_x, attitude_gain_per_s_ * tilt_error_body_y}};
+  }
+
+  // Unit vector along the desired thrust, leaning at most max_tilt_rad from
+  // vertical. When the desired thrust points down (a free fall is asked for)
+  // or vanishes, staying upright is the safe choice for the tilt.
+  Vec3 tilt_limited_direction(const Vec3& thrust_vector_n) const {
+    const double horizontal_n = std::hypot(thrust_vector_n[0], thrust_vector_n[1]);
+    if (thrust_vector_n[2] <= 0.0 || horizontal_n == 0.0) return {0.0, 0.0, 1.0};
+    const double tilt_rad = std::min(std::atan2(horizontal_n, thrust_vector_n[2]), max_tilt_rad_);
+    const double horizontal_scale = std::sin(tilt_rad) / horizontal_n;
+    return {thrust_vector_n[0] * horizontal_scale, thrust_vector_n[1] * horizontal_scale, std::cos(tilt_rad)};
+  }
+
+  static double checked(const char* key, const recoil::sdk::Config& config) {
+    return recoil::plugins::checked_number(config, kKeys, key);
+  }
+
+  Vec3 position_gain_per_s2_;
+  Vec3 velocity_gain_per_s_;
+  double attitude_gain_per_s_;
+  double max_tilt_rad_;
+  double mass_kg_;
+  double gravity_m_s2_;
+  double max_collective_thrust_n_;
+  double max_body_rate_rad_s_;
+};
+
+}  // namespace
+
+RECOIL_PLUGIN(PositionHold, RECOIL_KIND_POLICY, "position_hold", "1.0.0",
+              "cascaded classical position hold (baseline), ignores the trigger", kKeys, 0)

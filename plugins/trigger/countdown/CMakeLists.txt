@@ -1,0 +1,2 @@
+recoil_add_plugin(countdown KIND trigger SOURCES countdown.cpp)
+target_link_libraries(trigger_countdown PRIVATE recoil_plugin_common)

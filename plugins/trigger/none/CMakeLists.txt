@@ -1,0 +1,1 @@
+recoil_add_plugin(none KIND trigger SOURCES none.cpp)

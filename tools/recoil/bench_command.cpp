@@ -1,0 +1,137 @@
+// `recoil bench`: environment steps per second of the whole stack (classical
+// policy, all plugins, Bullet), beside raw Bullet stepping of the same bodies
+// and a plain Eigen rigid-body integrator, on the same threads, in one run.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "commands.hpp"
+#include "recoil/core/bullet_world.hpp"
+#include "recoil/core/scenario.hpp"
+#include "recoil/core/thread_pool.hpp"
+#include "recoil/core/vec_env.hpp"
+
+namespace recoil::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Median over repetitions of the environment steps per second of `run`.
+double median_rate(uint64_t env_steps, const std::function<void()>& run, int repetitions = 3) {
+  std::vector<double> rates;
+  for (int r = 0; r < repetitions; ++r) {
+    const auto start = Clock::now();
+    run();
+    rates.push_back(env_steps / std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  std::sort(rates.begin(), rates.end());
+  return rates[rates.size() / 2];
+}
+
+struct Ranges {
+  std::vector<std::pair<uint32_t, uint32_t>> chunks;  // first, count
+  Ranges(uint32_t n, uint32_t threads) {
+    for (uint32_t t = 0; t < threads; ++t) {
+      const uint32_t first = static_cast<uint32_t>(uint64_t(n) * t / threads);
+      chunks.emplace_back(first, static_cast<uint32_t>(uint64_t(n) * (t + 1) / threads) - first);
+    }
+  }
+};
+
+// The reference the stack is measured against: Newton–Euler with
+// semi-implicit Euler, as Bullet integrates a floating base.
+struct PlainIntegrator {
+  std::vector<Eigen::Vector3d> p, v, w;
+  std::vector<Eigen::Quaterniond> q;
+  explicit PlainIntegrator(uint32_t n) : p(n, Eigen::Vector3d::Zero()), v(n, Eigen::Vector3d::Zero()), w(n, Eigen::Vector3d::Zero()), q(n, Eigen::Quaterniond::Identity()) {}
+  void step(uint32_t first, uint32_t count, const AirframeParams& a, double dt) {
+    const Eigen::Vector3d J(a.inertia_kg_m2[0], a.inertia_kg_m2[1], a.inertia_kg_m2[2]);
+    const Eigen::Vector3d g(0, 0, -a.gravity_m_s2);
+    for (uint32_t i = first; i < first + count; ++i) {
+      const Eigen::Vector3d thrust = q[i] * Eigen::Vector3d(0, 0, a.mass_kg * a.gravity_m_s2);
+      v[i] += (thrust / a.mass_kg + g) * dt;
+      p[i] += v[i] * dt;
+      const Eigen::Vector3d torque = Eigen::Vector3d::Zero() - w[i].cross(J.cwiseProduct(w[i]));
+      w[i] += torque.cwiseQuotient(J) * dt;
+      const Eigen::Quaterniond dq(0, w[i].x() * dt * 0.5, w[i].y() * dt * 0.5, w[i].z() * dt * 0.5);
+      q[i].coeffs() += (q[i] * dq).coeffs();
+      q[i].normalize();
+    }
+  }
+};
+
+}  // namespace
+
+int bench(const BenchArgs& args) {
+  try {
+    std::vector<std::string> overrides = args.scenario.overrides;
+    overrides.push_back("scenario.envs=" + std::to_string(args.envs));
+    overrides.push_back("scenario.threads=" + std::to_string(args.threads));
+    const Scenario scenario = args.scenario.file.empty() ? parse_scenario("", "<defaults>", overrides)
+                                                         : load_scenario(args.scenario.file, overrides);
+    const uint32_t n = scenario.num_envs;
+    const uint32_t threads = std::min(resolve_thread_count(scenario.threads), n);
+    const uint64_t env_steps = uint64_t(n) * args.steps;
+    const double dt = scenario.timing.physics_dt_s();
+    const uint32_t substeps = scenario.timing.physics_substeps;
+    std::printf("recoil bench: %u environments, %u policy steps, %u physics sub-steps of %g s, %u threads\n", n,
+                args.steps, substeps, dt, threads);
+
+    PluginRegistry registry(scenario.plugin_search_path);
+    VecEnv env(scenario, registry, true);
+    env.reset_all();
+    const double stack = median_rate(env_steps, [&] {
+      for (unsigned k = 0; k < args.steps; ++k) {
+        env.act();
+        env.step();
+      }
+    });
+
+    ThreadPool pool(threads);
+    const Ranges ranges(n, threads);
+    std::vector<std::unique_ptr<BulletWorld>> worlds;
+    for (auto [first, count] : ranges.chunks) {
+      worlds.push_back(std::make_unique<BulletWorld>(count, scenario.airframe.mass_kg, scenario.airframe.inertia_kg_m2,
+                                                     scenario.airframe.gravity_m_s2));
+      for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), RigidBodyState{});
+    }
+    const double weight_n = scenario.airframe.mass_kg * scenario.airframe.gravity_m_s2;
+    const double raw_bullet = median_rate(env_steps, [&] {
+      for (unsigned k = 0; k < args.steps; ++k)
+        pool.run([&](uint32_t t) {
+          BulletWorld& world = *worlds[t];
+          for (uint32_t s = 0; s < substeps; ++s) {
+            for (int i = 0; i < world.body_count(); ++i) world.apply(i, {0, 0, weight_n}, {0, 0, 0});
+            world.step(dt);
+          }
+        });
+    });
+
+    PlainIntegrator plain(n);
+    const double plain_rate = median_rate(env_steps, [&] {
+      for (unsigned k = 0; k < args.steps; ++k)
+        pool.run([&](uint32_t t) {
+          for (uint32_t s = 0; s < substeps; ++s)
+            plain.step(ranges.chunks[t].first, ranges.chunks[t].second, scenario.airframe, dt);
+        });
+    });
+
+    std::printf("\n%-44s %14s %12s\n", "", "env steps/s", "vs stack");
+    std::printf("%-44s %14.3e %12.2f\n", "whole stack (classical policy, plugins, Bullet)", stack, 1.0);
+    std::printf("%-44s %14.3e %12.2f\n", "raw Bullet stepping, same bodies", raw_bullet, raw_bullet / stack);
+    std::printf("%-44s %14.3e %12.2f\n", "plain Eigen rigid-body integrator", plain_rate, plain_rate / stack);
+    std::printf("\nstack cost relative to raw Bullet: %.2fx (median of 3 repetitions each)\n", raw_bullet / stack);
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("bench", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli

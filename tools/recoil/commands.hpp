@@ -1,0 +1,30 @@
+// The subcommands of the `recoil` tool. Each returns the process exit code:
+// 0 success, 1 bad input (scenario, plugin), 3 a simulation diverged.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace recoil::cli {
+
+struct ScenarioArgs {
+  std::string file;
+  std::vector<std::string> overrides;  // --set key=value
+};
+
+int validate(const ScenarioArgs& args);
+int list_plugins(const std::vector<std::string>& extra_dirs);
+int rollout(const ScenarioArgs& args, const std::string& out_dir);
+
+struct BenchArgs {
+  ScenarioArgs scenario;  // file may be empty: the built-in defaults
+  unsigned envs = 1024;
+  unsigned steps = 2000;
+  unsigned threads = 0;
+};
+int bench(const BenchArgs& args);
+
+// Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
+void print_error(const std::string& command, const std::string& message);
+
+}  // namespace recoil::cli
