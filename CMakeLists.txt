@@ -43,3 +43,20 @@ if(RECOIL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- Install: the `recoil` binary, first-party plugins, and the plugin SDK ----
+# (headers, the recoil::sdk target, recoil_add_plugin()).
+include(CMakePackageConfigHelpers)
+install(FILES
+  core/include/recoil/plugin_abi.h
+  core/include/recoil/sdk.hpp
+  core/include/recoil/mixer.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/recoil)
+install(DIRECTORY core/include/recoil/testing DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/recoil)
+install(TARGETS recoil_sdk EXPORT recoilTargets)
+install(EXPORT recoilTargets NAMESPACE recoil:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/recoil)
+configure_package_config_file(cmake/recoilConfig.cmake.in ${PROJECT_BINARY_DIR}/recoilConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/recoil PATH_VARS CMAKE_INSTALL_LIBDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/recoilConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/recoilConfig.cmake ${PROJECT_BINARY_DIR}/recoilConfigVersion.cmake
+  cmake/RecoilPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/recoil)

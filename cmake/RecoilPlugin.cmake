@@ -11,8 +11,9 @@ function(recoil_add_plugin name)
   target_link_libraries(${target} PRIVATE recoil::sdk)
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${target}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  if(TARGET recoil_plugins)  # in-tree: `recoil` depends on every first-party plugin
+  if(TARGET recoil_plugins AND NOT ARG_OUTPUT_DIRECTORY)  # a first-party plugin: `recoil` depends on it
     add_dependencies(recoil_plugins ${target})
+    install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/recoil/plugins)
   endif()
   if(ARG_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIRECTORY})

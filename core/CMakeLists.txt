@@ -25,3 +25,4 @@ target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(recoil_core
   PUBLIC recoil_sdk Eigen3::Eigen tomlplusplus::tomlplusplus Threads::Threads
   PRIVATE PkgConfig::BULLET Boost::filesystem ${CMAKE_DL_LIBS})
+target_compile_definitions(recoil_core PRIVATE RECOIL_INSTALL_PLUGIN_RELDIR="${CMAKE_INSTALL_LIBDIR}/recoil/plugins")

@@ -60,8 +60,12 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
 }
 
 std::string builtin_plugin_dir() {
-  const fs::path exe = boost::dll::program_location().string();
-  return (exe.parent_path().parent_path() / "lib" / "recoil" / "plugins").lexically_normal().string();
+  // The build tree has <build>/bin and <build>/lib/recoil/plugins; an install
+  // has <prefix>/bin and <prefix>/<libdir>/recoil/plugins (libdir may be lib/<triplet>).
+  const fs::path prefix = fs::path(boost::dll::program_location().string()).parent_path().parent_path();
+  const fs::path installed = prefix / RECOIL_INSTALL_PLUGIN_RELDIR;
+  if (fs::is_directory(installed)) return installed.lexically_normal().string();
+  return (prefix / "lib" / "recoil" / "plugins").lexically_normal().string();
 }
 
 PluginRegistry::PluginRegistry(std::vector<std::string> extra_dirs) : dirs_(std::move(extra_dirs)) {

@@ -1,0 +1,50 @@
+// trigger "double_pulse": two short beeps instead of one long pulse — one when
+// the operator presses fire and one `beep_s` before the expected shot — so
+// the policy hears both "armed" and "now".
+//
+// Keys: beep_s  length of each beep, s (default 0.05)
+//       level   signal value during a beep (default 1)
+// o_t is evaluated at batch.time_s (the start of the policy step).
+#include <cmath>
+#include <stdexcept>
+
+#include <recoil/sdk.hpp>
+
+namespace {
+
+const recoil_config_key kKeys[] = {
+    {"beep_s", RECOIL_VALUE_NUMBER, 0.05, "", 0.001, 1.0, "length of each beep, s"},
+    {"level", RECOIL_VALUE_NUMBER, 1.0, "", 0.0, 10.0, "signal value during a beep"},
+};
+
+class DoublePulse {
+ public:
+  DoublePulse(const recoil::sdk::Config& config, const recoil_setup& setup)
+      : beep_s_(config.number("beep_s")), level_(config.number("level")) {
+    if (2 * beep_s_ > setup.lead_time_s)
+      throw std::invalid_argument("beep_s: two beeps of " + std::to_string(beep_s_) +
+                                  " s do not fit in the warning lead time of " + std::to_string(setup.lead_time_s) + " s");
+  }
+
+  void reset(const recoil_batch&, const uint32_t*, uint32_t) {}
+
+  void step(const recoil_batch& batch) const {
+    for (uint32_t i = 0; i < batch.count; ++i) {
+      const double t = batch.time_s[i];
+      const double fire = batch.fire_time_s[i];
+      const double shot = batch.expected_shot_time_s[i];
+      const bool armed_beep = t >= fire && t < fire + beep_s_;
+      const bool now_beep = t >= shot - beep_s_ && t < shot;
+      batch.trigger[i] = std::isfinite(fire) && (armed_beep || now_beep) ? level_ : 0.0;
+    }
+  }
+
+ private:
+  double beep_s_;
+  double level_;
+};
+
+}  // namespace
+
+RECOIL_PLUGIN(DoublePulse, RECOIL_KIND_TRIGGER, "double_pulse", "1.0",
+              "two short beeps: at fire and just before the expected shot", kKeys, 0)
