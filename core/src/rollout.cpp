@@ -126,7 +126,9 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
   }
   timeseries.stream() << text;
   resolved.stream() << "# Resolved by `recoil rollout` from " << scenario.file << ": every value, defaults included.\n"
-                    << resolved_scenario(env) << "\n";
+                    << toml::toml_formatter(resolved_scenario(env), toml::toml_formatter::default_flags |
+                                                                          toml::format_flags::relaxed_float_precision)
+                    << "\n";
   timeseries.commit();
   resolved.commit();
   return result;
