@@ -35,8 +35,15 @@ inline std::string number_text(double value) {
   return text;
 }
 
+// Appends rather than "[" + text: GCC 12 warns falsely (-Wrestrict, PR 105329)
+// on a literal prepended to a std::string temporary.
 inline std::string range_text(const recoil_config_key& key) {
-  return "[" + number_text(key.min_value) + ", " + number_text(key.max_value) + "]";
+  std::string text = "[";
+  text += number_text(key.min_value);
+  text += ", ";
+  text += number_text(key.max_value);
+  text += "]";
+  return text;
 }
 
 // A NUMBER key, checked finite and inside its declared range.

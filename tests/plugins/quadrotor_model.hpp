@@ -60,7 +60,8 @@ class QuadrotorModel {
                                       2 * k3.angular_acceleration[k] + k4.angular_acceleration[k];
       }
       for (int k = 0; k < 4; ++k)
-        sum.attitude_rate[k] = k1.attitude_rate[k] + 2 * k2.attitude_rate[k] + 2 * k3.attitude_rate[k] + k4.attitude_rate[k];
+        sum.attitude_rate[k] =
+            k1.attitude_rate[k] + 2 * k2.attitude_rate[k] + 2 * k3.attitude_rate[k] + k4.attitude_rate[k];
       state = advanced(state, sum, h / 6);
       normalise(state.attitude_wxyz);
     }
@@ -80,9 +81,9 @@ class QuadrotorModel {
     const Vec3 force_body_n = {disturbance_body_n[0], disturbance_body_n[1], disturbance_body_n[2] + w.thrust_n};
     for (int row = 0; row < 3; ++row) {
       d.velocity[row] = s.velocity_m_s[row];
-      d.acceleration[row] = (r[3 * row] * force_body_n[0] + r[3 * row + 1] * force_body_n[1] +
-                             r[3 * row + 2] * force_body_n[2]) /
-                            setup_.mass_kg;
+      d.acceleration[row] =
+          (r[3 * row] * force_body_n[0] + r[3 * row + 1] * force_body_n[1] + r[3 * row + 2] * force_body_n[2]) /
+          setup_.mass_kg;
     }
     d.acceleration[2] -= setup_.gravity_m_s2;
     const double qw = s.attitude_wxyz[0], qx = s.attitude_wxyz[1], qy = s.attitude_wxyz[2], qz = s.attitude_wxyz[3];

@@ -39,8 +39,8 @@ void set_varied_shot_times(PluginFixture& fx) {
   for (uint32_t env = 0; env < fx.num_envs(); ++env) fx.shot_time_s[env] = 0.1 + 0.0123456789 * env;
 }
 
-const std::vector<double> kStepSizes_s = {1e-4, 2.5e-4, 7.3e-4, 1e-3, 1.7e-3, 3e-3, 4.9e-3,
-                                          0.01, 0.0137, 0.02, 0.031, 0.05, 0.1};
+const std::vector<double> kStepSizes_s = {1e-4, 2.5e-4, 7.3e-4, 1e-3,  1.7e-3, 3e-3, 4.9e-3,
+                                          0.01, 0.0137, 0.02,   0.031, 0.05,   0.1};
 
 TEST(RecoilImpulse, RectangularImpulseEqualsPeakTimesDurationForAnyStepSize) {
   PluginFixture fx(recoil_impulse_library(), 8);
@@ -51,7 +51,8 @@ TEST(RecoilImpulse, RectangularImpulseEqualsPeakTimesDurationForAnyStepSize) {
     const std::vector<double> impulse_n_s = impulse_over_episode(fx, dt_s, 0.5);
     for (uint32_t env = 0; env < fx.num_envs(); ++env) {
       const double expected_n_s = drawn_peak_n(fx, env, 0) * drawn_duration_s(fx, env, 0);
-      EXPECT_NEAR(impulse_n_s[env], expected_n_s, 1e-12 * std::abs(expected_n_s)) << "dt_s = " << dt_s << ", env " << env;
+      EXPECT_NEAR(impulse_n_s[env], expected_n_s, 1e-12 * std::abs(expected_n_s))
+          << "dt_s = " << dt_s << ", env " << env;
     }
   }
 }
@@ -66,7 +67,8 @@ TEST(RecoilImpulse, HalfSineImpulseIsTwoOverPiOfPeakTimesDuration) {
     const std::vector<double> impulse_n_s = impulse_over_episode(fx, dt_s, 0.5);
     for (uint32_t env = 0; env < fx.num_envs(); ++env) {
       const double expected_n_s = 2.0 / std::numbers::pi * drawn_peak_n(fx, env, 0) * drawn_duration_s(fx, env, 0);
-      EXPECT_NEAR(impulse_n_s[env], expected_n_s, 1e-12 * std::abs(expected_n_s)) << "dt_s = " << dt_s << ", env " << env;
+      EXPECT_NEAR(impulse_n_s[env], expected_n_s, 1e-12 * std::abs(expected_n_s))
+          << "dt_s = " << dt_s << ", env " << env;
     }
   }
 }

@@ -15,7 +15,7 @@
 //
 // Anti-windup: |∫e| <= integral_limit_rad per axis, and integration stops on an
 // axis whose torque the rotors could not deliver in this step (roll/pitch when
-// clipped, yaw when its torque was reduced).
+// scaled down, yaw when its torque was reduced).
 //
 // Keys (defaults tuned for the 3.1 kg frame at physics_dt_s = 10 ms; a 1 rad/s
 // roll-rate step settles within 5 % in 0.10 s with ~3 % overshoot):
@@ -66,7 +66,8 @@ class RatePid {
                        recoil::plugins::positive_setup_value(setup.inertia_kg_m2[2], "inertia_kg_m2[2]")},
         gravity_m_s2_(setup.gravity_m_s2),
         thrust_coefficient_(recoil::plugins::positive_setup_value(setup.thrust_coefficient, "thrust_coefficient")),
-        max_rotor_speed_rad_s_(recoil::plugins::positive_setup_value(setup.max_rotor_speed_rad_s, "max_rotor_speed_rad_s")),
+        max_rotor_speed_rad_s_(
+            recoil::plugins::positive_setup_value(setup.max_rotor_speed_rad_s, "max_rotor_speed_rad_s")),
         max_rotor_thrust_n_(thrust_coefficient_ * max_rotor_speed_rad_s_ * max_rotor_speed_rad_s_),
         mixer_(recoil::plugins::positive_setup_value(setup.arm_length_m, "arm_length_m"),
                recoil::plugins::positive_setup_value(setup.yaw_torque_per_thrust_m, "yaw_torque_per_thrust_m")),
@@ -130,12 +131,12 @@ class RatePid {
         rotor_speed_cmd[i] =
             std::fmin(std::sqrt(allocation.rotor_thrust_n[i] / thrust_coefficient_), max_rotor_speed_rad_s_);
 
-      const bool axis_saturated[3] = {allocation.roll_pitch_clipped, allocation.roll_pitch_clipped,
+      const bool axis_saturated[3] = {allocation.roll_pitch_reduced, allocation.roll_pitch_reduced,
                                       allocation.yaw_torque_fraction < 1.0};
       for (int axis = 0; axis < 3; ++axis) {
         if (!axis_saturated[axis])
-          integral_rad[axis] = recoil::sdk::clamp(integral_rad[axis] + error_rad_s[axis] * dt_s,
-                                                  -integral_limit_rad_, integral_limit_rad_);
+          integral_rad[axis] = recoil::sdk::clamp(integral_rad[axis] + error_rad_s[axis] * dt_s, -integral_limit_rad_,
+                                                  integral_limit_rad_);
         previous_rate_rad_s[axis] = rate_rad_s[axis];
       }
       state[kPreviousRateValidOffset] = 1.0;

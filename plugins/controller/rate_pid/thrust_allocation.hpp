@@ -6,9 +6,12 @@
 //   2. else keep the collective and scale the yaw torque down as far as needed;
 //   3. else no yaw, and shift the collective to the nearest value at which the
 //      roll/pitch torque fits, then add back whatever yaw still fits;
-//   4. else (roll/pitch alone needs more than the thrust range) centre the
-//      collective and clip each rotor. Clipping is monotone, so the signs of
-//      the roll and pitch torques survive; their magnitudes are reduced.
+//   4. else (roll/pitch alone needs more than the thrust range) scale the
+//      roll/pitch torque down until it spans exactly [0, max] and centre the
+//      collective. Scaling, not clipping each rotor: clipping keeps the larger
+//      axis and can zero the smaller one (a big pitch demand would leave no
+//      roll at all); scaling keeps the direction of the torque, so both signs
+//      survive and neither axis starves.
 #pragma once
 
 #include <algorithm>
@@ -21,12 +24,12 @@ namespace recoil::plugins {
 struct ThrustAllocation {
   std::array<double, 4> rotor_thrust_n = {0, 0, 0, 0};
   double yaw_torque_fraction = 1.0;  // share of the commanded yaw torque delivered, [0, 1]
-  bool roll_pitch_clipped = false;   // step 4: roll/pitch torque not delivered in full
+  bool roll_pitch_reduced = false;   // step 4: roll/pitch torque not delivered in full
 };
 
 inline ThrustAllocation allocate_rotor_thrusts(const Mixer& mixer, const Wrench& wrench, double max_rotor_thrust_n) {
   const double collective_per_rotor_n = wrench.thrust_n / 4.0;
-  const std::array<double, 4> roll_pitch_n =
+  std::array<double, 4> roll_pitch_n =
       mixer.thrusts_from_wrench(Wrench{0.0, {wrench.torque_nm[0], wrench.torque_nm[1], 0.0}});
   const std::array<double, 4> yaw_n = mixer.thrusts_from_wrench(Wrench{0.0, {0.0, 0.0, wrench.torque_nm[2]}});
 
@@ -36,8 +39,7 @@ inline ThrustAllocation allocate_rotor_thrusts(const Mixer& mixer, const Wrench&
     return thrust_n;
   };
   const auto fits = [&](const std::array<double, 4>& thrust_n) {
-    return std::all_of(thrust_n.begin(), thrust_n.end(),
-                       [&](double f) { return f >= 0.0 && f <= max_rotor_thrust_n; });
+    return std::all_of(thrust_n.begin(), thrust_n.end(), [&](double f) { return f >= 0.0 && f <= max_rotor_thrust_n; });
   };
   // Largest yaw fraction in [0, 1] keeping every rotor in range, given that the
   // collective and roll/pitch parts alone fit.
@@ -59,20 +61,26 @@ inline ThrustAllocation allocate_rotor_thrusts(const Mixer& mixer, const Wrench&
     allocation.yaw_torque_fraction = largest_yaw_fraction(collective_per_rotor_n);
     allocation.rotor_thrust_n = compose(collective_per_rotor_n, allocation.yaw_torque_fraction);
   } else {
-    const auto [lowest_n, highest_n] = std::minmax_element(roll_pitch_n.begin(), roll_pitch_n.end());
-    const double collective_min_n = -*lowest_n;                     // lowest rotor at 0
-    const double collective_max_n = max_rotor_thrust_n - *highest_n;  // highest rotor at the maximum
+    const auto [lowest, highest] = std::minmax_element(roll_pitch_n.begin(), roll_pitch_n.end());
+    const double lowest_n = *lowest, highest_n = *highest;
+    const double collective_min_n = -lowest_n;                       // lowest rotor at 0
+    const double collective_max_n = max_rotor_thrust_n - highest_n;  // highest rotor at the maximum
     if (collective_min_n <= collective_max_n) {
       const double collective_n = std::clamp(collective_per_rotor_n, collective_min_n, collective_max_n);
       allocation.yaw_torque_fraction = largest_yaw_fraction(collective_n);
       allocation.rotor_thrust_n = compose(collective_n, allocation.yaw_torque_fraction);
     } else {
+      // Scaled, the roll/pitch part spans exactly max_rotor_thrust_n: the
+      // lowest rotor sits at 0 and the highest at the maximum.
+      const double roll_pitch_scale = max_rotor_thrust_n / (highest_n - lowest_n);
+      const double collective_n = -roll_pitch_scale * lowest_n;
+      for (double& f : roll_pitch_n) f *= roll_pitch_scale;
       allocation.yaw_torque_fraction = 0.0;
-      allocation.roll_pitch_clipped = true;
-      allocation.rotor_thrust_n = compose(0.5 * (collective_min_n + collective_max_n), 0.0);
+      allocation.roll_pitch_reduced = true;
+      allocation.rotor_thrust_n = compose(collective_n, 0.0);
     }
   }
-  // Clip: the real clipping of step 4, and rounding at the bounds otherwise.
+  // Only rounding at the bounds is left to remove.
   for (double& f : allocation.rotor_thrust_n) f = std::clamp(f, 0.0, max_rotor_thrust_n);
   return allocation;
 }

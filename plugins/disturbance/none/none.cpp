@@ -20,4 +20,5 @@ class NoDisturbance {
 
 }  // namespace
 
-RECOIL_PLUGIN_NO_CONFIG(NoDisturbance, RECOIL_KIND_DISTURBANCE, "none", "1.0.0", "no disturbance: zero force and torque", 0)
+RECOIL_PLUGIN_NO_CONFIG(NoDisturbance, RECOIL_KIND_DISTURBANCE, "none", "1.0.0",
+                        "no disturbance: zero force and torque", 0)

@@ -123,8 +123,8 @@ class RecoilImpulse {
       const double overlap_begin_s = std::max(begin_s, shot_start_s);
       const double overlap_end_s = std::min(end_s, shot_start_s + duration_s[shot]);
       if (overlap_end_s > overlap_begin_s)
-        impulse_n_s += shot_impulse(peak_n[shot], duration_s[shot], overlap_begin_s - shot_start_s,
-                                    overlap_end_s - shot_start_s);
+        impulse_n_s +=
+            shot_impulse(peak_n[shot], duration_s[shot], overlap_begin_s - shot_start_s, overlap_end_s - shot_start_s);
     }
     return impulse_n_s;
   }

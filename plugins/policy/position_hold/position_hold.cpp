@@ -109,8 +109,10 @@ class PositionHold {
         tilt_error_world = {r[0], r[3], r[6]};  // upside down: roll about body x
     }
     // Rᵀ v: the columns of R dotted with v.
-    const double tilt_error_body_x = r[0] * tilt_error_world[0] + r[3] * tilt_error_world[1] + r[6] * tilt_error_world[2];
-    const double tilt_error_body_y = r[1] * tilt_error_world[0] + r[4] * tilt_error_world[1] + r[7] * tilt_error_world[2];
+    const double tilt_error_body_x =
+        r[0] * tilt_error_world[0] + r[3] * tilt_error_world[1] + r[6] * tilt_error_world[2];
+    const double tilt_error_body_y =
+        r[1] * tilt_error_world[0] + r[4] * tilt_error_world[1] + r[7] * tilt_error_world[2];
     return {collective_thrust_n, {attitude_gain_per_s_ * tilt_error_body_x, attitude_gain_per_s_ * tilt_error_body_y}};
   }
 

@@ -42,4 +42,5 @@ class CountdownTrigger {
 
 }  // namespace
 
-RECOIL_PLUGIN(CountdownTrigger, RECOIL_KIND_TRIGGER, "countdown", "1.0.0", "falls linearly from level at fire to 0 at the expected shot", kKeys, 0)
+RECOIL_PLUGIN(CountdownTrigger, RECOIL_KIND_TRIGGER, "countdown", "1.0.0",
+              "falls linearly from level at fire to 0 at the expected shot", kKeys, 0)

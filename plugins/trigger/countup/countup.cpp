@@ -43,4 +43,5 @@ class CountupTrigger {
 
 }  // namespace
 
-RECOIL_PLUGIN(CountupTrigger, RECOIL_KIND_TRIGGER, "countup", "1.0.0", "rises linearly from 0 at fire towards level at the expected shot", kKeys, 0)
+RECOIL_PLUGIN(CountupTrigger, RECOIL_KIND_TRIGGER, "countup", "1.0.0",
+              "rises linearly from 0 at fire towards level at the expected shot", kKeys, 0)

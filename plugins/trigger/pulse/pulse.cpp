@@ -41,4 +41,5 @@ class PulseTrigger {
 
 }  // namespace
 
-RECOIL_PLUGIN(PulseTrigger, RECOIL_KIND_TRIGGER, "pulse", "1.0.0", "the paper's pulse: level while the warning window is open, else 0", kKeys, 0)
+RECOIL_PLUGIN(PulseTrigger, RECOIL_KIND_TRIGGER, "pulse", "1.0.0",
+              "the paper's pulse: level while the warning window is open, else 0", kKeys, 0)

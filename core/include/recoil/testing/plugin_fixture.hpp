@@ -172,7 +172,9 @@ class PluginFixture {
   uint32_t num_envs() const { return num_envs_; }
   uint32_t state_doubles_per_env() const { return plugin_->state_doubles_per_env; }
   double* state_of(uint32_t env) { return state.data() + static_cast<size_t>(plugin_->state_doubles_per_env) * env; }
-  float* observation_of(uint32_t env) { return observation.data() + static_cast<size_t>(setup_.observation_size) * env; }
+  float* observation_of(uint32_t env) {
+    return observation.data() + static_cast<size_t>(setup_.observation_size) * env;
+  }
 
   // --- host-owned buffers, one row per environment ---------------------------------
   std::vector<double> time_s, fire_time_s, expected_shot_time_s, shot_time_s;
@@ -355,10 +357,19 @@ class PluginFixture {
                 static_cast<Value>(nan));
     };
     switch (plugin_->kind) {
-      case RECOIL_KIND_DISTURBANCE: poison(force_body_n, 3); poison(torque_body_nm, 3); break;
-      case RECOIL_KIND_TRIGGER: poison(trigger, 1); break;
-      case RECOIL_KIND_CONTROLLER: poison(rotor_speed_cmd_rad_s, 4); break;
-      case RECOIL_KIND_POLICY: poison(action, setup_.action_size); break;
+      case RECOIL_KIND_DISTURBANCE:
+        poison(force_body_n, 3);
+        poison(torque_body_nm, 3);
+        break;
+      case RECOIL_KIND_TRIGGER:
+        poison(trigger, 1);
+        break;
+      case RECOIL_KIND_CONTROLLER:
+        poison(rotor_speed_cmd_rad_s, 4);
+        break;
+      case RECOIL_KIND_POLICY:
+        poison(action, setup_.action_size);
+        break;
     }
   }
 

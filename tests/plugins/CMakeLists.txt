@@ -1,0 +1,28 @@
+# Plugin tests: load the built plugin libraries through
+# recoil::testing::PluginFixture, no simulator involved.
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+if(NOT DEFINED RECOIL_PLUGIN_OUTPUT_DIR)
+  message(FATAL_ERROR "tests/plugins needs RECOIL_PLUGIN_OUTPUT_DIR (the folder the plugins are built into)")
+endif()
+
+add_executable(plugin_tests
+  closed_loop_test.cpp
+  disturbance_none_test.cpp
+  plugin_fixture_test.cpp
+  position_hold_test.cpp
+  rate_pid_test.cpp
+  recoil_impulse_test.cpp
+  trigger_test.cpp
+)
+target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk ${CMAKE_DL_LIBS})
+target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}")
+# Test executables stay out of build/bin, where only `recoil` belongs.
+set_target_properties(plugin_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# The tests dlopen these: build them first.
+add_dependencies(plugin_tests
+  disturbance_none disturbance_recoil_impulse
+  trigger_none trigger_pulse trigger_countdown trigger_countup
+  controller_rate_pid policy_position_hold)
+gtest_discover_tests(plugin_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
