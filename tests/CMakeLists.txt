@@ -1,0 +1,34 @@
+# The test suite: CTest + GoogleTest. Physics is checked against closed forms.
+#   physics/      BulletWorld, VecEnv and the mixer against closed-form results
+#   scenario/     scenario and plugin-configuration errors, --set overrides
+#   host/         plugin loading and misbehaving plugins
+#   integration/  rollout determinism and the `recoil` command end to end
+#   fixtures/     test-only plugins (built into their own folder) and scenarios
+#   plugins/      the first-party plugins' own tests
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# recoil_add_gtest(<target> SOURCES <files...> [LIBRARIES <libs...>])
+function(recoil_add_gtest target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE recoil_test_support ${ARG_LIBRARIES})
+  # Test executables stay out of build/bin, where only `recoil` belongs.
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # The plugins are loaded at run time, not linked: build them first.
+  add_dependencies(${target} recoil_test_fixtures recoil_plugins)
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30
+                       PROPERTIES TIMEOUT 60 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+endfunction()
+
+add_subdirectory(fixtures)
+add_subdirectory(physics)
+add_subdirectory(scenario)
+add_subdirectory(host)
+add_subdirectory(integration)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
+  add_subdirectory(plugins)
+endif()
+if(RECOIL_WITH_TORCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
+  add_subdirectory(learning)
+endif()

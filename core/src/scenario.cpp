@@ -51,14 +51,20 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
   }
 }
 
-PluginChoice read_plugin_slot(TableReader& root, const std::string& slot, const std::string& default_plugin,
-                              Diagnostics& diagnostics) {
+PluginChoice read_plugin_slot(TableReader& root, toml::table& document, const std::string& slot,
+                              const std::string& default_plugin, Diagnostics& diagnostics) {
   TableReader reader = root.child(slot);
   PluginChoice choice;
   choice.location = reader.location("plugin");
   choice.name_or_path = reader.text("plugin", default_plugin);
   if (choice.name_or_path.empty()) diagnostics.error(choice.location + ": must name a plugin");
-  if (const toml::table* config = reader.take_table("config")) choice.config = *config;
+  if (reader.take_table("config")) {
+    // A toml++ copy drops source positions: move the table out so messages
+    // about its keys keep their file:line, and leave a copy in the document.
+    toml::table& config = *document[slot]["config"].as_table();
+    choice.config = std::move(config);
+    config = choice.config;
+  }
   reader.finish();
   return choice;
 }
@@ -161,10 +167,10 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     w.max_error_m = r.number("max_error_m", w.max_error_m, Range::positive());
     r.finish();
   }
-  s.disturbance = read_plugin_slot(root, "disturbance", "recoil_impulse", diagnostics);
-  s.trigger = read_plugin_slot(root, "trigger", "pulse", diagnostics);
-  s.controller = read_plugin_slot(root, "controller", "rate_pid", diagnostics);
-  s.policy = read_plugin_slot(root, "policy", "position_hold", diagnostics);
+  s.disturbance = read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics);
+  s.trigger = read_plugin_slot(root, document, "trigger", "pulse", diagnostics);
+  s.controller = read_plugin_slot(root, document, "controller", "rate_pid", diagnostics);
+  s.policy = read_plugin_slot(root, document, "policy", "position_hold", diagnostics);
   {
     TableReader r = root.child("plugins");
     for (const auto& dir : r.text_list("search_path")) {

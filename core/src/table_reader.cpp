@@ -16,7 +16,9 @@ std::string format_number(double value) {
 std::string describe_range(Range range) {
   const bool has_min = std::isfinite(range.min);
   const bool has_max = std::isfinite(range.max);
-  if (has_min && has_max) return "must be in [" + format_number(range.min) + ", " + format_number(range.max) + "]";
+  if (has_min && has_max)
+    return std::string("must be in ") + (range.min_exclusive ? "(" : "[") + format_number(range.min) + ", " +
+           format_number(range.max) + "]";
   if (has_min) return std::string("must be ") + (range.min_exclusive ? "> " : ">= ") + format_number(range.min);
   return "must be <= " + format_number(range.max);
 }

@@ -134,7 +134,9 @@ typedef struct recoil_batch {
   uint32_t first_env;
   uint32_t observation_size;           /* floats per row of observation */
   double dt_s;                         /* length of the interval this call covers */
-  const double* time_s;                /* [1] episode time at the start of the interval */
+  const double* time_s;                /* [1] episode time at the start of the interval; for a
+                                          TRIGGER, the time after this step's physics, when the
+                                          policy observes o_t */
   const double* fire_time_s;           /* [1] operator presses fire; +inf: no shot */
   const double* expected_shot_time_s;  /* [1] fire + lead_time: what the warning announces */
   const double* shot_time_s;           /* [1] when the shot really lands: expected - delta */

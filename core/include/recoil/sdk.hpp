@@ -57,12 +57,19 @@ inline void write_error(recoil_error* error, const char* message) {
   error->message[sizeof(error->message) - 1] = '\0';
 }
 
-// Bridges a C++ class to the C function table.
-template <class Impl, const recoil_config_key* Keys, uint32_t KeyCount>
+// Bridges a C++ class to the C function table. Steps of disturbances,
+// triggers and controllers may run concurrently on disjoint ranges, so they
+// are called through a const pointer: a step() that mutates the instance
+// does not compile.
+template <class Impl, recoil_plugin_kind Kind, const recoil_config_key* Keys, uint32_t KeyCount>
 struct Adapter {
   static void* create(const recoil_config* config, const recoil_setup* setup, recoil_error* error) {
     try {
-      return new Impl(Config(*config, Keys, KeyCount), *setup);
+      if (!config || config->count != KeyCount) {
+      write_error(error, "host passed a configuration that does not match the declared keys");
+      return nullptr;
+    }
+    return new Impl(Config(*config, Keys, KeyCount), *setup);
     } catch (const std::exception& e) {
       write_error(error, e.what());
     } catch (...) {
@@ -85,7 +92,10 @@ struct Adapter {
   }
   static int step(void* instance, const recoil_batch* batch, recoil_error* error) {
     try {
-      static_cast<Impl*>(instance)->step(*batch);
+      if constexpr (Kind == RECOIL_KIND_POLICY)
+        static_cast<Impl*>(instance)->step(*batch);
+      else
+        static_cast<const Impl*>(instance)->step(*batch);
       return 0;
     } catch (const std::exception& e) {
       write_error(error, e.what());
@@ -115,7 +125,7 @@ inline double clamp(double value, double lo, double hi) { return value < lo ? lo
 #define RECOIL_PLUGIN_WITH_KEYS(IMPL, KIND, NAME, VERSION, SUMMARY, KEYS, KEY_COUNT, STATE_DOUBLES) \
   RECOIL_PLUGIN_EXPORT uint32_t recoil_plugin_abi_version(void) { return RECOIL_ABI_VERSION; }     \
   RECOIL_PLUGIN_EXPORT const recoil_plugin* recoil_plugin_entry(void) {                            \
-    using AdapterT = ::recoil::sdk::Adapter<IMPL, KEYS, KEY_COUNT>;                                \
+    using AdapterT = ::recoil::sdk::Adapter<IMPL, KIND, KEYS, KEY_COUNT>;                                \
     static const recoil_plugin descriptor = {                                                      \
         RECOIL_ABI_VERSION, sizeof(recoil_plugin), KIND,   NAME, VERSION,                          \
         SUMMARY,            KEYS,                  KEY_COUNT, STATE_DOUBLES, &AdapterT::create,    \
