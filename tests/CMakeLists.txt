@@ -32,3 +32,5 @@ endif()
 if(RECOIL_WITH_TORCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
   add_subdirectory(learning)
 endif()
+# The SDK from a plugin author's side: install, build outside the tree, load.
+add_subdirectory(sdk)

@@ -1,0 +1,110 @@
+// Plugins that misbehave at run time: throw in create / reset / step, or
+// return NaN. Each becomes a PluginError naming the plugin, carrying its
+// message; the host never continues on a failed call.
+#include <gtest/gtest.h>
+
+#include "recoil/core/vec_env.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using recoil::test::plugin_error;
+
+// Two threads, four environments: errors come back from worker threads too.
+recoil::Scenario scenario(const std::string& disturbance, const std::string& policy = "[policy]\nplugin = \"zero\"\n") {
+  return recoil::parse_scenario("[scenario]\nenvs = 4\nthreads = 2\n[timing]\nepisode_steps = 100\n"
+                                "[trigger]\nplugin = \"none\"\n[controller]\nplugin = \"hover_hold\"\n" +
+                                    disturbance + policy,
+                                "runtime.toml");
+}
+
+void run(recoil::VecEnv& env, int steps) {
+  env.reset_all();
+  for (int n = 0; n < steps; ++n) {
+    env.act();
+    env.step();
+  }
+}
+
+TEST(PluginRuntimeErrors, PluginThatThrowsInStepIsNamedWithItsMessage) {
+  auto registry = recoil::test::registry();
+  recoil::VecEnv env(scenario("[disturbance]\nplugin = \"throws\"\n[disturbance.config]\nthrow_at_s = 0.1\n"),
+                     registry);
+  int steps_done = 0;
+  const std::string m = plugin_error([&] {
+    env.reset_all();
+    for (; steps_done < 50; ++steps_done) {
+      env.act();
+      env.step();
+    }
+  });
+  EXPECT_CONTAINS(m, "disturbance plugin 'throws'");
+  EXPECT_CONTAINS(m, "step failed");
+  EXPECT_CONTAINS(m, "fixture failure in step() for env 0");  // the lowest chunk's error wins
+  EXPECT_EQ(steps_done, 10);                                  // it ran until t = 0.1 s, then stopped
+}
+
+TEST(PluginRuntimeErrors, PluginThatThrowsInCreateIsNamedWithItsMessage) {
+  auto registry = recoil::test::registry();
+  const std::string m = plugin_error([&] {
+    recoil::VecEnv env(scenario("[disturbance]\nplugin = \"throws\"\n[disturbance.config]\nwhere = \"create\"\n"),
+                       registry);
+  });
+  EXPECT_CONTAINS(m, "disturbance plugin 'throws'");
+  EXPECT_CONTAINS(m, "fixture failure in create()");
+}
+
+TEST(PluginRuntimeErrors, PluginThatThrowsInResetIsNamedWithItsMessage) {
+  auto registry = recoil::test::registry();
+  recoil::VecEnv env(scenario("[disturbance]\nplugin = \"throws\"\n[disturbance.config]\nwhere = \"reset\"\n"),
+                     registry);
+  const std::string m = plugin_error([&] { env.reset_all(); });
+  EXPECT_CONTAINS(m, "disturbance plugin 'throws'");
+  EXPECT_CONTAINS(m, "reset failed: fixture failure in reset()");
+}
+
+TEST(PluginRuntimeErrors, DisturbanceReturningNaNForceIsNamed) {
+  auto registry = recoil::test::registry();
+  recoil::VecEnv env(
+      scenario("[disturbance]\nplugin = \"nan_force\"\n[disturbance.config]\nnan_at_s = 0.05\nenv = 3\n"), registry);
+  const std::string m = plugin_error([&] { run(env, 20); });
+  EXPECT_CONTAINS(m, "disturbance plugin 'nan_force'");
+  EXPECT_CONTAINS(m, "non-finite force");
+  EXPECT_CONTAINS(m, "env 3");
+}
+
+TEST(PluginRuntimeErrors, PolicyReturningNaNActionIsNamed) {
+  auto registry = recoil::test::registry();
+  recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n",
+                              "[policy]\nplugin = \"nan\"\n[policy.config]\nnan_at_s = 0.03\nenv = 2\n"),
+                     registry);
+  const std::string m = plugin_error([&] { run(env, 20); });
+  EXPECT_CONTAINS(m, "policy plugin 'nan'");
+  EXPECT_CONTAINS(m, "non-finite action");
+  EXPECT_CONTAINS(m, "env 2");
+}
+
+TEST(PluginRuntimeErrors, NaNActionFromATrainerIsRefusedToo) {
+  // No policy plugin: the caller writes the actions (the trainer's path).
+  auto registry = recoil::test::registry();
+  recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n"), registry, /*load_policy=*/false);
+  EXPECT_FALSE(env.has_policy());
+  env.reset_all();
+  EXPECT_CONTAINS(plugin_error([&] { env.act(); }), "without a policy plugin");
+  env.buffers().action[3 * 1 + 0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_CONTAINS(plugin_error([&] { env.step(); }), "non-finite action for env 1");
+}
+
+TEST(PluginRuntimeErrors, EveryBadSlotIsReportedWhenTheEnvironmentIsBuilt) {
+  auto registry = recoil::test::registry();
+  const recoil::Scenario s = recoil::parse_scenario(
+      "[disturbance]\nplugin = \"wrong_abi\"\n[trigger]\nplugin = \"nope\"\n[controller]\nplugin = \"misfiled\"\n"
+      "[policy]\nplugin = \"zero\"\n",
+      "slots.toml");
+  const auto m = recoil::test::scenario_errors([&] { recoil::VecEnv env(s, registry); });
+  EXPECT_SOME_MESSAGE(m, "slots.toml:2: disturbance.plugin:", "disturbance_wrong_abi.so", "ABI");
+  EXPECT_SOME_MESSAGE(m, "slots.toml:4: trigger.plugin:", "no trigger plugin named 'nope'");
+  EXPECT_SOME_MESSAGE(m, "slots.toml:6: controller.plugin:", "no controller plugin named 'misfiled'");
+}
+
+}  // namespace

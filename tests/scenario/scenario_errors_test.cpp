@@ -1,0 +1,149 @@
+// parse_scenario / load_scenario: every bad input gives a one-line message
+// "file:line: key: what is wrong", checked by substring.
+#include <gtest/gtest.h>
+
+#include "recoil/core/scenario.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using recoil::test::parse_errors;
+
+TEST(ScenarioErrors, EmptyDocumentGivesTheDefaults) {
+  const recoil::Scenario s = recoil::parse_scenario("", "empty.toml");
+  EXPECT_DOUBLE_EQ(s.airframe.mass_kg, 3.1);
+  EXPECT_DOUBLE_EQ(s.timing.policy_dt_s, 0.01);
+  EXPECT_EQ(s.timing.episode_steps, 1000u);
+  EXPECT_EQ(s.disturbance.name_or_path, "recoil_impulse");
+  EXPECT_EQ(s.trigger.name_or_path, "pulse");
+  EXPECT_EQ(s.controller.name_or_path, "rate_pid");
+  EXPECT_EQ(s.policy.name_or_path, "position_hold");
+  EXPECT_EQ(s.observation_size(), 19u);
+}
+
+TEST(ScenarioErrors, MalformedTomlNamesFileLineAndSaysMalformedToml) {
+  const auto m = parse_errors("[scenario]\nname = \"x\"\nseed = = 3\n", "bad.toml");
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_SOME_MESSAGE(m, "bad.toml:3:", "malformed TOML");
+}
+
+TEST(ScenarioErrors, UnclosedTableHeaderIsMalformedToml) {
+  const auto m = parse_errors("[airframe\nmass_kg = 3\n", "bad.toml");
+  EXPECT_SOME_MESSAGE(m, "bad.toml:1:", "malformed TOML");
+}
+
+TEST(ScenarioErrors, UnknownKeySuggestsTheClosestKnownKey) {
+  const auto m = parse_errors("[airframe]\nmas_kg = 3.1\n");
+  EXPECT_SOME_MESSAGE(m, "t.toml:2: airframe.mas_kg: unknown key", "did you mean 'mass_kg'");
+}
+
+TEST(ScenarioErrors, UnknownKeyFarFromAnyKnownKeyHasNoSuggestion) {
+  const auto m = parse_errors("[timing]\nzzzzzzzzzz = 1\n");
+  EXPECT_SOME_MESSAGE(m, "t.toml:2: timing.zzzzzzzzzz: unknown key");
+  EXPECT_FALSE(recoil::test::any_contains(m, {"did you mean"})) << recoil::test::joined(m);
+}
+
+TEST(ScenarioErrors, UnknownSectionIsAnError) {
+  const auto m = parse_errors("[airfame]\nmass_kg = 3.1\n");
+  EXPECT_SOME_MESSAGE(m, "t.toml:1: airfame: unknown key", "did you mean 'airframe'");
+}
+
+TEST(ScenarioErrors, WrongTypeNamesTheExpectedAndTheGivenType) {
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmass_kg = \"heavy\"\n"), "t.toml:2: airframe.mass_kg:",
+                      "expected a number, got a string");
+  EXPECT_SOME_MESSAGE(parse_errors("[scenario]\nenvs = 2.5\n"), "t.toml:2: scenario.envs:",
+                      "expected an integer, got a number");
+  EXPECT_SOME_MESSAGE(parse_errors("[shot]\nenabled = 1\n"), "t.toml:2: shot.enabled:", "expected true or false");
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\ninertia_kg_m2 = [1, 2]\n"), "t.toml:2: airframe.inertia_kg_m2:",
+                      "expected an array of 3 numbers");
+  EXPECT_SOME_MESSAGE(parse_errors("airframe = 3\n"), "t.toml:1: airframe:", "expected a table");
+}
+
+TEST(ScenarioErrors, NegativeMassIsOutOfRange) {
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmass_kg = -3.1\n"), "t.toml:2: airframe.mass_kg:", "must be > 0",
+                      "got -3.1");
+}
+
+TEST(ScenarioErrors, NonPositivePolicyDtIsOutOfRange) {
+  for (const char* value : {"0.0", "-0.01", "0"}) {
+    const auto m = parse_errors(std::string("[timing]\npolicy_dt_s = ") + value + "\n");
+    EXPECT_SOME_MESSAGE(m, "t.toml:2: timing.policy_dt_s:", "got");
+  }
+}
+
+TEST(ScenarioErrors, RangeWithExclusiveMinimumSaysSoInTheMessage) {
+  // policy_dt_s = 0 is refused, so the message must not claim [0, 1] is allowed.
+  const auto m = parse_errors("[timing]\npolicy_dt_s = 0.0\n");
+  EXPECT_FALSE(recoil::test::any_contains(m, {"[0, 1]"})) << recoil::test::joined(m);
+  EXPECT_SOME_MESSAGE(m, "(0, 1]");
+}
+
+TEST(ScenarioErrors, MoreRotorSpeedThanPhysicalIsOutOfRange) {
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmax_rotor_speed_rad_s = 1e5\n"),
+                      "t.toml:2: airframe.max_rotor_speed_rad_s:", "got 100000");
+}
+
+TEST(ScenarioErrors, NonFiniteValuesAreOutOfRange) {
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmass_kg = nan\n"), "t.toml:2: airframe.mass_kg:", "got nan");
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmass_kg = inf\n"), "t.toml:2: airframe.mass_kg:");
+}
+
+TEST(ScenarioErrors, RotorsThatCannotLiftTheAirframeAreRefused) {
+  // 4 × 2.5e-5 × 300² = 9 N < 30.4 N weight.
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmax_rotor_speed_rad_s = 300.0\n"),
+                      "t.toml:2: airframe.max_rotor_speed_rad_s:", "cannot lift");
+  EXPECT_SOME_MESSAGE(parse_errors("[airframe]\nmass_kg = 7.0\n"), "airframe.max_rotor_speed_rad_s", "cannot lift");
+}
+
+TEST(ScenarioErrors, InconsistentShotTimingIsRefused) {
+  EXPECT_SOME_MESSAGE(parse_errors("[shot]\nfire_time_min_s = 5.0\nfire_time_max_s = 4.0\n"),
+                      "t.toml:3: shot.fire_time_max_s:", "fire_time_min_s");
+  EXPECT_SOME_MESSAGE(parse_errors("[shot]\nlead_time_s = 0.1\njitter_s = 0.2\n"), "t.toml:3: shot.jitter_s:");
+}
+
+TEST(ScenarioErrors, MissingPluginNameIsRefused) {
+  EXPECT_SOME_MESSAGE(parse_errors("[policy]\nplugin = \"\"\n"), "t.toml:2: policy.plugin:", "must name a plugin");
+  EXPECT_SOME_MESSAGE(parse_errors("[trigger]\nplugin = 3\n"), "t.toml:2: trigger.plugin:", "expected a string");
+  EXPECT_SOME_MESSAGE(parse_errors("[controller]\nplugin = \"rate_pid\"\nconfig = 5\n"), "t.toml:3: controller.config:",
+                      "expected a table");
+  EXPECT_SOME_MESSAGE(parse_errors("[controller]\nplugn = \"rate_pid\"\n"), "t.toml:2: controller.plugn: unknown key",
+                      "did you mean 'plugin'");
+}
+
+TEST(ScenarioErrors, EveryProblemIsReportedAtOnceOnePerLine) {
+  const auto m = parse_errors("[airframe]\nmass_kg = -1\nmas_kg = 2\n[timing]\npolicy_dt_s = 0\n");
+  EXPECT_GE(m.size(), 3u);
+  for (const auto& line : m) EXPECT_EQ(line.find('\n'), std::string::npos) << line;
+  EXPECT_SOME_MESSAGE(m, "t.toml:2: airframe.mass_kg");
+  EXPECT_SOME_MESSAGE(m, "t.toml:3: airframe.mas_kg");
+  EXPECT_SOME_MESSAGE(m, "t.toml:5: timing.policy_dt_s");
+}
+
+TEST(ScenarioErrors, LoadScenarioNamesTheFileAndLine) {
+  const std::string file = recoil::test::fixture_scenario("misspelt_key.toml");
+  const auto m = recoil::test::scenario_errors([&] { recoil::load_scenario(file); });
+  EXPECT_SOME_MESSAGE(m, file + ":5: airframe.mas_kg: unknown key", "did you mean 'mass_kg'");
+  const std::string malformed = recoil::test::fixture_scenario("malformed.toml");
+  EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { recoil::load_scenario(malformed); }), malformed + ":4:",
+                      "malformed TOML");
+}
+
+TEST(ScenarioErrors, LoadScenarioOfAMissingFileSaysSo) {
+  const auto m = recoil::test::scenario_errors([] { recoil::load_scenario("/nonexistent/dir/none.toml"); });
+  EXPECT_SOME_MESSAGE(m, "/nonexistent/dir/none.toml", "cannot open");
+}
+
+TEST(ScenarioErrors, TheShippedScenarioLoads) {
+  const recoil::Scenario s = recoil::load_scenario(recoil::test::source_path("scenarios/hover_one_shot.toml"));
+  EXPECT_EQ(s.name, "hover_one_shot");
+  EXPECT_EQ(s.disturbance.name_or_path, "recoil_impulse");
+  EXPECT_EQ(s.policy.name_or_path, "position_hold");
+}
+
+TEST(ScenarioErrors, SectionsOwnedByOtherCommandsAreKeptOpaque) {
+  const recoil::Scenario s = recoil::parse_scenario("[train]\nanything = 1\n[eval]\nepisodes = 8\n", "t.toml");
+  EXPECT_TRUE(s.document.contains("train"));
+  EXPECT_EQ(s.resolved["eval"]["episodes"].value<int64_t>(), 8);
+}
+
+}  // namespace
