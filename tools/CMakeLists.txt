@@ -4,5 +4,10 @@ add_executable(recoil
   recoil/bench_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
+if(RECOIL_WITH_TORCH)
+  target_sources(recoil PRIVATE recoil/train_command.cpp)
+  target_link_libraries(recoil PRIVATE recoil_learning)
+  target_compile_definitions(recoil PRIVATE RECOIL_WITH_TORCH=1)
+endif()
 add_dependencies(recoil recoil_plugins)
 install(TARGETS recoil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,7 +14,8 @@ cmake --build "$work/example" -j2 >/dev/null
 ctest --test-dir "$work/example" --output-on-failure
 
 plugin="$work/example/trigger_double_pulse.so"
-"$recoil" plugins --plugin-path "$work/example" | grep -q "trigger *double_pulse"
+listing=$("$recoil" plugins --plugin-path "$work/example")
+grep "trigger *double_pulse" <<<"$listing"
 "$recoil" validate "$source_dir/scenarios/hover_one_shot.toml" --set "trigger.plugin=$plugin"
 "$recoil" rollout "$source_dir/scenarios/hover_one_shot.toml" --out "$work/run" \
   --set "trigger.plugin=$plugin" --set scenario.envs=2

@@ -24,6 +24,14 @@ struct BenchArgs {
 };
 int bench(const BenchArgs& args);
 
+struct TrainArgs {
+  ScenarioArgs scenario;
+  std::string out_dir;
+  std::vector<uint64_t> seed;  // at most one: --seed N overrides [scenario] seed
+  bool resume = false;
+};
+int train(const TrainArgs& args);  // only in builds with RECOIL_WITH_TORCH
+
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
 

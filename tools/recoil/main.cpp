@@ -34,11 +34,25 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--threads", bench_args.threads, "Threads (0 = all cores)")->capture_default_str();
   bench_cmd->add_option("--set", bench_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
 
+#ifdef RECOIL_WITH_TORCH
+  TrainArgs train_args;
+  auto* train_cmd = app.add_subcommand(
+      "train", "Train a PPO policy: DIR/train_log.csv, checkpoint.pt, policy.pt (for the mlp plugin), scenario.toml");
+  train_cmd->add_option("file", train_args.scenario.file, "Training scenario TOML file")->required();
+  train_cmd->add_option("--out", train_args.out_dir, "Output folder")->required();
+  train_cmd->add_option("--seed", train_args.seed, "Seed (overrides [scenario] seed)")->expected(1);
+  train_cmd->add_flag("--resume", train_args.resume, "Continue from DIR/checkpoint.pt");
+  train_cmd->add_option("--set", train_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
+#endif
+
   CLI11_PARSE(app, argc, argv);
 
   if (*validate_cmd) return validate(validate_args);
   if (*plugins_cmd) return list_plugins(plugin_dirs);
   if (*rollout_cmd) return rollout(rollout_args, rollout_out);
   if (*bench_cmd) return bench(bench_args);
+#ifdef RECOIL_WITH_TORCH
+  if (*train_cmd) return train(train_args);
+#endif
   return 2;
 }
