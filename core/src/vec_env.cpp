@@ -322,12 +322,18 @@ void VecEnv::reset_all() {
 
 void VecEnv::act() {
   if (!policy_) throw PluginError("this environment was built without a policy plugin");
-  const recoil_batch batch = make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_);
-  policy_->instance->step(batch);
-  for (uint32_t i = 0; i < num_envs_ * RECOIL_ACTION_SIZE; ++i)
-    if (!std::isfinite(buffers_.action[i]))
-      throw PluginError(policy_->instance->label() + ": returned a non-finite action for env " +
-                        std::to_string(i / RECOIL_ACTION_SIZE));
+  auto run_policy = [this](uint32_t first, uint32_t count) {
+    const recoil_batch batch = make_batch(first, count, scenario_.timing.policy_dt_s, *policy_);
+    policy_->instance->step(batch);
+    for (uint32_t i = first * RECOIL_ACTION_SIZE; i < (first + count) * RECOIL_ACTION_SIZE; ++i)
+      if (!std::isfinite(buffers_.action[i]))
+        throw PluginError(policy_->instance->label() + ": returned a non-finite action for env " +
+                          std::to_string(i / RECOIL_ACTION_SIZE));
+  };
+  if (policy_->instance->descriptor().flags & RECOIL_FLAG_PARALLEL_POLICY)
+    pool_->run([&](uint32_t t) { run_policy(chunks_[t]->first, chunks_[t]->count); });
+  else
+    run_policy(0, num_envs_);
 }
 
 void VecEnv::step_chunk(Chunk& chunk) {

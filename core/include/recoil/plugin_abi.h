@@ -29,7 +29,8 @@
  *                on 2 and 4.
  *   POLICY       reads observation[observation_size], state
  *                writes action[3] in [-1, 1]: collective thrust, ω_ref x, ω_ref y
- *                Called once per policy step with the whole batch, on one thread.
+ *                Called once per policy step with the whole batch, on one thread,
+ *                or on disjoint ranges concurrently if it sets RECOIL_FLAG_PARALLEL_POLICY.
  *
  * Observation (float, per environment): frames of RECOIL_OBS_FRAME_SIZE = 19
  * values, frame 0 the newest, then the H previous steps (observation_size =
@@ -170,6 +171,7 @@ typedef struct recoil_plugin {
   const recoil_config_key* config_keys;
   uint32_t config_key_count;
   uint32_t state_doubles_per_env;      /* host allocates this many doubles per env */
+  uint32_t flags;                      /* RECOIL_FLAG_* bits */
 
   /* Check the configuration against the setup and build an instance. Return
    * NULL and fill *error on bad settings (name the key). */
@@ -181,6 +183,11 @@ typedef struct recoil_plugin {
                recoil_error* error);
   int (*step)(void* instance, const recoil_batch* batch, recoil_error* error);
 } recoil_plugin;
+
+/* A POLICY whose step() may, like the other kinds, run concurrently on
+ * disjoint ranges of environments (a per-environment controller). Without
+ * it a policy gets one call with every environment, on one thread. */
+#define RECOIL_FLAG_PARALLEL_POLICY 1u
 
 typedef uint32_t (*recoil_plugin_abi_version_fn)(void);
 typedef const recoil_plugin* (*recoil_plugin_entry_fn)(void);

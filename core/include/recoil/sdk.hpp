@@ -57,6 +57,21 @@ inline void write_error(recoil_error* error, const char* message) {
   error->message[sizeof(error->message) - 1] = '\0';
 }
 
+// A class opts into descriptor flags with `static constexpr uint32_t kFlags = ...;`.
+template <class Impl>
+constexpr uint32_t flags_of() {
+  if constexpr (requires { Impl::kFlags; })
+    return Impl::kFlags;
+  else
+    return 0u;
+}
+
+// A parallel policy's step() is called through a const pointer too.
+template <class Impl, recoil_plugin_kind Kind>
+constexpr bool steps_concurrently() {
+  return Kind != RECOIL_KIND_POLICY || (flags_of<Impl>() & RECOIL_FLAG_PARALLEL_POLICY) != 0;
+}
+
 // Bridges a C++ class to the C function table. Steps of disturbances,
 // triggers and controllers may run concurrently on disjoint ranges, so they
 // are called through a const pointer: a step() that mutates the instance
@@ -92,10 +107,10 @@ struct Adapter {
   }
   static int step(void* instance, const recoil_batch* batch, recoil_error* error) {
     try {
-      if constexpr (Kind == RECOIL_KIND_POLICY)
-        static_cast<Impl*>(instance)->step(*batch);
-      else
+      if constexpr (steps_concurrently<Impl, Kind>())
         static_cast<const Impl*>(instance)->step(*batch);
+      else
+        static_cast<Impl*>(instance)->step(*batch);
       return 0;
     } catch (const std::exception& e) {
       write_error(error, e.what());
@@ -128,7 +143,7 @@ inline double clamp(double value, double lo, double hi) { return value < lo ? lo
     using AdapterT = ::recoil::sdk::Adapter<IMPL, KIND, KEYS, KEY_COUNT>;                                \
     static const recoil_plugin descriptor = {                                                      \
         RECOIL_ABI_VERSION, sizeof(recoil_plugin), KIND,   NAME, VERSION,                          \
-        SUMMARY,            KEYS,                  KEY_COUNT, STATE_DOUBLES, &AdapterT::create,    \
-        &AdapterT::destroy, &AdapterT::reset,      &AdapterT::step};                               \
+        SUMMARY,            KEYS,                  KEY_COUNT, STATE_DOUBLES, ::recoil::sdk::flags_of<IMPL>(), \
+        &AdapterT::create,  &AdapterT::destroy,    &AdapterT::reset, &AdapterT::step};             \
     return &descriptor;                                                                            \
   }

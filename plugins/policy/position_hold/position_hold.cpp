@@ -49,6 +49,9 @@ constexpr uint32_t kAttitudeOffset = 6;  // R, row-major, body to world
 
 class PositionHold {
  public:
+  // Per-environment arithmetic with no state: safe to run on disjoint ranges at once.
+  static constexpr uint32_t kFlags = RECOIL_FLAG_PARALLEL_POLICY;
+
   PositionHold(const recoil::sdk::Config& config, const recoil_setup& setup)
       : position_gain_per_s2_{checked("position_gain_per_s2", config), checked("position_gain_per_s2", config),
                               checked("position_gain_z_per_s2", config)},
