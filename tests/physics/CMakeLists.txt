@@ -1,4 +1,5 @@
 recoil_add_gtest(recoil_physics_tests SOURCES
+  vec_env_episode_test.cpp
   bullet_world_test.cpp
   mixer_test.cpp
   vec_env_physics_test.cpp

@@ -1,0 +1,169 @@
+// Episodes of the vector environment: the first-order rotor lag against its
+// closed form, the reward of SPEC §4 computed by hand, termination beyond
+// e_m with the crash penalty, the time limit with its final observation, and
+// the automatic reset that follows. Test-only plugins as in vec_env_physics_test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "recoil/core/vec_env.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using recoil::EpisodeEnd;
+using recoil::VecEnv;
+
+recoil::Scenario scenario(const std::string& extra) {
+  return recoil::parse_scenario(
+      "[scenario]\nenvs = 3\nthreads = 1\n[trigger]\nplugin = \"none\"\n[policy]\nplugin = \"zero\"\n"
+      "[disturbance]\nplugin = \"none\"\n" +
+          extra,
+      "vec_env_episode.toml");
+}
+
+TEST(VecEnvEpisode, RotorLagFollowsTheFirstOrderClosedForm) {
+  // Rotors start at Ω_h; the controller holds 1.2 Ω_h. With time constant τ
+  // and the command held, Ω(t) = Ω_c + (Ω_h − Ω_c) exp(−t/τ) exactly at every sub-step.
+  const double tau_s = 0.05;
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[airframe]\nrotor_time_constant_s = 0.05\n[timing]\nphysics_substeps = 4\n"
+                      "[controller]\nplugin = \"hover_hold\"\n[controller.config]\nspeed_scale = 1.2\n"
+                      "[reward]\nmax_error_m = 1000.0\n"),
+             registry);
+  env.reset_all();
+  const double hover = env.scenario().airframe.hover_rotor_speed_rad_s();
+  const double command = 1.2 * hover;
+  for (int k = 1; k <= 20; ++k) {
+    env.act();
+    env.step();
+    const double t = 0.01 * k;
+    const double expected = command + (hover - command) * std::exp(-t / tau_s);
+    for (int r = 0; r < 4; ++r) EXPECT_NEAR(env.buffers().rotor_speed_rad_s[r], expected, 1e-9 * hover) << "t = " << t;
+  }
+}
+
+TEST(VecEnvEpisode, IdealRotorsReachTheCommandAtOnce) {
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[controller.config]\nspeed_scale = 1.2\n"
+                      "[reward]\nmax_error_m = 1000.0\n"),
+             registry);
+  env.reset_all();
+  env.act();
+  env.step();
+  EXPECT_DOUBLE_EQ(env.buffers().rotor_speed_rad_s[0], 1.2 * env.scenario().airframe.hover_rotor_speed_rad_s());
+}
+
+TEST(VecEnvEpisode, RewardIsTheSquaredProductOfPerAxisTermsMinusEffort) {
+  // Random initial offsets; hovering rotors, zero action: r = (Π_j max(0, 1 − α|e_j|))².
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[initial]\nposition_m = [1.5, 0.5, 0.8]\n"
+                      "[reward]\nalpha_per_m = 0.9\nmax_error_m = 100.0\n"),
+             registry);
+  env.reset_all();
+  env.act();
+  env.step();
+  const auto& b = env.buffers();
+  for (uint32_t e = 0; e < env.num_envs(); ++e) {
+    double product = 1;
+    for (int k = 0; k < 3; ++k) product *= std::max(0.0, 1.0 - 0.9 * std::abs(b.position_m[3 * e + k]));
+    EXPECT_NEAR(b.reward[e], product * product, 1e-6) << "env " << e;
+  }
+}
+
+TEST(VecEnvEpisode, EffortTermIsKuTimesSquaredNormOfTheAction) {
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[reward]\neffort_weight = 0.3\nmax_error_m = 100.0\n"),
+             registry);
+  env.reset_all();
+  auto& b = env.buffers();
+  for (uint32_t e = 0; e < env.num_envs(); ++e) {
+    b.action[3 * e + 0] = 0.5f;
+    b.action[3 * e + 1] = -0.2f;
+    b.action[3 * e + 2] = 2.0f;  // clamped to 1
+  }
+  env.step();
+  // At the set point with no offset r_e = 1 (to float precision of the position after one step).
+  EXPECT_NEAR(b.reward[0], 1.0 - 0.3 * (0.25 + 0.04 + 1.0), 1e-6);
+}
+
+TEST(VecEnvEpisode, LeavingTheErrorBallEndsTheEpisodeWithTheCrashPenaltyAndResets) {
+  // Rotors off: free fall, z_n = −g dt² n(n+1)/2 (semi-implicit Euler). With
+  // e_m = 0.5 m the episode ends at the first n with |z_n| >= 0.5.
+  const double g = 9.81, dt = 0.01, e_m = 0.5;
+  int expected_steps = 1;
+  while (g * dt * dt * expected_steps * (expected_steps + 1) / 2 < e_m) ++expected_steps;
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[controller.config]\nspeed_scale = 0.0\n"
+                      "[reward]\nmax_error_m = 0.5\ncrash_penalty = 77.0\n"),
+             registry);
+  env.reset_all();
+  for (int k = 1; k < expected_steps; ++k) {
+    env.act();
+    env.step();
+    ASSERT_TRUE(env.ended_episodes().empty()) << "ended early at step " << k;
+  }
+  env.act();
+  env.step();
+  ASSERT_EQ(env.ended_episodes().size(), env.num_envs());
+  const auto& ended = env.ended_episodes()[0];
+  EXPECT_EQ(ended.end, EpisodeEnd::crashed);
+  EXPECT_EQ(ended.steps, static_cast<uint32_t>(expected_steps));
+  const auto& b = env.buffers();
+  EXPECT_FLOAT_EQ(b.reward[0], -77.0f);
+  EXPECT_EQ(b.ended[0], EpisodeEnd::crashed);
+  // The final observation holds the state that crossed the boundary; the
+  // environment itself has restarted at the set point.
+  EXPECT_NEAR(b.final_observation[2], -g * dt * dt * expected_steps * (expected_steps + 1) / 2, 1e-6);  // observations are float
+  EXPECT_EQ(b.step_in_episode[0], 0u);
+  EXPECT_EQ(b.episode_index[0], 1u);
+  EXPECT_EQ(b.time_s[0], 0.0);
+  EXPECT_EQ(b.position_m[2], 0.0);
+  EXPECT_EQ(b.observation[2], 0.0f);
+}
+
+TEST(VecEnvEpisode, TimeLimitEndsTheEpisodeAfterEpisodeStepsAndKeepsTheLastObservation) {
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[timing]\nepisode_steps = 7\n"
+                      "[initial]\nposition_m = [0.3, 0.3, 0.3]\n[reward]\nmax_error_m = 100.0\n"),
+             registry);
+  env.reset_all();
+  float x_before_last_step = 0;
+  for (int k = 1; k <= 7; ++k) {
+    x_before_last_step = env.buffers().observation[0];
+    env.act();
+    env.step();
+    if (k < 7) {
+      ASSERT_TRUE(env.ended_episodes().empty());
+    }
+  }
+  ASSERT_EQ(env.ended_episodes().size(), env.num_envs());
+  EXPECT_EQ(env.ended_episodes()[0].end, EpisodeEnd::time_limit);
+  EXPECT_EQ(env.ended_episodes()[0].steps, 7u);
+  // Hovering with thrust = weight and no rate: x does not move.
+  EXPECT_FLOAT_EQ(env.buffers().final_observation[0], x_before_last_step);
+  // Each environment draws a new initial state from its own stream.
+  EXPECT_NE(env.buffers().observation[0], x_before_last_step);
+}
+
+TEST(VecEnvEpisode, HistoryFramesShiftByOneStepAndStartFilledWithTheFirstFrame) {
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario("[controller]\nplugin = \"hover_hold\"\n[controller.config]\nspeed_scale = 0.0\n"
+                      "[observation]\nhistory_steps = 2\n[reward]\nmax_error_m = 100.0\n"),
+             registry);
+  ASSERT_EQ(env.observation_size(), 57u);
+  env.reset_all();
+  const auto& obs = env.buffers().observation;
+  for (int f = 0; f < 3; ++f) EXPECT_EQ(obs[19 * f + 5], 0.0f);  // v_z of every frame at rest
+  env.act();
+  env.step();
+  const float vz1 = obs[5];
+  env.act();
+  env.step();
+  EXPECT_FLOAT_EQ(obs[5], static_cast<float>(-9.81 * 0.02));  // newest: after two steps of free fall
+  EXPECT_EQ(obs[19 + 5], vz1);                                 // one step older
+  EXPECT_EQ(obs[38 + 5], 0.0f);                                // two steps older: the start
+}
+
+}  // namespace
