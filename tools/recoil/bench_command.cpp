@@ -66,11 +66,27 @@ struct PlainIntegrator {
   }
 };
 
+RigidBodyState env_state(const VecEnv& env, uint32_t e) {
+  const EnvBuffers& b = env.buffers();
+  RigidBodyState s;
+  for (int k = 0; k < 3; ++k) s.position_m[k] = b.position_m[3 * e + k];
+  for (int k = 0; k < 3; ++k) s.velocity_m_s[k] = b.velocity_m_s[3 * e + k];
+  for (int k = 0; k < 4; ++k) s.attitude_wxyz[k] = b.attitude_wxyz[4 * e + k];
+  for (int k = 0; k < 3; ++k) s.body_rate_rad_s[k] = b.body_rate_rad_s[3 * e + k];
+  return s;
+}
+
 }  // namespace
 
 int bench(const BenchArgs& args) {
   try {
-    std::vector<std::string> overrides = args.scenario.overrides;
+    // Without a file: the defaults with training-like initial states, so the
+    // airframes tilt and turn as they do in training, not just hang level.
+    std::vector<std::string> overrides;
+    if (args.scenario.file.empty())
+      overrides = {"initial.position_m=[0.5, 0.5, 0.5]", "initial.velocity_m_s=[0.5, 0.5, 0.5]",
+                   "initial.attitude_rad=[0.3, 0.3, 0.3]", "initial.body_rate_rad_s=[0.5, 0.5, 0.5]"};
+    overrides.insert(overrides.end(), args.scenario.overrides.begin(), args.scenario.overrides.end());
     overrides.push_back("scenario.envs=" + std::to_string(args.envs));
     overrides.push_back("scenario.threads=" + std::to_string(args.threads));
     const Scenario scenario = args.scenario.file.empty() ? parse_scenario("", "<defaults>", overrides)
@@ -99,7 +115,9 @@ int bench(const BenchArgs& args) {
     for (auto [first, count] : ranges.chunks) {
       worlds.push_back(std::make_unique<BulletWorld>(count, scenario.airframe.mass_kg, scenario.airframe.inertia_kg_m2,
                                                      scenario.airframe.gravity_m_s2));
-      for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), RigidBodyState{});
+      // The same bodies in the same states as the stack's (tilted, turning),
+      // so Bullet takes the same integration paths in both measurements.
+      for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), env_state(env, first + i));
     }
     const double weight_n = scenario.airframe.mass_kg * scenario.airframe.gravity_m_s2;
     const double raw_bullet = median_rate(env_steps, [&] {
@@ -114,6 +132,11 @@ int bench(const BenchArgs& args) {
     });
 
     PlainIntegrator plain(n);
+    for (uint32_t i = 0; i < n; ++i) {
+      const RigidBodyState s = env_state(env, i);
+      plain.q[i] = Eigen::Quaterniond(s.attitude_wxyz[0], s.attitude_wxyz[1], s.attitude_wxyz[2], s.attitude_wxyz[3]);
+      plain.w[i] = Eigen::Vector3d(s.body_rate_rad_s[0], s.body_rate_rad_s[1], s.body_rate_rad_s[2]);
+    }
     const double plain_rate = median_rate(env_steps, [&] {
       for (unsigned k = 0; k < args.steps; ++k)
         pool.run([&](uint32_t t) {
