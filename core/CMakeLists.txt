@@ -12,6 +12,7 @@ add_library(recoil_core STATIC
   src/airframe.cpp
   src/bullet_world.cpp
   src/diagnostics.cpp
+  src/evaluation.cpp
   src/output_file.cpp
   src/plugin_instance.cpp
   src/plugin_library.cpp

@@ -10,6 +10,7 @@ packages=(
   libbullet-dev libeigen3-dev libboost-dev libboost-filesystem-dev
   libtomlplusplus-dev libcli11-dev libgtest-dev
   libtorch-dev libopenblas0-openmp
+  gnuplot-nox
 )
 missing=()
 for p in "${packages[@]}"; do

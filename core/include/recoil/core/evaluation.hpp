@@ -1,0 +1,77 @@
+// The evaluation protocol of SPEC §5 and its metrics.
+//
+// Every policy flies the same episodes: one environment per episode, the
+// same scenario and seed, so the same initial states, fire times, δ and shot
+// forces (the streams of docs/scenarios.md do not depend on the policy).
+// Metrics per episode, over its policy steps k = 0 … M−1:
+//   p_j        = sqrt(mean_k e_j(k)²), the true RMSE per axis (the paper's
+//                printed formula sums square roots: a typo)
+//   p_norm     = |(p_x, p_y, p_z)|
+//   effort     = Σ_k |u(k)|, u the normalised action in [−1, 1]³
+//   peak_m     = max_k |e_p(k)| after the shot
+//   recovery_s = time from the shot until |e_p| is back within the band for good
+//   pitch_at_shot_deg = pitch just before the shot lands (positive: nose down,
+//                thrust tilted towards +x, against the recoil along −x)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "recoil/core/scenario.hpp"
+#include "recoil/core/vec_env.hpp"
+
+namespace recoil {
+
+// What one episode's metrics are computed from.
+struct EpisodeTrace {
+  double dt_s = 0.01;
+  std::vector<std::array<double, 3>> position_m;  // e_p at the start of each step
+  std::vector<std::array<double, 3>> action;      // normalised action of each step
+  std::vector<double> pitch_rad;                  // at the start of each step
+  std::vector<double> trigger;                    // o_t the policy saw at each step
+  double fire_time_s = 0, shot_time_s = 0;        // +inf: no shot
+  double impulse_body_x_n_s = 0;                  // Σ fd_x dt: the shot as delivered
+  bool crashed = false;                           // ended beyond e_m before the time limit
+};
+
+struct EpisodeMetrics {
+  double p_x = 0, p_y = 0, p_z = 0, p_norm = 0;
+  double effort = 0;
+  double peak_m = 0;
+  double recovery_s = 0;  // +inf if it never settled
+  double pitch_at_shot_deg = 0;
+  uint32_t steps = 0;
+  bool crashed = false;
+};
+
+EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double recovery_band_m = 0.1);
+
+struct Spread {
+  double mean = 0, std = 0;  // std: sample standard deviation (n − 1); 0 for one value
+};
+Spread spread(const std::vector<double>& values);
+
+// A policy to evaluate: a name for tables and how to load it.
+struct PolicySpec {
+  std::string name;
+  std::vector<std::string> overrides;  // applied to the scenario: the policy slot
+};
+// "NAME=path/policy.pt" (mlp plugin), "NAME=plugin:position_hold[,key=value...]"
+// (a policy plugin by name, with config keys) or "NAME=path/policy_x.so".
+PolicySpec parse_policy_spec(const std::string& text);
+
+struct PolicyEvaluation {
+  std::string name;
+  std::vector<EpisodeMetrics> episodes;
+  std::vector<EpisodeTrace> traces;
+  std::string timeseries_csv;  // rows with the rollout columns, policy name first
+};
+
+// Flies `episodes` episodes of `scenario` with the policy. The scenario's
+// episode count, environment count and thread count are set here.
+PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
+                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* registry = nullptr);
+
+}  // namespace recoil

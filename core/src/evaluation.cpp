@@ -1,0 +1,170 @@
+#include "recoil/core/evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+#include "recoil/core/rollout.hpp"
+
+namespace recoil {
+
+EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
+  EpisodeMetrics m;
+  const size_t n = trace.position_m.size();
+  m.steps = static_cast<uint32_t>(n);
+  m.crashed = trace.crashed;
+  if (n == 0) return m;
+  double sum_sq[3] = {0, 0, 0};
+  for (const auto& e : trace.position_m)
+    for (int j = 0; j < 3; ++j) sum_sq[j] += e[j] * e[j];
+  m.p_x = std::sqrt(sum_sq[0] / n);
+  m.p_y = std::sqrt(sum_sq[1] / n);
+  m.p_z = std::sqrt(sum_sq[2] / n);
+  m.p_norm = std::sqrt(m.p_x * m.p_x + m.p_y * m.p_y + m.p_z * m.p_z);
+  for (const auto& u : trace.action) m.effort += std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+
+  // Steps from the one whose interval contains the shot on.
+  const size_t shot_step = std::isfinite(trace.shot_time_s)
+                               ? std::min(n, static_cast<size_t>(std::floor(trace.shot_time_s / trace.dt_s + 1e-9)))
+                               : n;
+  size_t last_outside = shot_step;  // none yet
+  bool any_outside = false;
+  for (size_t k = shot_step; k < n; ++k) {
+    const auto& e = trace.position_m[k];
+    const double distance = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    m.peak_m = std::max(m.peak_m, distance);
+    if (distance > band_m) {
+      last_outside = k;
+      any_outside = true;
+    }
+  }
+  if (shot_step >= n) {
+    m.recovery_s = 0;
+  } else if (!any_outside) {
+    m.recovery_s = 0;
+  } else if (last_outside + 1 >= n || trace.crashed) {
+    m.recovery_s = std::numeric_limits<double>::infinity();
+  } else {
+    m.recovery_s = (last_outside + 1) * trace.dt_s - trace.shot_time_s;
+  }
+  if (shot_step < n && shot_step < trace.pitch_rad.size())
+    m.pitch_at_shot_deg = trace.pitch_rad[shot_step] * 180.0 / M_PI;
+  return m;
+}
+
+Spread spread(const std::vector<double>& values) {
+  Spread s;
+  if (values.empty()) return s;
+  for (double v : values) s.mean += v / values.size();
+  if (values.size() > 1) {
+    double sq = 0;
+    for (double v : values) sq += (v - s.mean) * (v - s.mean);
+    s.std = std::sqrt(sq / (values.size() - 1));
+  }
+  return s;
+}
+
+PolicySpec parse_policy_spec(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("--policy " + text + ": expected NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so");
+  PolicySpec spec;
+  spec.name = text.substr(0, eq);
+  const std::string what = text.substr(eq + 1);
+  auto quoted = [](const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+      if (c == '"' || c == '\\') out += '\\';
+      out += c;
+    }
+    return out + "\"";
+  };
+  if (what.rfind("plugin:", 0) == 0) {
+    // plugin:<name>[,key=value...]: the keys go to the plugin's config table.
+    std::stringstream parts(what.substr(7));
+    std::string part;
+    std::getline(parts, part, ',');
+    spec.overrides = {"policy.plugin=" + quoted(part)};
+    while (std::getline(parts, part, ',')) spec.overrides.push_back("policy.config." + part);
+  } else if (what.ends_with(".so")) {
+    spec.overrides = {"policy.plugin=" + quoted(std::filesystem::absolute(what).string())};
+  } else {
+    if (!std::filesystem::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
+    spec.overrides = {"policy.plugin=\"mlp\"", "policy.config.file=" + quoted(std::filesystem::absolute(what).string())};
+  }
+  return spec;
+}
+
+PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
+                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* shared_registry) {
+  std::vector<std::string> all = overrides;
+  all.insert(all.end(), policy.overrides.begin(), policy.overrides.end());
+  all.push_back("scenario.envs=" + std::to_string(episodes));
+  all.push_back("scenario.episodes=1");
+  const Scenario scenario = load_scenario(scenario_file, all);
+  PluginRegistry local_registry(scenario.plugin_search_path);
+  PluginRegistry& registry = shared_registry ? *shared_registry : local_registry;
+  VecEnv env(scenario, registry, true);
+
+  PolicyEvaluation result;
+  result.name = policy.name;
+  result.traces.resize(episodes);
+  for (uint32_t e = 0; e < episodes; ++e) result.traces[e].dt_s = scenario.timing.policy_dt_s;
+  TimeseriesRecorder recorder(env);
+  std::string rows;
+  env.reset_all();
+  const EnvBuffers& b = env.buffers();
+  for (uint32_t e = 0; e < episodes; ++e) {
+    result.traces[e].fire_time_s = b.fire_time_s[e];
+    result.traces[e].shot_time_s = b.shot_time_s[e];
+  }
+  std::vector<uint8_t> done(episodes, 0);
+  uint32_t remaining = episodes;
+  while (remaining > 0) {
+    env.act();
+    recorder.before_step(env, 1);
+    for (uint32_t e = 0; e < episodes; ++e) {
+      if (done[e]) continue;
+      EpisodeTrace& t = result.traces[e];
+      t.position_m.push_back({b.position_m[3 * e], b.position_m[3 * e + 1], b.position_m[3 * e + 2]});
+      const float* a = &b.action[3 * e];
+      t.action.push_back({std::clamp(a[0], -1.f, 1.f) * 1.0, std::clamp(a[1], -1.f, 1.f) * 1.0,
+                          std::clamp(a[2], -1.f, 1.f) * 1.0});
+      const double* q = &b.attitude_wxyz[4 * e];
+      // Pitch of a ZYX (yaw-pitch-roll) decomposition: asin(−R₂₀).
+      const double r20 = 2.0 * (q[1] * q[3] - q[0] * q[2]);
+      t.pitch_rad.push_back(std::asin(std::clamp(-r20, -1.0, 1.0)));
+      t.trigger.push_back(b.trigger[e]);
+    }
+    env.step();
+    std::string step_rows;
+    recorder.after_step(env, step_rows);
+    // Prefix every row with the policy name.
+    size_t start = 0;
+    while (start < step_rows.size()) {
+      const size_t end = step_rows.find('\n', start);
+      rows += policy.name;
+      rows += ',';
+      rows.append(step_rows, start, end - start + 1);
+      start = end + 1;
+    }
+    for (uint32_t e = 0; e < episodes; ++e)
+      if (!done[e]) result.traces[e].impulse_body_x_n_s += b.step_force_body_n[3 * e] * scenario.timing.policy_dt_s;
+    for (const EpisodeSummary& ended : env.ended_episodes()) {
+      if (ended.episode != 0 || done[ended.env]) continue;
+      done[ended.env] = 1;
+      --remaining;
+      result.traces[ended.env].crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
+    }
+  }
+  for (const EpisodeTrace& t : result.traces) result.episodes.push_back(episode_metrics(t));
+  result.timeseries_csv = std::move(rows);
+  return result;
+}
+
+}  // namespace recoil

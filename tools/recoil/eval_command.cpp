@@ -1,0 +1,173 @@
+// `recoil eval`: the paper's evaluation protocol (SPEC §5) for several
+// policies on the same episodes; tables, per-episode metrics, trajectories,
+// a report beside the paper's Table II, and the figures.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "commands.hpp"
+#include "plots.hpp"
+#include "recoil/core/evaluation.hpp"
+#include "recoil/core/output_file.hpp"
+#include "recoil/core/rollout.hpp"
+
+namespace recoil::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PaperRow {
+  double p_x, p_y, p_z, p_norm, effort;
+};
+// Table II of the paper (H = 0, T_t = 0.5 s).
+const std::map<std::string, PaperRow> kPaperTable2 = {
+    {"Nominal", {0.827, 0.315, 0.219, 0.912, 148}},
+    {"I-Policy", {0.278, 0.161, 0.122, 0.344, 238}},
+    {"IT-Policy", {0.106, 0.173, 0.101, 0.227, 148}},
+};
+
+std::string fmt(double v, int precision = 3) {
+  if (std::isinf(v)) return "inf";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", precision, v);
+  return buffer;
+}
+
+std::string pm(const Spread& s, int precision = 3) { return fmt(s.mean, precision) + " ± " + fmt(s.std, precision); }
+
+template <class F>
+Spread over(const PolicyEvaluation& run, F field) {
+  std::vector<double> values;
+  for (const auto& m : run.episodes) values.push_back(field(m));
+  return spread(values);
+}
+
+std::string default_out_dir(const std::string& prefix) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "runs/" + prefix + "-" + stamp;
+}
+
+}  // namespace
+
+int eval(const EvalArgs& args) {
+  try {
+    if (args.policies.empty()) throw std::invalid_argument("give at least one --policy NAME=PATH");
+    const std::string out_dir = args.out_dir.empty() ? default_out_dir("eval") : args.out_dir;
+    std::vector<PolicySpec> specs;
+    for (const auto& text : args.policies) specs.push_back(parse_policy_spec(text));
+    const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
+    PluginRegistry registry(scenario.plugin_search_path);
+
+    std::vector<PolicyEvaluation> runs;
+    for (const auto& spec : specs) {
+      const auto start = std::chrono::steady_clock::now();
+      runs.push_back(evaluate_policy(args.scenario.file, args.scenario.overrides, spec, args.episodes, &registry));
+      std::fprintf(stderr, "eval: %s, %u episodes, %.1f s\n", spec.name.c_str(), args.episodes,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    fs::create_directories(out_dir);
+
+    OutputFile metrics(out_dir + "/metrics.csv");
+    metrics.stream() << "policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,"
+                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,crashed\n";
+    OutputFile episodes(out_dir + "/episodes.csv");
+    episodes.stream() << "policy,episode,p_x,p_y,p_z,p_norm,effort,peak_m,recovery_s,pitch_at_shot_deg,fire_time_s,"
+                         "shot_time_s,impulse_body_x_n_s,steps,crashed\n";
+    OutputFile timeseries(out_dir + "/timeseries.csv");
+    timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
+
+    std::ostringstream table;
+    table << "| policy | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) |\n"
+          << "|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& run : runs) {
+      const Spread px = over(run, [](auto& m) { return m.p_x; }), py = over(run, [](auto& m) { return m.p_y; }),
+                   pz = over(run, [](auto& m) { return m.p_z; }), pn = over(run, [](auto& m) { return m.p_norm; }),
+                   effort = over(run, [](auto& m) { return m.effort; }), peak = over(run, [](auto& m) { return m.peak_m; }),
+                   recovery = over(run, [](auto& m) { return m.recovery_s; }),
+                   pitch = over(run, [](auto& m) { return m.pitch_at_shot_deg; });
+      int crashed = 0;
+      for (const auto& m : run.episodes) crashed += m.crashed;
+      metrics.stream() << run.name << ',' << run.episodes.size();
+      for (const Spread& s : {px, py, pz, pn, effort, peak, recovery, pitch}) metrics.stream() << ',' << s.mean << ',' << s.std;
+      metrics.stream() << ',' << crashed << '\n';
+      table << "| " << run.name << " | " << pm(px) << " | " << pm(py) << " | " << pm(pz) << " | " << pm(pn) << " | "
+            << pm(effort, 0) << " | " << pm(peak, 2) << " | " << pm(recovery, 2) << " | " << pm(pitch, 1) << " |\n";
+      for (size_t e = 0; e < run.episodes.size(); ++e) {
+        const auto& m = run.episodes[e];
+        const auto& t = run.traces[e];
+        episodes.stream() << run.name << ',' << e << ',' << m.p_x << ',' << m.p_y << ',' << m.p_z << ',' << m.p_norm << ','
+                          << m.effort << ',' << m.peak_m << ',' << m.recovery_s << ',' << m.pitch_at_shot_deg << ','
+                          << t.fire_time_s << ',' << t.shot_time_s << ',' << t.impulse_body_x_n_s << ',' << m.steps << ','
+                          << (m.crashed ? 1 : 0) << '\n';
+      }
+      timeseries.stream() << run.timeseries_csv;
+    }
+
+    std::vector<TrainingCurve> curves;
+    for (const auto& text : args.train_logs) {
+      const auto eq = text.find('=');
+      if (eq == std::string::npos) throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
+      curves.push_back({text.substr(0, eq), text.substr(eq + 1)});
+    }
+    std::vector<std::string> plots;
+    if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
+
+    OutputFile report(out_dir + "/report.md");
+    std::ostream& r = report.stream();
+    r << "# Evaluation: " << scenario.name << "\n\n"
+      << "`recoil eval " << args.scenario.file;
+    for (const auto& o : args.scenario.overrides) r << " --set " << o;
+    for (const auto& p : args.policies) r << " --policy " << p;
+    r << " --episodes " << args.episodes << "`\n\n"
+      << args.episodes << " episodes, the same for every policy (same initial states, fire times, δ and shot forces; "
+      << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
+      << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
+      << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m; pitch > 0 tilts the thrust towards +x, "
+      << "against the recoil.\n\n"
+      << table.str() << "\n";
+    bool any_paper = false;
+    for (const auto& run : runs) any_paper |= kPaperTable2.count(run.name) > 0;
+    if (any_paper) {
+      r << "## Beside the paper's Table II\n\n| policy | p_x | p_y | p_z | ‖p‖ | Σ_u |\n|---|---|---|---|---|---|\n";
+      for (const auto& run : runs) {
+        auto it = kPaperTable2.find(run.name);
+        if (it == kPaperTable2.end()) continue;
+        const PaperRow& p = it->second;
+        r << "| " << run.name << " (paper) | " << fmt(p.p_x) << " | " << fmt(p.p_y) << " | " << fmt(p.p_z) << " | "
+          << fmt(p.p_norm) << " | " << fmt(p.effort, 0) << " |\n";
+        r << "| " << run.name << " (recoil) | " << fmt(over(run, [](auto& m) { return m.p_x; }).mean) << " | "
+          << fmt(over(run, [](auto& m) { return m.p_y; }).mean) << " | " << fmt(over(run, [](auto& m) { return m.p_z; }).mean)
+          << " | " << fmt(over(run, [](auto& m) { return m.p_norm; }).mean) << " | "
+          << fmt(over(run, [](auto& m) { return m.effort; }).mean, 0) << " |\n";
+      }
+      r << "\nThe absolute numbers are not expected to match: the paper gives neither the impulse duration "
+           "(ours: 10 ms rectangular), nor the reward constants, nor its controller gains, and it trains with "
+           "rl_games on a GPU with 10 seeds. What should hold is the ordering (IT-Policy best on p_x, Nominal "
+           "worst), the size of the gain and the IT-Policy's pre-tilt before the shot (pitch at shot).\n\n";
+    }
+    if (!plots.empty()) {
+      r << "## Figures\n\n";
+      for (const auto& p : plots) r << "![" << fs::path(p).stem().string() << "](" << fs::path(p).filename().string() << ")\n\n";
+    }
+    metrics.commit();
+    episodes.commit();
+    timeseries.commit();
+    report.commit();
+    std::printf("%s\n", table.str().c_str());
+    std::printf("results in %s\n", out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("eval", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli

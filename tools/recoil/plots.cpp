@@ -1,0 +1,199 @@
+#include "plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace recoil::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kColours[] = {"#1b5e9e", "#d1495b", "#2e933c", "#8e44ad", "#e08e0b", "#444444"};
+
+std::string colour(size_t i) { return kColours[i % (sizeof(kColours) / sizeof(kColours[0]))]; }
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+// Marks the warning window (shaded) and the shot (red dashed line) on the next plot.
+std::string event_marks(double fire_s, double expected_s, double shot_s) {
+  std::ostringstream g;
+  g << "unset object; unset arrow\n";
+  if (std::isfinite(fire_s)) {
+    g << "set object 1 rect from " << fire_s << ", graph 0 to " << expected_s
+      << ", graph 1 behind fc rgb '#fbe9b7' fs solid 1.0 noborder\n";
+    g << "set arrow 1 from " << shot_s << ", graph 0 to " << shot_s << ", graph 1 nohead lc rgb '#c0392b' dt 2 lw 1.5\n";
+  }
+  return g.str();
+}
+
+}  // namespace
+
+std::vector<std::string> write_evaluation_plots(const std::string& out_dir, const std::vector<PolicyEvaluation>& runs,
+                                                const Scenario& scenario, const std::vector<TrainingCurve>& curves,
+                                                uint32_t episode) {
+  if (runs.empty()) return {};
+  const fs::path dir(out_dir);
+  const fs::path data_dir = dir / "plot_data";
+  fs::create_directories(data_dir);
+  const EpisodeTrace& reference = runs[0].traces.at(episode);
+  const double fire_s = reference.fire_time_s;
+  const double expected_s = fire_s + scenario.shot.lead_time_s;
+  const double shot_s = reference.shot_time_s;
+  const double dt = reference.dt_s;
+  const double thrust_scale = scenario.action.max_collective_thrust_n;
+  const double rate_scale = scenario.action.max_body_rate_rad_s;
+
+  // One data file per policy: t ex ey ez f_a w_rx w_ry pitch_deg trigger
+  std::vector<std::string> data_files;
+  for (const auto& run : runs) {
+    const EpisodeTrace& t = run.traces.at(episode);
+    const fs::path file = data_dir / (run.name + ".dat");
+    std::ofstream out(file);
+    out << "# t_s e_x_m e_y_m e_z_m f_a_n w_ref_x_rad_s w_ref_y_rad_s pitch_deg trigger\n";
+    for (size_t k = 0; k < t.position_m.size(); ++k)
+      out << k * dt << ' ' << t.position_m[k][0] << ' ' << t.position_m[k][1] << ' ' << t.position_m[k][2] << ' '
+          << t.action[k][0] * thrust_scale << ' ' << t.action[k][1] * rate_scale << ' ' << t.action[k][2] * rate_scale
+          << ' ' << t.pitch_rad[k] * 180.0 / M_PI << ' ' << t.trigger[k] << '\n';
+    data_files.push_back(file.string());
+  }
+
+  std::ostringstream g;
+  g << "set terminal pngcairo size 1200,900 font 'Sans,11' linewidth 1.5\n"
+    << "set grid lc rgb '#dddddd'\nset key top right box opaque\nset lmargin 12\n";
+  const double t_end = reference.position_m.size() * dt;
+  // Zoom on the shot: from 1 s before the warning to 4 s after the shot.
+  const double t0 = std::isfinite(fire_s) ? std::max(0.0, fire_s - 1.0) : 0.0;
+  const double t1 = std::isfinite(shot_s) ? std::min(t_end, shot_s + 4.0) : t_end;
+  // Column values of every policy inside the zoom, for a y-range that shows
+  // at least ±min_half_range (so numerical noise is not blown up to full height).
+  auto value = [&](const EpisodeTrace& t, size_t k, int column) {
+    switch (column) {
+      case 2: case 3: case 4: return t.position_m[k][column - 2];
+      case 5: return t.action[k][0] * thrust_scale;
+      case 6: case 7: return t.action[k][column - 5] * rate_scale;
+      default: return t.pitch_rad[k] * 180.0 / M_PI;
+    }
+  };
+  auto panel_plot = [&](int column, const std::string& ylabel, double min_half_range) {
+    double lo = -min_half_range, hi = min_half_range;
+    for (const auto& run : runs) {
+      const EpisodeTrace& t = run.traces.at(episode);
+      for (size_t k = 0; k < t.position_m.size(); ++k) {
+        if (k * dt < t0 || k * dt > t1) continue;
+        lo = std::min(lo, value(t, k, column));
+        hi = std::max(hi, value(t, k, column));
+      }
+    }
+    const double pad = 0.05 * (hi - lo);
+    g << "set yrange [" << lo - pad << ":" << hi + pad << "]\nset ylabel " << quoted(ylabel) << "\n"
+      << event_marks(fire_s, expected_s, shot_s) << "plot ";
+    for (size_t i = 0; i < runs.size(); ++i)
+      g << (i ? ", " : "") << quoted(data_files[i]) << " using 1:" << column << " with lines lw 2 lc rgb '"
+        << colour(i) << "' title " << quoted(runs[i].name);
+    g << "\n";
+  };
+
+  const std::string position_png = (dir / "position_error.png").string();
+  g << "set output " << quoted(position_png) << "\nset xrange [" << t0 << ":" << t1 << "]\n"
+    << "set multiplot layout 3,1 title 'Position error, episode " << episode
+    << " (shaded: warning o_t on; red dashed: shot lands)'\n";
+  panel_plot(2, "e_x (m)", 0.05);
+  panel_plot(3, "e_y (m)", 0.05);
+  g << "set xlabel 'time (s)'\n";
+  panel_plot(4, "e_z (m)", 0.05);
+  g << "unset multiplot\nunset xlabel\n";
+
+  const std::string actions_png = (dir / "actions.png").string();
+  g << "set output " << quoted(actions_png) << "\n"
+    << "set multiplot layout 4,1 title 'Actions and attitude, episode " << episode << "'\n";
+  panel_plot(5, "f_a (N, no gravity)", 1.0);
+  panel_plot(6, "ω_{ref,x} (rad/s)", 0.1);
+  panel_plot(7, "ω_{ref,y} (rad/s)", 0.1);
+  g << "set xlabel 'time (s)'\n";
+  panel_plot(8, "pitch (deg)", 1.0);
+  g << "unset multiplot\nunset xlabel\nset xrange [*:*]\nset yrange [*:*]\n";
+
+  // Side views (x–z) at four moments, as the paper's snapshot strip.
+  const size_t n = reference.position_m.size();
+  auto step_at = [&](double time_s) { return std::min(n - 1, static_cast<size_t>(std::max(0.0, std::floor(time_s / dt + 1e-9)))); };
+  size_t peak_step = std::isfinite(shot_s) ? step_at(shot_s) : 0;
+  double peak = -1;
+  for (const auto& run : runs)
+    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; k < n; ++k) {
+      const auto& e = run.traces.at(episode).position_m[k];
+      const double d = std::hypot(e[0], e[2]);
+      if (d > peak) {
+        peak = d;
+        peak_step = k;
+      }
+    }
+  struct Moment {
+    std::string label;
+    size_t step;
+  };
+  std::vector<Moment> moments;
+  if (std::isfinite(shot_s)) {
+    moments = {{"(a) warning on", step_at(fire_s) + 1},
+               {"(b) just before the shot", step_at(shot_s)},
+               {"(c) largest deviation", peak_step},
+               {"(d) settling, shot + 2 s", step_at(shot_s + 2.0)}};
+  } else {
+    moments = {{"start", 0}, {"t = 2 s", step_at(2.0)}, {"t = 5 s", step_at(5.0)}, {"end", n - 1}};
+  }
+  const double arm_m = scenario.airframe.arm_length_m;
+  const std::string snapshots_png = (dir / "snapshots.png").string();
+  g << "set output " << quoted(snapshots_png) << "\nset terminal pngcairo size 1600,520 font 'Sans,11'\n"
+    << "set multiplot layout 1," << moments.size()
+    << " title 'Side view (x right, z up) at key moments; arrows: thrust axis; +: set point'\n"
+    << "set size ratio -1\nset xrange [-2.2:1.2]\nset yrange [-1.2:1.2]\nset xlabel 'x (m)'\nset ylabel 'z (m)'\n"
+    << "unset object; unset arrow\nset key bottom left\nset lmargin\n";
+  for (const auto& moment : moments) {
+    g << "set title " << quoted(moment.label + ", t = " + std::to_string(moment.step * dt).substr(0, 5) + " s") << "\n";
+    g << "plot '-' with points pt 1 ps 3 lc rgb 'black' notitle";
+    for (size_t i = 0; i < runs.size(); ++i)
+      g << ", '-' with lines lw 4 lc rgb '" << colour(i) << "' title " << quoted(runs[i].name) << ", '-' with vectors head filled lw 2 lc rgb '"
+        << colour(i) << "' notitle";
+    g << "\n0 0\ne\n";
+    for (const auto& run : runs) {
+      const EpisodeTrace& t = run.traces.at(episode);
+      const size_t k = std::min(moment.step, t.position_m.size() - 1);
+      const double x = t.position_m[k][0], z = t.position_m[k][2], pitch = t.pitch_rad[k];
+      // Body x in the x–z plane is (cos θ, −sin θ); body z is (sin θ, cos θ).
+      g << x - arm_m * std::cos(pitch) << ' ' << z + arm_m * std::sin(pitch) << '\n'
+        << x + arm_m * std::cos(pitch) << ' ' << z - arm_m * std::sin(pitch) << "\ne\n";
+      g << x << ' ' << z << ' ' << 0.35 * std::sin(pitch) << ' ' << 0.35 * std::cos(pitch) << "\ne\n";
+    }
+  }
+  g << "unset multiplot\n";
+
+  std::vector<std::string> made = {position_png, actions_png, snapshots_png};
+  if (!curves.empty()) {
+    const std::string curves_png = (dir / "training_curves.png").string();
+    g << "reset\nset terminal pngcairo size 1000,600 font 'Sans,11' linewidth 1.5\nset output " << quoted(curves_png)
+      << "\nset datafile separator ','\nset grid lc rgb '#dddddd'\nset key bottom right box opaque\n"
+      << "set xlabel 'training samples'\nset ylabel 'mean episode return'\nset title 'Training: mean return'\nplot ";
+    for (size_t i = 0; i < curves.size(); ++i)
+      g << (i ? ", " : "") << quoted(curves[i].train_log_csv)
+        << " using (column('samples')):(column('mean_return')) with lines lw 2 lc rgb '" << colour(i) << "' title "
+        << quoted(curves[i].name);
+    g << "\n";
+    made.push_back(curves_png);
+  }
+
+  const fs::path script = data_dir / "plots.gp";
+  std::ofstream(script) << g.str();
+  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted((data_dir / "gnuplot.log").string());
+  if (std::system(command.c_str()) != 0)
+    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + (data_dir / "gnuplot.log").string() + ")");
+  for (const auto& file : made)
+    if (!fs::exists(file) || fs::file_size(file) == 0) throw std::runtime_error("plot not written: " + file);
+  return made;
+}
+
+}  // namespace recoil::cli
