@@ -2,6 +2,8 @@ add_executable(recoil
   recoil/main.cpp
   recoil/scenario_commands.cpp
   recoil/bench_command.cpp
+  recoil/eval_command.cpp
+  recoil/plots.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)

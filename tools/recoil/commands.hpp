@@ -32,6 +32,16 @@ struct TrainArgs {
 };
 int train(const TrainArgs& args);  // only in builds with RECOIL_WITH_TORCH
 
+struct EvalArgs {
+  ScenarioArgs scenario;
+  std::vector<std::string> policies;    // NAME=path/policy.pt | NAME=plugin:<name> | NAME=path.so
+  std::vector<std::string> train_logs;  // NAME=path/train_log.csv, for the training-curve figure
+  unsigned episodes = 8;
+  std::string out_dir;                  // empty: runs/eval-<time>
+  bool no_plots = false;
+};
+int eval(const EvalArgs& args);
+
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
 

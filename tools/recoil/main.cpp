@@ -45,12 +45,24 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--set", train_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
 #endif
 
+  EvalArgs eval_args;
+  auto* eval_cmd = app.add_subcommand("eval", "The paper's evaluation protocol: every policy on the same episodes");
+  eval_cmd->add_option("file", eval_args.scenario.file, "Scenario TOML file")->required();
+  eval_cmd->add_option("--policy", eval_args.policies, "NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so")
+      ->required();
+  eval_cmd->add_option("--episodes", eval_args.episodes, "Episodes per policy")->capture_default_str();
+  eval_cmd->add_option("--out", eval_args.out_dir, "Output folder (default runs/eval-<time>)");
+  eval_cmd->add_option("--train-log", eval_args.train_logs, "NAME=train_log.csv for the training-curve figure");
+  eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures");
+  eval_cmd->add_option("--set", eval_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
+
   CLI11_PARSE(app, argc, argv);
 
   if (*validate_cmd) return validate(validate_args);
   if (*plugins_cmd) return list_plugins(plugin_dirs);
   if (*rollout_cmd) return rollout(rollout_args, rollout_out);
   if (*bench_cmd) return bench(bench_args);
+  if (*eval_cmd) return eval(eval_args);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
 #endif
