@@ -1,0 +1,7 @@
+recoil_add_gtest(recoil_evaluation_tests SOURCES
+  episode_metrics_test.cpp
+  shared_episodes_test.cpp)
+add_test(NAME EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_command_writes_results.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
+set_tests_properties(EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly PROPERTIES TIMEOUT 120)

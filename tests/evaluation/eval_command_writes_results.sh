@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# `recoil eval` end to end: tables, per-episode rows, trajectories, report, and non-empty figures.
+set -euo pipefail
+recoil=$1 scenario=$2
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+"$recoil" eval "$scenario" --policy stiff=plugin:position_hold \
+  --policy soft=plugin:position_hold,position_gain_per_s2=0.8 --episodes 3 --out "$out/eval" >/dev/null
+head -1 "$out/eval/metrics.csv" | grep -q '^policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std'
+test "$(wc -l < "$out/eval/metrics.csv")" -eq 3
+test "$(wc -l < "$out/eval/episodes.csv")" -eq 7
+head -1 "$out/eval/timeseries.csv" | grep -q '^policy,env,episode,step,t,px'
+grep -q '^| stiff |' "$out/eval/report.md"
+for png in position_error actions snapshots; do
+  test -s "$out/eval/$png.png"
+  # a real PNG, not an empty canvas: well over the few hundred bytes of a blank image
+  test "$(head -c 8 "$out/eval/$png.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+  test "$(stat -c %s "$out/eval/$png.png")" -gt 10000
+done
+# Same command twice: identical numbers.
+"$recoil" eval "$scenario" --policy stiff=plugin:position_hold \
+  --policy soft=plugin:position_hold,position_gain_per_s2=0.8 --episodes 3 --out "$out/again" --no-plots >/dev/null
+cmp "$out/eval/metrics.csv" "$out/again/metrics.csv"
+cmp "$out/eval/timeseries.csv" "$out/again/timeseries.csv"
+echo "eval command: ok"
