@@ -4,6 +4,7 @@ add_executable(recoil
   recoil/bench_command.cpp
   recoil/eval_command.cpp
   recoil/plots.cpp
+  recoil/run_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)

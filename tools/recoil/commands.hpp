@@ -42,6 +42,9 @@ struct EvalArgs {
 };
 int eval(const EvalArgs& args);
 
+// The main job: evaluate the policies of the scenario's [eval] section.
+int run(const ScenarioArgs& args, const std::string& out_dir);
+
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
 

@@ -56,6 +56,14 @@ int main(int argc, char** argv) {
   eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures");
   eval_cmd->add_option("--set", eval_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
 
+  ScenarioArgs run_args{"scenarios/paper.toml", {}};
+  std::string run_out;
+  auto* run_cmd = app.add_subcommand(
+      "run", "The main job: evaluate the shipped policies under the paper's protocol; table and figures in runs/");
+  run_cmd->add_option("file", run_args.file, "Scenario with an [eval] section")->capture_default_str();
+  run_cmd->add_option("--out", run_out, "Output folder (default runs/<scenario>-<time>)");
+  run_cmd->add_option("--set", run_args.overrides, "Override a key: dotted.key=value")->take_all();
+
   CLI11_PARSE(app, argc, argv);
 
   if (*validate_cmd) return validate(validate_args);
@@ -63,6 +71,7 @@ int main(int argc, char** argv) {
   if (*rollout_cmd) return rollout(rollout_args, rollout_out);
   if (*bench_cmd) return bench(bench_args);
   if (*eval_cmd) return eval(eval_args);
+  if (*run_cmd) return run(run_args, run_out);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
 #endif
