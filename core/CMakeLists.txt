@@ -18,6 +18,7 @@ add_library(recoil_core STATIC
   src/plugin_library.cpp
   src/rollout.cpp
   src/scenario.cpp
+  src/sweep.cpp
   src/table_reader.cpp
   src/thread_pool.cpp
   src/vec_env.cpp

@@ -5,6 +5,7 @@ add_executable(recoil
   recoil/eval_command.cpp
   recoil/plots.cpp
   recoil/run_command.cpp
+  recoil/sweep_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)

@@ -45,6 +45,17 @@ int eval(const EvalArgs& args);
 // The main job: evaluate the policies of the scenario's [eval] section.
 int run(const ScenarioArgs& args, const std::string& out_dir);
 
+struct SweepArgs {
+  std::string file;
+  std::string out_dir;   // empty: runs/<sweep name>
+  std::string shard;     // "I/N"
+  unsigned parallel = 0; // 0: the sweep file's value
+  bool emit_slurm = false;
+  bool dry_run = false;
+};
+int sweep(const SweepArgs& args);
+int report(const std::string& sweep_dir);
+
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
 

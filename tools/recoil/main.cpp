@@ -64,6 +64,19 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run_out, "Output folder (default runs/<scenario>-<time>)");
   run_cmd->add_option("--set", run_args.overrides, "Override a key: dotted.key=value")->take_all();
 
+  SweepArgs sweep_args;
+  auto* sweep_cmd = app.add_subcommand("sweep", "Train and evaluate a grid of jobs (kind × seed, H × T_t × seed)");
+  sweep_cmd->add_option("file", sweep_args.file, "Sweep TOML file")->required();
+  sweep_cmd->add_option("--out", sweep_args.out_dir, "Sweep folder (default runs/<name>)");
+  sweep_cmd->add_option("--shard", sweep_args.shard, "Run share I of N (I/N): job index % N == I");
+  sweep_cmd->add_option("--parallel", sweep_args.parallel, "Processes at once (default: the sweep file's)");
+  sweep_cmd->add_flag("--emit-slurm", sweep_args.emit_slurm, "Write DIR/sweep.sbatch, one array task per job");
+  sweep_cmd->add_flag("--dry-run", sweep_args.dry_run, "List the commands of the jobs still to run");
+
+  std::string report_dir;
+  auto* report_cmd = app.add_subcommand("report", "Tables (mean ± std over seeds) of a finished sweep");
+  report_cmd->add_option("dir", report_dir, "Sweep folder")->required();
+
   CLI11_PARSE(app, argc, argv);
 
   if (*validate_cmd) return validate(validate_args);
@@ -72,6 +85,8 @@ int main(int argc, char** argv) {
   if (*bench_cmd) return bench(bench_args);
   if (*eval_cmd) return eval(eval_args);
   if (*run_cmd) return run(run_args, run_out);
+  if (*sweep_cmd) return sweep(sweep_args);
+  if (*report_cmd) return report(report_dir);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
 #endif

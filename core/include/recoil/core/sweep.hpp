@@ -1,0 +1,59 @@
+// A sweep: a grid of training runs (policy kind × seed, or H × T_t × seed),
+// each trained and then evaluated under the paper's protocol, as independent
+// jobs that can run as local processes or as a cluster job array.
+//
+//   [sweep]
+//   name = "table3"
+//   train_scenario = "../train_it_policy.toml"  # unless an axis has key = "scenario"
+//   eval_scenario = "../paper.toml"
+//   episodes = 8
+//   parallel = 2            # local processes at once
+//   threads_per_job = 1
+//   [[sweep.axis]]
+//   key = "shot.lead_time_s"              # any scenario key, "scenario" or "seed"
+//   values = [0.1, 0.5, 1.0, 2.0]
+//   labels = ["0.1", "0.5", "1.0", "2.0"] # optional, for tables and folder names
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace recoil {
+
+struct SweepAxis {
+  std::string key;
+  std::vector<std::string> values;  // TOML text of each value ("0.5", "\"a.toml\"")
+  std::vector<std::string> labels;  // shown in tables and folder names
+  bool labels_given = false;        // else folder names say key=value
+};
+
+struct SweepJob {
+  uint32_t index = 0;
+  std::string id;                                   // "IT-Policy_seed3", "H10_Tt0.5_seed2": its folder name
+  std::vector<std::pair<std::string, std::string>> labels;  // axis key → label
+  std::string train_scenario;                       // absolute path
+  uint64_t seed = 1;
+  std::vector<std::string> overrides;               // --set key=value for train and eval
+};
+
+struct Sweep {
+  std::string file, base_dir, name;
+  std::string train_scenario, eval_scenario;  // absolute
+  uint32_t episodes = 8, parallel = 2, threads_per_job = 1;
+  std::vector<SweepAxis> axes;
+};
+
+// Reads a sweep file; errors name file, line and key (ScenarioError).
+Sweep load_sweep(const std::string& file);
+// Every combination of the axes' values, the first axis varying slowest.
+std::vector<SweepJob> expand_sweep(const Sweep& sweep);
+// The jobs of shard `index` of `count` (job.index % count == index).
+std::vector<SweepJob> shard(const std::vector<SweepJob>& jobs, uint32_t index, uint32_t count);
+// "I/N" → (I, N); throws std::invalid_argument on anything else.
+std::pair<uint32_t, uint32_t> parse_shard(const std::string& text);
+
+// A job is done when its folder holds DONE (written last, after its evaluation).
+bool job_done(const std::string& sweep_dir, const SweepJob& job);
+
+}  // namespace recoil

@@ -1,0 +1,164 @@
+#include "recoil/core/sweep.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/table_reader.hpp"
+
+namespace recoil {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string value_text(const toml::node& node) {
+  std::ostringstream out;
+  if (const auto* s = node.as_string()) return s->get();
+  if (const auto* i = node.as_integer()) out << i->get();
+  else if (const auto* f = node.as_floating_point()) out << f->get();
+  else if (const auto* b = node.as_boolean()) out << (b->get() ? "true" : "false");
+  return out.str();
+}
+
+std::string folder_safe(std::string text) {
+  for (char& c : text)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_')) c = '_';
+  return text;
+}
+
+std::string absolute_near(const std::string& base_dir, const std::string& path) {
+  return (fs::path(path).is_relative() ? fs::path(base_dir) / path : fs::path(path)).lexically_normal().string();
+}
+
+}  // namespace
+
+Sweep load_sweep(const std::string& file) {
+  toml::table document;
+  try {
+    document = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
+                         std::string(e.description())});
+  }
+  Diagnostics diagnostics;
+  toml::table resolved;
+  Sweep sweep;
+  sweep.file = file;
+  sweep.base_dir = fs::absolute(file).parent_path().string();
+  TableReader root(&document, "", file, diagnostics, resolved);
+  TableReader r = root.child("sweep");
+  sweep.name = r.text("name", fs::path(file).stem().string());
+  const std::string train = r.text("train_scenario", "");
+  const std::string eval = r.text("eval_scenario", "");
+  sweep.episodes = static_cast<uint32_t>(r.integer("episodes", 8, Range::between(1, 10000)));
+  sweep.parallel = static_cast<uint32_t>(r.integer("parallel", 2, Range::between(1, 256)));
+  sweep.threads_per_job = static_cast<uint32_t>(r.integer("threads_per_job", 1, Range::between(0, 256)));
+  r.accept("axis");
+  r.finish();
+  root.finish();
+  if (eval.empty()) diagnostics.error(r.location("eval_scenario") + ": required: the scenario every policy is evaluated on");
+  sweep.eval_scenario = absolute_near(sweep.base_dir, eval);
+  if (!train.empty()) sweep.train_scenario = absolute_near(sweep.base_dir, train);
+
+  const toml::table* section = document["sweep"].as_table();
+  const toml::array* axes = section ? section->get_as<toml::array>("axis") : nullptr;
+  bool has_scenario_axis = false;
+  if (!axes || axes->empty()) diagnostics.error(file + ": sweep.axis: a sweep needs at least one [[sweep.axis]]");
+  for (size_t i = 0; axes && i < axes->size(); ++i) {
+    toml::table axis_resolved;
+    const std::string where = "sweep.axis[" + std::to_string(i) + "]";
+    TableReader a((*axes)[i].as_table(), where, file, diagnostics, axis_resolved);
+    SweepAxis axis;
+    axis.key = a.text("key", "");
+    axis.labels = a.text_list("labels");
+    a.accept("values");
+    a.finish();
+    const toml::array* values = (*axes)[i].as_table() ? (*axes)[i].as_table()->get_as<toml::array>("values") : nullptr;
+    if (axis.key.empty()) diagnostics.error(a.location("key") + ": required");
+    if (!values || values->empty()) {
+      diagnostics.error(a.location("values") + ": required: a non-empty array");
+      continue;
+    }
+    for (const auto& v : *values) axis.values.push_back(value_text(v));
+    if (axis.key == "scenario")
+      for (auto& v : axis.values) v = absolute_near(sweep.base_dir, v);
+    axis.labels_given = !axis.labels.empty();
+    if (axis.labels.empty())
+      for (const auto& v : axis.values) axis.labels.push_back(axis.key == "scenario" ? fs::path(v).stem().string() : v);
+    if (axis.labels.size() != axis.values.size())
+      diagnostics.error(a.location("labels") + ": needs one label per value");
+    if (axis.key == "seed")
+      for (const auto& v : *values)
+        if (!v.is_integer() || v.as_integer()->get() < 0) diagnostics.error(a.location("values") + ": seeds are whole numbers >= 0");
+    has_scenario_axis |= axis.key == "scenario";
+    sweep.axes.push_back(std::move(axis));
+  }
+  if (!has_scenario_axis && sweep.train_scenario.empty())
+    diagnostics.error(r.location("train_scenario") + ": required unless an axis has key = \"scenario\"");
+  diagnostics.throw_if_any();
+  return sweep;
+}
+
+std::vector<SweepJob> expand_sweep(const Sweep& sweep) {
+  std::vector<SweepJob> jobs(1);
+  jobs[0].train_scenario = sweep.train_scenario;
+  for (const SweepAxis& axis : sweep.axes) {
+    std::vector<SweepJob> next;
+    for (const SweepJob& job : jobs)
+      for (size_t v = 0; v < axis.values.size(); ++v) {
+        SweepJob j = job;
+        j.labels.emplace_back(axis.key, axis.labels[v]);
+        if (!j.id.empty()) j.id.push_back('_');
+        if (axis.key == "seed") {
+          j.id.append("seed");
+        } else if (axis.key != "scenario" && !axis.labels_given) {
+          j.id.append(folder_safe(axis.key));
+          j.id.push_back('=');
+        }
+        j.id.append(folder_safe(axis.labels[v]));
+        if (axis.key == "scenario")
+          j.train_scenario = axis.values[v];
+        else if (axis.key == "seed")
+          j.seed = std::stoull(axis.values[v]);
+        else
+          j.overrides.push_back(axis.key + "=" + axis.values[v]);
+        next.push_back(std::move(j));
+      }
+    jobs = std::move(next);
+  }
+  for (uint32_t i = 0; i < jobs.size(); ++i) jobs[i].index = i;
+  return jobs;
+}
+
+std::vector<SweepJob> shard(const std::vector<SweepJob>& jobs, uint32_t index, uint32_t count) {
+  std::vector<SweepJob> mine;
+  for (const auto& job : jobs)
+    if (job.index % count == index) mine.push_back(job);
+  return mine;
+}
+
+std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  try {
+    if (slash != std::string::npos) {
+      size_t used_i = 0, used_n = 0;
+      const unsigned long i = std::stoul(text.substr(0, slash), &used_i);
+      const unsigned long n = std::stoul(text.substr(slash + 1), &used_n);
+      if (used_i == slash && used_n == text.size() - slash - 1 && n > 0 && i < n)
+        return {static_cast<uint32_t>(i), static_cast<uint32_t>(n)};
+    }
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument("--shard " + text + ": expected I/N with 0 <= I < N, e.g. 3/30");
+}
+
+bool job_done(const std::string& sweep_dir, const SweepJob& job) {
+  return fs::exists(fs::path(sweep_dir) / job.id / "DONE");
+}
+
+}  // namespace recoil

@@ -1,0 +1,96 @@
+// Sweep files: expansion of the grid, sharding, skipping finished jobs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "recoil/core/sweep.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::string write(const recoil::test::ScratchDir& dir, const std::string& name, const std::string& text) {
+  const std::string path = (dir.path() / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* const kTable3Like =
+    "[sweep]\nname = \"t3\"\ntrain_scenario = \"train.toml\"\neval_scenario = \"paper.toml\"\n"
+    "[[sweep.axis]]\nkey = \"observation.history_steps\"\nvalues = [0, 10, 50]\nlabels = [\"H0\", \"H10\", \"H50\"]\n"
+    "[[sweep.axis]]\nkey = \"shot.lead_time_s\"\nvalues = [0.1, 0.5, 1.0, 2.0]\n"
+    "[[sweep.axis]]\nkey = \"seed\"\nvalues = [1, 2, 3]\n";
+
+TEST(Sweep, ExpandsEveryCombinationWithTheFirstAxisSlowest) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto sweep = recoil::load_sweep(write(dir, "t3.toml", kTable3Like));
+  const auto jobs = recoil::expand_sweep(sweep);
+  ASSERT_EQ(jobs.size(), 36u);
+  EXPECT_EQ(jobs[0].id, "H0_shot.lead_time_s=0.1_seed1");
+  EXPECT_EQ(jobs[1].id, "H0_shot.lead_time_s=0.1_seed2");
+  EXPECT_EQ(jobs[35].id, "H50_shot.lead_time_s=2_seed3");
+  EXPECT_EQ(jobs[35].seed, 3u);
+  ASSERT_EQ(jobs[35].overrides.size(), 2u);
+  EXPECT_EQ(jobs[35].overrides[0], "observation.history_steps=50");
+  EXPECT_EQ(jobs[35].overrides[1], "shot.lead_time_s=2");
+  EXPECT_EQ(jobs[35].train_scenario, (dir.path() / "train.toml").string());
+  std::set<std::string> ids;
+  for (const auto& job : jobs) ids.insert(job.id);
+  EXPECT_EQ(ids.size(), 36u) << "folder names must be unique";
+}
+
+TEST(Sweep, ScenarioAxisChoosesTheTrainingFileAndLabelsTheJob) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto sweep = recoil::load_sweep(write(dir, "t2.toml",
+      "[sweep]\neval_scenario = \"paper.toml\"\n[[sweep.axis]]\nkey = \"scenario\"\n"
+      "values = [\"a.toml\", \"b.toml\"]\nlabels = [\"Nominal\", \"IT-Policy\"]\n"
+      "[[sweep.axis]]\nkey = \"seed\"\nvalues = [4, 5]\n"));
+  const auto jobs = recoil::expand_sweep(sweep);
+  ASSERT_EQ(jobs.size(), 4u);
+  EXPECT_EQ(jobs[2].id, "IT-Policy_seed4");
+  EXPECT_EQ(jobs[2].train_scenario, (dir.path() / "b.toml").string());
+  EXPECT_TRUE(jobs[2].overrides.empty());
+}
+
+TEST(Sweep, ShardsAreDisjointAndCoverEveryJob) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto jobs = recoil::expand_sweep(recoil::load_sweep(write(dir, "t3.toml", kTable3Like)));
+  std::multiset<uint32_t> seen;
+  for (uint32_t i = 0; i < 5; ++i)
+    for (const auto& job : recoil::shard(jobs, i, 5)) seen.insert(job.index);
+  EXPECT_EQ(seen.size(), jobs.size());
+  for (uint32_t i = 0; i < jobs.size(); ++i) EXPECT_EQ(seen.count(i), 1u);
+  EXPECT_EQ(recoil::shard(jobs, 7, 36).size(), 1u);
+  EXPECT_EQ(recoil::shard(jobs, 7, 36)[0].index, 7u);
+}
+
+TEST(Sweep, ParseShardAcceptsIOfNAndRefusesTheRest) {
+  EXPECT_EQ(recoil::parse_shard("3/30"), std::make_pair(3u, 30u));
+  for (const char* bad : {"30/30", "3", "a/3", "3/0", "-1/3", "1/3x"}) EXPECT_THROW(recoil::parse_shard(bad), std::invalid_argument) << bad;
+}
+
+TEST(Sweep, AJobWithADoneMarkerIsSkipped) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto jobs = recoil::expand_sweep(recoil::load_sweep(write(dir, "t3.toml", kTable3Like)));
+  const std::string out = dir.path().string();
+  EXPECT_FALSE(recoil::job_done(out, jobs[4]));
+  std::filesystem::create_directories(dir.path() / jobs[4].id / "train");  // started, not finished
+  EXPECT_FALSE(recoil::job_done(out, jobs[4]));
+  std::ofstream(dir.path() / jobs[4].id / "DONE") << "ok\n";
+  EXPECT_TRUE(recoil::job_done(out, jobs[4]));
+  EXPECT_FALSE(recoil::job_done(out, jobs[5]));
+}
+
+TEST(Sweep, BadFilesNameTheProblem) {
+  recoil::test::ScratchDir dir("sweep");
+  try {
+    recoil::load_sweep(write(dir, "bad.toml", "[sweep]\neval_scenario = \"p.toml\"\nparalel = 2\n"));
+    FAIL() << "accepted a sweep without axes and with a misspelt key";
+  } catch (const recoil::ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("did you mean 'parallel'"), std::string::npos) << m;
+    EXPECT_NE(m.find("at least one [[sweep.axis]]"), std::string::npos) << m;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,253 @@
+// `recoil sweep` runs a sweep's jobs (train, then evaluate under the paper's
+// protocol) as parallel local processes, skipping finished jobs; --shard I/N
+// runs one share; --emit-slurm writes a job-array script whose task i runs
+// shard i/N. `recoil report DIR` collects a finished sweep into tables of
+// mean ± standard deviation over seeds.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "commands.hpp"
+#include "recoil/core/evaluation.hpp"
+#include "recoil/core/output_file.hpp"
+#include "recoil/core/sweep.hpp"
+
+namespace recoil::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string self_executable() { return fs::read_symlink("/proc/self/exe").string(); }
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string job_command(const Sweep& sweep, const SweepJob& job, const fs::path& job_dir, const std::string& recoil) {
+  std::ostringstream c;
+  const fs::path train_dir = job_dir / "train";
+  const fs::path log = job_dir / "log.txt";
+  c << shell_quote(recoil) << " train " << shell_quote(job.train_scenario) << " --out " << shell_quote(train_dir.string())
+    << " --seed " << job.seed << " --set scenario.threads=" << sweep.threads_per_job;
+  if (fs::exists(train_dir / "checkpoint.pt")) c << " --resume";
+  for (const auto& o : job.overrides) c << " --set " << shell_quote(o);
+  c << " >> " << shell_quote(log.string()) << " 2>&1 && " << shell_quote(recoil) << " eval "
+    << shell_quote(sweep.eval_scenario) << " --policy " << shell_quote(job.id + "=" + (train_dir / "policy.pt").string())
+    << " --episodes " << sweep.episodes << " --no-plots --out " << shell_quote((job_dir / "eval").string())
+    << " --set scenario.threads=" << sweep.threads_per_job;
+  for (const auto& o : job.overrides) c << " --set " << shell_quote(o);
+  c << " >> " << shell_quote(log.string()) << " 2>&1";
+  return c.str();
+}
+
+void write_job_record(const fs::path& job_dir, const SweepJob& job) {
+  toml::table labels;
+  for (const auto& [key, label] : job.labels) labels.insert_or_assign(key, label);
+  toml::table record{{"id", job.id}, {"index", static_cast<int64_t>(job.index)}, {"labels", labels}};
+  std::ofstream(job_dir / "job.toml") << record << "\n";
+}
+
+}  // namespace
+
+int sweep(const SweepArgs& args) {
+  try {
+    const Sweep sweep = load_sweep(args.file);
+    const std::vector<SweepJob> all_jobs = expand_sweep(sweep);
+    const std::string out_dir = args.out_dir.empty() ? "runs/" + sweep.name : args.out_dir;
+    fs::create_directories(out_dir);
+    {
+      std::ofstream list(fs::path(out_dir) / "jobs.csv");
+      list << "index,id,train_scenario,seed,overrides\n";
+      for (const auto& job : all_jobs) {
+        list << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ',';
+        for (size_t i = 0; i < job.overrides.size(); ++i) list << (i ? " " : "") << job.overrides[i];
+        list << '\n';
+      }
+    }
+    const std::string recoil = self_executable();
+    if (args.emit_slurm) {
+      const fs::path script = fs::path(out_dir) / "sweep.sbatch";
+      std::ofstream s(script);
+      s << "#!/bin/bash\n# " << all_jobs.size() << " jobs of sweep '" << sweep.name << "' from " << args.file
+        << "; one array task per job.\n#SBATCH --job-name=recoil-" << sweep.name << "\n#SBATCH --array=0-"
+        << all_jobs.size() - 1 << "\n#SBATCH --cpus-per-task=" << std::max(1u, sweep.threads_per_job)
+        << "\n#SBATCH --output=" << fs::absolute(out_dir).string() << "/slurm-%a.out\n"
+        << "exec " << shell_quote(recoil) << " sweep " << shell_quote(fs::absolute(args.file).string()) << " --out "
+        << shell_quote(fs::absolute(out_dir).string()) << " --shard \"$SLURM_ARRAY_TASK_ID/" << all_jobs.size()
+        << "\"\n";
+      std::printf("wrote %s (%zu array tasks): sbatch %s\n", script.c_str(), all_jobs.size(), script.c_str());
+      return 0;
+    }
+    std::vector<SweepJob> jobs = all_jobs;
+    if (!args.shard.empty()) {
+      const auto [index, count] = parse_shard(args.shard);
+      jobs = shard(all_jobs, index, count);
+    }
+    std::vector<SweepJob> todo;
+    for (const auto& job : jobs)
+      if (!job_done(out_dir, job)) todo.push_back(job);
+    std::printf("sweep %s: %zu jobs (%zu in this share), %zu already done, %zu to run, %u at a time -> %s\n",
+                sweep.name.c_str(), all_jobs.size(), jobs.size(), jobs.size() - todo.size(), todo.size(),
+                args.parallel ? args.parallel : sweep.parallel, out_dir.c_str());
+    if (args.dry_run) {
+      for (const auto& job : todo) std::printf("%s\n", job_command(sweep, job, fs::path(out_dir) / job.id, recoil).c_str());
+      return 0;
+    }
+
+    std::atomic<size_t> next{0}, finished{0}, failed{0};
+    std::mutex print;
+    const auto start = std::chrono::steady_clock::now();
+    auto worker = [&] {
+      for (size_t i = next++; i < todo.size(); i = next++) {
+        const SweepJob& job = todo[i];
+        const fs::path job_dir = fs::path(out_dir) / job.id;
+        fs::create_directories(job_dir);
+        write_job_record(job_dir, job);
+        const int status = std::system(job_command(sweep, job, job_dir, recoil).c_str());
+        if (status == 0) std::ofstream(job_dir / "DONE") << "ok\n";
+        const size_t done = ++finished;
+        if (status != 0) ++failed;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::lock_guard lock(print);
+        std::fprintf(stderr, "sweep: %s %s (%zu/%zu, %.0f s, ETA %.0f s)%s\n", job.id.c_str(),
+                     status == 0 ? "done" : "FAILED", done, todo.size(), elapsed,
+                     elapsed / done * (todo.size() - done),
+                     status == 0 ? "" : (" see " + (job_dir / "log.txt").string()).c_str());
+      }
+    };
+    std::vector<std::thread> workers;
+    const unsigned parallel = args.parallel ? args.parallel : sweep.parallel;
+    for (unsigned p = 0; p < std::min<size_t>(parallel, std::max<size_t>(1, todo.size())); ++p) workers.emplace_back(worker);
+    for (auto& w : workers) w.join();
+    if (failed > 0) {
+      std::fprintf(stderr, "recoil sweep: %zu of %zu jobs failed; run the same command again to retry them\n",
+                   failed.load(), todo.size());
+      return 1;
+    }
+    std::printf("sweep %s: all jobs done; `recoil report %s` for the tables\n", sweep.name.c_str(), out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("sweep", e.what());
+    return 1;
+  }
+}
+
+int report(const std::string& sweep_dir) {
+  try {
+    struct Row {
+      std::vector<std::pair<std::string, std::string>> group;  // labels without the seed
+      std::map<std::string, std::vector<double>> metrics;      // per metric, one value per seed
+    };
+    std::vector<Row> rows;
+    size_t jobs = 0;
+    std::vector<std::string> missing;
+    std::vector<fs::path> dirs;
+    for (const auto& entry : fs::directory_iterator(sweep_dir))
+      if (entry.is_directory() && fs::exists(entry.path() / "job.toml")) dirs.push_back(entry.path());
+    std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
+      return toml::parse_file((a / "job.toml").string())["index"].value_or(0) <
+             toml::parse_file((b / "job.toml").string())["index"].value_or(0);
+    });
+    const std::vector<std::string> names = {"p_x", "p_y", "p_z", "p_norm", "effort", "peak_m", "recovery_s",
+                                            "pitch_at_shot_deg"};
+    for (const auto& dir : dirs) {
+      const fs::path metrics_file = dir / "eval" / "metrics.csv";
+      if (!fs::exists(dir / "DONE") || !fs::exists(metrics_file)) {
+        missing.push_back(dir.filename().string());
+        continue;
+      }
+      const toml::table record = toml::parse_file((dir / "job.toml").string());
+      std::vector<std::pair<std::string, std::string>> group;
+      if (const toml::table* labels = record["labels"].as_table())
+        for (const auto& [key, value] : *labels)
+          if (key.str() != "seed") group.emplace_back(std::string(key.str()), value.value_or(std::string()));
+      // metrics.csv of a sweep job: a header and one row (its one policy).
+      std::ifstream in(metrics_file);
+      std::string header_line, value_line, cell_text;
+      std::getline(in, header_line);
+      std::getline(in, value_line);
+      std::vector<std::string> columns, values;
+      for (std::stringstream h(header_line); std::getline(h, cell_text, ',');) columns.push_back(cell_text);
+      for (std::stringstream v(value_line); std::getline(v, cell_text, ',');) values.push_back(cell_text);
+      auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.group == group; });
+      if (it == rows.end()) {
+        rows.push_back({group, {}});
+        it = rows.end() - 1;
+      }
+      for (size_t c = 0; c < columns.size() && c < values.size(); ++c)
+        if (std::find(names.begin(), names.end(), columns[c]) != names.end())
+          it->metrics[columns[c]].push_back(std::stod(values[c]));
+      ++jobs;
+    }
+    if (rows.empty()) throw std::runtime_error(sweep_dir + ": no finished job (a job folder with DONE and eval/metrics.csv)");
+
+    OutputFile summary(sweep_dir + "/summary.csv");
+    OutputFile report(sweep_dir + "/report.md");
+    std::ostringstream table;
+    std::vector<std::string> group_keys;
+    for (const auto& [key, label] : rows[0].group) group_keys.push_back(key);
+    for (const auto& key : group_keys) {
+      table << "| " << key << " ";
+      summary.stream() << key << ',';
+    }
+    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) |\n|";
+    summary.stream() << "seeds";
+    for (const auto& n : names) summary.stream() << ',' << n << ',' << n << "_std";
+    summary.stream() << '\n';
+    for (size_t k = 0; k < group_keys.size() + 7; ++k) table << "---|";
+    table << '\n';
+    char buffer[64];
+    auto cell = [&](const Spread& s, int precision) {
+      std::snprintf(buffer, sizeof buffer, "%.*f ± %.*f", precision, s.mean, precision, s.std);
+      return std::string(buffer);
+    };
+    for (const auto& row : rows) {
+      for (const auto& [key, label] : row.group) {
+        table << "| " << label << " ";
+        summary.stream() << label << ',';
+      }
+      const size_t seeds = row.metrics.empty() ? 0 : row.metrics.begin()->second.size();
+      table << "| " << seeds;
+      summary.stream() << seeds;
+      for (const auto& n : names) {
+        const auto found = row.metrics.find(n);
+        const Spread s = found == row.metrics.end() ? Spread{} : spread(found->second);
+        summary.stream() << ',' << s.mean << ',' << s.std;
+        if (n == "peak_m" || n == "recovery_s") continue;
+        table << " | " << cell(s, n == "effort" ? 0 : (n == "pitch_at_shot_deg" ? 1 : 3));
+      }
+      table << " |\n";
+      summary.stream() << '\n';
+    }
+    report.stream() << "# Sweep " << fs::path(sweep_dir).filename().string() << "\n\n`recoil report " << sweep_dir
+                    << "`: " << jobs << " finished jobs; mean ± standard deviation over training seeds of the "
+                    << "per-policy means over evaluation episodes.\n\n"
+                    << table.str() << "\n";
+    if (!missing.empty()) {
+      report.stream() << "Not finished (left out): ";
+      for (size_t i = 0; i < missing.size(); ++i) report.stream() << (i ? ", " : "") << missing[i];
+      report.stream() << "\n";
+    }
+    summary.commit();
+    report.commit();
+    std::printf("%s\n%zu jobs; %zu unfinished left out -> %s/report.md\n", table.str().c_str(), jobs, missing.size(),
+                sweep_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("report", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli
