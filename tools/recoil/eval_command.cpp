@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -48,6 +49,20 @@ Spread over(const PolicyEvaluation& run, F field) {
   return spread(values);
 }
 
+// Recovery time over the episodes that settled; the others are counted apart.
+Spread settled_recovery(const PolicyEvaluation& run) {
+  std::vector<double> values;
+  for (const auto& m : run.episodes)
+    if (std::isfinite(m.recovery_s)) values.push_back(m.recovery_s);
+  return values.empty() ? Spread{std::numeric_limits<double>::infinity(), 0} : spread(values);
+}
+
+int not_settled(const PolicyEvaluation& run) {
+  int count = 0;
+  for (const auto& m : run.episodes) count += !std::isfinite(m.recovery_s);
+  return count;
+}
+
 std::string default_out_dir(const std::string& prefix) {
   const std::time_t now = std::time(nullptr);
   char stamp[32];
@@ -77,7 +92,7 @@ int eval(const EvalArgs& args) {
 
     OutputFile metrics(out_dir + "/metrics.csv");
     metrics.stream() << "policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,"
-                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,crashed\n";
+                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,crashed,not_settled\n";
     OutputFile episodes(out_dir + "/episodes.csv");
     episodes.stream() << "policy,episode,p_x,p_y,p_z,p_norm,effort,peak_m,recovery_s,pitch_at_shot_deg,fire_time_s,"
                          "shot_time_s,impulse_body_x_n_s,steps,crashed\n";
@@ -91,15 +106,17 @@ int eval(const EvalArgs& args) {
       const Spread px = over(run, [](auto& m) { return m.p_x; }), py = over(run, [](auto& m) { return m.p_y; }),
                    pz = over(run, [](auto& m) { return m.p_z; }), pn = over(run, [](auto& m) { return m.p_norm; }),
                    effort = over(run, [](auto& m) { return m.effort; }), peak = over(run, [](auto& m) { return m.peak_m; }),
-                   recovery = over(run, [](auto& m) { return m.recovery_s; }),
+                   recovery = settled_recovery(run),
                    pitch = over(run, [](auto& m) { return m.pitch_at_shot_deg; });
       int crashed = 0;
       for (const auto& m : run.episodes) crashed += m.crashed;
       metrics.stream() << run.name << ',' << run.episodes.size();
       for (const Spread& s : {px, py, pz, pn, effort, peak, recovery, pitch}) metrics.stream() << ',' << s.mean << ',' << s.std;
-      metrics.stream() << ',' << crashed << '\n';
+      metrics.stream() << ',' << crashed << ',' << not_settled(run) << '\n';
       table << "| " << run.name << " | " << pm(px) << " | " << pm(py) << " | " << pm(pz) << " | " << pm(pn) << " | "
-            << pm(effort, 0) << " | " << pm(peak, 2) << " | " << pm(recovery, 2) << " | " << pm(pitch, 1) << " |\n";
+            << pm(effort, 0) << " | " << pm(peak, 2) << " | " << pm(recovery, 2)
+            << (not_settled(run) ? " (" + std::to_string(not_settled(run)) + " not settled)" : std::string()) << " | "
+            << pm(pitch, 1) << " |\n";
       for (size_t e = 0; e < run.episodes.size(); ++e) {
         const auto& m = run.episodes[e];
         const auto& t = run.traces[e];
@@ -130,7 +147,7 @@ int eval(const EvalArgs& args) {
       << args.episodes << " episodes, the same for every policy (same initial states, fire times, δ and shot forces; "
       << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
       << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
-      << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m; pitch > 0 tilts the thrust towards +x, "
+      << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
       << "against the recoil.\n\n"
       << table.str() << "\n";
     bool any_paper = false;
