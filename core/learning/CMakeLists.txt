@@ -1,0 +1,27 @@
+# The learning side (SPEC §4): PPO in libtorch, the policy file the `mlp`
+# plugin loads. Torch is confined to the files that need it; the rest
+# (configuration, GAE, normaliser, rollout storage, trainer interface) builds
+# and tests without it.
+
+# What the `mlp` policy plugin needs: the network and the policy file.
+add_library(recoil_policy_model STATIC
+  src/networks.cpp
+  src/policy_file.cpp
+)
+target_include_directories(recoil_policy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(recoil_policy_model PUBLIC recoil_sdk ${TORCH_LIBRARIES})
+target_compile_features(recoil_policy_model PUBLIC cxx_std_20)
+
+# The trainer.
+add_library(recoil_learning STATIC
+  src/train_config.cpp
+  src/learning_rate_schedule.cpp
+  src/gae.cpp
+  src/running_normalizer.cpp
+  src/rollout_buffer.cpp
+  src/ppo_loss.cpp
+  src/checkpoint.cpp
+  src/trainer.cpp
+)
+target_include_directories(recoil_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(recoil_learning PUBLIC recoil_core recoil_policy_model ${TORCH_LIBRARIES})

@@ -1,0 +1,85 @@
+// checkpoint.pt: everything needed to continue a training bit for bit.
+//
+// The environments cannot be snapshotted (their random streams and plugin
+// state live inside VecEnv), so they are made reproducible instead: the
+// trainer rebuilds them from a seed derived from (seed, epoch) every
+// reseed_every epochs, and a checkpoint stores the epoch of the last rebuild
+// plus every action taken since. Resuming rebuilds the environments at that
+// epoch and replays the actions (simulation only, no networks), which puts
+// them exactly where they were; a fingerprint of their observations and
+// returns checks that. A run stopped and resumed therefore follows the same
+// path as one that never stopped, whether it stopped on a periodic checkpoint
+// or on Ctrl-C in between (same seed, same thread count).
+//
+// Contents: format/version, the identity of the training (the resolved
+// scenario and [train] section, so a checkpoint from another network,
+// observation size or seed is refused), epoch, samples, wall time, learning
+// rate, actor/critic/log-std weights, Adam's state, both running normalisers,
+// the torch generator state, the environment replay log and reporting state.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <ATen/core/Generator.h>
+#include <toml++/toml.h>
+#include <torch/optim/adam.h>
+
+#include "recoil/learning/networks.hpp"
+#include "recoil/learning/running_normalizer.hpp"
+
+namespace recoil::learning {
+
+inline constexpr int64_t kCheckpointFormatVersion = 1;
+inline constexpr const char* kCheckpointFormat = "recoil-ppo-checkpoint";
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The trainer's progress that is not a tensor.
+struct TrainingProgress {
+  uint32_t epoch = 0;     // epochs completed
+  uint64_t samples = 0;   // environment steps taken in training
+  double wall_s = 0;      // training wall time so far, over every run
+  double learning_rate = 0;
+  uint32_t env_seed_epoch = 0;                // epoch at which the environments were last rebuilt
+  std::vector<float> actions_since_reseed;    // [steps][envs][3] taken since, in order
+  uint64_t env_fingerprint = 0;               // of the environments' state at this epoch
+  double mean_return = std::numeric_limits<double>::quiet_NaN();  // last reported, carried over empty epochs
+  double mean_episode_length = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Views of the trainer's state, read by save and written by load.
+struct CheckpointState {
+  std::vector<std::string> identity;  // "key = value" lines; see training_identity()
+  ActorCritic networks{nullptr};
+  torch::optim::Adam* optimizer = nullptr;
+  RunningNormalizer* observation_stats = nullptr;
+  RunningNormalizer* value_stats = nullptr;
+  at::Generator generator;
+  TrainingProgress* progress = nullptr;
+};
+
+// The resolved scenario as sorted "dotted.key = value" lines, without what may
+// change between runs of one training: train.epochs, train.checkpoint_every,
+// the policy slot (training ignores it) and scenario.episodes.
+std::vector<std::string> training_identity(const toml::table& resolved_scenario);
+
+// Written atomically (temporary file, then rename).
+void save_checkpoint(const std::string& path, const CheckpointState& state);
+
+// Checks format, version and identity before touching `state`; a corrupt
+// file, or one from another training, throws CheckpointError saying why.
+// Differences in thread counts only warn (returned), since the run still
+// continues correctly, just not bit-identically.
+std::vector<std::string> load_checkpoint(const std::string& path, CheckpointState& state);
+
+// Only the weights (tools, tests): `networks` must have the checkpoint's shape.
+void load_checkpoint_networks(const std::string& path, ActorCritic& networks);
+
+}  // namespace recoil::learning

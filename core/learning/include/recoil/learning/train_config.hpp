@@ -1,0 +1,78 @@
+// The [train] section of a scenario: every PPO hyper-parameter, typed, with
+// the defaults of SPEC §4 (Aerial Gym's rl_games file for position control).
+// Read with the same checks as the other sections: unknown keys, wrong types
+// and out-of-range values are errors with file:line.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/scenario.hpp"
+#include "recoil/learning/activation.hpp"
+
+namespace recoil::learning {
+
+enum class LearningRateSchedule { adaptive, constant };
+
+struct TrainConfig {
+  // Sizes. The environment count is [scenario] envs (training scenarios set 1024).
+  uint32_t num_envs = 1024;
+  uint32_t epochs = 1000;
+  uint32_t horizon_steps = 32;     // policy steps per environment per epoch
+  uint32_t minibatch_size = 8192;  // must divide num_envs * horizon_steps
+  uint32_t mini_epochs = 4;
+
+  // Returns and advantages.
+  double gamma = 0.99;
+  double gae_lambda = 0.95;
+  bool normalize_advantage = true;  // per batch: (A - mean) / (std + 1e-8)
+
+  // PPO objective. loss = policy + 0.5 critic_coefficient value - entropy_coefficient entropy
+  //                       + bounds_loss_coefficient bounds   (the rl_games weighting)
+  double clip_ratio = 0.2;
+  bool clip_value_loss = true;
+  double entropy_coefficient = 1e-4;
+  double critic_coefficient = 2.0;
+  double bounds_loss_coefficient = 1e-4;
+  double action_soft_bound = 1.1;  // the bounds loss penalises |mean| beyond this
+  double max_grad_norm = 1.0;
+
+  // Adam and the rl_games "adaptive" rule, applied after each mini-epoch on its mean KL.
+  double learning_rate = 1e-4;
+  LearningRateSchedule schedule = LearningRateSchedule::adaptive;
+  double kl_threshold = 0.016;
+  double min_learning_rate = 1e-6;
+  double max_learning_rate = 1e-2;
+
+  // Normalisation (running statistics, saved with the policy).
+  bool normalize_observation = true;
+  bool normalize_value = true;
+  double observation_clip = 5.0;  // normalised observations are clamped to ±this
+
+  // Networks: actor and critic are separate MLPs of the same shape.
+  std::vector<int64_t> hidden_sizes = {256, 256, 256};
+  Activation activation = Activation::elu;
+  double initial_log_std = 0.0;  // state-independent, learned
+
+  // Bookkeeping.
+  uint32_t checkpoint_every = 50;  // epochs; also at the end and on SIGINT/SIGTERM
+  // The environments are rebuilt from a seed derived from (seed, epoch) every
+  // this many epochs: that bounds what a checkpoint must store to resume bit
+  // for bit (the actions taken since the last rebuild).
+  uint32_t reseed_every = 100;
+  // After each rebuild, start every environment at a random point of its
+  // episode so that episodes (and shots) do not all happen in lock-step.
+  bool stagger_episode_starts = true;
+  uint32_t threads = 0;  // libtorch threads; default [scenario] threads, 0 = all cores
+
+  uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
+  toml::table resolved;    // every [train] value, defaults included
+};
+
+// Reads scenario.document["train"]; throws ScenarioError listing every problem.
+TrainConfig read_train_config(const Scenario& scenario);
+
+}  // namespace recoil::learning

@@ -1,0 +1,60 @@
+// The PPO epoch loop: roll the policy out in the vector environment for
+// horizon_steps, compute advantages, update actor and critic, log, checkpoint.
+// This header has no libtorch in it, so the command line builds quickly.
+//
+// Files written into out_dir:
+//   train_log.csv   one row per epoch (kTrainLogColumns)
+//   checkpoint.pt   every checkpoint_every epochs, at the end and when stopped
+//   policy.pt       with every checkpoint: what the `mlp` plugin flies
+//   scenario.toml   the resolved scenario, [train] included
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "recoil/core/plugin_library.hpp"
+#include "recoil/core/scenario.hpp"
+
+namespace recoil::learning {
+
+extern const char* const kTrainLogColumns;
+
+struct TrainOptions {
+  std::string out_dir;
+  bool resume = false;     // continue from out_dir/checkpoint.pt
+  bool progress = true;    // one line per epoch on stderr
+  // Set asynchronously (SIGINT, SIGTERM): finish the epoch, checkpoint, return.
+  const std::atomic<bool>* stop_requested = nullptr;
+  // Tests: stop as if requested once this many epochs are complete (0: never).
+  uint32_t stop_after_epoch = 0;
+};
+
+struct EpochReport {
+  uint32_t epoch = 0;             // 1-based: epochs completed after this one
+  uint64_t samples = 0;           // cumulative environment steps
+  double wall_s = 0;              // cumulative training wall time
+  double mean_return = 0;         // over the episodes that ended this epoch (NaN-free: carried over if none)
+  double mean_episode_length = 0;
+  uint32_t episodes = 0;          // episodes counted this epoch
+  double policy_loss = 0, value_loss = 0, entropy = 0, kl = 0, learning_rate = 0;
+  double sim_s = 0, inference_s = 0, update_s = 0;  // this epoch's time split
+};
+
+struct TrainSummary {
+  uint32_t first_epoch = 0;        // epochs already done when this run started
+  uint32_t epochs_completed = 0;   // after this run
+  bool stopped = false;            // ended by a stop request rather than by reaching train.epochs
+  std::vector<EpochReport> epochs; // this run's
+};
+
+class TrainError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws ScenarioError (bad [train] values), TrainError, CheckpointError, PolicyFileError, PluginError.
+TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options);
+
+}  // namespace recoil::learning

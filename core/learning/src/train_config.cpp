@@ -1,0 +1,113 @@
+#include "recoil/learning/train_config.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/table_reader.hpp"
+
+namespace recoil::learning {
+
+namespace {
+
+// hidden_sizes = [256, 256, 256]: TableReader has no integer-list reader, so
+// the key is taken whole and checked here with the same message style.
+std::vector<int64_t> read_hidden_sizes(TableReader& reader, const toml::table* train, std::vector<int64_t> fallback,
+                                       Diagnostics& diagnostics) {
+  const toml::node* node = train ? train->get("hidden_sizes") : nullptr;
+  reader.accept("hidden_sizes");
+  if (!node) return fallback;
+  const toml::array* array = node->as_array();
+  bool ok = array && !array->empty() && array->size() <= 16;
+  std::vector<int64_t> sizes;
+  for (size_t i = 0; ok && i < array->size(); ++i) {
+    const auto* item = (*array)[i].as_integer();
+    ok = item && item->get() >= 1 && item->get() <= 65536;
+    if (ok) sizes.push_back(item->get());
+  }
+  if (!ok) {
+    diagnostics.error(reader.location("hidden_sizes") +
+                      ": expected an array of 1 to 16 layer widths, integers in [1, 65536]");
+    return fallback;
+  }
+  return sizes;
+}
+
+}  // namespace
+
+TrainConfig read_train_config(const Scenario& scenario) {
+  Diagnostics diagnostics;
+  TrainConfig c;
+  c.num_envs = scenario.num_envs;
+  c.seed = scenario.seed;
+  c.threads = scenario.threads;
+
+  const toml::node* train_node = scenario.document.get("train");
+  const toml::table* train = train_node ? train_node->as_table() : nullptr;
+  if (train_node && !train) diagnostics.error(scenario.file + ": train: expected a table");
+  TableReader r(train, "train", scenario.file, diagnostics, c.resolved);
+
+  c.epochs = static_cast<uint32_t>(r.integer("epochs", c.epochs, Range::between(1, 1e7)));
+  c.horizon_steps = static_cast<uint32_t>(r.integer("horizon_steps", c.horizon_steps, Range::between(1, 1e5)));
+  c.minibatch_size = static_cast<uint32_t>(r.integer("minibatch_size", c.minibatch_size, Range::between(1, 1e8)));
+  c.mini_epochs = static_cast<uint32_t>(r.integer("mini_epochs", c.mini_epochs, Range::between(1, 1000)));
+
+  c.gamma = r.number("gamma", c.gamma, Range::between(0, 1));
+  c.gae_lambda = r.number("gae_lambda", c.gae_lambda, Range::between(0, 1));
+  c.normalize_advantage = r.boolean("normalize_advantage", c.normalize_advantage);
+
+  c.clip_ratio = r.number("clip_ratio", c.clip_ratio, {0.0, 10.0, true});
+  c.clip_value_loss = r.boolean("clip_value_loss", c.clip_value_loss);
+  c.entropy_coefficient = r.number("entropy_coefficient", c.entropy_coefficient, Range::non_negative());
+  c.critic_coefficient = r.number("critic_coefficient", c.critic_coefficient, Range::non_negative());
+  c.bounds_loss_coefficient = r.number("bounds_loss_coefficient", c.bounds_loss_coefficient, Range::non_negative());
+  c.action_soft_bound = r.number("action_soft_bound", c.action_soft_bound, Range::positive());
+  c.max_grad_norm = r.number("max_grad_norm", c.max_grad_norm, Range::positive());
+
+  c.learning_rate = r.number("learning_rate", c.learning_rate, {0.0, 1.0, true});
+  const std::string schedule = r.text("learning_rate_schedule", "adaptive", {"adaptive", "constant"});
+  c.schedule = schedule == "constant" ? LearningRateSchedule::constant : LearningRateSchedule::adaptive;
+  c.kl_threshold = r.number("kl_threshold", c.kl_threshold, Range::positive());
+  c.min_learning_rate = r.number("min_learning_rate", c.min_learning_rate, {0.0, 1.0, true});
+  c.max_learning_rate = r.number("max_learning_rate", c.max_learning_rate, {0.0, 1.0, true});
+  if (c.min_learning_rate > c.max_learning_rate)
+    diagnostics.error(r.location("max_learning_rate") + ": must be >= min_learning_rate");
+  if (c.schedule == LearningRateSchedule::adaptive &&
+      (c.learning_rate < c.min_learning_rate || c.learning_rate > c.max_learning_rate))
+    diagnostics.error(r.location("learning_rate") + ": must lie in [min_learning_rate, max_learning_rate]");
+
+  c.normalize_observation = r.boolean("normalize_observation", c.normalize_observation);
+  c.normalize_value = r.boolean("normalize_value", c.normalize_value);
+  c.observation_clip = r.number("observation_clip", c.observation_clip, Range::positive());
+
+  c.hidden_sizes = read_hidden_sizes(r, train, c.hidden_sizes, diagnostics);
+  {
+    toml::array sizes;
+    for (int64_t width : c.hidden_sizes) sizes.push_back(width);
+    c.resolved.insert_or_assign("hidden_sizes", std::move(sizes));
+  }
+  {
+    const std::string activation = r.text("activation", "elu", {"elu", "relu", "tanh"});
+    try {
+      c.activation = parse_activation(activation);
+    } catch (const std::invalid_argument&) {
+      // already reported by the allowed-values check
+    }
+  }
+  c.initial_log_std = r.number("initial_log_std", c.initial_log_std, Range::between(-5, 2));
+
+  c.checkpoint_every = static_cast<uint32_t>(r.integer("checkpoint_every", c.checkpoint_every, Range::between(1, 1e7)));
+  c.reseed_every = static_cast<uint32_t>(r.integer("reseed_every", c.reseed_every, Range::between(1, 1e7)));
+  c.stagger_episode_starts = r.boolean("stagger_episode_starts", c.stagger_episode_starts);
+  c.threads = static_cast<uint32_t>(r.integer("threads", c.threads, Range::between(0, 256)));
+  r.finish();
+
+  const uint64_t batch = static_cast<uint64_t>(c.num_envs) * c.horizon_steps;
+  if (diagnostics.empty() && (c.minibatch_size > batch || batch % c.minibatch_size != 0))
+    diagnostics.error(r.location("minibatch_size") + ": must divide the batch scenario.envs * train.horizon_steps = " +
+                      std::to_string(batch) + ", got " + std::to_string(c.minibatch_size));
+  diagnostics.throw_if_any();
+  return c;
+}
+
+}  // namespace recoil::learning

@@ -1,0 +1,581 @@
+#include "recoil/learning/trainer.hpp"
+
+#include <malloc.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <ATen/ATen.h>
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/types.h>
+#include <torch/nn/utils/clip_grad.h>
+#include <torch/optim/adam.h>
+#include <torch/utils.h>
+
+#include "recoil/core/output_file.hpp"
+#include "recoil/core/rollout.hpp"
+#include "recoil/core/thread_pool.hpp"
+#include "recoil/core/vec_env.hpp"
+#include "recoil/learning/checkpoint.hpp"
+#include "recoil/learning/fnv_hash.hpp"
+#include "recoil/learning/gae.hpp"
+#include "recoil/learning/learning_rate_schedule.hpp"
+#include "recoil/learning/networks.hpp"
+#include "recoil/learning/policy_file.hpp"
+#include "recoil/learning/ppo_loss.hpp"
+#include "recoil/learning/rollout_buffer.hpp"
+#include "recoil/learning/running_normalizer.hpp"
+#include "recoil/learning/train_config.hpp"
+
+namespace recoil::learning {
+
+const char* const kTrainLogColumns =
+    "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
+    "sim_s,inference_s,update_s";
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// Slots of the trainer's own random streams (recoil::stream_seed), apart from
+// the ones VecEnv uses for its environments.
+constexpr uint32_t kEnvironmentSeedSlot = 0x7e50;
+constexpr uint32_t kStaggerSlot = 0x7e51;
+constexpr uint32_t kTorchSeedSlot = 0x7e52;
+
+const double kHalfLogTwoPi = 0.5 * std::log(2.0 * M_PI);
+
+// Every minibatch allocates and frees ~100 MB of activations and gradients.
+// With glibc's defaults the large blocks are mmap'ed and the heap top is
+// trimmed, so each step page-faults all of it in again: measured 3x slower
+// updates on this machine. Keep freed memory for reuse instead (process-wide;
+// the trainer owns the process while it runs).
+void keep_freed_memory_for_reuse() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest allowed value
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char text[32];
+  std::snprintf(text, sizeof text, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return text;
+}
+
+std::string csv_number(double value) {
+  if (!std::isfinite(value)) return "nan";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", value);
+  return text;
+}
+
+class Trainer {
+ public:
+  Trainer(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options)
+      : scenario_(scenario),
+        registry_(registry),
+        options_(options),
+        config_(read_train_config(scenario)),
+        observation_size_(scenario.observation_size()),
+        num_envs_(scenario.num_envs),
+        batch_size_(static_cast<int64_t>(config_.horizon_steps) * scenario.num_envs),
+        buffer_(config_.horizon_steps, scenario.num_envs, observation_size_, RECOIL_ACTION_SIZE),
+        observation_stats_(observation_size_),
+        value_stats_(1),
+        schedule_{config_.kl_threshold, config_.min_learning_rate, config_.max_learning_rate} {
+    keep_freed_memory_for_reuse();
+    torch::set_num_threads(static_cast<int>(resolve_thread_count(config_.threads)));
+    at::globalContext().setDeterministicAlgorithms(true, /*warn_only=*/false);
+    generator_ = at::make_generator<at::CPUGeneratorImpl>(stream_seed(config_.seed, kTorchSeedSlot, 0));
+
+    networks_ = ActorCritic(observation_size_, RECOIL_ACTION_SIZE, config_.hidden_sizes, config_.activation,
+                            config_.initial_log_std);
+    networks_->initialize(generator_);
+    optimizer_ = std::make_unique<torch::optim::Adam>(networks_->parameters(),
+                                                      torch::optim::AdamOptions(config_.learning_rate).eps(1e-8));
+    progress_.learning_rate = config_.learning_rate;
+
+    actor_inference_ = std::make_unique<MlpInference>(networks_->actor, num_envs_);
+    critic_inference_ = std::make_unique<MlpInference>(networks_->critic, num_envs_);
+    normalized_observations_ = torch::empty({batch_size_, observation_size_});
+    last_normalized_ = torch::empty({num_envs_, observation_size_});
+    noise_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
+    noise_squared_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
+    refresh_normalization();
+  }
+
+  TrainSummary run() {
+    fs::create_directories(options_.out_dir);
+    const std::string checkpoint_path = options_.out_dir + "/checkpoint.pt";
+    TrainSummary summary;
+    std::vector<std::string> warnings;
+    if (options_.resume) {
+      // Rebuilt first so that the identity (resolved plugin configs included) is known.
+      rebuild_environments(0);
+      identity_ = training_identity(resolved_document());
+      CheckpointState state = checkpoint_state();
+      warnings = load_checkpoint(checkpoint_path, state);
+      for (const auto& w : warnings)
+        std::fprintf(stderr, "recoil train: warning: %s (the run continues, but not bit-identically)\n", w.c_str());
+      optimizer_lr(progress_.learning_rate);
+      refresh_normalization();
+      restore_environments();
+      trim_log(progress_.epoch);
+    } else {
+      if (fs::exists(checkpoint_path))
+        throw TrainError(checkpoint_path + " exists: pass --resume to continue that training, or choose another --out");
+      rebuild_environments(0);
+      identity_ = training_identity(resolved_document());
+      if (config_.normalize_observation) {
+        // Start from the statistics of the first observations rather than from N(0, 1).
+        observation_stats_.update(env_->buffers().observation.data(), num_envs_);
+        refresh_normalization();
+      }
+      trim_log(0);
+    }
+    write_scenario();
+    summary.first_epoch = progress_.epoch;
+
+    if (progress_.epoch >= config_.epochs) {
+      if (options_.progress)
+        std::fprintf(stderr, "recoil train: %s already holds %u of %u epochs; nothing to do\n", checkpoint_path.c_str(),
+                     progress_.epoch, config_.epochs);
+      summary.epochs_completed = progress_.epoch;
+      return summary;
+    }
+
+    std::ofstream log(options_.out_dir + "/train_log.csv", std::ios::app);
+    if (!log) throw TrainError(options_.out_dir + "/train_log.csv: cannot write");
+    const auto run_start = Clock::now();
+    while (progress_.epoch < config_.epochs) {
+      const auto epoch_start = Clock::now();
+      EpochReport report = run_epoch();
+      const double epoch_s = seconds_since(epoch_start);
+      progress_.wall_s += epoch_s;
+      report.wall_s = progress_.wall_s;
+      summary.epochs.push_back(report);
+      write_log_row(log, report);
+      if (options_.progress) print_progress(report, epoch_s, seconds_since(run_start), summary.epochs.size());
+
+      // A reseed boundary: rebuild now, so the checkpoint carries no replay log.
+      if (progress_.epoch % config_.reseed_every == 0) rebuild_environments(progress_.epoch);
+
+      const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
+                        (options_.stop_after_epoch != 0 && progress_.epoch >= options_.stop_after_epoch);
+      const bool last = progress_.epoch >= config_.epochs;
+      if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint();
+      if (stop && !last) {
+        summary.stopped = true;
+        break;
+      }
+    }
+    summary.epochs_completed = progress_.epoch;
+    return summary;
+  }
+
+ private:
+  // ---- environments ----------------------------------------------------
+
+  void rebuild_environments(uint32_t epoch) {
+    Scenario seeded = scenario_;
+    seeded.seed = stream_seed(config_.seed, kEnvironmentSeedSlot, epoch);
+    env_.reset();
+    env_ = std::make_unique<VecEnv>(seeded, registry_, /*load_policy=*/false);
+    env_->reset_all();
+    if (config_.stagger_episode_starts) {
+      // Each environment starts somewhere inside its first episode, so that
+      // episodes, shots and time limits are spread over the epochs instead of
+      // happening to all 1024 environments at once.
+      EnvBuffers& b = env_->buffers();
+      uint64_t rng = stream_seed(config_.seed, kStaggerSlot, epoch);
+      const uint32_t episode_steps = scenario_.timing.episode_steps;
+      for (uint32_t e = 0; e < num_envs_; ++e) {
+        const auto offset = static_cast<uint32_t>(recoil_rng_uniform(&rng) * episode_steps);
+        b.step_in_episode[e] = std::min(offset, episode_steps - 1);
+        b.time_s[e] = scenario_.timing.policy_dt_s * b.step_in_episode[e];
+      }
+    }
+    progress_.env_seed_epoch = epoch;
+    progress_.actions_since_reseed.clear();
+    progress_.actions_since_reseed.reserve(static_cast<size_t>(config_.reseed_every) * batch_size_ *
+                                           RECOIL_ACTION_SIZE);
+  }
+
+  // Rebuilds the environments at the checkpoint's reseed epoch and replays the
+  // actions taken since, which brings them to the checkpoint's state.
+  void restore_environments() {
+    const std::vector<float> actions = std::move(progress_.actions_since_reseed);
+    const size_t per_step = static_cast<size_t>(num_envs_) * RECOIL_ACTION_SIZE;
+    const size_t expected = static_cast<size_t>(progress_.epoch - progress_.env_seed_epoch) * batch_size_ * RECOIL_ACTION_SIZE;
+    if (actions.size() != expected)
+      throw CheckpointError(options_.out_dir + "/checkpoint.pt: the replay log holds " + std::to_string(actions.size()) +
+                            " values, expected " + std::to_string(expected));
+    const uint64_t fingerprint = progress_.env_fingerprint;
+    rebuild_environments(progress_.env_seed_epoch);
+    for (size_t offset = 0; offset < actions.size(); offset += per_step) {
+      std::memcpy(env_->buffers().action.data(), actions.data() + offset, per_step * sizeof(float));
+      env_->step();
+    }
+    progress_.actions_since_reseed.assign(actions.begin(), actions.end());
+    if (environment_fingerprint() != fingerprint)
+      throw TrainError(options_.out_dir +
+                       "/checkpoint.pt: replaying the environments did not reproduce their checkpointed state (did a "
+                       "plugin, the simulator or the thread count change?)");
+  }
+
+  uint64_t environment_fingerprint() const {
+    const EnvBuffers& b = env_->buffers();
+    Fnv1a64 f;
+    f.add(b.observation);
+    f.add(b.episode_return);
+    f.add(b.step_in_episode);
+    f.add(b.position_m);
+    f.add(b.velocity_m_s);
+    return f.value();
+  }
+
+  // ---- one epoch ---------------------------------------------------------
+
+  EpochReport run_epoch() {
+    EpochReport report;
+    const auto rollout_start = Clock::now();
+    double sim_s = 0;
+    collect_rollout(report, sim_s);
+    report.sim_s = sim_s;
+    report.inference_s = seconds_since(rollout_start) - sim_s;
+    const auto update_start = Clock::now();
+    update(report);
+    report.update_s = seconds_since(update_start);
+
+    progress_.epoch += 1;
+    progress_.samples += static_cast<uint64_t>(batch_size_);
+    report.epoch = progress_.epoch;
+    report.samples = progress_.samples;
+    report.learning_rate = progress_.learning_rate;
+    return report;
+  }
+
+  void collect_rollout(EpochReport& report, double& sim_s) {
+    torch::NoGradGuard no_grad;
+    const uint32_t n = num_envs_;
+    const uint32_t obs = observation_size_;
+    const torch::Tensor log_std = networks_->log_std.detach();
+    const torch::Tensor std_dev = log_std.exp();
+    const float neg_log_prob_offset =
+        static_cast<float>(log_std.sum().item<double>() + RECOIL_ACTION_SIZE * kHalfLogTwoPi);
+    const auto [value_mean, value_std] = value_scale();
+
+    double return_sum = 0, length_sum = 0;
+    uint32_t episodes = 0;
+    std::vector<int64_t> time_limited;
+    time_limited.reserve(n);
+
+    for (uint32_t t = 0; t < config_.horizon_steps; ++t) {
+      EnvBuffers& b = env_->buffers();
+      float* observation = buffer_.observation_at(t);
+      std::memcpy(observation, b.observation.data(), sizeof(float) * n * obs);
+      torch::Tensor normalized = normalized_observations_.narrow(0, static_cast<int64_t>(t) * n, n);
+      normalization_.apply(torch::from_blob(observation, {n, obs}), normalized);
+
+      const torch::Tensor& mean = actor_inference_->run(normalized);
+      const torch::Tensor& value = critic_inference_->run(normalized);
+
+      // a = μ + σ ε; −log π(a) = ½ Σ ε² + Σ log σ + k ½ log 2π, of the unclipped a.
+      noise_.normal_(0.0, 1.0, generator_);
+      float* action = buffer_.action_at(t);
+      torch::Tensor action_out = torch::from_blob(action, {n, RECOIL_ACTION_SIZE});
+      at::addcmul_out(action_out, mean, noise_, std_dev);
+      torch::from_blob(buffer_.action_mean.data() + static_cast<size_t>(t) * n * RECOIL_ACTION_SIZE,
+                       {n, RECOIL_ACTION_SIZE})
+          .copy_(mean);
+      at::mul_out(noise_squared_, noise_, noise_);
+      torch::Tensor neg_log_prob = torch::from_blob(buffer_.neg_log_prob.data() + static_cast<size_t>(t) * n, {n});
+      at::sum_out(neg_log_prob, noise_squared_, {1});
+      neg_log_prob.mul_(0.5f).add_(neg_log_prob_offset);
+      torch::Tensor value_out = torch::from_blob(buffer_.value.data() + static_cast<size_t>(t) * n, {n});
+      value_out.copy_(value.select(1, 0)).mul_(value_std).add_(value_mean);
+
+      // The environment clamps to [−1, 1] in place; the buffer keeps the sample.
+      std::memcpy(b.action.data(), action, sizeof(float) * n * RECOIL_ACTION_SIZE);
+      progress_.actions_since_reseed.insert(progress_.actions_since_reseed.end(), action,
+                                            action + static_cast<size_t>(n) * RECOIL_ACTION_SIZE);
+      const auto step_start = Clock::now();
+      env_->step();
+      sim_s += seconds_since(step_start);
+
+      float* reward = buffer_.reward.data() + static_cast<size_t>(t) * n;
+      uint8_t* ended = buffer_.episode_ended.data() + static_cast<size_t>(t) * n;
+      std::memcpy(reward, b.reward.data(), sizeof(float) * n);
+      time_limited.clear();
+      for (uint32_t e = 0; e < n; ++e) {
+        ended[e] = b.ended[e] != EpisodeEnd::running;
+        if (b.ended[e] == EpisodeEnd::time_limit) time_limited.push_back(e);
+      }
+      if (!time_limited.empty()) bootstrap_truncated(time_limited, reward, value_mean, value_std);
+      for (const EpisodeSummary& episode : env_->ended_episodes()) {
+        // After a rebuild with staggered starts the first episode is partial: not counted.
+        if (config_.stagger_episode_starts && episode.episode == 0) continue;
+        return_sum += episode.return_sum;
+        length_sum += episode.steps;
+        ++episodes;
+      }
+    }
+
+    normalization_.apply(torch::from_blob(env_->buffers().observation.data(), {n, obs}), last_normalized_);
+    const torch::Tensor& last_value = critic_inference_->run(last_normalized_);
+    torch::from_blob(buffer_.last_value.data(), {n}).copy_(last_value.select(1, 0)).mul_(value_std).add_(value_mean);
+
+    if (episodes > 0) {
+      progress_.mean_return = return_sum / episodes;
+      progress_.mean_episode_length = length_sum / episodes;
+    }
+    report.episodes = episodes;
+    report.mean_return = progress_.mean_return;
+    report.mean_episode_length = progress_.mean_episode_length;
+  }
+
+  // A time limit truncates the episode: the reward gains γ V(final observation)
+  // (see gae.hpp). Rare (about one environment per step), so allocating is fine.
+  void bootstrap_truncated(const std::vector<int64_t>& envs, float* reward, float value_mean, float value_std) {
+    const torch::Tensor index = torch::tensor(envs, torch::kLong);
+    const torch::Tensor final_observation =
+        torch::from_blob(env_->buffers().final_observation.data(), {num_envs_, observation_size_}).index_select(0, index);
+    torch::Tensor normalized = torch::empty_like(final_observation);
+    normalization_.apply(final_observation, normalized);
+    const torch::Tensor value = networks_->critic->forward(normalized).select(1, 0).contiguous();
+    const float* v = value.data_ptr<float>();
+    for (size_t i = 0; i < envs.size(); ++i)
+      reward[envs[i]] += static_cast<float>(config_.gamma) * (v[i] * value_std + value_mean);
+  }
+
+  void update(EpochReport& report) {
+    compute_gae(buffer_.reward, buffer_.value, buffer_.episode_ended, buffer_.last_value, config_.horizon_steps,
+                num_envs_, {config_.gamma, config_.gae_lambda}, buffer_.advantage, buffer_.value_target);
+    if (config_.normalize_value) value_stats_.update(buffer_.value_target.data(), buffer_.value_target.size());
+    const auto [value_mean, value_std] = value_scale();
+
+    const int64_t samples = batch_size_;
+    const torch::Tensor value_target =
+        (torch::from_blob(buffer_.value_target.data(), {samples}) - value_mean) / value_std;
+    const torch::Tensor old_value = (torch::from_blob(buffer_.value.data(), {samples}) - value_mean) / value_std;
+    torch::Tensor advantage = torch::from_blob(buffer_.advantage.data(), {samples});
+    if (config_.normalize_advantage) advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8);
+    const torch::Tensor action = torch::from_blob(buffer_.action.data(), {samples, RECOIL_ACTION_SIZE});
+    const torch::Tensor old_mean = torch::from_blob(buffer_.action_mean.data(), {samples, RECOIL_ACTION_SIZE});
+    const torch::Tensor old_neg_log_prob = torch::from_blob(buffer_.neg_log_prob.data(), {samples});
+    const torch::Tensor old_log_std = networks_->log_std.detach().clone();
+
+    const PpoCoefficients coefficients{config_.clip_ratio,         config_.clip_value_loss,
+                                       config_.critic_coefficient, config_.entropy_coefficient,
+                                       config_.bounds_loss_coefficient, config_.action_soft_bound};
+    const std::vector<torch::Tensor> parameters = networks_->parameters();
+    const int64_t minibatch = config_.minibatch_size;
+    const int64_t minibatches = samples / minibatch;
+    double policy_sum = 0, value_sum = 0, entropy_sum = 0, kl_sum = 0;
+    for (uint32_t mini_epoch = 0; mini_epoch < config_.mini_epochs; ++mini_epoch) {
+      const torch::Tensor order = torch::randperm(samples, generator_, torch::kLong);
+      double epoch_kl = 0;
+      for (int64_t m = 0; m < minibatches; ++m) {
+        const torch::Tensor index = order.narrow(0, m * minibatch, minibatch);
+        PpoSamples s;
+        s.action = action.index_select(0, index);
+        s.old_neg_log_prob = old_neg_log_prob.index_select(0, index);
+        s.advantage = advantage.index_select(0, index);
+        s.old_value = old_value.index_select(0, index);
+        s.value_target = value_target.index_select(0, index);
+        s.old_mean = old_mean.index_select(0, index);
+        s.old_log_std = old_log_std;
+        const torch::Tensor observation = normalized_observations_.index_select(0, index);
+
+        const torch::Tensor mean = networks_->actor->forward(observation);
+        const torch::Tensor value = networks_->critic->forward(observation).select(1, 0);
+        const PpoLoss loss = ppo_loss(mean, networks_->log_std, value, s, coefficients);
+        optimizer_->zero_grad();
+        loss.total.backward();
+        torch::nn::utils::clip_grad_norm_(parameters, config_.max_grad_norm);
+        optimizer_->step();
+
+        policy_sum += loss.policy.item<double>();
+        value_sum += loss.value.item<double>();
+        entropy_sum += loss.entropy.item<double>();
+        epoch_kl += loss.kl.item<double>();
+      }
+      epoch_kl /= static_cast<double>(minibatches);
+      kl_sum += epoch_kl;
+      if (config_.schedule == LearningRateSchedule::adaptive) {
+        progress_.learning_rate = schedule_.next(progress_.learning_rate, epoch_kl);
+        optimizer_lr(progress_.learning_rate);
+      }
+    }
+    const double updates = static_cast<double>(minibatches) * config_.mini_epochs;
+    report.policy_loss = policy_sum / updates;
+    report.value_loss = value_sum / updates;
+    report.entropy = entropy_sum / updates;
+    report.kl = kl_sum / config_.mini_epochs;
+
+    // After the update, so the update saw the statistics the rollout used.
+    if (config_.normalize_observation) {
+      observation_stats_.update(buffer_.observation.data(), buffer_.samples());
+      refresh_normalization();
+    }
+  }
+
+  // ---- helpers -------------------------------------------------------------
+
+  std::pair<float, float> value_scale() const {
+    if (!config_.normalize_value) return {0.0f, 1.0f};
+    return {static_cast<float>(value_stats_.mean()[0]),
+            static_cast<float>(std::sqrt(value_stats_.variance()[0] + kNormalizationEpsilon))};
+  }
+
+  void refresh_normalization() {
+    normalization_ = config_.normalize_observation
+                         ? ObservationNormalization::from_statistics(observation_stats_.mean(),
+                                                                     observation_stats_.variance(),
+                                                                     config_.observation_clip)
+                         : ObservationNormalization::identity(observation_size_);
+  }
+
+  void optimizer_lr(double learning_rate) {
+    for (auto& group : optimizer_->param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
+  }
+
+  CheckpointState checkpoint_state() {
+    CheckpointState s;
+    s.identity = identity_;
+    s.networks = networks_;
+    s.optimizer = optimizer_.get();
+    s.observation_stats = &observation_stats_;
+    s.value_stats = &value_stats_;
+    s.generator = generator_;
+    s.progress = &progress_;
+    return s;
+  }
+
+  toml::table resolved_document() {
+    toml::table resolved = resolved_scenario(*env_);
+    resolved.insert_or_assign("train", config_.resolved);
+    return resolved;
+  }
+
+  void write_scenario() {
+    OutputFile file(options_.out_dir + "/scenario.toml");
+    file.stream() << "# Resolved by `recoil train`: every value, defaults included.\n"
+                  << toml::toml_formatter(resolved_document(), toml::toml_formatter::default_flags |
+                                                                    toml::format_flags::relaxed_float_precision)
+                  << "\n";
+    file.commit();
+  }
+
+  void write_checkpoint() {
+    progress_.env_fingerprint = environment_fingerprint();
+    save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+    PolicyDescription d;
+    d.observation_size = observation_size_;
+    d.history_steps = scenario_.observation.history_steps;
+    d.action_size = RECOIL_ACTION_SIZE;
+    d.hidden_sizes = config_.hidden_sizes;
+    d.activation = config_.activation;
+    d.observes_trigger = scenario_.trigger.name_or_path != "none";
+    d.max_collective_thrust_n = scenario_.action.max_collective_thrust_n;
+    d.max_body_rate_rad_s = scenario_.action.max_body_rate_rad_s;
+    d.policy_dt_s = scenario_.timing.policy_dt_s;
+    d.normalize_observation = config_.normalize_observation;
+    d.observation_clip = config_.observation_clip;
+    d.trained_on = "scenario '" + scenario_.name + "' (" + scenario_.file + "), disturbance '" +
+                   scenario_.disturbance.name_or_path + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
+                   std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
+    save_policy_file(options_.out_dir + "/policy.pt", d, networks_->actor, observation_stats_.mean(),
+                     observation_stats_.variance());
+  }
+
+  // Keeps the header and the rows of epochs <= `epoch` (rows past the
+  // checkpoint were written by a run that did not reach its next checkpoint).
+  void trim_log(uint32_t epoch) {
+    const std::string path = options_.out_dir + "/train_log.csv";
+    std::string kept = std::string(kTrainLogColumns) + "\n";
+    if (epoch > 0) {
+      std::ifstream in(path);
+      std::string line;
+      bool header = true;
+      while (std::getline(in, line)) {
+        if (header) {
+          header = false;
+          continue;
+        }
+        if (!line.empty() && std::stoul(line.substr(0, line.find(','))) <= epoch) kept += line + "\n";
+      }
+    }
+    OutputFile file(path);
+    file.stream() << kept;
+    file.commit();
+  }
+
+  void write_log_row(std::ofstream& log, const EpochReport& r) {
+    log << r.epoch << ',' << r.samples << ',' << csv_number(r.wall_s) << ',' << csv_number(r.mean_return) << ','
+        << csv_number(r.mean_episode_length) << ',' << r.episodes << ',' << csv_number(r.policy_loss) << ','
+        << csv_number(r.value_loss) << ',' << csv_number(r.entropy) << ',' << csv_number(r.kl) << ','
+        << csv_number(r.learning_rate) << ',' << csv_number(r.sim_s) << ',' << csv_number(r.inference_s) << ','
+        << csv_number(r.update_s) << '\n';
+    log.flush();
+  }
+
+  void print_progress(const EpochReport& r, double epoch_s, double run_s, size_t run_epochs) const {
+    const double remaining = (config_.epochs - r.epoch) * run_s / static_cast<double>(run_epochs);
+    const double total = r.sim_s + r.inference_s + r.update_s;
+    // No episode counted yet (staggered first episodes are partial): "-".
+    char episode_text[64] = "return        -  length      -";
+    if (std::isfinite(r.mean_return))
+      std::snprintf(episode_text, sizeof episode_text, "return %8.2f  length %6.1f", r.mean_return,
+                    r.mean_episode_length);
+    std::fprintf(stderr,
+                 "recoil train: epoch %u/%u  %s  %7.0f samples/s "
+                 "(sim %2.0f%%, inference %2.0f%%, update %2.0f%%)  lr %.2e  kl %.4f  ETA %s\n",
+                 r.epoch, config_.epochs, episode_text, batch_size_ / epoch_s, 100 * r.sim_s / total,
+                 100 * r.inference_s / total, 100 * r.update_s / total, r.learning_rate, r.kl,
+                 format_duration(remaining).c_str());
+  }
+
+  const Scenario& scenario_;
+  PluginRegistry& registry_;
+  TrainOptions options_;
+  TrainConfig config_;
+  uint32_t observation_size_, num_envs_;
+  int64_t batch_size_;
+
+  std::unique_ptr<VecEnv> env_;
+  RolloutBuffer buffer_;
+  RunningNormalizer observation_stats_, value_stats_;
+  ObservationNormalization normalization_;
+  AdaptiveLearningRate schedule_;
+  TrainingProgress progress_;
+  std::vector<std::string> identity_;
+
+  at::Generator generator_;
+  ActorCritic networks_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<MlpInference> actor_inference_, critic_inference_;
+  torch::Tensor normalized_observations_;  // [T·N, obs] as the rollout normalised them
+  torch::Tensor last_normalized_;          // [N, obs]
+  torch::Tensor noise_, noise_squared_;    // [N, A]
+};
+
+}  // namespace
+
+TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options) {
+  Trainer trainer(scenario, registry, options);
+  return trainer.run();
+}
+
+}  // namespace recoil::learning

@@ -1,0 +1,2 @@
+recoil_add_plugin(mlp KIND policy SOURCES mlp_policy.cpp)
+target_link_libraries(policy_mlp PRIVATE recoil_policy_model recoil_plugin_common)

@@ -1,0 +1,21 @@
+# Tests of the learning side (core/learning) and the `mlp` policy plugin.
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+add_executable(learning_tests
+  gae_test.cpp
+  learning_rate_schedule_test.cpp
+  running_normalizer_test.cpp
+  train_config_test.cpp
+  ppo_loss_test.cpp
+  checkpoint_test.cpp
+  training_test.cpp
+)
+target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
+target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}")
+# Test executables stay out of build/bin, where only `recoil` belongs.
+set_target_properties(learning_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# The environment loads the plugins at run time (the mlp plugin among them).
+add_dependencies(learning_tests recoil_plugins)
+gtest_discover_tests(learning_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=")

@@ -1,0 +1,79 @@
+#include "recoil/learning/train_config.hpp"
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "recoil/core/diagnostics.hpp"
+
+namespace recoil::learning {
+namespace {
+
+std::string all_messages(const ScenarioError& e) {
+  std::string text;
+  for (const auto& m : e.messages()) text += m + "\n";
+  return text;
+}
+
+TEST(TrainConfig, DefaultsAreSpecSection4) {
+  const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "t.toml"));
+  EXPECT_EQ(c.num_envs, 1024u);
+  EXPECT_EQ(c.horizon_steps, 32u);
+  EXPECT_EQ(c.minibatch_size, 8192u);
+  EXPECT_EQ(c.mini_epochs, 4u);
+  EXPECT_DOUBLE_EQ(c.gamma, 0.99);
+  EXPECT_DOUBLE_EQ(c.gae_lambda, 0.95);
+  EXPECT_DOUBLE_EQ(c.clip_ratio, 0.2);
+  EXPECT_DOUBLE_EQ(c.kl_threshold, 0.016);
+  EXPECT_DOUBLE_EQ(c.learning_rate, 1e-4);
+  EXPECT_EQ(c.schedule, LearningRateSchedule::adaptive);
+  EXPECT_DOUBLE_EQ(c.entropy_coefficient, 1e-4);
+  EXPECT_DOUBLE_EQ(c.critic_coefficient, 2.0);
+  EXPECT_DOUBLE_EQ(c.max_grad_norm, 1.0);
+  EXPECT_DOUBLE_EQ(c.bounds_loss_coefficient, 1e-4);
+  EXPECT_TRUE(c.normalize_value);
+  EXPECT_TRUE(c.normalize_observation);
+  EXPECT_EQ(c.hidden_sizes, (std::vector<int64_t>{256, 256, 256}));
+  EXPECT_EQ(c.activation, Activation::elu);
+  EXPECT_EQ(c.epochs, 1000u);
+  ASSERT_NE(c.resolved.get("hidden_sizes"), nullptr);
+  ASSERT_NE(c.resolved.get("kl_threshold"), nullptr);
+}
+
+TEST(TrainConfig, ReadsEveryOverride) {
+  const TrainConfig c = read_train_config(parse_scenario(
+      "[scenario]\nenvs = 64\nseed = 9\n[train]\nhidden_sizes = [64, 32]\nactivation = \"tanh\"\nminibatch_size = 512\n",
+      "t.toml", {"train.epochs=7", "train.learning_rate_schedule=constant"}));
+  EXPECT_EQ(c.hidden_sizes, (std::vector<int64_t>{64, 32}));
+  EXPECT_EQ(c.activation, Activation::tanh);
+  EXPECT_EQ(c.epochs, 7u);
+  EXPECT_EQ(c.minibatch_size, 512u);
+  EXPECT_EQ(c.schedule, LearningRateSchedule::constant);
+  EXPECT_EQ(c.seed, 9u);
+}
+
+TEST(TrainConfig, ErrorsNameFileLineAndKey) {
+  const std::string text =
+      "[scenario]\nenvs = 64\n[train]\nhorizon_steps = 32\ngama = 0.9\nclip_ratio = -1\nhidden_sizes = [64, \"x\"]\n"
+      "activation = \"swish\"\nepochs = 1.5\n";
+  try {
+    read_train_config(parse_scenario(text, "t.toml"));
+    FAIL() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    const std::string m = all_messages(e);
+    EXPECT_NE(m.find("t.toml:5: train.gama: unknown key (did you mean 'gamma'?)"), std::string::npos) << m;
+    EXPECT_NE(m.find("t.toml:6: train.clip_ratio: must be in (0, 10]"), std::string::npos) << m;
+    EXPECT_NE(m.find("t.toml:7: train.hidden_sizes: expected an array"), std::string::npos) << m;
+    EXPECT_NE(m.find("t.toml:8: train.activation: \"swish\" is not one of"), std::string::npos) << m;
+    EXPECT_NE(m.find("t.toml:9: train.epochs: expected an integer"), std::string::npos) << m;
+  }
+}
+
+TEST(TrainConfig, MinibatchMustDivideTheBatch) {
+  EXPECT_THROW(read_train_config(parse_scenario("[scenario]\nenvs = 10\n[train]\nhorizon_steps = 3\nminibatch_size = 7\n",
+                                                "t.toml")),
+               ScenarioError);
+}
+
+}  // namespace
+}  // namespace recoil::learning

@@ -1,0 +1,141 @@
+// A short deterministic training: the mean return must rise, and the trained
+// policy, flown through the `mlp` plugin, must hold position better than an
+// untrained network of the same shape.
+#include <cmath>
+#include <numeric>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "learning_fixture.hpp"
+#include "recoil/core/vec_env.hpp"
+#include "recoil/learning/networks.hpp"
+#include "recoil/learning/policy_file.hpp"
+#include "recoil/learning/trainer.hpp"
+
+namespace recoil::learning {
+namespace {
+
+const std::vector<std::string> kShortTraining = {
+    "train.hidden_sizes=[64, 64]", "train.minibatch_size=512", "train.epochs=60", "train.threads=2",
+    "train.checkpoint_every=1000"};
+
+struct FlightResult {
+  double position_rmse_m;
+  uint32_t crashes;
+};
+
+// Flies `policy_file` through the mlp plugin for one episode of every environment.
+FlightResult fly(const std::string& text, const std::string& policy_file, const std::string& folder) {
+  PluginRegistry registry = test::test_registry();
+  const Scenario scenario = test::learning_scenario(
+      text, {"policy.plugin=mlp", "policy.config.file=" + policy_file, "scenario.seed=77"}, folder);
+  VecEnv env(scenario, registry, /*load_policy=*/true);
+  env.reset_all();
+  double squared_m2 = 0;
+  uint64_t samples = 0;
+  FlightResult result{0, 0};
+  for (uint32_t step = 0; step < scenario.timing.episode_steps; ++step) {
+    env.act();
+    env.step();
+    for (uint32_t e = 0; e < env.num_envs(); ++e) {
+      for (int k = 0; k < 3; ++k) squared_m2 += std::pow(env.buffers().position_m[3 * e + k], 2);
+      ++samples;
+    }
+    for (const auto& ended : env.ended_episodes()) result.crashes += ended.end == EpisodeEnd::crashed;
+  }
+  result.position_rmse_m = std::sqrt(squared_m2 / samples);
+  return result;
+}
+
+double mean_of(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); }
+
+TEST(Training, ReturnRisesAndTheTrainedPolicyHoversBetterThanAnUntrainedOne) {
+  const std::string text = test::learning_scenario_text(64, 200);
+  const std::string dir = test::scratch_folder("train");
+  PluginRegistry registry = test::test_registry();
+  const Scenario scenario = test::learning_scenario(text, kShortTraining, dir);
+  TrainOptions options;
+  options.out_dir = dir;
+  options.progress = false;
+  const TrainSummary summary = train(scenario, registry, options);
+  ASSERT_EQ(summary.epochs.size(), 60u);
+
+  std::vector<double> finite;
+  for (const EpochReport& r : summary.epochs)
+    if (std::isfinite(r.mean_return)) finite.push_back(r.mean_return);
+  ASSERT_GE(finite.size(), 40u);
+  const double early = mean_of({finite.begin(), finite.begin() + 5});
+  const double late = mean_of({finite.end() - 5, finite.end()});
+  // An episode is 200 steps with a reward of at most 1 per step; the crash penalty is 50.
+  EXPECT_GT(late, early + 60.0) << "early " << early << ", late " << late;
+
+  // The untrained network: same shape, freshly initialised, identity normalisation.
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(1);
+  ActorCritic untrained(19, 3, std::vector<int64_t>{64, 64}, Activation::elu, 0.0);
+  untrained->initialize(generator);
+  const PolicyFile trained = load_policy_file(dir + "/policy.pt");
+  save_policy_file(dir + "/untrained.pt", trained.description, untrained->actor, std::vector<double>(19, 0.0),
+                   std::vector<double>(19, 1.0));
+
+  const FlightResult before = fly(text, dir + "/untrained.pt", dir);
+  const FlightResult after = fly(text, dir + "/policy.pt", dir);
+  EXPECT_LT(after.position_rmse_m, 0.8 * before.position_rmse_m)
+      << "untrained " << before.position_rmse_m << " m, trained " << after.position_rmse_m << " m";
+  EXPECT_LE(after.crashes, before.crashes);
+}
+
+TEST(Training, SameSeedGivesTheSameNumbers) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  std::vector<std::string> overrides = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.epochs=3",
+                                        "train.threads=2"};
+  std::vector<double> losses[2];
+  for (int run = 0; run < 2; ++run) {
+    const std::string dir = test::scratch_folder("run" + std::to_string(run));
+    TrainOptions options;
+    options.out_dir = dir;
+    options.progress = false;
+    for (const EpochReport& r : train(test::learning_scenario(text, overrides, dir), registry, options).epochs)
+      losses[run].insert(losses[run].end(), {r.policy_loss, r.value_loss, r.kl, r.learning_rate});
+  }
+  EXPECT_EQ(losses[0], losses[1]);
+}
+
+TEST(MlpPlugin, RefusesAPolicyForAnotherObservationSize) {
+  const std::string dir = test::scratch_folder("mlp");
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(1);
+  Mlp actor(19, std::vector<int64_t>{8}, 3, Activation::elu);
+  actor->initialize(generator, 1.0);
+  PolicyDescription d;
+  d.hidden_sizes = {8};
+  d.max_collective_thrust_n = 30;
+  d.max_body_rate_rad_s = 3;
+  d.policy_dt_s = 0.01;
+  save_policy_file(dir + "/policy.pt", d, actor, std::vector<double>(19, 0.0), std::vector<double>(19, 1.0));
+  PluginRegistry registry = test::test_registry();
+  const std::string text = test::learning_scenario_text(4, 10);
+  const Scenario history = test::learning_scenario(
+      text, {"policy.plugin=mlp", "policy.config.file=policy.pt", "observation.history_steps=10"}, dir);
+  try {
+    VecEnv env(history, registry, true);
+    FAIL() << "expected the plugin to refuse the policy";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("observes 19 floats"), std::string::npos) << m;
+    EXPECT_NE(m.find("gives 209"), std::string::npos) << m;
+  }
+  const Scenario scaled =
+      test::learning_scenario(text, {"policy.plugin=mlp", "policy.config.file=policy.pt",
+                                     "action.max_body_rate_rad_s=5.0"}, dir);
+  EXPECT_THROW(VecEnv(scaled, registry, true), std::exception);
+  // The relative path resolves against the scenario's folder.
+  const Scenario fine = test::learning_scenario(text, {"policy.plugin=mlp", "policy.config.file=policy.pt"}, dir);
+  VecEnv env(fine, registry, true);
+  env.reset_all();
+  env.act();
+  for (float a : env.buffers().action) EXPECT_LE(std::abs(a), 1.0f);
+}
+
+}  // namespace
+}  // namespace recoil::learning

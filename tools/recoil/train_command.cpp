@@ -1,0 +1,76 @@
+// train: PPO in libtorch (core/learning), with a clean stop on SIGINT/SIGTERM.
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/plugin_library.hpp"
+#include "recoil/core/scenario.hpp"
+#include "recoil/learning/trainer.hpp"
+
+namespace recoil::cli {
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+
+// Async-signal-safe: an atomic store and write(2). SA_RESETHAND makes a second
+// Ctrl-C abort at once.
+extern "C" void request_stop(int) {
+  stop_requested.store(true);
+  static const char message[] =
+      "\nrecoil train: stopping after this epoch and writing a checkpoint (press Ctrl-C again to abort)\n";
+  [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, message, sizeof(message) - 1);
+}
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+}  // namespace
+
+int train(const TrainArgs& args) {
+  try {
+    std::vector<std::string> overrides = args.scenario.overrides;
+    if (!args.seed.empty()) overrides.push_back("scenario.seed=" + std::to_string(args.seed.front()));
+    const Scenario scenario = load_scenario(args.scenario.file, overrides);
+    PluginRegistry registry(scenario.plugin_search_path);
+
+    install_stop_handlers();
+    learning::TrainOptions options;
+    options.out_dir = args.out_dir;
+    options.resume = args.resume;
+    options.stop_requested = &stop_requested;
+    const learning::TrainSummary summary = learning::train(scenario, registry, options);
+
+    if (summary.stopped) {
+      std::fprintf(stderr,
+                   "recoil train: stopped after epoch %u; checkpoint in %s/checkpoint.pt\n"
+                   "  continue with: recoil train %s --out %s --resume (and the same --seed/--set)\n",
+                   summary.epochs_completed, args.out_dir.c_str(), args.scenario.file.c_str(), args.out_dir.c_str());
+    } else if (!summary.epochs.empty()) {
+      const learning::EpochReport& last = summary.epochs.back();
+      std::printf("%s: %u epochs, %llu samples in %.0f s, mean return %.2f -> %s/policy.pt\n",
+                  args.scenario.file.c_str(), summary.epochs_completed, static_cast<unsigned long long>(last.samples),
+                  last.wall_s, last.mean_return, args.out_dir.c_str());
+    }
+    return 0;
+  } catch (const ScenarioError& e) {
+    for (const auto& message : e.messages()) print_error("train", message);
+    return 1;
+  } catch (const std::exception& e) {
+    print_error("train", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli
