@@ -19,3 +19,8 @@ set_target_properties(learning_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE
 add_dependencies(learning_tests recoil_plugins)
 gtest_discover_tests(learning_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+
+# SIGTERM finishes the epoch, checkpoints and exits 0; --resume carries on.
+add_test(NAME TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stop_and_resume.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues PROPERTIES TIMEOUT 120)
