@@ -195,7 +195,9 @@ class Trainer {
     if (config_.stagger_episode_starts) {
       // Each environment starts somewhere inside its first episode, so that
       // episodes, shots and time limits are spread over the epochs instead of
-      // happening to all 1024 environments at once.
+      // happening to all 1024 environments at once. (VecEnv has no per-env
+      // start offset, so the trainer sets the episode clock itself. Episodes
+      // that restart together after early crashes fall into step again.)
       EnvBuffers& b = env_->buffers();
       uint64_t rng = stream_seed(config_.seed, kStaggerSlot, epoch);
       const uint32_t episode_steps = scenario_.timing.episode_steps;
