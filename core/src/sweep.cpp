@@ -58,6 +58,10 @@ Sweep load_sweep(const std::string& file) {
   sweep.episodes = static_cast<uint32_t>(r.integer("episodes", 8, Range::between(1, 10000)));
   sweep.parallel = static_cast<uint32_t>(r.integer("parallel", 2, Range::between(1, 256)));
   sweep.threads_per_job = static_cast<uint32_t>(r.integer("threads_per_job", 1, Range::between(0, 256)));
+  sweep.train_overrides = r.text_list("train_overrides");
+  for (const auto& o : sweep.train_overrides)
+    if (o.find('=') == std::string::npos)
+      diagnostics.error(r.location("train_overrides") + ": '" + o + "' is not key=value");
   r.accept("axis");
   r.finish();
   root.finish();
@@ -107,6 +111,7 @@ Sweep load_sweep(const std::string& file) {
 std::vector<SweepJob> expand_sweep(const Sweep& sweep) {
   std::vector<SweepJob> jobs(1);
   jobs[0].train_scenario = sweep.train_scenario;
+  jobs[0].train_overrides = sweep.train_overrides;
   for (const SweepAxis& axis : sweep.axes) {
     std::vector<SweepJob> next;
     for (const SweepJob& job : jobs)

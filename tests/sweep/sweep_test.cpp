@@ -52,6 +52,29 @@ TEST(Sweep, ScenarioAxisChoosesTheTrainingFileAndLabelsTheJob) {
   EXPECT_TRUE(jobs[2].overrides.empty());
 }
 
+TEST(Sweep, TrainOverridesReachEveryJobsTrainingOnly) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto sweep = recoil::load_sweep(write(dir, "t.toml",
+      "[sweep]\ntrain_scenario = \"train.toml\"\neval_scenario = \"paper.toml\"\n"
+      "train_overrides = [\"train.epochs=300\", \"train.hidden_sizes=[64, 64]\"]\n"
+      "[[sweep.axis]]\nkey = \"shot.lead_time_s\"\nvalues = [0.1, 0.5]\n"));
+  const auto jobs = recoil::expand_sweep(sweep);
+  ASSERT_EQ(jobs.size(), 2u);
+  for (const auto& job : jobs) {
+    ASSERT_EQ(job.train_overrides.size(), 2u);
+    EXPECT_EQ(job.train_overrides[1], "train.hidden_sizes=[64, 64]");
+    ASSERT_EQ(job.overrides.size(), 1u) << "the axes' overrides stay apart: they reach the evaluation too";
+  }
+  try {
+    recoil::load_sweep(write(dir, "bad.toml",
+        "[sweep]\ntrain_scenario = \"t.toml\"\neval_scenario = \"p.toml\"\ntrain_overrides = [\"train.epochs\"]\n"
+        "[[sweep.axis]]\nkey = \"seed\"\nvalues = [1]\n"));
+    FAIL() << "accepted an override without '='";
+  } catch (const recoil::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("'train.epochs' is not key=value"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Sweep, ShardsAreDisjointAndCoverEveryJob) {
   recoil::test::ScratchDir dir("sweep");
   const auto jobs = recoil::expand_sweep(recoil::load_sweep(write(dir, "t3.toml", kTable3Like)));

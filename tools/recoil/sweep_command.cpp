@@ -41,6 +41,7 @@ std::string job_command(const Sweep& sweep, const SweepJob& job, const fs::path&
   c << shell_quote(recoil) << " train " << shell_quote(job.train_scenario) << " --out " << shell_quote(train_dir.string())
     << " --seed " << job.seed << " --set scenario.threads=" << sweep.threads_per_job;
   if (fs::exists(train_dir / "checkpoint.pt")) c << " --resume";
+  for (const auto& o : job.train_overrides) c << " --set " << shell_quote(o);
   for (const auto& o : job.overrides) c << " --set " << shell_quote(o);
   c << " >> " << shell_quote(log.string()) << " 2>&1 && " << shell_quote(recoil) << " eval "
     << shell_quote(sweep.eval_scenario) << " --policy " << shell_quote(job.id + "=" + (train_dir / "policy.pt").string())
@@ -68,10 +69,12 @@ int sweep(const SweepArgs& args) {
     fs::create_directories(out_dir);
     {
       std::ofstream list(fs::path(out_dir) / "jobs.csv");
-      list << "index,id,train_scenario,seed,overrides\n";
+      list << "index,id,train_scenario,seed,overrides,train_overrides\n";
       for (const auto& job : all_jobs) {
         list << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ',';
         for (size_t i = 0; i < job.overrides.size(); ++i) list << (i ? " " : "") << job.overrides[i];
+        list << ',';
+        for (size_t i = 0; i < job.train_overrides.size(); ++i) list << (i ? " " : "") << job.train_overrides[i];
         list << '\n';
       }
     }

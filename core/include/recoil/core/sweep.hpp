@@ -9,6 +9,7 @@
 //   episodes = 8
 //   parallel = 2            # local processes at once
 //   threads_per_job = 1
+//   train_overrides = ["train.epochs=300"]  # --set for every job's training only
 //   [[sweep.axis]]
 //   key = "shot.lead_time_s"              # any scenario key, "scenario" or "seed"
 //   values = [0.1, 0.5, 1.0, 2.0]
@@ -35,12 +36,14 @@ struct SweepJob {
   std::string train_scenario;                       // absolute path
   uint64_t seed = 1;
   std::vector<std::string> overrides;               // --set key=value for train and eval
+  std::vector<std::string> train_overrides;         // --set key=value for the training only
 };
 
 struct Sweep {
   std::string file, base_dir, name;
   std::string train_scenario, eval_scenario;  // absolute
   uint32_t episodes = 8, parallel = 2, threads_per_job = 1;
+  std::vector<std::string> train_overrides;  // every job's training, before the axes' overrides
   std::vector<SweepAxis> axes;
 };
 
