@@ -32,6 +32,7 @@
 #include "checked_config.hpp"
 #include "recoil/mixer.hpp"
 #include "recoil/sdk.hpp"
+#include "vec3.hpp"
 #include "thrust_allocation.hpp"
 
 namespace {
@@ -51,11 +52,8 @@ const recoil_config_key kKeys[] = {
     {"integral_limit_rad", RECOIL_VALUE_NUMBER, 0.5, "", 0.0, 10.0, "bound of each rate-error integrator (rad)"},
 };
 
-using Vec3 = std::array<double, 3>;
-
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using recoil::plugins::cross;
+using recoil::plugins::Vec3;
 
 class RatePid {
  public:

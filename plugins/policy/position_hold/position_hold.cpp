@@ -23,6 +23,7 @@
 
 #include "checked_config.hpp"
 #include "recoil/sdk.hpp"
+#include "vec3.hpp"
 
 namespace {
 
@@ -35,12 +36,9 @@ const recoil_config_key kKeys[] = {
     {"max_tilt_rad", RECOIL_VALUE_NUMBER, 0.6, "", 0.0, 1.5, "largest commanded tilt from vertical (rad)"},
 };
 
-using Vec3 = std::array<double, 3>;
-
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+using recoil::plugins::cross;
+using recoil::plugins::dot;
+using recoil::plugins::Vec3;
 
 // Offsets in an observation frame (plugin_abi.h).
 constexpr uint32_t kPositionErrorOffset = 0;
