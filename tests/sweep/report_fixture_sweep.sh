@@ -24,4 +24,22 @@ grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"
 grep -q 'IT_seed3' "$dir/report.md"  # the unfinished job is named, not counted
 grep -q '^scenario,seeds,p_x,p_x_std' "$dir/summary.csv"
 grep -q '^Nominal,2,0.7,0.141421' "$dir/summary.csv"
+
+# Two axes (H × T_t, as Table III): the report adds a grid of ‖p‖ / Σ_u.
+grid=$dir/grid
+cell() {  # id index H Tt seed p_norm effort
+  mkdir -p "$grid/$1/eval"
+  printf 'id = "%s"\nindex = %s\n[labels]\nH = "%s"\nTt = "%s"\nseed = "%s"\n' "$1" "$2" "$3" "$4" "$5" > "$grid/$1/job.toml"
+  printf 'policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std\n%s,8,0.1,0,0.1,0,0.1,0,%s,0,%s,0\n' \
+    "$1" "$6" "$7" > "$grid/$1/eval/metrics.csv"
+  touch "$grid/$1/DONE"
+}
+cell H0_Tt0.1_seed1 0 H0 Tt0.1 1 0.30 200
+cell H0_Tt0.1_seed2 1 H0 Tt0.1 2 0.40 240
+cell H0_Tt0.5_seed1 2 H0 Tt0.5 1 0.20 150
+cell H10_Tt0.1_seed1 3 H10 Tt0.1 1 0.25 300
+"$recoil" report "$grid" > /dev/null
+grep -q '^| H \\ Tt | Tt0.1 | Tt0.5 |$' "$grid/report.md"
+grep -q '^| H0 | 0.35 / 220 | 0.20 / 150 |$' "$grid/report.md"
+grep -q '^| H10 | 0.25 / 300 | – |$' "$grid/report.md"  # a cell without finished jobs
 echo "report: ok"

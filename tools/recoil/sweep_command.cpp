@@ -103,6 +103,7 @@ int sweep(const SweepArgs& args) {
     std::printf("sweep %s: %zu jobs (%zu in this share), %zu already done, %zu to run, %u at a time -> %s\n",
                 sweep.name.c_str(), all_jobs.size(), jobs.size(), jobs.size() - todo.size(), todo.size(),
                 args.parallel ? args.parallel : sweep.parallel, out_dir.c_str());
+    std::fflush(stdout);  // before the progress lines on stderr, also when stdout is a file
     if (args.dry_run) {
       for (const auto& job : todo) std::printf("%s\n", job_command(sweep, job, fs::path(out_dir) / job.id, recoil).c_str());
       return 0;
@@ -232,6 +233,35 @@ int report(const std::string& sweep_dir) {
       }
       table << " |\n";
       summary.stream() << '\n';
+    }
+    // A grid over two axes (the paper's Table III shape): ‖p‖ / Σ_u, first axis down, second across.
+    if (group_keys.size() == 2) {
+      std::vector<std::string> down, across;
+      for (const auto& row : rows) {
+        if (std::find(down.begin(), down.end(), row.group[0].second) == down.end()) down.push_back(row.group[0].second);
+        if (std::find(across.begin(), across.end(), row.group[1].second) == across.end())
+          across.push_back(row.group[1].second);
+      }
+      table << "\n‖p‖ (m) / Σ_u, means over seeds:\n\n| " << group_keys[0] << " \\ " << group_keys[1] << " |";
+      for (const auto& a : across) table << ' ' << a << " |";
+      table << "\n|---|";
+      for (size_t k = 0; k < across.size(); ++k) table << "---|";
+      table << '\n';
+      for (const auto& d : down) {
+        table << "| " << d << " |";
+        for (const auto& a : across) {
+          const auto row = std::find_if(rows.begin(), rows.end(),
+                                        [&](const Row& r) { return r.group[0].second == d && r.group[1].second == a; });
+          if (row == rows.end() || !row->metrics.count("p_norm") || !row->metrics.count("effort")) {
+            table << " – |";
+            continue;
+          }
+          std::snprintf(buffer, sizeof buffer, " %.2f / %.0f |", spread(row->metrics.at("p_norm")).mean,
+                        spread(row->metrics.at("effort")).mean);
+          table << buffer;
+        }
+        table << '\n';
+      }
     }
     report.stream() << "# Sweep " << fs::path(sweep_dir).filename().string() << "\n\n`recoil report " << sweep_dir
                     << "`: " << jobs << " finished jobs; mean ± standard deviation over training seeds of the "
