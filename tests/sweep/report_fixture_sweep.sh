@@ -5,21 +5,21 @@ set -euo pipefail
 recoil=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-job() {  # id index policy seed p_x p_norm
+job() {  # id index policy seed p_x p_norm crashed
   mkdir -p "$dir/$1/eval"
   printf 'id = "%s"\nindex = %s\n[labels]\nscenario = "%s"\nseed = "%s"\n' "$1" "$2" "$3" "$4" > "$dir/$1/job.toml"
-  printf 'policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std\n%s,8,%s,0,0.1,0,0.1,0,%s,0,100,0\n' \
-    "$1" "$5" "$6" > "$dir/$1/eval/metrics.csv"
+  printf 'policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,crashed\n%s,8,%s,0,0.1,0,0.1,0,%s,0,100,0,%s\n' \
+    "$1" "$5" "$6" "$7" > "$dir/$1/eval/metrics.csv"
   touch "$dir/$1/DONE"
 }
-job Nominal_seed1 0 Nominal 1 0.8 0.9
-job Nominal_seed2 1 Nominal 2 0.6 0.7
-job IT_seed1 2 IT-Policy 1 0.1 0.2
-job IT_seed2 3 IT-Policy 2 0.3 0.4
+job Nominal_seed1 0 Nominal 1 0.8 0.9 8
+job Nominal_seed2 1 Nominal 2 0.6 0.7 3
+job IT_seed1 2 IT-Policy 1 0.1 0.2 0
+job IT_seed2 3 IT-Policy 2 0.3 0.4 0
 mkdir -p "$dir/IT_seed3" && printf 'id = "IT_seed3"\nindex = 4\n[labels]\nscenario = "IT-Policy"\nseed = "3"\n' > "$dir/IT_seed3/job.toml"
 "$recoil" report "$dir" > "$dir/out.txt"
 # Nominal: p_x mean 0.7, sample std 0.1414; IT: p_x 0.2 ± 0.1414, p_norm 0.3 ± 0.1414
-grep -q '| Nominal | 2 | 0.700 ± 0.141 |' "$dir/report.md"
+grep -q '| Nominal | 2 | 0.700 ± 0.141 |.* | 11 of 16 |$' "$dir/report.md"  # crashed episodes summed over seeds
 grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"
 grep -q 'IT_seed3' "$dir/report.md"  # the unfinished job is named, not counted
 grep -q '^scenario,seeds,p_x,p_x_std' "$dir/summary.csv"

@@ -165,6 +165,8 @@ int report(const std::string& sweep_dir) {
     });
     const std::vector<std::string> names = {"p_x", "p_y", "p_z", "p_norm", "effort", "peak_m", "recovery_s",
                                             "pitch_at_shot_deg"};
+    // Counted over all seeds, not averaged: a seed whose policy loses the airframe shows here.
+    const std::vector<std::string> counts = {"episodes", "crashed"};
     for (const auto& dir : dirs) {
       const fs::path metrics_file = dir / "eval" / "metrics.csv";
       if (!fs::exists(dir / "DONE") || !fs::exists(metrics_file)) {
@@ -190,7 +192,8 @@ int report(const std::string& sweep_dir) {
         it = rows.end() - 1;
       }
       for (size_t c = 0; c < columns.size() && c < values.size(); ++c)
-        if (std::find(names.begin(), names.end(), columns[c]) != names.end())
+        if (std::find(names.begin(), names.end(), columns[c]) != names.end() ||
+            std::find(counts.begin(), counts.end(), columns[c]) != counts.end())
           it->metrics[columns[c]].push_back(std::stod(values[c]));
       ++jobs;
     }
@@ -205,11 +208,11 @@ int report(const std::string& sweep_dir) {
       table << "| " << key << " ";
       summary.stream() << key << ',';
     }
-    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) |\n|";
+    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) | crashed episodes |\n|";
     summary.stream() << "seeds";
     for (const auto& n : names) summary.stream() << ',' << n << ',' << n << "_std";
-    summary.stream() << '\n';
-    for (size_t k = 0; k < group_keys.size() + 7; ++k) table << "---|";
+    summary.stream() << ",episodes,crashed\n";
+    for (size_t k = 0; k < group_keys.size() + 8; ++k) table << "---|";
     table << '\n';
     char buffer[64];
     auto cell = [&](const Spread& s, int precision) {
@@ -231,8 +234,19 @@ int report(const std::string& sweep_dir) {
         if (n == "peak_m" || n == "recovery_s") continue;
         table << " | " << cell(s, n == "effort" ? 0 : (n == "pitch_at_shot_deg" ? 1 : 3));
       }
+      const auto total = [&](const char* n) {
+        const auto found = row.metrics.find(n);
+        double sum = 0;
+        if (found != row.metrics.end())
+          for (double v : found->second) sum += v;
+        return static_cast<long>(sum);
+      };
+      if (row.metrics.count("crashed") && row.metrics.count("episodes"))
+        table << " | " << total("crashed") << " of " << total("episodes");
+      else
+        table << " | –";
       table << " |\n";
-      summary.stream() << '\n';
+      summary.stream() << ',' << total("episodes") << ',' << total("crashed") << '\n';
     }
     // A grid over two axes (the paper's Table III shape): ‖p‖ / Σ_u, first axis down, second across.
     if (group_keys.size() == 2) {
