@@ -22,4 +22,11 @@ done
   --policy soft=plugin:position_hold,position_gain_per_s2=0.8 --episodes 3 --out "$out/again" --no-plots >/dev/null
 cmp "$out/eval/metrics.csv" "$out/again/metrics.csv"
 cmp "$out/eval/timeseries.csv" "$out/again/timeseries.csv"
+# A policy that loses the airframe (no attitude loop: the shot's 3 m/s is never
+# taken back) is named as lost, and the others' curves set the ranges.
+"$recoil" eval "$scenario" --policy stiff=plugin:position_hold \
+  --policy lost=plugin:position_hold,attitude_gain_per_s=0 --episodes 1 --out "$out/lost" >/dev/null
+grep -q ',1$' <(grep '^lost,' "$out/lost/episodes.csv")
+grep -q 'title "lost (lost at t = ' "$out/lost/plot_data/plots.gp"
+test "$(stat -c %s "$out/lost/position_error.png")" -gt 10000
 echo "eval command: ok"

@@ -63,10 +63,26 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     data_files.push_back(file.string());
   }
 
+  // A policy that lost the airframe would squash everyone else's curves to a
+  // flat line: the ranges follow the policies that stayed (all, if none did),
+  // and the legend says when the others left the e_m sphere.
+  bool any_stayed = false;
+  for (const auto& run : runs) any_stayed |= !run.traces.at(episode).crashed;
+  auto sets_range = [&](size_t i) { return !any_stayed || !runs[i].traces.at(episode).crashed; };
+  std::vector<std::string> titles;
+  for (const auto& run : runs) {
+    const EpisodeTrace& t = run.traces.at(episode);
+    std::string title = run.name;
+    if (t.crashed) title += " (lost at t = " + std::to_string(t.position_m.size() * t.dt_s).substr(0, 4) + " s)";
+    titles.push_back(title);
+  }
+
   std::ostringstream g;
   g << "set terminal pngcairo size 1200,900 font 'Sans,11' linewidth 1.5\n"
     << "set grid lc rgb '#dddddd'\nset key top right box opaque\nset lmargin 12\n";
-  const double t_end = reference.position_m.size() * dt;
+  size_t longest = 0;  // steps of the longest trace: the reference may be one that was lost early
+  for (const auto& run : runs) longest = std::max(longest, run.traces.at(episode).position_m.size());
+  const double t_end = longest * dt;
   // Zoom on the shot: from 1 s before the warning to 4 s after the shot.
   const double t0 = std::isfinite(fire_s) ? std::max(0.0, fire_s - 1.0) : 0.0;
   const double t1 = std::isfinite(shot_s) ? std::min(t_end, shot_s + 4.0) : t_end;
@@ -82,8 +98,9 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   };
   auto panel_plot = [&](int column, const std::string& ylabel, double min_half_range) {
     double lo = -min_half_range, hi = min_half_range;
-    for (const auto& run : runs) {
-      const EpisodeTrace& t = run.traces.at(episode);
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (!sets_range(i)) continue;
+      const EpisodeTrace& t = runs[i].traces.at(episode);
       for (size_t k = 0; k < t.position_m.size(); ++k) {
         if (k * dt < t0 || k * dt > t1) continue;
         lo = std::min(lo, value(t, k, column));
@@ -95,7 +112,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
       << event_marks(fire_s, expected_s, shot_s) << "plot ";
     for (size_t i = 0; i < runs.size(); ++i)
       g << (i ? ", " : "") << quoted(data_files[i]) << " using 1:" << column << " with lines lw 2 lc rgb '"
-        << colour(i) << "' title " << quoted(runs[i].name);
+        << colour(i) << "' title " << quoted(titles[i]);
     g << "\n";
   };
 
@@ -120,13 +137,13 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   g << "unset multiplot\nunset xlabel\nset xrange [*:*]\nset yrange [*:*]\n";
 
   // Side views (x–z) at four moments, as the paper's snapshot strip.
-  const size_t n = reference.position_m.size();
+  const size_t n = longest;
   auto step_at = [&](double time_s) { return std::min(n - 1, static_cast<size_t>(std::max(0.0, std::floor(time_s / dt + 1e-9)))); };
   size_t peak_step = std::isfinite(shot_s) ? step_at(shot_s) : 0;
   double peak = -1;
-  for (const auto& run : runs)
-    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; k < n; ++k) {
-      const auto& e = run.traces.at(episode).position_m[k];
+  for (size_t i = 0; i < runs.size(); ++i)
+    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; sets_range(i) && k < runs[i].traces.at(episode).position_m.size(); ++k) {
+      const auto& e = runs[i].traces.at(episode).position_m[k];
       const double d = std::hypot(e[0], e[2]);
       if (d > peak) {
         peak = d;
@@ -152,7 +169,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     << "set multiplot layout 1," << moments.size()
     << " title 'Side view (x right, z up) at key moments; arrows: thrust axis; +: set point'\n"
     << "set size ratio -1\nset xrange [-2.2:1.2]\nset yrange [-1.2:1.2]\nset xlabel 'x (m)'\nset ylabel 'z (m)'\n"
-    << "unset object; unset arrow\nset key bottom left\nset lmargin\n";
+    << "unset object; unset arrow\nset key top left box opaque\nset lmargin\n";
   for (const auto& moment : moments) {
     g << "set title " << quoted(moment.label + ", t = " + std::to_string(moment.step * dt).substr(0, 5) + " s") << "\n";
     g << "plot '-' with points pt 1 ps 3 lc rgb 'black' notitle";
@@ -162,7 +179,11 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     g << "\n0 0\ne\n";
     for (const auto& run : runs) {
       const EpisodeTrace& t = run.traces.at(episode);
-      const size_t k = std::min(moment.step, t.position_m.size() - 1);
+      if (moment.step >= t.position_m.size()) {  // lost before this moment: nothing to draw
+        g << "NaN NaN\nNaN NaN\ne\nNaN NaN NaN NaN\ne\n";
+        continue;
+      }
+      const size_t k = moment.step;
       const double x = t.position_m[k][0], z = t.position_m[k][2], pitch = t.pitch_rad[k];
       // Body x in the x–z plane is (cos θ, −sin θ); body z is (sin θ, cos θ).
       g << x - arm_m * std::cos(pitch) << ' ' << z + arm_m * std::sin(pitch) << '\n'
