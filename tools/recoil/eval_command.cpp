@@ -100,8 +100,8 @@ int eval(const EvalArgs& args) {
     timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
 
     std::ostringstream table;
-    table << "| policy | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) |\n"
-          << "|---|---|---|---|---|---|---|---|---|\n";
+    table << "| policy | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) | lost |\n"
+          << "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& run : runs) {
       const Spread px = over(run, [](auto& m) { return m.p_x; }), py = over(run, [](auto& m) { return m.p_y; }),
                    pz = over(run, [](auto& m) { return m.p_z; }), pn = over(run, [](auto& m) { return m.p_norm; }),
@@ -116,7 +116,7 @@ int eval(const EvalArgs& args) {
       table << "| " << run.name << " | " << pm(px) << " | " << pm(py) << " | " << pm(pz) << " | " << pm(pn) << " | "
             << pm(effort, 0) << " | " << pm(peak, 2) << " | " << pm(recovery, 2)
             << (not_settled(run) ? " (" + std::to_string(not_settled(run)) + " not settled)" : std::string()) << " | "
-            << pm(pitch, 1) << " |\n";
+            << pm(pitch, 1) << " | " << crashed << " of " << run.episodes.size() << " |\n";
       for (size_t e = 0; e < run.episodes.size(); ++e) {
         const auto& m = run.episodes[e];
         const auto& t = run.traces[e];
@@ -148,7 +148,7 @@ int eval(const EvalArgs& args) {
       << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
       << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
       << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
-      << "against the recoil.\n\n"
+      << "against the recoil; lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
       << table.str() << "\n";
     bool any_paper = false;
     for (const auto& run : runs) any_paper |= kPaperTable2.count(run.name) > 0;
