@@ -40,6 +40,6 @@ cell H0_Tt0.5_seed1 2 H0 Tt0.5 1 0.20 150
 cell H10_Tt0.1_seed1 3 H10 Tt0.1 1 0.25 300
 "$recoil" report "$grid" > /dev/null
 grep -q '^| H \\ Tt | Tt0.1 | Tt0.5 |$' "$grid/report.md"
-grep -q '^| H0 | 0.35 / 220 | 0.20 / 150 |$' "$grid/report.md"
-grep -q '^| H10 | 0.25 / 300 | – |$' "$grid/report.md"  # a cell without finished jobs
+grep -q '^| H0 | 0.350 / 220 | 0.200 / 150 |$' "$grid/report.md"
+grep -q '^| H10 | 0.250 / 300 | – |$' "$grid/report.md"  # a cell without finished jobs
 echo "report: ok"

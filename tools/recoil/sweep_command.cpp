@@ -270,7 +270,7 @@ int report(const std::string& sweep_dir) {
             table << " – |";
             continue;
           }
-          std::snprintf(buffer, sizeof buffer, " %.2f / %.0f |", spread(row->metrics.at("p_norm")).mean,
+          std::snprintf(buffer, sizeof buffer, " %.3f / %.0f |", spread(row->metrics.at("p_norm")).mean,
                         spread(row->metrics.at("effort")).mean);
           table << buffer;
         }
