@@ -24,6 +24,9 @@ grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"
 grep -q 'IT_seed3' "$dir/report.md"  # the unfinished job is named, not counted
 grep -q '^scenario,seeds,p_x,p_x_std' "$dir/summary.csv"
 grep -q '^Nominal,2,0.7,0.141421' "$dir/summary.csv"
+png_ok() { test "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a && test "$(stat -c %s "$1")" -gt 5000; }
+png_ok "$dir/p_norm.png"  # ‖p‖ per policy, error bars over seeds
+grep -q '(p_norm.png)' "$dir/report.md"
 
 # Two axes (H × T_t, as Table III): the report adds a grid of ‖p‖ / Σ_u.
 grid=$dir/grid
@@ -42,4 +45,7 @@ cell H10_Tt0.1_seed1 3 H10 Tt0.1 1 0.25 300
 grep -q '^| H \\ Tt | Tt0.1 | Tt0.5 |$' "$grid/report.md"
 grep -q '^| H0 | 0.350 / 220 | 0.200 / 150 |$' "$grid/report.md"
 grep -q '^| H10 | 0.250 / 300 | – |$' "$grid/report.md"  # a cell without finished jobs
+png_ok "$grid/p_norm.png"  # a line per H against T_t
+grep -qF "set xtics ('Tt0.1' 0, 'Tt0.5' 1)" "$grid/plot_data/p_norm.gp"
+grep -o "title '[^']*'" "$grid/plot_data/p_norm.gp" | grep -q "title 'H10'"
 echo "report: ok"

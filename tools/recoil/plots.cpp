@@ -217,4 +217,42 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   return made;
 }
 
+std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
+                             const std::vector<SweepSeries>& series) {
+  const fs::path dir(out_dir);
+  const fs::path data_dir = dir / "plot_data";
+  fs::create_directories(data_dir);
+  const std::string png = (dir / "p_norm.png").string();
+  std::ostringstream g;
+  g << "set terminal pngcairo size 900,550 font 'Sans,11' linewidth 1.5\nset output " << quoted(png) << "\n"
+    << "set grid lc rgb '#dddddd'\nset key top left box opaque\nset logscale y\nset offsets 0.3, 0.3, 0, 0\n"
+    << "set title " << quoted(title) << " noenhanced\nset xlabel " << quoted(x_label)
+    << " noenhanced\nset ylabel '‖p‖ (m), mean ± std over seeds'\nset xtics (";
+  // The categories of the first series name the ticks; every series is drawn at 0, 1, 2, ...
+  for (size_t k = 0; !series.empty() && k < series[0].labels.size(); ++k)
+    g << (k ? ", " : "") << quoted(series[0].labels[k]) << ' ' << k;
+  g << ") noenhanced\nplot ";
+  const std::string style = series.size() == 1 ? "yerrorbars ps 1.5" : "yerrorlines lw 2";
+  for (size_t i = 0; i < series.size(); ++i) {
+    const fs::path file = data_dir / ("p_norm_" + std::to_string(i) + ".dat");
+    std::ofstream out(file);
+    out << "# label mean_m std_m\n";
+    for (size_t k = 0; k < series[i].labels.size(); ++k)
+      out << '"' << series[i].labels[k] << "\" " << series[i].mean_m[k] << ' ' << series[i].std_m[k] << '\n';
+    // Lines are offset sideways a little so that error bars do not hide each other.
+    const double shift = 0.06 * (static_cast<double>(i) - 0.5 * static_cast<double>(series.size() - 1));
+    g << (i ? ", " : "") << quoted(file.string()) << " using ($0+" << shift << "):2:3 with " << style
+      << " pt 7 lc rgb '" << colour(i) << "' title " << quoted(series[i].name.empty() ? "all seeds" : series[i].name)
+      << " noenhanced";
+  }
+  g << "\n";
+  const fs::path script = data_dir / "p_norm.gp";
+  std::ofstream(script) << g.str();
+  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted((data_dir / "gnuplot.log").string());
+  if (std::system(command.c_str()) != 0)
+    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + (data_dir / "gnuplot.log").string() + ")");
+  if (!fs::exists(png) || fs::file_size(png) == 0) throw std::runtime_error("plot not written: " + png);
+  return png;
+}
+
 }  // namespace recoil::cli

@@ -21,4 +21,17 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
                                                 const Scenario& scenario, const std::vector<TrainingCurve>& curves,
                                                 uint32_t episode = 0);
 
+// One line of a sweep figure: ‖p‖ (mean and standard deviation over seeds)
+// at each value of the sweep's last axis.
+struct SweepSeries {
+  std::string name;                 // a value of the first axis ("H10"), or "" with one axis
+  std::vector<std::string> labels;  // values of the last axis, in order
+  std::vector<double> mean_m, std_m;
+};
+
+// Writes DIR/p_norm.png: ‖p‖ against the last axis, one line per series, log
+// scale, error bars over seeds. Returns the file; throws if gnuplot fails.
+std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
+                             const std::vector<SweepSeries>& series);
+
 }  // namespace recoil::cli

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "plots.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/sweep.hpp"
@@ -286,10 +287,36 @@ int report(const std::string& sweep_dir) {
       for (size_t i = 0; i < missing.size(); ++i) report.stream() << (i ? ", " : "") << missing[i];
       report.stream() << "\n";
     }
+    // The figure: ‖p‖ against the last axis, a line per value of the first.
+    std::string figure;
+    if (group_keys.size() == 1 || group_keys.size() == 2) {
+      std::vector<SweepSeries> series;
+      for (const auto& row : rows) {
+        const std::string name = group_keys.size() == 2 ? row.group[0].second : "";
+        auto it = std::find_if(series.begin(), series.end(), [&](const SweepSeries& x) { return x.name == name; });
+        if (it == series.end()) {
+          series.push_back({name, {}, {}, {}});
+          it = series.end() - 1;
+        }
+        const auto found = row.metrics.find("p_norm");
+        if (found == row.metrics.end()) continue;
+        const Spread s = spread(found->second);
+        it->labels.push_back(row.group.back().second);
+        it->mean_m.push_back(s.mean);
+        it->std_m.push_back(s.std);
+      }
+      try {
+        figure = write_sweep_plot(sweep_dir, "Sweep " + fs::path(sweep_dir).filename().string() + ": position error",
+                                  group_keys.back(), series);
+        report.stream() << "![‖p‖ against " << group_keys.back() << "](p_norm.png)\n";
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "report: no figure: %s\n", e.what());
+      }
+    }
     summary.commit();
     report.commit();
-    std::printf("%s\n%zu jobs; %zu unfinished left out -> %s/report.md\n", table.str().c_str(), jobs, missing.size(),
-                sweep_dir.c_str());
+    std::printf("%s\n%zu jobs; %zu unfinished left out -> %s/report.md%s%s\n", table.str().c_str(), jobs, missing.size(),
+                sweep_dir.c_str(), figure.empty() ? "" : ", ", figure.c_str());
     return 0;
   } catch (const std::exception& e) {
     print_error("report", e.what());
