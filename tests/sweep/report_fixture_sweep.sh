@@ -5,17 +5,17 @@ set -euo pipefail
 recoil=$1
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-job() {  # id index policy seed p_x p_norm crashed
+job() {  # id index policy seed p_x p_norm crashed recovery_s
   mkdir -p "$dir/$1/eval"
   printf 'id = "%s"\nindex = %s\n[labels]\nscenario = "%s"\nseed = "%s"\n' "$1" "$2" "$3" "$4" > "$dir/$1/job.toml"
-  printf 'policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,crashed\n%s,8,%s,0,0.1,0,0.1,0,%s,0,100,0,%s\n' \
-    "$1" "$5" "$6" "$7" > "$dir/$1/eval/metrics.csv"
+  printf 'policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,recovery_s,recovery_s_std,crashed\n%s,8,%s,0,0.1,0,0.1,0,%s,0,100,0,%s,0,%s\n' \
+    "$1" "$5" "$6" "$8" "$7" > "$dir/$1/eval/metrics.csv"
   touch "$dir/$1/DONE"
 }
-job Nominal_seed1 0 Nominal 1 0.8 0.9 8
-job Nominal_seed2 1 Nominal 2 0.6 0.7 3
-job IT_seed1 2 IT-Policy 1 0.1 0.2 0
-job IT_seed2 3 IT-Policy 2 0.3 0.4 0
+job Nominal_seed1 0 Nominal 1 0.8 0.9 8 inf
+job Nominal_seed2 1 Nominal 2 0.6 0.7 3 inf
+job IT_seed1 2 IT-Policy 1 0.1 0.2 0 1.5
+job IT_seed2 3 IT-Policy 2 0.3 0.4 0 inf
 mkdir -p "$dir/IT_seed3" && printf 'id = "IT_seed3"\nindex = 4\n[labels]\nscenario = "IT-Policy"\nseed = "3"\n' > "$dir/IT_seed3/job.toml"
 "$recoil" report "$dir" > "$dir/out.txt"
 # Nominal: p_x mean 0.7, sample std 0.1414; IT: p_x 0.2 ± 0.1414, p_norm 0.3 ± 0.1414
@@ -24,6 +24,12 @@ grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"
 grep -q 'IT_seed3' "$dir/report.md"  # the unfinished job is named, not counted
 grep -q '^scenario,seeds,p_x,p_x_std' "$dir/summary.csv"
 grep -q '^Nominal,2,0.7,0.141421' "$dir/summary.csv"
+# recovery_s over the seeds that settled at all: IT 1.5 from one seed, Nominal none (inf, 0)
+column() { awk -F, -v want="$2" -v row="$3" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == want) c = i } $1 == row { print $c }' "$1"; }
+test "$(column "$dir/summary.csv" recovery_s IT-Policy)" = 1.5
+test "$(column "$dir/summary.csv" recovery_s_std IT-Policy)" = 0
+test "$(column "$dir/summary.csv" recovery_s Nominal)" = inf
+test "$(column "$dir/summary.csv" recovery_s_std Nominal)" = 0
 png_ok() { test "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a && test "$(stat -c %s "$1")" -gt 5000; }
 png_ok "$dir/p_norm.png"  # ‖p‖ per policy, error bars over seeds
 grep -q '(p_norm.png)' "$dir/report.md"

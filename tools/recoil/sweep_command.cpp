@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -230,7 +232,14 @@ int report(const std::string& sweep_dir) {
       summary.stream() << seeds;
       for (const auto& n : names) {
         const auto found = row.metrics.find(n);
-        const Spread s = found == row.metrics.end() ? Spread{} : spread(found->second);
+        Spread s = found == row.metrics.end() ? Spread{} : spread(found->second);
+        if (n == "recovery_s" && found != row.metrics.end()) {
+          // Over the seeds with a finite recovery time (some episode settled); inf if none.
+          std::vector<double> finite;
+          for (double v : found->second)
+            if (std::isfinite(v)) finite.push_back(v);
+          s = finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
+        }
         summary.stream() << ',' << s.mean << ',' << s.std;
         if (n == "peak_m" || n == "recovery_s") continue;
         table << " | " << cell(s, n == "effort" ? 0 : (n == "pitch_at_shot_deg" ? 1 : 3));
