@@ -69,6 +69,13 @@ Spread spread(const std::vector<double>& values) {
   return s;
 }
 
+Spread finite_spread(const std::vector<double>& values) {
+  std::vector<double> finite;
+  for (double v : values)
+    if (std::isfinite(v)) finite.push_back(v);
+  return finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
+}
+
 PolicySpec parse_policy_spec(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())

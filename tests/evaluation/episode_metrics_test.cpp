@@ -79,6 +79,15 @@ TEST(Spread, MeanAndSampleStandardDeviation) {
   EXPECT_EQ(recoil::spread({7.0}).std, 0.0);
 }
 
+TEST(Spread, FiniteSpreadLeavesOutTheNeverSettled) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto s = recoil::finite_spread({1.0, inf, 3.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.std, std::sqrt(2.0));
+  EXPECT_EQ(recoil::finite_spread({inf, inf}).mean, inf);
+  EXPECT_EQ(recoil::finite_spread({inf, inf}).std, 0.0);
+}
+
 TEST(PolicySpec, PluginNameWithConfigKeysBecomesOverrides) {
   const auto spec = recoil::parse_policy_spec("soft=plugin:position_hold,position_gain_per_s2=0.8");
   EXPECT_EQ(spec.name, "soft");

@@ -7,7 +7,6 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <sstream>
 
@@ -52,9 +51,8 @@ Spread over(const PolicyEvaluation& run, F field) {
 // Recovery time over the episodes that settled; the others are counted apart.
 Spread settled_recovery(const PolicyEvaluation& run) {
   std::vector<double> values;
-  for (const auto& m : run.episodes)
-    if (std::isfinite(m.recovery_s)) values.push_back(m.recovery_s);
-  return values.empty() ? Spread{std::numeric_limits<double>::infinity(), 0} : spread(values);
+  for (const auto& m : run.episodes) values.push_back(m.recovery_s);
+  return finite_spread(values);
 }
 
 int not_settled(const PolicyEvaluation& run) {

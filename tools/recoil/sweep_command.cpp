@@ -6,12 +6,10 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -232,14 +230,10 @@ int report(const std::string& sweep_dir) {
       summary.stream() << seeds;
       for (const auto& n : names) {
         const auto found = row.metrics.find(n);
-        Spread s = found == row.metrics.end() ? Spread{} : spread(found->second);
-        if (n == "recovery_s" && found != row.metrics.end()) {
-          // Over the seeds with a finite recovery time (some episode settled); inf if none.
-          std::vector<double> finite;
-          for (double v : found->second)
-            if (std::isfinite(v)) finite.push_back(v);
-          s = finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
-        }
+        // Recovery over the seeds in which some episode settled (a finite time).
+        const Spread s = found == row.metrics.end() ? Spread{}
+                         : n == "recovery_s"        ? finite_spread(found->second)
+                                                    : spread(found->second);
         summary.stream() << ',' << s.mean << ',' << s.std;
         if (n == "peak_m" || n == "recovery_s") continue;
         table << " | " << cell(s, n == "effort" ? 0 : (n == "pitch_at_shot_deg" ? 1 : 3));

@@ -52,6 +52,9 @@ struct Spread {
   double mean = 0, std = 0;  // std: sample standard deviation (n − 1); 0 for one value
 };
 Spread spread(const std::vector<double>& values);
+// The spread of the finite values only (recovery times: inf = never settled);
+// {inf, 0} when there are none.
+Spread finite_spread(const std::vector<double>& values);
 
 // A policy to evaluate: a name for tables and how to load it.
 struct PolicySpec {
