@@ -20,6 +20,18 @@ std::string colour(size_t i) { return kColours[i % (sizeof(kColours) / sizeof(kC
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
+// Writes the script, runs gnuplot on it (its messages in gnuplot.log beside
+// the script) and checks that every expected figure came out non-empty.
+void run_gnuplot(const fs::path& script, const std::string& text, const std::vector<std::string>& expected) {
+  std::ofstream(script) << text;
+  const fs::path log = script.parent_path() / "gnuplot.log";
+  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted(log.string());
+  if (std::system(command.c_str()) != 0)
+    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + log.string() + ")");
+  for (const auto& file : expected)
+    if (!fs::exists(file) || fs::file_size(file) == 0) throw std::runtime_error("plot not written: " + file);
+}
+
 // Marks the warning window (shaded) and the shot (red dashed line) on the next plot.
 std::string event_marks(double fire_s, double expected_s, double shot_s) {
   std::ostringstream g;
@@ -141,15 +153,17 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   auto step_at = [&](double time_s) { return std::min(n - 1, static_cast<size_t>(std::max(0.0, std::floor(time_s / dt + 1e-9)))); };
   size_t peak_step = std::isfinite(shot_s) ? step_at(shot_s) : 0;
   double peak = -1;
-  for (size_t i = 0; i < runs.size(); ++i)
-    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; sets_range(i) && k < runs[i].traces.at(episode).position_m.size(); ++k) {
-      const auto& e = runs[i].traces.at(episode).position_m[k];
-      const double d = std::hypot(e[0], e[2]);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    if (!sets_range(i)) continue;  // a lost airframe's distance is not the moment to show
+    const auto& position_m = runs[i].traces.at(episode).position_m;
+    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; k < position_m.size(); ++k) {
+      const double d = std::hypot(position_m[k][0], position_m[k][2]);
       if (d > peak) {
         peak = d;
         peak_step = k;
       }
     }
+  }
   struct Moment {
     std::string label;
     size_t step;
@@ -207,13 +221,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     made.push_back(curves_png);
   }
 
-  const fs::path script = data_dir / "plots.gp";
-  std::ofstream(script) << g.str();
-  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted((data_dir / "gnuplot.log").string());
-  if (std::system(command.c_str()) != 0)
-    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + (data_dir / "gnuplot.log").string() + ")");
-  for (const auto& file : made)
-    if (!fs::exists(file) || fs::file_size(file) == 0) throw std::runtime_error("plot not written: " + file);
+  run_gnuplot(data_dir / "plots.gp", g.str(), made);
   return made;
 }
 
@@ -246,12 +254,7 @@ std::string write_sweep_plot(const std::string& out_dir, const std::string& titl
       << " noenhanced";
   }
   g << "\n";
-  const fs::path script = data_dir / "p_norm.gp";
-  std::ofstream(script) << g.str();
-  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted((data_dir / "gnuplot.log").string());
-  if (std::system(command.c_str()) != 0)
-    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + (data_dir / "gnuplot.log").string() + ")");
-  if (!fs::exists(png) || fs::file_size(png) == 0) throw std::runtime_error("plot not written: " + png);
+  run_gnuplot(data_dir / "p_norm.gp", g.str(), {png});
   return png;
 }
 
