@@ -35,6 +35,12 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
+std::string space_separated(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : " ") + item;
+  return out;
+}
+
 std::string job_command(const Sweep& sweep, const SweepJob& job, const fs::path& job_dir, const std::string& recoil) {
   std::ostringstream c;
   const fs::path train_dir = job_dir / "train";
@@ -72,11 +78,8 @@ int sweep(const SweepArgs& args) {
       std::ofstream list(fs::path(out_dir) / "jobs.csv");
       list << "index,id,train_scenario,seed,overrides,train_overrides\n";
       for (const auto& job : all_jobs) {
-        list << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ',';
-        for (size_t i = 0; i < job.overrides.size(); ++i) list << (i ? " " : "") << job.overrides[i];
-        list << ',';
-        for (size_t i = 0; i < job.train_overrides.size(); ++i) list << (i ? " " : "") << job.train_overrides[i];
-        list << '\n';
+        list << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ','
+             << space_separated(job.overrides) << ',' << space_separated(job.train_overrides) << '\n';
       }
     }
     const std::string recoil = self_executable();
