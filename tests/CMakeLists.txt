@@ -5,6 +5,7 @@
 #   integration/  rollout determinism and the `recoil` command end to end
 #   fixtures/     test-only plugins (built into their own folder) and scenarios
 #   plugins/      the first-party plugins' own tests
+#   regression/   golden results of the shipped scenarios and policies (label `regression`)
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -33,6 +34,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
 endif()
 if(RECOIL_WITH_TORCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
   add_subdirectory(learning)
+endif()
+# Golden results of the shipped policies need the mlp plugin and the trainer.
+if(RECOIL_WITH_TORCH)
+  add_subdirectory(regression)
 endif()
 # The SDK from a plugin author's side: install, build outside the tree, load.
 add_subdirectory(sdk)

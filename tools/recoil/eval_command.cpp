@@ -89,9 +89,12 @@ int eval(const EvalArgs& args) {
     fs::create_directories(out_dir);
 
     OutputFile metrics(out_dir + "/metrics.csv");
+    // Every double to 17 significant digits: it reads back as the same value.
+    metrics.stream().precision(17);
     metrics.stream() << "policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,"
                         "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,crashed,not_settled\n";
     OutputFile episodes(out_dir + "/episodes.csv");
+    episodes.stream().precision(17);
     episodes.stream() << "policy,episode,p_x,p_y,p_z,p_norm,effort,peak_m,recovery_s,pitch_at_shot_deg,fire_time_s,"
                          "shot_time_s,impulse_body_x_n_s,steps,crashed\n";
     OutputFile timeseries(out_dir + "/timeseries.csv");
