@@ -67,9 +67,17 @@ Table read_table(const fs::path& file) {
   return parse_csv(recoil::test::read_file(file), file.string());
 }
 
-// Compares `actual` with golden/<name>, or (RECOIL_UPDATE_GOLDEN=1) writes it there.
-void expect_golden_table(const std::string& name, const Table& actual, const std::vector<std::string>& keys,
+Table select_columns(const Table& t, const std::vector<std::string>& names);
+
+// Compares `measured` with golden/<name>, or (RECOIL_UPDATE_GOLDEN=1) writes
+// it there; ignored columns (timings) are left out of both, so that an update
+// diff shows only what moved.
+void expect_golden_table(const std::string& name, const Table& measured, const std::vector<std::string>& keys,
                          const ToleranceRules& rules) {
+  std::vector<std::string> kept;
+  for (const auto& c : measured.columns)
+    if (!rules(c).ignore) kept.push_back(c);
+  const Table actual = select_columns(measured, kept);
   const fs::path golden = golden_dir() / name;
   if (updating()) {
     std::ofstream(golden) << to_csv(actual);
