@@ -1,4 +1,4 @@
-# The learning side (SPEC §4): PPO in libtorch, the policy file the `mlp`
+# The learning side (docs/model.md §4): PPO in libtorch, the policy file the `mlp`
 # plugin loads. Torch is confined to the files that need it; the rest
 # (configuration, GAE, normaliser, rollout storage, trainer interface) builds
 # and tests without it.

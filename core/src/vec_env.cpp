@@ -409,7 +409,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
     }
   }
 
-  // Reward (SPEC §4), termination, divergence.
+  // Reward (docs/model.md §4), termination, divergence.
   chunk.ended_local.clear();
   chunk.ended.clear();
   for (uint32_t local = 0; local < count; ++local) {

@@ -18,7 +18,7 @@ namespace {
 using recoil::BulletWorld;
 using recoil::RigidBodyState;
 
-const recoil::AirframeParams kAirframe;  // SPEC §1: 3.1 kg, J = diag(0.039, 0.039, 0.061)
+const recoil::AirframeParams kAirframe;  // docs/model.md §1: 3.1 kg, J = diag(0.039, 0.039, 0.061)
 constexpr double kG = 9.81;
 
 Eigen::Quaterniond attitude(const RigidBodyState& s) {
@@ -71,7 +71,7 @@ TEST(BulletWorld, FreeFallIsSemiImplicitEulerExactlyAndWithinGtDtOver2OfMinusGtS
 }
 
 TEST(BulletWorld, FreeFallIsNotClampedAt100MetresPerSecond) {
-  // btMultiBody clamps base speed to 100 by default (SPEC §1 trap).
+  // btMultiBody clamps base speed to 100 by default (a Bullet trap).
   BulletWorld world(1, kAirframe.mass_kg, kAirframe.inertia_kg_m2, kG);
   world.set_state(0, RigidBodyState{});
   for (int n = 0; n < 1500; ++n) world.step(0.01);  // 15 s: 147 m/s

@@ -1,4 +1,4 @@
-// The X mixer of SPEC §1, both directions, and the hover point.
+// The X mixer of docs/model.md §1, both directions, and the hover point.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -13,7 +13,7 @@ namespace {
 constexpr double kD = 0.28, kCq = 0.02;
 const double kD45 = kD * std::cos(M_PI / 4);
 
-// SPEC §1, column by column (rotor i's contribution per newton of thrust).
+// docs/model.md §1, column by column (rotor i's contribution per newton of thrust).
 const double kMatrix[4][4] = {
     {1, 1, 1, 1},
     {kD45, kD45, -kD45, -kD45},
@@ -79,9 +79,9 @@ TEST(Mixer, HoverNeedsMgOver4PerRotorThat7Point6NewtonAt551RadPerSecond) {
   }
   const double omega_h = a.hover_rotor_speed_rad_s();
   EXPECT_NEAR(omega_h, std::sqrt(3.1 * 9.81 / (4 * 2.5e-5)), 1e-9);
-  EXPECT_NEAR(omega_h, 551.0, 1.0);  // SPEC §1: hover Ω ≈ 551 rad/s
+  EXPECT_NEAR(omega_h, 551.0, 1.0);  // docs/model.md §1: hover Ω ≈ 551 rad/s
   EXPECT_NEAR(a.thrust_coefficient * omega_h * omega_h, f[0], 1e-12);
-  EXPECT_NEAR(a.max_rotor_thrust_n(), 16.0, 1e-12);  // SPEC §1: 16 N per rotor
+  EXPECT_NEAR(a.max_rotor_thrust_n(), 16.0, 1e-12);  // docs/model.md §1: 16 N per rotor
   EXPECT_NEAR(4 * a.max_rotor_thrust_n() / hover.thrust_n, 2.1, 0.01);  // thrust/weight ≈ 2.1
 }
 

@@ -1,5 +1,5 @@
 // Episodes of the vector environment: the first-order rotor lag against its
-// closed form, the reward of SPEC §4 computed by hand, termination beyond
+// closed form, the reward of docs/model.md §4 computed by hand, termination beyond
 // e_m with the crash penalty, the time limit with its final observation, and
 // the automatic reset that follows. Test-only plugins as in vec_env_physics_test.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // A small reference model of the airframe for closed-loop plugin tests,
-// independent of the simulator's Bullet world: SPEC §1 Newton–Euler with ideal
+// independent of the simulator's Bullet world: docs/model.md §1 Newton–Euler with ideal
 // rotors (rotor speed = command), integrated with RK4 at a fine internal step.
 //   p̈ = −g ẑ + (1/m) R (f_a ẑ_B + f_d),   J ω̇ = τ_a − ω × Jω,   q̇ = ½ q ⊗ (0, ω)
 #pragma once

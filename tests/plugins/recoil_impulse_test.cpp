@@ -79,7 +79,7 @@ TEST(RecoilImpulse, DefaultShotGivesAboutTenNewtonSecondsBackwards) {
   fx.reset_all();
   fx.shot_time_s[0] = 0.05;
   const double impulse_n_s = impulse_over_episode(fx, 0.01, 0.2)[0];
-  // SPEC §2: peak in [-1050, -950] N, 10 ms ± 5 %.
+  // docs/model.md §2: peak in [-1050, -950] N, 10 ms ± 5 %.
   EXPECT_LT(impulse_n_s, -950.0 * 0.0095);
   EXPECT_GT(impulse_n_s, -1050.0 * 0.0105);
 }

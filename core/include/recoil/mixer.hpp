@@ -1,4 +1,4 @@
-// The X-frame rotor mixer of SPEC §1, header-only so that plugins (rate
+// The X-frame rotor mixer of docs/model.md §1, header-only so that plugins (rate
 // controllers) and the host use the same numbers.
 //
 // Rotor positions (d45 = d cos 45°): 1 (+d45,+d45), 2 (−,+), 3 (−,−), 4 (+,−);

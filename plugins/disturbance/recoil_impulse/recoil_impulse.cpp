@@ -1,4 +1,4 @@
-// disturbance "recoil_impulse": the water cannon's recoil (SPEC §2), a force
+// disturbance "recoil_impulse": the water cannon's recoil (docs/model.md §2), a force
 // along body x at the centre of mass; y, z and the torque are zero.
 //
 // Keys (units in the names):

@@ -1,4 +1,4 @@
-// Airframe parameters (SPEC §1). Defaults are the paper's quadrotor.
+// Airframe parameters (docs/model.md §1). Defaults are the paper's quadrotor.
 #pragma once
 
 #include <array>

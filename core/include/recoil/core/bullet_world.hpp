@@ -2,7 +2,7 @@
 //
 // Each airframe is a btMultiBody with no links (a floating base) and no
 // collider: environments never touch, so the world only integrates. The
-// Bullet traps of SPEC §1 are handled here: stepSimulation(dt, 0) (no hidden
+// Bullet traps are handled here: stepSimulation(dt, 0) (no hidden
 // 1/60 s sub-stepping), coordinate-velocity clamp raised, damping zeroed,
 // sleeping off, small collision pools. Forces are cleared by Bullet after
 // every step, so they are applied before each one.

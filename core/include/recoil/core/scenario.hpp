@@ -1,5 +1,5 @@
 // A scenario: everything one simulation needs, read from a TOML file with
-// optional `--set key=value` overrides. Choices marked (ours) in SPEC.md have
+// optional `--set key=value` overrides. Choices marked (ours) in docs/model.md have
 // their defaults here and are documented in docs/scenarios.md.
 #pragma once
 
@@ -41,7 +41,7 @@ struct InitialStateParams {
   std::array<double, 3> body_rate_rad_s = {0, 0, 0};
 };
 
-// When the operator presses fire and when the shot lands (SPEC §3).
+// When the operator presses fire and when the shot lands (docs/model.md §3).
 struct ShotParams {
   bool enabled = true;
   double fire_time_min_s = 2.0;   // fire uniformly in [min, max] s after episode start (ours)

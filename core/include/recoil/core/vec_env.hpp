@@ -28,7 +28,7 @@ const char* episode_end_name(EpisodeEnd end);
 
 // Per-environment arrays, row-major (index env * width + component).
 struct EnvBuffers {
-  // Episode clock and the shot schedule (SPEC §3).
+  // Episode clock and the shot schedule (docs/model.md §3).
   std::vector<double> time_s, fire_time_s, expected_shot_time_s, shot_time_s;
   std::vector<uint32_t> step_in_episode, episode_index;
   // Rigid-body state: position relative to the set point, world frame.

@@ -1,5 +1,5 @@
 // The [train] section of a scenario: every PPO hyper-parameter, typed, with
-// the defaults of SPEC §4 (Aerial Gym's rl_games file for position control).
+// the defaults of docs/model.md §4 (Aerial Gym's rl_games file for position control).
 // Read with the same checks as the other sections: unknown keys, wrong types
 // and out-of-range values are errors with file:line.
 #pragma once
