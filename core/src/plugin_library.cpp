@@ -1,5 +1,7 @@
 #include "recoil/core/plugin_library.hpp"
 
+#include "recoil/core/diagnostics.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -106,9 +108,20 @@ std::shared_ptr<PluginLibrary> PluginRegistry::find(recoil_plugin_kind kind, con
     }
     if (!library) {
       std::string searched;
-      for (const auto& dir : dirs_) searched += (searched.empty() ? "" : ", ") + dir;
-      throw PluginError("no " + std::string(kind_name(kind)) + " plugin named '" + name_or_path + "' (looked for " +
-                        file + " in " + searched + "; `recoil plugins` lists what is there)");
+      std::vector<std::string> names;  // the plugins of this kind that are there, for a did-you-mean
+      const std::string prefix = std::string(kind_name(kind)) + "_";
+      for (const auto& dir : dirs_) {
+        searched += (searched.empty() ? "" : ", ") + dir;
+        std::error_code ec;
+        for (const auto& entry : fs::directory_iterator(dir, ec)) {
+          const std::string stem = entry.path().stem().string();
+          if (entry.path().extension() == ".so" && stem.starts_with(prefix)) names.push_back(stem.substr(prefix.size()));
+        }
+      }
+      const std::string near = closest_match(name_or_path, names);
+      throw PluginError("no " + std::string(kind_name(kind)) + " plugin named '" + name_or_path + "'" +
+                        (near.empty() ? "" : " (did you mean '" + near + "'?)") + " (looked for " + file + " in " +
+                        searched + "; `recoil plugins` lists what is there)");
     }
   }
   const recoil_plugin& d = library->descriptor();

@@ -110,6 +110,15 @@ TEST(PluginLoading, MissingFileIsRefused) {
   EXPECT_CONTAINS(plugin_error([&] { registry.find(RECOIL_KIND_DISTURBANCE, path); }), "no such plugin file");
 }
 
+TEST(PluginLoading, MisspeltPluginNameSuggestsTheClosestOfItsKind) {
+  auto registry = recoil::test::registry();
+  EXPECT_CONTAINS(plugin_error([&] { registry.find(RECOIL_KIND_DISTURBANCE, "recoil_impuls"); }),
+                  "no disturbance plugin named 'recoil_impuls' (did you mean 'recoil_impulse'?)");
+  // Only names of the same kind are offered: "pulse" is a trigger.
+  const std::string m = plugin_error([&] { registry.find(RECOIL_KIND_POLICY, "puls"); });
+  EXPECT_EQ(m.find("did you mean"), std::string::npos) << m;
+}
+
 TEST(PluginLoading, MissingPluginNameListsTheSearchPath) {
   auto registry = recoil::test::registry();
   const std::string m = plugin_error([&] { registry.find(RECOIL_KIND_TRIGGER, "nope"); });

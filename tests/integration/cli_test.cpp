@@ -86,6 +86,17 @@ TEST(Cli, ValidateBadScenarioPrintsFileLineKeyMessageAndExitsOne) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
+#ifdef RECOIL_WITH_TORCH
+TEST(Cli, ValidateChecksTheTrainSectionAsTrainDoes) {
+  const std::string file = recoil::test::fixture_scenario("misspelt_train_key.toml");
+  const CliRun r = recoil_cli("validate " + quote(file));
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_CONTAINS(r.err, file + ":3: train.epoch: unknown key (did you mean 'epochs'?)");
+  expect_one_line_errors(r, "validate");
+  EXPECT_EXIT_CODE(recoil_cli("validate " + quote(recoil::test::source_path("scenarios/train_it_policy.toml"))), 0);
+}
+#endif
+
 TEST(Cli, ValidateMalformedTomlExitsOne) {
   const std::string file = recoil::test::fixture_scenario("malformed.toml");
   const CliRun r = recoil_cli("validate " + quote(file));

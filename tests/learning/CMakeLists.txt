@@ -10,9 +10,10 @@ add_executable(learning_tests
   ppo_loss_test.cpp
   checkpoint_test.cpp
   training_test.cpp
+  policy_trigger_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
-target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}")
+target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Test executables stay out of build/bin, where only `recoil` belongs.
 set_target_properties(learning_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # The environment loads the plugins at run time (the mlp plugin among them).

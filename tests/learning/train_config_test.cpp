@@ -1,5 +1,9 @@
 #include "recoil/learning/train_config.hpp"
 
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -15,7 +19,7 @@ std::string all_messages(const ScenarioError& e) {
   return text;
 }
 
-TEST(TrainConfig, DefaultsAreSpecSection4) {
+TEST(TrainConfig, DefaultsAreRlGamesPositionControlSettings) {
   const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "t.toml"));
   EXPECT_EQ(c.num_envs, 1024u);
   EXPECT_EQ(c.horizon_steps, 32u);
@@ -76,4 +80,29 @@ TEST(TrainConfig, MinibatchMustDivideTheBatch) {
 }
 
 }  // namespace
+// docs/scenarios.md documents every [train] key the reader accepts, and no other.
+TEST(TrainConfig, EveryKeyIsDocumentedInScenariosMd) {
+  const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "t.toml"));
+  std::set<std::string> keys;
+  for (const auto& [key, value] : c.resolved) keys.insert(std::string(key.str()));
+  ASSERT_GE(keys.size(), 25u);
+
+  std::ifstream file(std::string(RECOIL_SOURCE_DIR) + "/docs/scenarios.md");
+  ASSERT_TRUE(file) << "docs/scenarios.md";
+  std::stringstream text;
+  text << file.rdbuf();
+  const std::string doc = text.str();
+  const size_t start = doc.find("## `[train]`");
+  ASSERT_NE(start, std::string::npos);
+  const std::string section = doc.substr(start, doc.find("\n## ", start + 1) - start);
+  std::set<std::string> documented;
+  const std::regex row(R"(\n\| `([a-z_]+)`(, `([a-z_]+)`)? \|)");
+  for (auto it = std::sregex_iterator(section.begin(), section.end(), row); it != std::sregex_iterator(); ++it) {
+    documented.insert((*it)[1]);
+    if ((*it)[3].matched) documented.insert((*it)[3]);
+  }
+  for (const auto& k : keys) EXPECT_TRUE(documented.count(k)) << "train." << k << " is not in docs/scenarios.md";
+  for (const auto& k : documented) EXPECT_TRUE(keys.count(k)) << "docs/scenarios.md lists train." << k << ", which no reader accepts";
+}
+
 }  // namespace recoil::learning

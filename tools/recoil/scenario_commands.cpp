@@ -10,6 +10,9 @@
 #include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
+#ifdef RECOIL_WITH_TORCH
+#include "recoil/learning/train_config.hpp"
+#endif
 
 namespace recoil::cli {
 
@@ -68,6 +71,10 @@ int validate(const ScenarioArgs& args) {
     const Scenario scenario = load_scenario(args.file, args.overrides);
     PluginRegistry registry(scenario.plugin_search_path);
     check_scenario_plugins(scenario, registry);
+#ifdef RECOIL_WITH_TORCH
+    // [train] is read as `recoil train` reads it: a key train would refuse fails here.
+    if (scenario.document.contains("train")) learning::read_train_config(scenario);
+#endif
     std::printf("%s: ok (scenario '%s', %u environments, disturbance '%s', trigger '%s', controller '%s', policy '%s')\n",
                 args.file.c_str(), scenario.name.c_str(), scenario.num_envs, scenario.disturbance.name_or_path.c_str(),
                 scenario.trigger.name_or_path.c_str(), scenario.controller.name_or_path.c_str(),
