@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/rollout.hpp"
 
 namespace recoil {
@@ -102,9 +103,25 @@ PolicySpec parse_policy_spec(const std::string& text) {
     spec.overrides = {"policy.plugin=" + quoted(std::filesystem::absolute(what).string())};
   } else {
     if (!std::filesystem::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
-    spec.overrides = {"policy.plugin=\"mlp\"", "policy.config.file=" + quoted(std::filesystem::absolute(what).string())};
+    spec.policy_file = std::filesystem::absolute(what).string();
+    spec.overrides = {"policy.plugin=\"mlp\"", "policy.config.file=" + quoted(spec.policy_file)};
   }
   return spec;
+}
+
+void add_policy_override(PolicySpec& spec, const std::string& key_value) {
+  const auto eq = key_value.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument(spec.name + ": policy override '" + key_value + "': expected dotted.key=value");
+  const std::string key = key_value.substr(0, eq);
+  // What the policy flies with may differ; what decides the episodes and the
+  // airframe may not, or the policies would not meet the same episodes.
+  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe."})
+    if (key.rfind(shared, 0) == 0)
+      throw std::invalid_argument(spec.name + ": policy override '" + key_value + "': " + shared +
+                                  "* decides the shared episodes; set it for every policy (--set) instead");
+  spec.overrides.push_back(key_value);
+  spec.own_overrides.push_back(key_value);
 }
 
 PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
@@ -120,6 +137,13 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
 
   PolicyEvaluation result;
   result.name = policy.name;
+  result.own_overrides = policy.own_overrides;
+  result.trigger_plugin = scenario.trigger.name_or_path;
+  if (PluginInstance* trigger = env.plugin(RECOIL_KIND_TRIGGER)) {
+    std::ostringstream config;
+    config << toml::toml_formatter(trigger->config().resolved);
+    result.trigger_config_toml = config.str();
+  }
   result.traces.resize(episodes);
   for (uint32_t e = 0; e < episodes; ++e) result.traces[e].dt_s = scenario.timing.policy_dt_s;
   TimeseriesRecorder recorder(env);

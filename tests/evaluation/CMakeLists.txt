@@ -5,3 +5,8 @@ add_test(NAME EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_command_writes_results.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
 set_tests_properties(EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly PROPERTIES TIMEOUT 120)
+if(RECOIL_WITH_TORCH)
+  add_test(NAME EvalCommand.PoliciesOfDifferentHistoryAndTriggerShareOneEvaluation
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/per_policy_settings.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(EvalCommand.PoliciesOfDifferentHistoryAndTriggerShareOneEvaluation PROPERTIES TIMEOUT 180)
+endif()

@@ -36,6 +36,7 @@ struct EvalArgs {
   ScenarioArgs scenario;
   std::vector<std::string> policies;    // NAME=path/policy.pt | NAME=plugin:<name> | NAME=path.so
   std::vector<std::string> train_logs;  // NAME=path/train_log.csv, for the training-curve figure
+  std::vector<std::string> policy_sets; // NAME:key=value, an override of that policy's scenario only
   unsigned episodes = 8;
   std::string out_dir;                  // empty: runs/eval-<time>
   bool no_plots = false;

@@ -1,4 +1,4 @@
-// `recoil eval`: the paper's evaluation protocol (SPEC §5) for several
+// `recoil eval`: the paper's evaluation protocol (docs/model.md §5) for several
 // policies on the same episodes; tables, per-episode metrics, trajectories,
 // a report beside the paper's Table II, and the figures.
 #include <chrono>
@@ -15,6 +15,9 @@
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/rollout.hpp"
+#ifdef RECOIL_WITH_TORCH
+#include "recoil/learning/policy_trigger.hpp"
+#endif
 
 namespace recoil::cli {
 
@@ -61,6 +64,17 @@ int not_settled(const PolicyEvaluation& run) {
   return count;
 }
 
+// A policy.pt flown under another trigger than it was trained with: one line, or "".
+std::string trained_trigger_mismatch(const PolicySpec& spec, const PolicyEvaluation& run) {
+#ifdef RECOIL_WITH_TORCH
+  if (spec.policy_file.empty()) return "";
+  return learning::policy_trigger_mismatch(spec.policy_file, run.trigger_plugin, run.trigger_config_toml);
+#else
+  (void)spec, (void)run;
+  return "";
+#endif
+}
+
 std::string default_out_dir(const std::string& prefix) {
   const std::time_t now = std::time(nullptr);
   char stamp[32];
@@ -75,14 +89,34 @@ int eval(const EvalArgs& args) {
     if (args.policies.empty()) throw std::invalid_argument("give at least one --policy NAME=PATH");
     const std::string out_dir = args.out_dir.empty() ? default_out_dir("eval") : args.out_dir;
     std::vector<PolicySpec> specs;
-    for (const auto& text : args.policies) specs.push_back(parse_policy_spec(text));
+    for (const auto& text : args.policies) {
+      specs.push_back(parse_policy_spec(text));
+      for (const auto& earlier : specs)
+        if (&earlier != &specs.back() && earlier.name == specs.back().name)
+          throw std::invalid_argument("--policy " + text + ": two policies named '" + earlier.name + "'");
+    }
+    for (const auto& text : args.policy_sets) {  // NAME:key=value
+      const auto colon = text.find(':');
+      PolicySpec* target = nullptr;
+      for (auto& spec : specs)
+        if (colon != std::string::npos && text.compare(0, colon, spec.name) == 0 && spec.name.size() == colon)
+          target = &spec;
+      if (!target)
+        throw std::invalid_argument("--policy-set " + text + ": expected NAME:key=value with NAME one of the --policy names");
+      add_policy_override(*target, text.substr(colon + 1));
+    }
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
     PluginRegistry registry(scenario.plugin_search_path);
 
     std::vector<PolicyEvaluation> runs;
+    std::vector<std::string> warnings;
     for (const auto& spec : specs) {
       const auto start = std::chrono::steady_clock::now();
       runs.push_back(evaluate_policy(args.scenario.file, args.scenario.overrides, spec, args.episodes, &registry));
+      if (const std::string w = trained_trigger_mismatch(spec, runs.back()); !w.empty()) {
+        std::fprintf(stderr, "recoil eval: warning: %s: %s\n", spec.name.c_str(), w.c_str());
+        warnings.push_back(spec.name + ": " + w);
+      }
       std::fprintf(stderr, "eval: %s, %u episodes, %.1f s\n", spec.name.c_str(), args.episodes,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
@@ -144,6 +178,7 @@ int eval(const EvalArgs& args) {
       << "`recoil eval " << args.scenario.file;
     for (const auto& o : args.scenario.overrides) r << " --set " << o;
     for (const auto& p : args.policies) r << " --policy " << p;
+    for (const auto& p : args.policy_sets) r << " --policy-set " << p;
     r << " --episodes " << args.episodes << "`\n\n"
       << args.episodes << " episodes, the same for every policy (same initial states, fire times, δ and shot forces; "
       << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
@@ -151,6 +186,19 @@ int eval(const EvalArgs& args) {
       << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
       << "against the recoil; lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
       << table.str() << "\n";
+    bool any_own = false;
+    for (const auto& run : runs) any_own |= !run.own_overrides.empty();
+    if (any_own) {
+      r << "Policies with settings of their own (on the same episodes):\n\n";
+      for (const auto& run : runs)
+        if (!run.own_overrides.empty()) {
+          r << "- " << run.name << ":";
+          for (const auto& o : run.own_overrides) r << " `" << o << "`";
+          r << "\n";
+        }
+      r << "\n";
+    }
+    for (const auto& w : warnings) r << "**Warning:** " << w << "\n\n";
     bool any_paper = false;
     for (const auto& run : runs) any_paper |= kPaperTable2.count(run.name) > 0;
     if (any_paper) {

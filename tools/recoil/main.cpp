@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
       ->required();
   eval_cmd->add_option("--episodes", eval_args.episodes, "Episodes per policy")->capture_default_str();
   eval_cmd->add_option("--out", eval_args.out_dir, "Output folder (default runs/eval-<time>)");
+  eval_cmd->add_option("--policy-set", eval_args.policy_sets,
+                       "NAME:key=value, a setting of that policy only (observation.history_steps, trigger.*, ...)");
   eval_cmd->add_option("--train-log", eval_args.train_logs, "NAME=train_log.csv for the training-curve figure");
   eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures");
   eval_cmd->add_option("--set", eval_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();

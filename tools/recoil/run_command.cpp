@@ -8,10 +8,12 @@
 //   name = "Nominal"
 //   file = "policies/nominal.pt"        # relative to the scenario, or "plugin:<name>[,key=value]"
 //   train_log = "policies/nominal.csv"  # optional: a train_log.csv for the training-curve figure
+//   set = ["observation.history_steps=10"]  # optional: this policy's own settings
 #include <ctime>
 #include <filesystem>
 
 #include "commands.hpp"
+#include "recoil/core/evaluation.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 
@@ -30,6 +32,7 @@ void read_policy_entry(const toml::table* entry, const std::string& where, const
   const std::string name = reader.text("name", "");
   std::string file = reader.text("file", "");
   std::string train_log = reader.text("train_log", "");
+  const std::vector<std::string> own = reader.text_list("set");
   reader.finish();
   if (name.empty() || file.empty()) {
     diagnostics.error(reader.location("name") + ": every [[eval.policy]] needs a name and a file");
@@ -43,6 +46,15 @@ void read_policy_entry(const toml::table* entry, const std::string& where, const
     if (!fs::exists(file)) diagnostics.error(reader.location("file") + ": " + name + ": no file " + file);
   }
   eval_args.policies.push_back(name + "=" + file);
+  PolicySpec check{name, {}, "", {}};
+  for (const auto& key_value : own) {
+    try {
+      add_policy_override(check, key_value);
+      eval_args.policy_sets.push_back(name + ":" + key_value);
+    } catch (const std::invalid_argument& e) {
+      diagnostics.error(reader.location("set") + ": " + e.what());
+    }
+  }
   if (!train_log.empty()) {
     train_log = near_scenario(train_log);
     if (!fs::exists(train_log)) diagnostics.error(reader.location("train_log") + ": no file " + train_log);

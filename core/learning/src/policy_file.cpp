@@ -8,6 +8,7 @@
 #include <torch/serialize/output-archive.h>
 
 #include "recoil/learning/fnv_hash.hpp"
+#include "recoil/learning/policy_trigger.hpp"
 #include "recoil/plugin_abi.h"
 
 namespace recoil::learning {
@@ -95,6 +96,8 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
     archive.write("normalize_observation", c10::IValue(d.normalize_observation));
     archive.write("observation_clip", c10::IValue(d.observation_clip));
     archive.write("trained_on", c10::IValue(d.trained_on));
+    archive.write("trigger_plugin", c10::IValue(d.trigger_plugin));
+    archive.write("trigger_config", c10::IValue(d.trigger_config_toml));
     archive.write("observation_mean", to_tensor(observation_mean));
     archive.write("observation_variance", to_tensor(observation_variance));
     torch::serialize::OutputArchive actor_archive;
@@ -147,6 +150,10 @@ PolicyFile load_policy_file(const std::string& path) {
     d.observation_clip = read_double(archive, "observation_clip", path);
     if (!(d.observation_clip > 0)) throw PolicyFileError(path + ": observation_clip must be > 0");
     d.trained_on = read_string(archive, "trained_on", path);
+    // Optional: files written before recoil recorded the training trigger lack them.
+    c10::IValue trigger;
+    if (archive.try_read("trigger_plugin", trigger) && trigger.isString()) d.trigger_plugin = trigger.toStringRef();
+    if (archive.try_read("trigger_config", trigger) && trigger.isString()) d.trigger_config_toml = trigger.toStringRef();
 
     if (d.action_size != RECOIL_ACTION_SIZE)
       throw PolicyFileError(path + ": policy has " + std::to_string(d.action_size) + " actions, recoil uses " +
@@ -185,6 +192,24 @@ PolicyFile load_policy_file(const std::string& path) {
   } catch (const std::exception& e) {
     throw PolicyFileError(path + ": not a valid policy file: " + e.what());
   }
+}
+
+std::string trigger_mismatch(const PolicyDescription& trained, const std::string& flown_plugin,
+                             const std::string& flown_config_toml) {
+  if (!trained.observes_trigger) return "";  // reads o_t = 0 under any trigger
+  if (trained.trigger_plugin.empty())
+    return "the policy file does not record its training trigger; it flies under '" + flown_plugin + "'";
+  if (trained.trigger_plugin != flown_plugin)
+    return "trained with trigger '" + trained.trigger_plugin + "', flies under '" + flown_plugin + "'";
+  if (trained.trigger_config_toml != flown_config_toml)
+    return "trained with trigger '" + trained.trigger_plugin + "' configured {" + trained.trigger_config_toml +
+           "}, flies with {" + flown_config_toml + "}";
+  return "";
+}
+
+std::string policy_trigger_mismatch(const std::string& policy_file, const std::string& flown_plugin,
+                                    const std::string& flown_config_toml) {
+  return trigger_mismatch(load_policy_file(policy_file).description, flown_plugin, flown_config_toml);
 }
 
 ObservationNormalization policy_normalization(const PolicyFile& policy) {

@@ -19,6 +19,7 @@
 #include <torch/utils.h>
 
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/rollout.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
@@ -498,6 +499,12 @@ class Trainer {
     d.trained_on = "scenario '" + scenario_.name + "' (" + scenario_.file + "), disturbance '" +
                    scenario_.disturbance.name_or_path + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
                    std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
+    d.trigger_plugin = scenario_.trigger.name_or_path;
+    if (PluginInstance* trigger = env_->plugin(RECOIL_KIND_TRIGGER)) {
+      std::ostringstream config;
+      config << toml::toml_formatter(trigger->config().resolved);
+      d.trigger_config_toml = config.str();
+    }
     save_policy_file(options_.out_dir + "/policy.pt", d, networks_->actor, observation_stats_.mean(),
                      observation_stats_.variance());
   }

@@ -1,4 +1,4 @@
-// The evaluation protocol of SPEC §5 and its metrics.
+// The evaluation protocol of docs/model.md §5 and its metrics.
 //
 // Every policy flies the same episodes: one environment per episode, the
 // same scenario and seed, so the same initial states, fire times, δ and shot
@@ -59,14 +59,25 @@ Spread finite_spread(const std::vector<double>& values);
 // A policy to evaluate: a name for tables and how to load it.
 struct PolicySpec {
   std::string name;
-  std::vector<std::string> overrides;  // applied to the scenario: the policy slot
+  std::vector<std::string> overrides;  // applied to the scenario: the policy slot, then the policy's own
+  std::string policy_file;             // the policy.pt it flies, if any ("" for a plugin)
+  // The policy's own overrides (history, trigger, ...) on top of the shared
+  // scenario, as given: for the report.
+  std::vector<std::string> own_overrides;
 };
+// Adds `key=value` to the policy's own overrides. A key that decides the
+// episodes (scenario.*, initial.*, shot.*, disturbance.*) is refused: the
+// policies would no longer meet the same episodes.
+void add_policy_override(PolicySpec& spec, const std::string& key_value);
 // "NAME=path/policy.pt" (mlp plugin), "NAME=plugin:position_hold[,key=value...]"
 // (a policy plugin by name, with config keys) or "NAME=path/policy_x.so".
 PolicySpec parse_policy_spec(const std::string& text);
 
 struct PolicyEvaluation {
   std::string name;
+  std::vector<std::string> own_overrides;  // PolicySpec::own_overrides
+  std::string trigger_plugin;              // the trigger this evaluation flew, after the overrides
+  std::string trigger_config_toml;         // its resolved configuration
   std::vector<EpisodeMetrics> episodes;
   std::vector<EpisodeTrace> traces;
   std::string timeseries_csv;  // rows with the rollout columns, policy name first

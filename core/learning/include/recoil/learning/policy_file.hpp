@@ -40,6 +40,9 @@ struct PolicyDescription {
   bool normalize_observation = true;  // false: the actor reads raw observations
   double observation_clip = 5.0;
   std::string trained_on;         // free text for people: scenario, plugins, epochs
+  // The trigger it was trained with and that trigger's resolved configuration
+  // (TOML); "" when not recorded (files written before recoil recorded it).
+  std::string trigger_plugin, trigger_config_toml;
 };
 
 struct PolicyFile {
@@ -54,6 +57,11 @@ void save_policy_file(const std::string& path, const PolicyDescription& descript
 
 // Reads and checks a policy file; every problem is a PolicyFileError naming the file.
 PolicyFile load_policy_file(const std::string& path);
+
+// "" if the policy flies under the trigger it was trained with (or never
+// observes one); else one line saying how they differ, for a warning.
+std::string trigger_mismatch(const PolicyDescription& trained, const std::string& flown_plugin,
+                             const std::string& flown_config_toml);
 
 // The normalisation the policy was trained with, o_t masked if it never saw a trigger.
 ObservationNormalization policy_normalization(const PolicyFile& policy);

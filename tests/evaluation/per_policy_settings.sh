@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Policies trained with different settings share one evaluation: each carries
+# its own overrides (history, trigger) on the same episodes; a policy flown
+# under another trigger than it was trained with is warned about, in the
+# report too; an override that would change the episodes is refused.
+set -euo pipefail
+recoil=$1 source=$2
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+train=$source/scenarios/train_it_policy.toml
+paper=$source/scenarios/paper.toml
+# A tiny H = 2 policy trained with the pulse trigger (it need not fly well).
+"$recoil" train "$train" --out "$out/h2" --seed 3 --set scenario.threads=1 --set scenario.envs=16 \
+  --set train.epochs=1 --set train.minibatch_size=512 --set observation.history_steps=2 >/dev/null 2>&1
+
+# Without its own setting the H = 2 policy cannot fly the H = 0 scenario...
+if "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --episodes 2 --out "$out/refused" --no-plots \
+    >/dev/null 2>"$out/refused.err"; then
+  echo "an H = 2 policy flew an H = 0 scenario"; exit 1
+fi
+grep -q "history_steps 2" "$out/refused.err"
+# ...with it, it shares one table with the H = 0 IT-Policy.
+"$recoil" eval "$paper" --policy IT="$source/scenarios/policies/it_policy.pt" --policy H2="$out/h2/policy.pt" \
+  --policy-set H2:observation.history_steps=2 --episodes 2 --out "$out/both" --no-plots >/dev/null 2>"$out/both.err"
+test "$(wc -l < "$out/both/metrics.csv")" -eq 3
+grep -q '^| H2 |' "$out/both/report.md"
+grep -q -- '- H2: `observation.history_steps=2`' "$out/both/report.md"
+# The same episodes: fire time and shot time per episode (an untrained policy may
+# be lost before its shot lands, so the delivered impulse may differ).
+cut -d, -f2,11,12 <(grep '^IT,' "$out/both/episodes.csv") > "$out/it.episodes"
+cut -d, -f2,11,12 <(grep '^H2,' "$out/both/episodes.csv") > "$out/h2.episodes"
+cmp "$out/it.episodes" "$out/h2.episodes"
+# Both fly under the trigger they were trained with (pulse): no warning.
+if grep -q "warning" "$out/both.err"; then echo "spurious trigger warning"; cat "$out/both.err"; exit 1; fi
+
+# Flown under another trigger than it was trained with: a warning, in the report too.
+"$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:observation.history_steps=2 \
+  --policy-set H2:trigger.plugin=countdown --episodes 1 --out "$out/other" --no-plots >/dev/null 2>"$out/other.err"
+grep -q "warning: H2: trained with trigger 'pulse', flies under 'countdown'" "$out/other.err"
+grep -q "\*\*Warning:\*\* H2: trained with trigger 'pulse', flies under 'countdown'" "$out/other/report.md"
+# Same plugin, another configuration: also a warning.
+"$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:observation.history_steps=2 \
+  --policy-set H2:trigger.config.level=0.5 --episodes 1 --out "$out/level" --no-plots >/dev/null 2>"$out/level.err"
+grep -q "warning: H2: trained with trigger 'pulse' configured" "$out/level.err"
+
+# An override that decides the episodes is refused, with nothing written.
+if "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:shot.lead_time_s=1.0 --episodes 1 \
+    --out "$out/bad" >/dev/null 2>"$out/bad.err"; then
+  echo "a per-policy shot.* override was accepted"; exit 1
+fi
+grep -q "shot.\* decides the shared episodes" "$out/bad.err"
+test ! -e "$out/bad/metrics.csv"
+# A --policy-set naming no policy, and two policies of one name: errors.
+if "$recoil" eval "$paper" --policy A=plugin:position_hold --policy-set B:observation.history_steps=2 --episodes 1 \
+    --out "$out/bad2" >/dev/null 2>"$out/bad2.err"; then echo "unknown --policy-set name accepted"; exit 1; fi
+grep -q "NAME one of the --policy names" "$out/bad2.err"
+if "$recoil" eval "$paper" --policy A=plugin:position_hold --policy A=plugin:position_hold --episodes 1 \
+    --out "$out/bad3" >/dev/null 2>"$out/bad3.err"; then echo "duplicate policy names accepted"; exit 1; fi
+grep -q "two policies named 'A'" "$out/bad3.err"
+
+# [[eval.policy]] carries the same: `set = [...]`, checked with file:line.
+cat > "$out/two.toml" <<TOML
+[scenario]
+seed = 5
+[eval]
+episodes = 1
+[[eval.policy]]
+name = "IT"
+file = "$source/scenarios/policies/it_policy.pt"
+[[eval.policy]]
+name = "H2"
+file = "$out/h2/policy.pt"
+set = ["observation.history_steps=2"]
+TOML
+"$recoil" run "$out/two.toml" --out "$out/run" >/dev/null 2>&1
+test "$(wc -l < "$out/run/metrics.csv")" -eq 3
+printf '[[eval.policy]]\nname = "X"\nfile = "plugin:position_hold"\nset = ["initial.position_m=[1,1,1]"]\n' > "$out/bad.toml"
+if "$recoil" run "$out/bad.toml" --out "$out/run_bad" >/dev/null 2>"$out/run_bad.err"; then echo "bad set accepted"; exit 1; fi
+grep -q "bad.toml:4: eval.policy\[0\].set: X: policy override 'initial.position_m=\[1,1,1\]'" "$out/run_bad.err"
+echo ok
