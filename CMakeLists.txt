@@ -55,6 +55,7 @@ install(FILES
   core/include/recoil/plugin_abi.h
   core/include/recoil/sdk.hpp
   core/include/recoil/mixer.hpp
+  core/include/recoil/checked_config.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/recoil)
 install(DIRECTORY core/include/recoil/testing DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/recoil)
 install(TARGETS recoil_sdk EXPORT recoilTargets)

@@ -12,7 +12,7 @@
 // expected_shot_time_s - fire_time_s; fire_time_s = +inf gives o_t = 0.
 #pragma once
 
-#include "checked_config.hpp"
+#include "recoil/checked_config.hpp"
 #include "recoil/sdk.hpp"
 #include "warning_window.hpp"
 

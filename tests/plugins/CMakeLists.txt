@@ -17,7 +17,7 @@ add_executable(plugin_tests
   trigger_test.cpp
 )
 target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk ${CMAKE_DL_LIBS})
-target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}")
+target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Test executables stay out of build/bin, where only `recoil` belongs.
 set_target_properties(plugin_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # The tests dlopen these: build them first.

@@ -2,7 +2,11 @@
 // bounds of the averaged force, bursts, the drawn peaks and their determinism.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -262,6 +266,114 @@ TEST(RecoilImpulse, InconsistentSettingsFailCreateNamingTheKey) {
   EXPECT_NE(create_error([](PluginFixture& fx) { fx.set("shots", 2.5); }).find("shots"), std::string::npos);
   EXPECT_NE(create_error([](PluginFixture& fx) { fx.set("duration_jitter", 0.6); }).find("duration_jitter"),
             std::string::npos);
+}
+
+// A force curve from a CSV file (profile "tabulated"), in a folder of its own.
+struct CurveFile {
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("recoil_curve_" + std::to_string(::getpid()));
+  CurveFile() { std::filesystem::create_directories(dir); }
+  ~CurveFile() { std::filesystem::remove_all(dir); }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(dir / name) << text; }
+};
+
+void make_tabulated(PluginFixture& fx, const CurveFile& files, const std::string& name) {
+  fx.set_text("profile", "tabulated");
+  fx.set_text("curve_file", name);
+  fx.base_dir = files.dir.string();
+}
+
+TEST(RecoilImpulse, TabulatedTriangleImpulseIsHalfPeakTimesDrawnDurationForAnyStepSize) {
+  // A triangle of 10 ms peaking at −500 N after 4 ms: normalised to 1 at its
+  // peak, its integral is half its length; scaled by the drawn peak P and
+  // stretched to the drawn duration d, the impulse is P d / 2.
+  CurveFile files;
+  files.write("triangle.csv", "# a test curve\ntime_s,force_n\n0,0\n0.004,-500\n0.01,0\n");
+  PluginFixture fx(recoil_impulse_library(), 8);
+  make_tabulated(fx, files, "triangle.csv");
+  fx.create();
+  fx.reset_all();
+  set_varied_shot_times(fx);
+  for (uint32_t env = 0; env < fx.num_envs(); ++env) {
+    EXPECT_GE(drawn_duration_s(fx, env, 0), 0.01 * 0.95);
+    EXPECT_LE(drawn_duration_s(fx, env, 0), 0.01 * 1.05);
+  }
+  for (double dt_s : kStepSizes_s) {
+    const std::vector<double> impulse_n_s = impulse_over_episode(fx, dt_s, 0.5);
+    for (uint32_t env = 0; env < fx.num_envs(); ++env) {
+      const double expected_n_s = 0.5 * drawn_peak_n(fx, env, 0) * drawn_duration_s(fx, env, 0);
+      EXPECT_NEAR(impulse_n_s[env], expected_n_s, 1e-12 * std::abs(expected_n_s)) << "dt_s = " << dt_s;
+    }
+  }
+  // Pushes backwards, like the drawn peak, whatever the sign in the file.
+  EXPECT_LT(impulse_over_episode(fx, 0.01, 0.5)[0], 0.0);
+}
+
+TEST(RecoilImpulse, TabulatedFlatCurveEqualsTheRectangularProfile) {
+  CurveFile files;
+  files.write("flat.csv", "time_s,force_n\n0,-7\n0.01,-7\n");
+  PluginFixture table(recoil_impulse_library(), 6);
+  make_tabulated(table, files, "flat.csv");
+  PluginFixture rectangle(recoil_impulse_library(), 6);
+  for (PluginFixture* fx : {&table, &rectangle}) {
+    fx->create();
+    fx->reset_all();
+    set_varied_shot_times(*fx);
+  }
+  for (double dt_s : {1e-3, 0.01, 0.0137}) {
+    const auto a = impulse_over_episode(table, dt_s, 0.5), b = impulse_over_episode(rectangle, dt_s, 0.5);
+    for (uint32_t env = 0; env < 6; ++env) EXPECT_NEAR(a[env], b[env], 1e-12 * std::abs(b[env])) << dt_s;
+  }
+}
+
+TEST(RecoilImpulse, ShippedExampleCurveLoadsAndCarriesMostOfItsRectangle) {
+  PluginFixture fx(recoil_impulse_library(), 4);
+  fx.set_text("profile", "tabulated");
+  fx.set_text("curve_file", "curves/water_cannon_recoil.csv");
+  fx.base_dir = std::string(RECOIL_TEST_SOURCE_DIR) + "/scenarios";
+  fx.create();
+  fx.reset_all();
+  set_varied_shot_times(fx);
+  const auto impulse_n_s = impulse_over_episode(fx, 0.01, 0.5);
+  for (uint32_t env = 0; env < 4; ++env) {
+    const double rectangle_n_s = drawn_peak_n(fx, env, 0) * drawn_duration_s(fx, env, 0);
+    EXPECT_GT(impulse_n_s[env] / rectangle_n_s, 0.4);
+    EXPECT_LT(impulse_n_s[env] / rectangle_n_s, 1.0);
+  }
+}
+
+TEST(RecoilImpulse, BadCurveFilesFailCreateNamingFileAndLine) {
+  CurveFile files;
+  const auto create_error = [&](const std::string& name, const std::string& text) {
+    if (!text.empty()) files.write(name, text);
+    PluginFixture fx(recoil_impulse_library(), 1);
+    make_tabulated(fx, files, name);
+    try {
+      fx.create();
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto expect_error = [](const std::string& message, const std::string& part) {
+    EXPECT_NE(message.find(part), std::string::npos) << message;
+  };
+  expect_error(create_error("missing.csv", ""), "cannot read");
+  expect_error(create_error("header.csv", "t,f\n0,1\n1e-3,1\n"), "header.csv:1: expected the header 'time_s,force_n'");
+  expect_error(create_error("back.csv", "time_s,force_n\n0,1\n0.002,1\n0.001,1\n"), "back.csv:4: time_s must increase");
+  expect_error(create_error("late.csv", "time_s,force_n\n0.001,1\n0.002,1\n"), "late.csv:2: the curve must start");
+  expect_error(create_error("text.csv", "time_s,force_n\n0,1\n0.002,lots\n"), "text.csv:3: expected two numbers");
+  expect_error(create_error("one.csv", "time_s,force_n\n0,1\n"), "at least two points");
+  expect_error(create_error("zero.csv", "time_s,force_n\n0,0\n0.01,0\n"), "zero throughout");
+  // A curve file with another profile is a mistake, not a silent no-op.
+  PluginFixture fx(recoil_impulse_library(), 1);
+  fx.set_text("curve_file", "x.csv");
+  try {
+    fx.create();
+    ADD_FAILURE() << "curve_file accepted with the rectangular profile";
+  } catch (const std::runtime_error& e) {
+    expect_error(e.what(), "only with profile \"tabulated\"");
+  }
 }
 
 }  // namespace

@@ -29,7 +29,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "checked_config.hpp"
+#include "recoil/checked_config.hpp"
 #include "recoil/mixer.hpp"
 #include "recoil/sdk.hpp"
 #include "vec3.hpp"

@@ -12,6 +12,14 @@
 //                                       A half-sine with the same peak carries only
 //                                       2/pi (~0.64) of the rectangular impulse
 //                                       peak * duration: raise the peak by pi/2 to match.
+//                                       "tabulated": a force curve from `curve_file`,
+//                                       linear between its points (see below).
+//   curve_file                          with profile "tabulated": a CSV file (relative to
+//                                       the scenario) of `time_s,force_n` rows, time from 0
+//                                       strictly increasing; '#' lines are comments. The
+//                                       curve is scaled so that its force of largest
+//                                       magnitude equals the drawn peak, and stretched in time by the drawn
+//                                       duration jitter; duration_s is then the curve's own.
 //   shots, shot_interval_s              a burst: shot k (0-based) lands at
 //                                       shot_time_s + k * shot_interval_s, each with its
 //                                       own peak and duration
@@ -27,11 +35,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
-#include "checked_config.hpp"
+#include "recoil/checked_config.hpp"
 #include "recoil/sdk.hpp"
 
 namespace {
@@ -48,19 +60,90 @@ const recoil_config_key kKeys[] = {
     {"duration_jitter", RECOIL_VALUE_NUMBER, 0.05, "", 0.0, 0.5,
      "relative duration spread: duration_s * (1 + jitter * U(-1,1))"},
     {"profile", RECOIL_VALUE_STRING, 0.0, "rectangular", 0.0, 0.0,
-     "force shape over a shot: \"rectangular\" or \"half_sine\" (impulse 2/pi of rectangular)"},
+     "force shape over a shot: \"rectangular\", \"half_sine\" (impulse 2/pi of rectangular) or \"tabulated\""},
+    {"curve_file", RECOIL_VALUE_STRING, 0.0, "", 0.0, 0.0,
+     "profile \"tabulated\": CSV of time_s,force_n (relative to the scenario), scaled to the drawn peak"},
     {"shots", RECOIL_VALUE_INTEGER, 1.0, "", 1.0, static_cast<double>(kMaxShots), "shots per burst"},
     {"shot_interval_s", RECOIL_VALUE_NUMBER, 0.2, "", 1.0e-4, 10.0,
      "time between the starts of consecutive shots of a burst (s)"},
 };
 
-enum class Profile { rectangular, half_sine };
+enum class Profile { rectangular, half_sine, tabulated };
 
 Profile parse_profile(const std::string& text) {
   if (text == "rectangular") return Profile::rectangular;
   if (text == "half_sine") return Profile::half_sine;
+  if (text == "tabulated") return Profile::tabulated;
   throw std::invalid_argument("config key 'profile' = \"" + text +
-                              "\" is not one of the allowed values \"rectangular\", \"half_sine\"");
+                              "\" is not one of the allowed values \"rectangular\", \"half_sine\", \"tabulated\"");
+}
+
+// A force curve, linear between its points and 0 outside them, divided by its
+// force of largest magnitude (so 1 there): scaled by each shot's drawn peak.
+struct ForceCurve {
+  std::vector<double> time_s, force;  // force: normalised
+
+  double duration_s() const { return time_s.empty() ? 0.0 : time_s.back(); }
+
+  // Exact integral of the normalised curve over [from_s, to_s].
+  double integral(double from_s, double to_s) const {
+    double sum = 0.0;
+    for (size_t i = 0; i + 1 < time_s.size(); ++i) {
+      const double a = std::max(from_s, time_s[i]), b = std::min(to_s, time_s[i + 1]);
+      if (b <= a) continue;
+      const double slope = (force[i + 1] - force[i]) / (time_s[i + 1] - time_s[i]);
+      const double fa = force[i] + slope * (a - time_s[i]), fb = force[i] + slope * (b - time_s[i]);
+      sum += 0.5 * (fa + fb) * (b - a);  // the trapezoid is exact for a linear piece
+    }
+    return sum;
+  }
+};
+
+ForceCurve read_force_curve(const std::string& file, const std::string& base_dir) {
+  if (file.empty())
+    throw std::invalid_argument("config key 'curve_file' must name a CSV file of time_s,force_n for profile \"tabulated\"");
+  std::filesystem::path path(file);
+  if (path.is_relative() && !base_dir.empty()) path = std::filesystem::path(base_dir) / path;
+  const std::string name = path.lexically_normal().string();
+  std::ifstream in(name);
+  if (!in || std::filesystem::is_directory(path))
+    throw std::invalid_argument("config key 'curve_file': cannot read " + name);
+  ForceCurve curve;
+  std::string line;
+  int number = 0;
+  bool header = false;
+  double peak = 0.0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = name + ":" + std::to_string(number) + ": ";
+    if (!header) {
+      if (line != "time_s,force_n") throw std::invalid_argument(where + "expected the header 'time_s,force_n'");
+      header = true;
+      continue;
+    }
+    std::istringstream cells(line);
+    double t = 0, f = 0;
+    char comma = 0;
+    std::string rest;
+    if (!(cells >> t >> comma >> f) || comma != ',' || (cells >> rest))
+      throw std::invalid_argument(where + "expected two numbers 'time_s,force_n', got '" + line + "'");
+    if (!std::isfinite(t) || !std::isfinite(f)) throw std::invalid_argument(where + "values must be finite");
+    if (curve.time_s.empty() ? t != 0.0 : t <= curve.time_s.back())
+      throw std::invalid_argument(where + (curve.time_s.empty() ? "the curve must start at time_s = 0"
+                                                                : "time_s must increase strictly"));
+    curve.time_s.push_back(t);
+    curve.force.push_back(f);
+    if (std::abs(f) > std::abs(peak)) peak = f;
+  }
+  if (curve.time_s.size() < 2) throw std::invalid_argument(name + ": a force curve needs at least two points");
+  if (curve.time_s.back() > 1.0) throw std::invalid_argument(name + ": a shot longer than 1 s is not a recoil");
+  if (peak == 0.0) throw std::invalid_argument(name + ": the force is zero throughout");
+  // 1 at the peak: the drawn peak (negative, a push backwards) then sets sign
+  // and size, and a rebound of the other sign keeps its share.
+  for (double& f : curve.force) f /= peak;
+  return curve;
 }
 
 class RecoilImpulse {
@@ -73,6 +156,12 @@ class RecoilImpulse {
         profile_(parse_profile(config.text("profile"))),
         shots_(static_cast<uint32_t>(recoil::plugins::checked_integer(config, kKeys, "shots"))),
         shot_interval_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_s")) {
+    if (profile_ == Profile::tabulated) {
+      curve_ = read_force_curve(config.text("curve_file"), config.base_dir());
+      duration_s_ = curve_.duration_s();
+    } else if (!config.text("curve_file").empty()) {
+      throw std::invalid_argument("config key 'curve_file' is read only with profile \"tabulated\"");
+    }
     if (peak_min_n_ > peak_max_n_)
       throw std::invalid_argument("config key 'peak_force_max_n' must be >= 'peak_force_min_n'");
     // Shots of a burst must not overlap: a cannon fires one after the other.
@@ -138,6 +227,11 @@ class RecoilImpulse {
         const double rate_rad_s = std::numbers::pi / duration_s;
         return peak_n / rate_rad_s * (std::cos(rate_rad_s * from_s) - std::cos(rate_rad_s * to_s));
       }
+      case Profile::tabulated: {
+        // The curve stretched to the drawn duration: F(t) = peak c(t / s), s = duration / curve length.
+        const double stretch = duration_s / curve_.duration_s();
+        return peak_n * stretch * curve_.integral(from_s / stretch, to_s / stretch);
+      }
     }
     return 0.0;
   }
@@ -147,6 +241,7 @@ class RecoilImpulse {
   double duration_s_;
   double duration_jitter_;
   Profile profile_;
+  ForceCurve curve_;  // profile "tabulated" only
   uint32_t shots_;
   double shot_interval_s_;
 };

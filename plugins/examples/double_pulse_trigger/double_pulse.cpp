@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <recoil/checked_config.hpp>  // checked_number: the key's declared range, re-checked here
 #include <recoil/sdk.hpp>
 
 namespace {
@@ -20,7 +21,8 @@ const recoil_config_key kKeys[] = {
 class DoublePulse {
  public:
   DoublePulse(const recoil::sdk::Config& config, const recoil_setup& setup)
-      : beep_s_(config.number("beep_s")), level_(config.number("level")) {
+      : beep_s_(recoil::plugins::checked_number(config, kKeys, "beep_s")),
+        level_(recoil::plugins::checked_number(config, kKeys, "level")) {
     if (2 * beep_s_ > setup.lead_time_s)
       throw std::invalid_argument("beep_s: two beeps of " + std::to_string(beep_s_) +
                                   " s do not fit in the warning lead time of " + std::to_string(setup.lead_time_s) + " s");

@@ -21,7 +21,7 @@
 #include <c10/core/InferenceMode.h>
 #include <torch/utils.h>
 
-#include "checked_config.hpp"
+#include "recoil/checked_config.hpp"
 #include "recoil/learning/networks.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/sdk.hpp"

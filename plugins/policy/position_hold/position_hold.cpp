@@ -21,7 +21,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "checked_config.hpp"
+#include "recoil/checked_config.hpp"
 #include "recoil/sdk.hpp"
 #include "vec3.hpp"
 

@@ -1,4 +1,5 @@
-// Config and setup checks shared by the first-party plugins.
+// Config and setup checks for plugins, installed with the SDK
+// (#include "recoil/checked_config.hpp"); the first-party plugins use them.
 //
 // The host already checks types and the declared [min, max] of every key, but
 // a plugin must not rely on one particular host (a test fixture, a future
