@@ -25,6 +25,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(RECOIL_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/recoil/plugins)
 
 include(GNUInstallDirs)
+# The replay page's template and scripts, under <prefix>/share in both trees.
+set(RECOIL_REPLAY_RELDIR ${CMAKE_INSTALL_DATADIR}/recoil/replay)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -36,6 +38,7 @@ find_package(Threads REQUIRED)
 include(cmake/RecoilPlugin.cmake)
 
 add_subdirectory(core)
+add_subdirectory(tools/web)
 if(RECOIL_WITH_TORCH)
   find_package(Torch REQUIRED)
   add_subdirectory(core/learning)

@@ -13,9 +13,12 @@ add_library(recoil_core STATIC
   src/bullet_world.cpp
   src/diagnostics.cpp
   src/evaluation.cpp
+  src/mcap_writer.cpp
   src/output_file.cpp
   src/plugin_instance.cpp
   src/plugin_library.cpp
+  src/recording.cpp
+  src/replay.cpp
   src/rollout.cpp
   src/scenario.cpp
   src/sweep.cpp
@@ -27,4 +30,5 @@ target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(recoil_core
   PUBLIC recoil_sdk Eigen3::Eigen tomlplusplus::tomlplusplus Threads::Threads
   PRIVATE PkgConfig::BULLET Boost::filesystem ${CMAKE_DL_LIBS})
-target_compile_definitions(recoil_core PRIVATE RECOIL_INSTALL_PLUGIN_RELDIR="${CMAKE_INSTALL_LIBDIR}/recoil/plugins")
+target_compile_definitions(recoil_core PRIVATE RECOIL_INSTALL_PLUGIN_RELDIR="${CMAKE_INSTALL_LIBDIR}/recoil/plugins"
+  RECOIL_INSTALL_REPLAY_RELDIR="${RECOIL_REPLAY_RELDIR}")

@@ -108,7 +108,8 @@ PolicySpec parse_policy_spec(const std::string& text) {
 }
 
 PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
-                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* shared_registry) {
+                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* shared_registry,
+                                 uint32_t keep_rows) {
   std::vector<std::string> all = overrides;
   all.insert(all.end(), policy.overrides.begin(), policy.overrides.end());
   all.push_back("scenario.envs=" + std::to_string(episodes));
@@ -121,6 +122,9 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
   PolicyEvaluation result;
   result.name = policy.name;
   result.traces.resize(episodes);
+  keep_rows = std::min(keep_rows, episodes);
+  result.rows.resize(keep_rows);
+  std::vector<TimeseriesRow> typed;
   for (uint32_t e = 0; e < episodes; ++e) result.traces[e].dt_s = scenario.timing.policy_dt_s;
   TimeseriesRecorder recorder(env);
   std::string rows;
@@ -150,7 +154,10 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
     }
     env.step();
     std::string step_rows;
-    recorder.after_step(env, step_rows);
+    typed.clear();
+    recorder.after_step(env, step_rows, keep_rows ? &typed : nullptr);
+    for (const TimeseriesRow& row : typed)
+      if (row.env < keep_rows) result.rows[row.env].push_back(row);  // one environment per episode
     // Prefix every row with the policy name.
     size_t start = 0;
     while (start < step_rows.size()) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/replay.hpp"
 
 namespace recoil {
 
@@ -14,12 +15,30 @@ const char* const kTimeseriesColumns =
     "env,episode,step,t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,u_thrust,u_wx,u_wy,trigger,fd_x,fd_y,fd_z,"
     "rotor_1,rotor_2,rotor_3,rotor_4";
 
-namespace {
-constexpr size_t kPreColumns = 18;  // t .. trigger
+void append_timeseries_row(std::string& out, const TimeseriesRow& row) {
+  out += std::to_string(row.env);
+  out += ',';
+  out += std::to_string(row.episode);
+  out += ',';
+  out += std::to_string(row.step);
+  auto put = [&out](double v) {
+    out += ',';
+    append_number(out, v);
+  };
+  put(row.t_s);
+  for (double v : row.position_m) put(v);
+  for (double v : row.velocity_m_s) put(v);
+  for (double v : row.attitude_wxyz) put(v);
+  for (double v : row.body_rate_rad_s) put(v);
+  put(row.thrust_cmd_n);
+  for (double v : row.body_rate_cmd_rad_s) put(v);
+  put(row.trigger);
+  for (double v : row.force_body_n) put(v);
+  for (double v : row.rotor_speed_rad_s) put(v);
+  out += '\n';
 }
 
-TimeseriesRecorder::TimeseriesRecorder(const VecEnv& env)
-    : recording_(env.num_envs(), 0), rows_(kPreColumns * env.num_envs()), episode_(env.num_envs()), step_(env.num_envs()) {}
+TimeseriesRecorder::TimeseriesRecorder(const VecEnv& env) : recording_(env.num_envs(), 0), rows_(env.num_envs()) {}
 
 void TimeseriesRecorder::before_step(const VecEnv& env, uint32_t episodes_to_record) {
   const EnvBuffers& b = env.buffers();
@@ -27,45 +46,32 @@ void TimeseriesRecorder::before_step(const VecEnv& env, uint32_t episodes_to_rec
   for (uint32_t e = 0; e < env.num_envs(); ++e) {
     recording_[e] = b.episode_index[e] < episodes_to_record;
     if (!recording_[e]) continue;
-    episode_[e] = b.episode_index[e];
-    step_[e] = b.step_in_episode[e];
-    double* row = &rows_[kPreColumns * e];
-    row[0] = b.time_s[e];
-    for (int k = 0; k < 3; ++k) row[1 + k] = b.position_m[3 * e + k];
-    for (int k = 0; k < 3; ++k) row[4 + k] = b.velocity_m_s[3 * e + k];
-    for (int k = 0; k < 4; ++k) row[7 + k] = b.attitude_wxyz[4 * e + k];
-    for (int k = 0; k < 3; ++k) row[11 + k] = b.body_rate_rad_s[3 * e + k];
+    TimeseriesRow& row = rows_[e];
+    row.env = e;
+    row.episode = b.episode_index[e];
+    row.step = b.step_in_episode[e];
+    row.t_s = b.time_s[e];
+    for (int k = 0; k < 3; ++k) row.position_m[k] = b.position_m[3 * e + k];
+    for (int k = 0; k < 3; ++k) row.velocity_m_s[k] = b.velocity_m_s[3 * e + k];
+    for (int k = 0; k < 4; ++k) row.attitude_wxyz[k] = b.attitude_wxyz[4 * e + k];
+    for (int k = 0; k < 3; ++k) row.body_rate_rad_s[k] = b.body_rate_rad_s[3 * e + k];
     const float* a = &b.action[3 * e];
-    row[14] = std::clamp(a[0], -1.f, 1.f) * act.max_collective_thrust_n;
-    row[15] = std::clamp(a[1], -1.f, 1.f) * act.max_body_rate_rad_s;
-    row[16] = std::clamp(a[2], -1.f, 1.f) * act.max_body_rate_rad_s;
-    row[17] = b.trigger[e];
+    row.thrust_cmd_n = std::clamp(a[0], -1.f, 1.f) * act.max_collective_thrust_n;
+    row.body_rate_cmd_rad_s[0] = std::clamp(a[1], -1.f, 1.f) * act.max_body_rate_rad_s;
+    row.body_rate_cmd_rad_s[1] = std::clamp(a[2], -1.f, 1.f) * act.max_body_rate_rad_s;
+    row.trigger = b.trigger[e];
   }
 }
 
-void TimeseriesRecorder::after_step(const VecEnv& env, std::string& out) {
+void TimeseriesRecorder::after_step(const VecEnv& env, std::string& out, std::vector<TimeseriesRow>* typed) {
   const EnvBuffers& b = env.buffers();
   for (uint32_t e = 0; e < env.num_envs(); ++e) {
     if (!recording_[e]) continue;
-    out += std::to_string(e);
-    out += ',';
-    out += std::to_string(episode_[e]);
-    out += ',';
-    out += std::to_string(step_[e]);
-    const double* row = &rows_[kPreColumns * e];
-    for (size_t k = 0; k < kPreColumns; ++k) {
-      out += ',';
-      append_number(out, row[k]);
-    }
-    for (int k = 0; k < 3; ++k) {
-      out += ',';
-      append_number(out, b.step_force_body_n[3 * e + k]);
-    }
-    for (int k = 0; k < 4; ++k) {
-      out += ',';
-      append_number(out, b.step_rotor_speed_rad_s[4 * e + k]);
-    }
-    out += '\n';
+    TimeseriesRow& row = rows_[e];
+    for (int k = 0; k < 3; ++k) row.force_body_n[k] = b.step_force_body_n[3 * e + k];
+    for (int k = 0; k < 4; ++k) row.rotor_speed_rad_s[k] = b.step_rotor_speed_rad_s[4 * e + k];
+    append_timeseries_row(out, row);
+    if (typed) typed->push_back(row);
   }
 }
 
@@ -80,7 +86,8 @@ toml::table resolved_scenario(VecEnv& env) {
 }
 
 RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, const std::string& out_dir,
-                          bool progress) {
+                          const RolloutOptions& options) {
+  if (options.replay_page) check_replay_assets();  // before the work, not after
   VecEnv env(scenario, registry, /*load_policy=*/true);
   std::filesystem::create_directories(out_dir);
   OutputFile timeseries(out_dir + "/timeseries.csv");
@@ -94,6 +101,14 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
 
+  // The replay keeps tracks episode × envs + env < keep_tracks: every env's first episode first.
+  const uint64_t tracks_in_run = static_cast<uint64_t>(episodes) * env.num_envs();
+  const uint64_t keep_tracks = (options.replay_page || options.mcap)
+                                   ? replay_episodes_that_fit(1, tracks_in_run, scenario.timing.episode_steps)
+                                   : 0;
+  std::vector<std::vector<TimeseriesRow>> kept(keep_tracks);
+  std::vector<TimeseriesRow> typed;
+
   env.reset_all();
   std::vector<uint8_t> done(env.num_envs(), 0);
   uint32_t envs_done = 0;
@@ -102,7 +117,12 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
     recorder.before_step(env, episodes);
     env.step();
     ++result.steps;
-    recorder.after_step(env, text);
+    typed.clear();
+    recorder.after_step(env, text, keep_tracks ? &typed : nullptr);
+    for (const TimeseriesRow& row : typed) {
+      const uint64_t track = static_cast<uint64_t>(row.episode) * env.num_envs() + row.env;
+      if (track < keep_tracks) kept[track].push_back(row);
+    }
     if (text.size() > (1u << 22)) {
       timeseries.stream() << text;
       text.clear();
@@ -117,7 +137,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
       }
     }
     const auto now = std::chrono::steady_clock::now();
-    if (progress && now - last_report > std::chrono::seconds(2)) {
+    if (options.progress && now - last_report > std::chrono::seconds(2)) {
       last_report = now;
       std::fprintf(stderr, "rollout: step %llu of at most %llu, %u/%u environments done, %.1f s\n",
                    static_cast<unsigned long long>(result.steps), static_cast<unsigned long long>(max_steps), envs_done,
@@ -129,8 +149,39 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
                     << toml::toml_formatter(resolved_scenario(env), toml::toml_formatter::default_flags |
                                                                           toml::format_flags::relaxed_float_precision)
                     << "\n";
+
+  ReplayOutputs replay;
+  if (options.replay_page || options.mcap) {
+    if (keep_tracks == 0) {
+      result.replay_note = "no replay: one episode has " + std::to_string(scenario.timing.episode_steps) +
+                           " steps, over the " + std::to_string(kReplayMaxSamples) + " samples a replay holds";
+    } else {
+      ReplayData data;
+      data.title = scenario.name;
+      data.command = "recoil rollout " + scenario.file;
+      data.dt_s = scenario.timing.policy_dt_s;
+      data.arm_length_m = scenario.airframe.arm_length_m;
+      data.max_error_m = scenario.reward.max_error_m;
+      data.policies = {std::filesystem::path(scenario.policy.name_or_path).stem().string()};
+      data.episodes_in_run = tracks_in_run;
+      for (uint64_t t = 0; t < keep_tracks; ++t) {
+        const uint32_t e = static_cast<uint32_t>(t % env.num_envs()), episode = static_cast<uint32_t>(t / env.num_envs());
+        data.episodes.push_back("env " + std::to_string(e) + (episodes > 1 ? " episode " + std::to_string(episode) : ""));
+        ReplayTrack track;
+        track.episode = static_cast<uint32_t>(t);
+        track.rows = std::move(kept[t]);
+        for (const EpisodeSummary& s : result.episodes)
+          if (s.env == e && s.episode == episode)
+            track.lost = s.end == EpisodeEnd::crashed || s.end == EpisodeEnd::diverged;
+        data.tracks.push_back(std::move(track));
+      }
+      result.replay_note = replay_decimation_note(data);
+      replay = write_replay_outputs(data, out_dir, options.replay_page, options.mcap);
+    }
+  }
   timeseries.commit();
   resolved.commit();
+  replay.commit();
   return result;
 }
 

@@ -31,7 +31,7 @@ std::string rollout_csv(const std::vector<std::string>& overrides, const Scratch
       recoil::load_scenario(recoil::test::source_path("scenarios/hover_one_shot.toml"), overrides);
   auto registry = recoil::test::registry();
   const std::string out = dir / tag;
-  const recoil::RolloutResult r = recoil::run_rollout(s, registry, out, /*progress=*/false);
+  const recoil::RolloutResult r = recoil::run_rollout(s, registry, out, {.progress = false});
   EXPECT_EQ(r.episodes.size(), 12u);
   EXPECT_TRUE(r.diverged.empty());
   return read_file(out + "/timeseries.csv");

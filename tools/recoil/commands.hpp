@@ -14,7 +14,9 @@ struct ScenarioArgs {
 
 int validate(const ScenarioArgs& args);
 int list_plugins(const std::vector<std::string>& extra_dirs);
-int rollout(const ScenarioArgs& args, const std::string& out_dir);
+int rollout(const ScenarioArgs& args, const std::string& out_dir, bool mcap);
+// `recoil replay DIR`: replay.html (and episodes.mcap) from a finished run folder.
+int replay(const std::string& run_dir, const std::string& out_file, bool mcap);
 
 struct BenchArgs {
   ScenarioArgs scenario;  // file may be empty: the built-in defaults
@@ -38,12 +40,13 @@ struct EvalArgs {
   std::vector<std::string> train_logs;  // NAME=path/train_log.csv, for the training-curve figure
   unsigned episodes = 8;
   std::string out_dir;                  // empty: runs/eval-<time>
-  bool no_plots = false;
+  bool no_plots = false;                // no figures and no replay.html
+  bool mcap = false;                    // episodes.mcap
 };
 int eval(const EvalArgs& args);
 
 // The main job: evaluate the policies of the scenario's [eval] section.
-int run(const ScenarioArgs& args, const std::string& out_dir);
+int run(const ScenarioArgs& args, const std::string& out_dir, bool mcap);
 
 struct SweepArgs {
   std::string file;

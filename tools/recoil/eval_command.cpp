@@ -14,6 +14,7 @@
 #include "plots.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/replay.hpp"
 #include "recoil/core/rollout.hpp"
 
 namespace recoil::cli {
@@ -78,11 +79,20 @@ int eval(const EvalArgs& args) {
     for (const auto& text : args.policies) specs.push_back(parse_policy_spec(text));
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
     PluginRegistry registry(scenario.plugin_search_path);
+    const bool replay_page = !args.no_plots;
+    if (replay_page) check_replay_assets();  // before the work, not after
+    const uint64_t replay_episodes =
+        (replay_page || args.mcap) ? replay_episodes_that_fit(specs.size(), args.episodes, scenario.timing.episode_steps) : 0;
+    std::string command = "recoil eval " + args.scenario.file;
+    for (const auto& o : args.scenario.overrides) command += " --set " + o;
+    for (const auto& p : args.policies) command += " --policy " + p;
+    command += " --episodes " + std::to_string(args.episodes);
 
     std::vector<PolicyEvaluation> runs;
     for (const auto& spec : specs) {
       const auto start = std::chrono::steady_clock::now();
-      runs.push_back(evaluate_policy(args.scenario.file, args.scenario.overrides, spec, args.episodes, &registry));
+      runs.push_back(evaluate_policy(args.scenario.file, args.scenario.overrides, spec, args.episodes, &registry,
+                                     static_cast<uint32_t>(replay_episodes)));
       std::fprintf(stderr, "eval: %s, %u episodes, %.1f s\n", spec.name.c_str(), args.episodes,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
@@ -135,13 +145,24 @@ int eval(const EvalArgs& args) {
     std::vector<std::string> plots;
     if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
 
+    std::string replay_note;
+    ReplayOutputs replay;
+    if (replay_page || args.mcap) {
+      if (replay_episodes == 0) {
+        replay_note = "no replay.html or episodes.mcap: one episode of every policy holds " +
+                      std::to_string(specs.size() * scenario.timing.episode_steps) + " samples, over the " +
+                      std::to_string(kReplayMaxSamples) + " a replay holds";
+      } else {
+        const ReplayData data = replay_from_evaluations(runs, scenario, args.episodes, command);
+        replay_note = replay_decimation_note(data);
+        replay = write_replay_outputs(data, out_dir, replay_page, args.mcap);
+      }
+    }
+
     OutputFile report(out_dir + "/report.md");
     std::ostream& r = report.stream();
     r << "# Evaluation: " << scenario.name << "\n\n"
-      << "`recoil eval " << args.scenario.file;
-    for (const auto& o : args.scenario.overrides) r << " --set " << o;
-    for (const auto& p : args.policies) r << " --policy " << p;
-    r << " --episodes " << args.episodes << "`\n\n"
+      << "`" << command << "`\n\n"
       << args.episodes << " episodes, the same for every policy (same initial states, fire times, δ and shot forces; "
       << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
       << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
@@ -168,6 +189,7 @@ int eval(const EvalArgs& args) {
            "rl_games on a GPU with 10 seeds. What should hold is the ordering (IT-Policy best on p_x, Nominal "
            "worst), the size of the gain and the IT-Policy's pre-tilt before the shot (pitch at shot).\n\n";
     }
+    if (replay.page) r << "The 3D replay of the episodes: [replay.html](replay.html)" << (replay_note.empty() ? "" : " (" + replay_note + ")") << ".\n\n";
     if (!plots.empty()) {
       r << "## Figures\n\n";
       for (const auto& p : plots) r << "![" << fs::path(p).stem().string() << "](" << fs::path(p).filename().string() << ")\n\n";
@@ -176,6 +198,8 @@ int eval(const EvalArgs& args) {
     episodes.commit();
     timeseries.commit();
     report.commit();
+    replay.commit();
+    if (!replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", replay_note.c_str());
     std::printf("%s\n", table.str().c_str());
     std::printf("results in %s\n", out_dir.c_str());
     return 0;

@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   rollout_cmd->add_option("file", rollout_args.file, "Scenario TOML file")->required();
   rollout_cmd->add_option("--out", rollout_out, "Output folder")->capture_default_str();
   rollout_cmd->add_option("--set", rollout_args.overrides, "Override a key: dotted.key=value")->take_all();
+  bool rollout_mcap = false;
+  rollout_cmd->add_flag("--mcap", rollout_mcap, "Also write DIR/episodes.mcap (Foxglove)");
 
   BenchArgs bench_args;
   auto* bench_cmd = app.add_subcommand("bench", "Environment steps per second: whole stack vs raw Bullet vs a plain integrator");
@@ -53,7 +55,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--episodes", eval_args.episodes, "Episodes per policy")->capture_default_str();
   eval_cmd->add_option("--out", eval_args.out_dir, "Output folder (default runs/eval-<time>)");
   eval_cmd->add_option("--train-log", eval_args.train_logs, "NAME=train_log.csv for the training-curve figure");
-  eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures");
+  eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures and replay.html");
+  eval_cmd->add_flag("--mcap", eval_args.mcap, "Also write episodes.mcap (Foxglove)");
   eval_cmd->add_option("--set", eval_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
 
   ScenarioArgs run_args{"scenarios/paper.toml", {}};
@@ -63,6 +66,15 @@ int main(int argc, char** argv) {
   run_cmd->add_option("file", run_args.file, "Scenario with an [eval] section")->capture_default_str();
   run_cmd->add_option("--out", run_out, "Output folder (default runs/<scenario>-<time>)");
   run_cmd->add_option("--set", run_args.overrides, "Override a key: dotted.key=value")->take_all();
+  bool run_mcap = false;
+  run_cmd->add_flag("--mcap", run_mcap, "Also write episodes.mcap (Foxglove)");
+
+  std::string replay_dir, replay_out;
+  bool replay_mcap = false;
+  auto* replay_cmd = app.add_subcommand("replay", "replay.html (and episodes.mcap) from a finished eval or rollout folder");
+  replay_cmd->add_option("dir", replay_dir, "Run folder with timeseries.csv")->required();
+  replay_cmd->add_option("--out", replay_out, "Page to write (default DIR/replay.html)");
+  replay_cmd->add_flag("--mcap", replay_mcap, "Also write episodes.mcap beside the page");
 
   SweepArgs sweep_args;
   auto* sweep_cmd = app.add_subcommand("sweep", "Train and evaluate a grid of jobs (kind × seed, H × T_t × seed)");
@@ -81,10 +93,11 @@ int main(int argc, char** argv) {
 
   if (*validate_cmd) return validate(validate_args);
   if (*plugins_cmd) return list_plugins(plugin_dirs);
-  if (*rollout_cmd) return rollout(rollout_args, rollout_out);
+  if (*rollout_cmd) return rollout(rollout_args, rollout_out, rollout_mcap);
   if (*bench_cmd) return bench(bench_args);
   if (*eval_cmd) return eval(eval_args);
-  if (*run_cmd) return run(run_args, run_out);
+  if (*run_cmd) return run(run_args, run_out, run_mcap);
+  if (*replay_cmd) return replay(replay_dir, replay_out, replay_mcap);
   if (*sweep_cmd) return sweep(sweep_args);
   if (*report_cmd) return report(report_dir);
 #ifdef RECOIL_WITH_TORCH

@@ -52,7 +52,7 @@ void read_policy_entry(const toml::table* entry, const std::string& where, const
 
 }  // namespace
 
-int run(const ScenarioArgs& args, const std::string& out_dir) {
+int run(const ScenarioArgs& args, const std::string& out_dir, bool mcap) {
   try {
     const Scenario scenario = load_scenario(args.file, args.overrides);
     Diagnostics diagnostics;
@@ -73,6 +73,7 @@ int run(const ScenarioArgs& args, const std::string& out_dir) {
       diagnostics.error(scenario.file + ": eval.policy: names no policy; `recoil run` evaluates the [[eval.policy]] entries");
     diagnostics.throw_if_any();
     eval_args.out_dir = out_dir;
+    eval_args.mcap = mcap;
     if (eval_args.out_dir.empty()) {
       // A fresh folder per run, named for the scenario and the time.
       const std::time_t now = std::time(nullptr);

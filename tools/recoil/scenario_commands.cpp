@@ -4,9 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
+#include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
+#include "recoil/core/replay.hpp"
 #include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
@@ -104,11 +107,12 @@ int list_plugins(const std::vector<std::string>& extra_dirs) {
   return found > 0 ? 0 : 1;
 }
 
-int rollout(const ScenarioArgs& args, const std::string& out_dir) {
+int rollout(const ScenarioArgs& args, const std::string& out_dir, bool mcap) {
   try {
     const Scenario scenario = load_scenario(args.file, args.overrides);
     PluginRegistry registry(scenario.plugin_search_path);
-    const RolloutResult result = run_rollout(scenario, registry, out_dir);
+    const RolloutResult result = run_rollout(scenario, registry, out_dir, {.replay_page = true, .mcap = mcap});
+    if (!result.replay_note.empty()) std::fprintf(stderr, "recoil rollout: note: %s\n", result.replay_note.c_str());
     double mean_return = 0;
     for (const auto& episode : result.episodes) mean_return += episode.return_sum / result.episodes.size();
     std::printf("%s: %zu episodes, %llu steps, mean return %.2f -> %s/timeseries.csv\n", args.file.c_str(),
@@ -124,6 +128,30 @@ int rollout(const ScenarioArgs& args, const std::string& out_dir) {
     return 0;
   } catch (const std::exception& e) {
     print_error("rollout", e.what());
+    return 1;
+  }
+}
+
+int replay(const std::string& run_dir, const std::string& out_file, bool mcap) {
+  try {
+    const ReplayData data = read_run_folder(run_dir);
+    const std::string page = out_file.empty() ? run_dir + "/replay.html" : out_file;
+    OutputFile file(page);
+    file.stream() << replay_page(data);
+    std::unique_ptr<OutputFile> recording;
+    if (mcap) {
+      recording = std::make_unique<OutputFile>((std::filesystem::path(page).parent_path() / "episodes.mcap").string());
+      write_episodes_mcap(data, recording->stream());
+    }
+    file.commit();
+    if (recording) recording->commit();
+    const std::string note = replay_decimation_note(data);
+    if (!note.empty()) std::fprintf(stderr, "recoil replay: note: %s\n", note.c_str());
+    std::printf("%s: %zu policies, %zu episodes -> %s%s\n", run_dir.c_str(), data.policies.size(), data.episodes.size(),
+                page.c_str(), mcap ? " and episodes.mcap" : "");
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("replay", e.what());
     return 1;
   }
 }

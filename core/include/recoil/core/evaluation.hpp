@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
 
@@ -70,11 +71,13 @@ struct PolicyEvaluation {
   std::vector<EpisodeMetrics> episodes;
   std::vector<EpisodeTrace> traces;
   std::string timeseries_csv;  // rows with the rollout columns, policy name first
+  std::vector<std::vector<TimeseriesRow>> rows;  // of the first `keep_rows` episodes, typed (the replay page)
 };
 
 // Flies `episodes` episodes of `scenario` with the policy. The scenario's
 // episode count, environment count and thread count are set here.
 PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
-                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* registry = nullptr);
+                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* registry = nullptr,
+                                 uint32_t keep_rows = 0);
 
 }  // namespace recoil

@@ -2,6 +2,7 @@
 // environment's trajectory.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,16 +18,39 @@ namespace recoil {
 // the rotor speeds at the end of the step.
 extern const char* const kTimeseriesColumns;
 
+// One row of timeseries.csv, typed (SI units, the columns' order).
+struct TimeseriesRow {
+  uint32_t env = 0, episode = 0, step = 0;
+  double t_s = 0;
+  std::array<double, 3> position_m{}, velocity_m_s{};  // world frame, position relative to the set point
+  std::array<double, 4> attitude_wxyz{};                // body → world
+  std::array<double, 3> body_rate_rad_s{};
+  double thrust_cmd_n = 0;                              // u_thrust: commanded collective thrust without gravity
+  std::array<double, 2> body_rate_cmd_rad_s{};          // u_wx, u_wy
+  double trigger = 0;                                   // o_t the policy saw
+  std::array<double, 3> force_body_n{};                 // mean disturbance force over the step, body frame
+  std::array<double, 4> rotor_speed_rad_s{};            // at the end of the step
+};
+// Appends the row as timeseries.csv text (shortest round-trip numbers, '\n' included).
+void append_timeseries_row(std::string& out, const TimeseriesRow& row);
+
 struct RolloutResult {
   uint64_t steps = 0;                      // policy steps taken (per env)
   std::vector<EpisodeSummary> episodes;    // every recorded episode
   std::vector<EpisodeSummary> diverged;    // those that ran away
+  std::string replay_note;                 // what the replay left out, if anything
+};
+
+struct RolloutOptions {
+  bool progress = true;      // a line on stderr every few seconds
+  bool replay_page = false;  // out_dir/replay.html (needs the page's files: replay.hpp)
+  bool mcap = false;         // out_dir/episodes.mcap
 };
 
 // Writes out_dir/timeseries.csv and out_dir/scenario.toml (the resolved
-// configuration). `progress` prints a line to stderr every few seconds.
+// configuration), and the replay page and recording if asked.
 RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, const std::string& out_dir,
-                          bool progress = true);
+                          const RolloutOptions& options = {});
 
 // The scenario's resolved TOML with every plugin's configuration, defaults included.
 toml::table resolved_scenario(VecEnv& env);
@@ -36,12 +60,12 @@ class TimeseriesRecorder {
  public:
   explicit TimeseriesRecorder(const VecEnv& env);
   void before_step(const VecEnv& env, uint32_t episodes_to_record);  // snapshot t, state, action, trigger
-  void after_step(const VecEnv& env, std::string& out);             // complete rows and format them
+  // Completes the rows and formats them into `out`; with `typed`, appends them there too.
+  void after_step(const VecEnv& env, std::string& out, std::vector<TimeseriesRow>* typed = nullptr);
 
  private:
   std::vector<uint8_t> recording_;
-  std::vector<double> rows_;  // per env: the columns known before the step
-  std::vector<uint32_t> episode_, step_;
+  std::vector<TimeseriesRow> rows_;  // per env: the columns known before the step
 };
 
 }  // namespace recoil

@@ -1,0 +1,86 @@
+// What a run looks like: the replay page (replay.html, one self-contained
+// file with three.js and uPlot inlined, opened from disk) and the recording
+// for Foxglove (episodes.mcap). `recoil eval`, `run` and `rollout` write them
+// beside their results; `recoil replay DIR` makes them from a run folder.
+// docs/replay.md describes both.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "recoil/core/output_file.hpp"
+#include "recoil/core/rollout.hpp"
+
+namespace recoil {
+
+struct PolicyEvaluation;
+
+// One policy flying one episode: a row per policy step, in step order.
+struct ReplayTrack {
+  uint32_t policy = 0;   // index into ReplayData::policies
+  uint32_t episode = 0;  // index into ReplayData::episodes
+  std::vector<TimeseriesRow> rows;
+  bool lost = false;  // ended beyond the error bound before the time limit
+};
+
+struct ReplayData {
+  std::string title;    // the scenario's name
+  std::string command;  // what made the run
+  double dt_s = 0.01;   // policy step
+  double arm_length_m = 0.28;
+  double max_error_m = 3.0;           // e_m: a lost airframe left this sphere around the set point
+  std::vector<std::string> policies;  // in table order
+  std::vector<std::string> episodes;  // labels of the episodes kept ("episode 3", "env 2 episode 0")
+  uint64_t episodes_in_run = 0;       // episodes per policy in the run; more than episodes.size() when decimated
+  std::vector<ReplayTrack> tracks;
+};
+
+// A page holds at most this many samples (policies × episodes × steps): the
+// paper's run has 24 000. At 50 bytes a sample (docs/replay.md) this keeps a
+// page under 5 MB.
+constexpr uint64_t kReplayMaxSamples = 50000;
+
+// How many episodes of each policy a page keeps: all of them when they fit,
+// else the first ones that do; 0 when not even one does.
+uint64_t replay_episodes_that_fit(uint64_t policies, uint64_t episodes, uint64_t steps_per_episode,
+                                  uint64_t max_samples = kReplayMaxSamples);
+
+// "shows the first 16 of 1000 episodes ..." when episodes were left out, else "".
+std::string replay_decimation_note(const ReplayData& data);
+
+// The folder of the page's template and scripts: <prefix>/share/recoil/replay
+// beside <prefix>/bin/recoil, in the build tree and in an install alike.
+std::string replay_asset_dir();
+// Throws std::runtime_error naming the folder if the page's files are missing.
+void check_replay_assets();
+
+// The page, one HTML text with everything inlined. Throws on no tracks.
+std::string replay_page(const ReplayData& data);
+
+// The recording: one set of topics per policy and episode with Foxglove's
+// well-known JSON schemas (docs/replay.md lists them); log times are the
+// simulation clock.
+void write_episodes_mcap(const ReplayData& data, std::ostream& out);
+
+// The episodes `evaluate_policy` kept rows for (PolicyEvaluation::rows).
+ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, const Scenario& scenario,
+                                   uint64_t episodes_in_run, const std::string& command);
+
+// Reads a finished run folder: timeseries.csv of `recoil eval` (a policy
+// column first) or of `recoil rollout`, and episodes.csv and scenario.toml
+// when there. Throws std::runtime_error on a folder without them or without
+// rows. Keeps the first episodes that fit `max_samples`.
+ReplayData read_run_folder(const std::string& dir, uint64_t max_samples = kReplayMaxSamples);
+
+// DIR/replay.html and DIR/episodes.mcap as temporary files, for the caller to
+// commit with its other results.
+struct ReplayOutputs {
+  std::unique_ptr<OutputFile> page, recording;
+  void commit();
+};
+ReplayOutputs write_replay_outputs(const ReplayData& data, const std::string& dir, bool page, bool mcap);
+
+}  // namespace recoil

@@ -1,0 +1,516 @@
+#include "recoil/core/replay.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+#include <boost/dll/runtime_symbol_info.hpp>
+
+#include "recoil/core/evaluation.hpp"
+
+namespace recoil {
+
+namespace fs = std::filesystem;
+
+// The page reads the samples with typed arrays, which are little-endian on every browser's platform.
+static_assert(std::endian::native == std::endian::little, "replay.html stores little-endian samples");
+
+namespace {
+
+// The page's files, written by tools/web at build time.
+const char* const kAssetFiles[] = {"replay.html", "replay.js", "replay.css"};
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A JSON string literal; '<' escaped so that no "</script" can close the data block.
+void append_json_string(std::string& out, const std::string& text) {
+  out += '"';
+  for (unsigned char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      case '<': out += "\\u003c"; break;
+      default:
+        if (c < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+          out += buffer;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  out += '"';
+}
+
+void append_json_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  append_number(out, v);
+}
+
+std::string base64(const void* data, size_t size) {
+  static const char* const alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((size + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < size; i += 3) {
+    const uint32_t v = (bytes[i] << 16) | (bytes[i + 1] << 8) | bytes[i + 2];
+    for (int k = 3; k >= 0; --k) out += alphabet[(v >> (6 * k)) & 63];
+  }
+  if (i + 1 == size) {
+    const uint32_t v = bytes[i] << 16;
+    out += alphabet[(v >> 18) & 63];
+    out += alphabet[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == size) {
+    const uint32_t v = (bytes[i] << 16) | (bytes[i + 1] << 8);
+    out += alphabet[(v >> 18) & 63];
+    out += alphabet[(v >> 12) & 63];
+    out += alphabet[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+// The template with each marker replaced, markers looked up in the template
+// only (never in what was put in for an earlier one).
+std::string fill_template(const std::string& text, std::vector<std::pair<std::string, std::string>> parts) {
+  std::vector<std::pair<size_t, size_t>> at;  // (position, part)
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const size_t pos = text.find(parts[i].first);
+    if (pos == std::string::npos) throw std::runtime_error("replay.html: the template has no " + parts[i].first);
+    at.emplace_back(pos, i);
+  }
+  std::sort(at.begin(), at.end());
+  std::string out;
+  size_t from = 0;
+  for (const auto& [pos, i] : at) {
+    out.append(text, from, pos - from);
+    out += parts[i].second;
+    from = pos + parts[i].first.size();
+  }
+  out.append(text, from, std::string::npos);
+  return out;
+}
+
+// Inlined scripts and styles must not close their element ("</script") nor
+// open an HTML comment ("<!--"), which changes how the rest is parsed.
+std::string escape_inline(std::string text, const std::string& tag) {
+  for (const std::string& needle : {"</" + tag, std::string("<!--")})
+    for (size_t at = 0; (at = text.find(needle, at)) != std::string::npos; at += 2) text.insert(at + 1, 1, '\\');
+  return text;
+}
+
+// The quantities the aux stream of the page holds, as int16 × a per-page scale.
+constexpr int kAuxChannels = 11;
+const char* const kAuxNames[kAuxChannels] = {"u_thrust", "u_wx",  "u_wy",    "trigger", "fd_x",   "fd_y",
+                                             "fd_z",     "rotor_1", "rotor_2", "rotor_3", "rotor_4"};
+std::array<double, kAuxChannels> aux_values(const TimeseriesRow& r) {
+  return {r.thrust_cmd_n,      r.body_rate_cmd_rad_s[0], r.body_rate_cmd_rad_s[1], r.trigger,
+          r.force_body_n[0],   r.force_body_n[1],        r.force_body_n[2],        r.rotor_speed_rad_s[0],
+          r.rotor_speed_rad_s[1], r.rotor_speed_rad_s[2], r.rotor_speed_rad_s[3]};
+}
+
+// A shot is on in a step whose mean disturbance force is over this (the
+// recoil is ~1000 N; zero otherwise).
+constexpr double kShotForceN = 1.0;
+
+struct TrackMoments {
+  int64_t warning = -1, shot = -1, peak = -1;  // row indices; -1: none
+  double peak_m = 0;
+};
+
+TrackMoments moments(const ReplayTrack& track) {
+  TrackMoments m;
+  for (size_t k = 0; k < track.rows.size(); ++k) {
+    const TimeseriesRow& r = track.rows[k];
+    if (m.warning < 0 && r.trigger > 0) m.warning = static_cast<int64_t>(k);
+    const double f = std::hypot(r.force_body_n[0], r.force_body_n[1], r.force_body_n[2]);
+    if (m.shot < 0 && f > kShotForceN) m.shot = static_cast<int64_t>(k);
+  }
+  for (size_t k = static_cast<size_t>(std::max<int64_t>(m.shot, 0)); k < track.rows.size(); ++k) {
+    const auto& p = track.rows[k].position_m;
+    const double d = std::hypot(p[0], p[1], p[2]);
+    if (std::isfinite(d) && (m.peak < 0 || d > m.peak_m)) {
+      m.peak = static_cast<int64_t>(k);
+      m.peak_m = d;
+    }
+  }
+  return m;
+}
+
+// Splits one CSV line (no quoting: recoil writes none).
+void split(const std::string& line, std::vector<std::string_view>& cells) {
+  cells.clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    cells.emplace_back(line.data() + start, (comma == std::string::npos ? line.size() : comma) - start);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+}
+
+double to_double(std::string_view cell, const std::string& where) {
+  double v = 0;
+  // from_chars reads neither "inf" nor "-nan" the way to_chars writes them everywhere: do it by hand.
+  if (cell == "inf") return std::numeric_limits<double>::infinity();
+  if (cell == "-inf") return -std::numeric_limits<double>::infinity();
+  if (cell == "nan" || cell == "-nan") return std::numeric_limits<double>::quiet_NaN();
+  const auto r = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+  if (r.ec != std::errc() || r.ptr != cell.data() + cell.size())
+    throw std::runtime_error(where + ": '" + std::string(cell) + "' is not a number");
+  return v;
+}
+
+}  // namespace
+
+uint64_t replay_episodes_that_fit(uint64_t policies, uint64_t episodes, uint64_t steps_per_episode,
+                                  uint64_t max_samples) {
+  const uint64_t per_episode = std::max<uint64_t>(1, policies) * std::max<uint64_t>(1, steps_per_episode);
+  return std::min(episodes, max_samples / per_episode);
+}
+
+std::string replay_decimation_note(const ReplayData& data) {
+  if (data.episodes.size() >= data.episodes_in_run) return "";
+  std::ostringstream s;
+  s << "shows the first " << data.episodes.size() << " of " << data.episodes_in_run << " episodes of each policy (a page holds at most "
+    << kReplayMaxSamples << " samples; every episode is in timeseries.csv, and `recoil replay` "
+    << "makes a page from it)";
+  return s.str();
+}
+
+std::string replay_asset_dir() {
+  const fs::path prefix = fs::path(boost::dll::program_location().string()).parent_path().parent_path();
+  return (prefix / RECOIL_INSTALL_REPLAY_RELDIR).lexically_normal().string();
+}
+
+void check_replay_assets() {
+  const fs::path dir = replay_asset_dir();
+  for (const char* name : kAssetFiles)
+    if (!fs::is_regular_file(dir / name))
+      throw std::runtime_error("the replay page's files are missing: no " + (dir / name).string() +
+                               " (they are built from tools/web after `npm ci` there: run tools/bootstrap.sh)");
+}
+
+std::string replay_page(const ReplayData& data) {
+  if (data.tracks.empty()) throw std::runtime_error("replay: no episode to show");
+  check_replay_assets();
+  const fs::path dir = replay_asset_dir();
+
+  // Every aux channel is stored as int16 × scale, the scale from its largest value.
+  std::array<double, kAuxChannels> scale{};
+  for (const ReplayTrack& track : data.tracks)
+    for (const TimeseriesRow& row : track.rows) {
+      const auto v = aux_values(row);
+      for (int c = 0; c < kAuxChannels; ++c)
+        if (std::isfinite(v[c])) scale[c] = std::max(scale[c], std::abs(v[c]));
+    }
+  for (double& s : scale) s = s > 0 ? s / 32767.0 : 1.0;
+
+  std::string json = "{\"format\":1,\"title\":";
+  append_json_string(json, data.title);
+  json += ",\"command\":";
+  append_json_string(json, data.command);
+  json += ",\"dt_s\":";
+  append_json_number(json, data.dt_s);
+  json += ",\"arm_length_m\":";
+  append_json_number(json, data.arm_length_m);
+  json += ",\"max_error_m\":";
+  append_json_number(json, data.max_error_m);
+  json += ",\"episodes_in_run\":" + std::to_string(data.episodes_in_run);
+  json += ",\"note\":";
+  append_json_string(json, replay_decimation_note(data));
+  json += ",\"policies\":[";
+  for (size_t i = 0; i < data.policies.size(); ++i) {
+    if (i) json += ',';
+    append_json_string(json, data.policies[i]);
+  }
+  json += "],\"episodes\":[";
+  for (size_t i = 0; i < data.episodes.size(); ++i) {
+    if (i) json += ',';
+    append_json_string(json, data.episodes[i]);
+  }
+  json += "],\"aux_channels\":[";
+  for (int c = 0; c < kAuxChannels; ++c) json += std::string(c ? "," : "") + "\"" + kAuxNames[c] + "\"";
+  json += "],\"aux_scale\":[";
+  for (int c = 0; c < kAuxChannels; ++c) {
+    if (c) json += ',';
+    append_json_number(json, scale[c]);
+  }
+  json += "],\"tracks\":[";
+  std::vector<float> pose;
+  std::vector<int16_t> aux;
+  for (size_t i = 0; i < data.tracks.size(); ++i) {
+    const ReplayTrack& track = data.tracks[i];
+    const TrackMoments m = moments(track);
+    pose.clear();
+    aux.clear();
+    for (const TimeseriesRow& row : track.rows) {
+      for (double v : row.position_m) pose.push_back(static_cast<float>(v));
+      for (double v : row.attitude_wxyz) pose.push_back(static_cast<float>(v));
+      const auto v = aux_values(row);
+      for (int c = 0; c < kAuxChannels; ++c) {
+        const double q = std::isfinite(v[c]) ? std::round(v[c] / scale[c]) : 0.0;
+        aux.push_back(static_cast<int16_t>(std::clamp(q, -32767.0, 32767.0)));
+      }
+    }
+    if (i) json += ',';
+    json += "{\"policy\":" + std::to_string(track.policy) + ",\"episode\":" + std::to_string(track.episode) +
+            ",\"n\":" + std::to_string(track.rows.size()) + ",\"t0_s\":";
+    append_json_number(json, track.rows.empty() ? 0.0 : track.rows.front().t_s);
+    json += std::string(",\"lost\":") + (track.lost ? "true" : "false");
+    json += ",\"warning\":" + std::to_string(m.warning) + ",\"shot\":" + std::to_string(m.shot) +
+            ",\"peak\":" + std::to_string(m.peak) + ",\"peak_m\":";
+    append_json_number(json, m.peak_m);
+    json += ",\"pose\":\"" + base64(pose.data(), pose.size() * sizeof(float)) + "\"";
+    json += ",\"aux\":\"" + base64(aux.data(), aux.size() * sizeof(int16_t)) + "\"}";
+  }
+  json += "]}";
+
+  std::string title = data.title;
+  for (char& c : title)
+    if (c == '<' || c == '>' || c == '&') c = ' ';
+  return fill_template(read_text(dir / "replay.html"),
+                       {{"@RECOIL_TITLE@", title},
+                        {"/*@RECOIL_STYLE@*/", escape_inline(read_text(dir / "replay.css"), "style")},
+                        {"@RECOIL_DATA@", json},
+                        {"/*@RECOIL_SCRIPT@*/", escape_inline(read_text(dir / "replay.js"), "script")}});
+}
+
+ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, const Scenario& scenario,
+                                   uint64_t episodes_in_run, const std::string& command) {
+  ReplayData data;
+  data.title = scenario.name;
+  data.command = command;
+  data.dt_s = scenario.timing.policy_dt_s;
+  data.arm_length_m = scenario.airframe.arm_length_m;
+  data.max_error_m = scenario.reward.max_error_m;
+  data.episodes_in_run = episodes_in_run;
+  size_t kept = 0;
+  for (const PolicyEvaluation& run : runs) kept = std::max(kept, run.rows.size());
+  for (size_t e = 0; e < kept; ++e) data.episodes.push_back("episode " + std::to_string(e));
+  for (size_t p = 0; p < runs.size(); ++p) {
+    data.policies.push_back(runs[p].name);
+    for (size_t e = 0; e < runs[p].rows.size(); ++e) {
+      ReplayTrack track;
+      track.policy = static_cast<uint32_t>(p);
+      track.episode = static_cast<uint32_t>(e);
+      track.rows = runs[p].rows[e];
+      track.lost = e < runs[p].traces.size() && runs[p].traces[e].crashed;
+      data.tracks.push_back(std::move(track));
+    }
+  }
+  return data;
+}
+
+ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
+  const fs::path folder(dir);
+  if (!fs::is_directory(folder)) throw std::runtime_error(dir + ": no such folder");
+  const fs::path csv = folder / "timeseries.csv";
+  if (!fs::is_regular_file(csv))
+    throw std::runtime_error(dir + ": no timeseries.csv (a folder written by `recoil eval`, `run` or `rollout`)");
+
+  ReplayData data;
+  data.title = folder.lexically_normal().filename().string();
+  if (data.title.empty() || data.title == ".") data.title = fs::absolute(folder).lexically_normal().parent_path().filename().string();
+  data.command = "recoil replay " + dir;
+  std::string policy_plugin = "policy";
+  uint64_t episode_steps = 0;
+  const fs::path resolved = folder / "scenario.toml";
+  if (fs::is_regular_file(resolved)) {
+    try {
+      const toml::table t = toml::parse_file(resolved.string());
+      data.title = t["scenario"]["name"].value_or(data.title);
+      data.dt_s = t["timing"]["policy_dt_s"].value_or(data.dt_s);
+      episode_steps = t["timing"]["episode_steps"].value_or<int64_t>(0);
+      data.arm_length_m = t["airframe"]["arm_length_m"].value_or(data.arm_length_m);
+      data.max_error_m = t["reward"]["max_error_m"].value_or(data.max_error_m);
+      policy_plugin = t["policy"]["plugin"].value_or(policy_plugin);
+    } catch (const toml::parse_error& e) {
+      throw std::runtime_error(resolved.string() + ": " + std::string(e.description()));
+    }
+  } else {
+    data.max_error_m = 0;  // not known: the page names no bound
+  }
+
+  // Pass 1: the header, the tracks and their lengths.
+  std::ifstream in(csv);
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) throw std::runtime_error(csv.string() + ": empty file, not even a header");
+  const std::string rollout_header = kTimeseriesColumns;
+  const bool has_policy = line == "policy," + rollout_header;
+  if (!has_policy && line != rollout_header)
+    throw std::runtime_error(csv.string() + ": the header is not timeseries.csv's (" + rollout_header + ")");
+  const size_t first = has_policy ? 1 : 0;
+  const size_t columns = first + 28;
+
+  struct Key {
+    std::string policy;
+    uint32_t env, episode;
+    bool operator<(const Key& o) const { return std::tie(policy, env, episode) < std::tie(o.policy, o.env, o.episode); }
+  };
+  std::map<Key, uint64_t> lengths;
+  std::vector<std::string> policy_order;
+  std::vector<std::string_view> cells;
+  uint64_t line_number = 1;
+  auto parse_key = [&](const std::string& where) {
+    Key key{has_policy ? std::string(cells[0]) : policy_plugin, 0, 0};
+    key.env = static_cast<uint32_t>(to_double(cells[first], where));
+    key.episode = static_cast<uint32_t>(to_double(cells[first + 1], where));
+    return key;
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    const std::string where = csv.string() + ":" + std::to_string(line_number);
+    split(line, cells);
+    if (cells.size() != columns)
+      throw std::runtime_error(where + ": " + std::to_string(cells.size()) + " columns, expected " + std::to_string(columns));
+    const Key key = parse_key(where);
+    if (std::find(policy_order.begin(), policy_order.end(), key.policy) == policy_order.end())
+      policy_order.push_back(key.policy);
+    ++lengths[key];
+  }
+  if (lengths.empty()) throw std::runtime_error(csv.string() + ": no rows (an empty run): nothing to replay");
+
+  // Episodes: eval flies episode e in environment e; a rollout's are (env, episode) pairs.
+  std::vector<std::pair<uint32_t, uint32_t>> episode_keys;
+  uint64_t longest = 0;
+  for (const auto& [key, n] : lengths) {
+    longest = std::max(longest, n);
+    const auto pair = std::make_pair(key.episode, key.env);  // a rollout's first episodes of every env first
+    if (std::find(episode_keys.begin(), episode_keys.end(), pair) == episode_keys.end()) episode_keys.push_back(pair);
+  }
+  std::sort(episode_keys.begin(), episode_keys.end());
+  bool several_per_env = false;
+  for (const auto& k : episode_keys) several_per_env |= k.first > 0;
+  const uint64_t keep = replay_episodes_that_fit(policy_order.size(), episode_keys.size(), longest, max_samples);
+  if (keep == 0)
+    throw std::runtime_error(csv.string() + ": one episode of each policy holds " +
+                             std::to_string(longest * policy_order.size()) + " samples, over the page's " +
+                             std::to_string(max_samples));
+  episode_keys.resize(keep);
+  data.policies = policy_order;
+  data.episodes_in_run = lengths.size() / std::max<size_t>(1, policy_order.size());
+  for (const auto& [episode, env] : episode_keys)
+    data.episodes.push_back(has_policy ? "episode " + std::to_string(env)
+                                       : several_per_env ? "env " + std::to_string(env) + " episode " + std::to_string(episode)
+                                                         : "env " + std::to_string(env));
+
+  // Lost: episodes.csv says so (eval); else an episode shorter than the time limit, or than the longest one.
+  std::map<std::pair<std::string, uint32_t>, bool> crashed;
+  const fs::path episodes_csv = folder / "episodes.csv";
+  if (has_policy && fs::is_regular_file(episodes_csv)) {
+    std::ifstream e(episodes_csv);
+    std::string header;
+    std::getline(e, header);
+    split(header, cells);
+    const auto crashed_column = std::find(cells.begin(), cells.end(), "crashed") - cells.begin();
+    const size_t header_cells = cells.size();
+    uint64_t n = 1;
+    while (std::getline(e, line)) {
+      ++n;
+      split(line, cells);
+      if (cells.size() != header_cells || static_cast<size_t>(crashed_column) >= cells.size()) continue;
+      const std::string where = episodes_csv.string() + ":" + std::to_string(n);
+      crashed[{std::string(cells[0]), static_cast<uint32_t>(to_double(cells[1], where))}] =
+          to_double(cells[crashed_column], where) != 0;
+    }
+  }
+
+  // Pass 2: the rows of the episodes kept.
+  std::map<Key, size_t> track_of;
+  for (const auto& [key, n] : lengths) {
+    const auto pair = std::make_pair(key.episode, key.env);
+    const auto it = std::find(episode_keys.begin(), episode_keys.end(), pair);
+    if (it == episode_keys.end()) continue;
+    ReplayTrack track;
+    track.policy = static_cast<uint32_t>(std::find(policy_order.begin(), policy_order.end(), key.policy) - policy_order.begin());
+    track.episode = static_cast<uint32_t>(it - episode_keys.begin());
+    track.rows.reserve(n);
+    if (has_policy && crashed.count({key.policy, key.env}))
+      track.lost = crashed[{key.policy, key.env}];
+    else
+      track.lost = n < (episode_steps ? episode_steps : longest);
+    track_of[key] = data.tracks.size();
+    data.tracks.push_back(std::move(track));
+  }
+  in.clear();
+  in.seekg(0);
+  std::getline(in, line);
+  line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    const std::string where = csv.string() + ":" + std::to_string(line_number);
+    split(line, cells);
+    const auto it = track_of.find(parse_key(where));
+    if (it == track_of.end()) continue;
+    TimeseriesRow r;
+    r.env = static_cast<uint32_t>(to_double(cells[first], where));
+    r.episode = static_cast<uint32_t>(to_double(cells[first + 1], where));
+    r.step = static_cast<uint32_t>(to_double(cells[first + 2], where));
+    double* fields[] = {&r.t_s,
+                        &r.position_m[0], &r.position_m[1], &r.position_m[2],
+                        &r.velocity_m_s[0], &r.velocity_m_s[1], &r.velocity_m_s[2],
+                        &r.attitude_wxyz[0], &r.attitude_wxyz[1], &r.attitude_wxyz[2], &r.attitude_wxyz[3],
+                        &r.body_rate_rad_s[0], &r.body_rate_rad_s[1], &r.body_rate_rad_s[2],
+                        &r.thrust_cmd_n, &r.body_rate_cmd_rad_s[0], &r.body_rate_cmd_rad_s[1], &r.trigger,
+                        &r.force_body_n[0], &r.force_body_n[1], &r.force_body_n[2],
+                        &r.rotor_speed_rad_s[0], &r.rotor_speed_rad_s[1], &r.rotor_speed_rad_s[2], &r.rotor_speed_rad_s[3]};
+    for (size_t k = 0; k < std::size(fields); ++k) *fields[k] = to_double(cells[first + 3 + k], where);
+    data.tracks[it->second].rows.push_back(r);
+  }
+  if (!fs::is_regular_file(resolved)) {
+    // No scenario.toml (an eval folder): the step from the rows.
+    for (const ReplayTrack& t : data.tracks)
+      if (t.rows.size() > 1) {
+        data.dt_s = t.rows[1].t_s - t.rows[0].t_s;
+        break;
+      }
+  }
+  return data;
+}
+
+void ReplayOutputs::commit() {
+  if (page) page->commit();
+  if (recording) recording->commit();
+}
+
+ReplayOutputs write_replay_outputs(const ReplayData& data, const std::string& dir, bool page, bool mcap) {
+  ReplayOutputs outputs;
+  if (page) {
+    outputs.page = std::make_unique<OutputFile>(dir + "/replay.html");
+    outputs.page->stream() << replay_page(data);
+  }
+  if (mcap) {
+    outputs.recording = std::make_unique<OutputFile>(dir + "/episodes.mcap");
+    write_episodes_mcap(data, outputs.recording->stream());
+  }
+  return outputs;
+}
+
+}  // namespace recoil

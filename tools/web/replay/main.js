@@ -1,0 +1,669 @@
+// The replay page: the airframes of every policy over one episode in three.js,
+// with a time slider, bookmarks and three small uPlot plots. The data block
+// (written by recoil, core/src/replay.cpp) holds per policy and episode the
+// pose (float32: px py pz qw qx qy qz, world frame, z up, quaternion body →
+// world) and the rest as int16 × a per-channel scale. window.recoilReplay is
+// the hook the browser tests read the page's state through.
+import * as THREE from 'three';
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+import './replay.css';
+
+const data = JSON.parse(document.getElementById('recoil-data').textContent);
+const dt = data.dt_s;
+const AUX = Object.fromEntries(data.aux_channels.map((name, i) => [name, i]));
+const AUXN = data.aux_channels.length;
+// Policy colours keep clear of the jet's blue, the trigger's red, the set point's green and the cannon axis's yellow.
+const COLORS = ['#ff8c42', '#b388ff', '#2ed3c6', '#ff6fa8', '#d9e36a', '#9ad0ff', '#c8a27a', '#e0e0e0'];
+const $ = (id) => document.getElementById(id);
+
+function decode(b64, Type) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+  return new Type(bytes.buffer);
+}
+
+// ---- The tracks: policy × episode ----
+const tracks = data.tracks.map((t) => ({
+  ...t,
+  pose: decode(t.pose, Float32Array),
+  aux: decode(t.aux, Int16Array),
+  end_s: t.t0_s + t.n * dt,  // a lost airframe is gone from here on
+}));
+const trackOf = new Map(tracks.map((t) => [`${t.policy}/${t.episode}`, t]));
+const track = (policy, episode) => trackOf.get(`${policy}/${episode}`);
+const auxAt = (t, k, name) => t.aux[k * AUXN + AUX[name]] * data.aux_scale[AUX[name]];
+function pitchDeg(t, k) {
+  const o = k * 7 + 3, w = t.pose[o], x = t.pose[o + 1], y = t.pose[o + 2], z = t.pose[o + 3];
+  const r20 = 2 * (x * z - w * y);  // the ZYX pitch, as the evaluation computes it
+  return (Math.asin(Math.max(-1, Math.min(1, -r20))) * 180) / Math.PI;
+}
+const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+
+// ---- Page state ----
+const state = {
+  time: 0,
+  episode: 0,
+  playing: false,
+  speed: 1,
+  layout: 'overlay',
+  follow: true,
+  followed: 0,
+  visible: data.policies.map(() => true),
+};
+
+// ---- Scene: recoil's world frame, z up ----
+const view = $('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+view.prepend(renderer.domElement);
+renderer.domElement.tabIndex = 0;
+const scene = new THREE.Scene();
+scene.background = new THREE.Color('#101317');
+scene.fog = new THREE.Fog('#101317', 14, 40);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.02, 200);
+camera.up.set(0, 0, 1);
+scene.add(new THREE.HemisphereLight('#dfe8ff', '#30281e', 1.6));
+const sun = new THREE.DirectionalLight('#ffffff', 1.8);
+sun.position.set(-3, -5, 8);
+scene.add(sun);
+
+const grid = new THREE.GridHelper(20, 40, '#3a4250', '#262c35');
+grid.rotation.x = Math.PI / 2;  // GridHelper lies in x–z; ours in x–y
+grid.position.z = -1;
+scene.add(grid);
+
+function makeSetPoint(color) {
+  const g = new THREE.Group();
+  const ring = new THREE.Mesh(new THREE.TorusGeometry(0.09, 0.006, 8, 40), new THREE.MeshBasicMaterial({ color }));
+  g.add(ring);
+  const pts = [[-0.14, 0, 0], [0.14, 0, 0], [0, -0.14, 0], [0, 0.14, 0], [0, 0, -1], [0, 0, 0]].map((p) => new THREE.Vector3(...p));
+  const cross = new THREE.LineSegments(new THREE.BufferGeometry().setFromPoints(pts),
+    new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.6 }));
+  g.add(cross);
+  return g;
+}
+
+// The airframe: hub, arms, rotors (front ones orange), body axes, cannon and its axis,
+// trigger light, the jet and the recoil arrow.
+function makeAirframe(color) {
+  const arm = data.arm_length_m;
+  const d45 = arm * Math.SQRT1_2;
+  const g = new THREE.Group();
+  const bodyMat = new THREE.MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.2 });
+  const dark = new THREE.MeshStandardMaterial({ color: '#2a2e35', roughness: 0.7 });
+  g.add(new THREE.Mesh(new THREE.BoxGeometry(0.16, 0.16, 0.06), bodyMat));
+  for (const sign of [1, -1]) {
+    const a = new THREE.Mesh(new THREE.BoxGeometry(2 * arm, 0.022, 0.018), dark);
+    a.rotation.z = (sign * Math.PI) / 4;
+    g.add(a);
+  }
+  const rotors = [];
+  const positions = [[d45, d45], [-d45, d45], [-d45, -d45], [d45, -d45]];  // mixer.hpp's numbering
+  positions.forEach(([x, y], i) => {
+    const front = x > 0;
+    const r = new THREE.Group();
+    r.position.set(x, y, 0.03);
+    const disc = new THREE.Mesh(new THREE.CylinderGeometry(0.11, 0.11, 0.004, 32),
+      new THREE.MeshStandardMaterial({ color: front ? '#ff9a3c' : '#9aa4b0', transparent: true, opacity: 0.28, depthWrite: false }));
+    disc.rotation.x = Math.PI / 2;  // a cylinder's axis is its y
+    r.add(disc);
+    const blades = new THREE.Mesh(new THREE.BoxGeometry(0.2, 0.018, 0.004),
+      new THREE.MeshStandardMaterial({ color: front ? '#ff8a1c' : '#c8d0da' }));
+    r.add(blades);
+    r.add(new THREE.Mesh(new THREE.CylinderGeometry(0.015, 0.015, 0.03, 12).rotateX(Math.PI / 2), dark));
+    r.userData = { blades, spin: i % 2 === 0 ? 1 : -1 };  // rotors 1 and 3 turn one way, 2 and 4 the other
+    g.add(r);
+    rotors.push(r);
+  });
+  const axes = new THREE.AxesHelper(0.32);
+  axes.setColors(new THREE.Color('#ff5050'), new THREE.Color('#50e050'), new THREE.Color('#5090ff'));
+  axes.material.depthTest = false;
+  axes.renderOrder = 2;
+  g.add(axes);
+  const barrel = new THREE.Mesh(new THREE.CylinderGeometry(0.018, 0.024, 0.2, 16),
+    new THREE.MeshStandardMaterial({ color: '#2a5cc8', roughness: 0.4, metalness: 0.5 }));
+  barrel.rotation.z = -Math.PI / 2;  // its y axis onto body +x
+  barrel.position.set(0.14, 0, -0.03);
+  g.add(barrel);
+  const axisLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(0.24, 0, -0.03), new THREE.Vector3(1.6, 0, -0.03)]),
+    new THREE.LineDashedMaterial({ color: '#ffd84a', dashSize: 0.05, gapSize: 0.035, transparent: true, opacity: 0.85 }));
+  axisLine.computeLineDistances();
+  g.add(axisLine);
+  const lampOff = new THREE.MeshStandardMaterial({ color: '#402a28', emissive: '#000000' });
+  const lampOn = new THREE.MeshStandardMaterial({ color: '#ff2a1a', emissive: '#ff2a1a', emissiveIntensity: 2.5 });
+  const lamp = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 12), lampOff);
+  lamp.position.set(0, 0, 0.06);
+  g.add(lamp);
+  const halo = new THREE.Mesh(new THREE.SphereGeometry(0.09, 16, 12),
+    new THREE.MeshBasicMaterial({ color: '#ff3020', transparent: true, opacity: 0.35, depthWrite: false, blending: THREE.AdditiveBlending }));
+  halo.position.copy(lamp.position);
+  halo.visible = false;
+  g.add(halo);
+  const glow = new THREE.PointLight('#ff3020', 0, 1.2, 1.5);
+  glow.position.set(0, 0, 0.1);
+  g.add(glow);
+  // The jet: a beam from the nozzle along the cannon axis.
+  const jet = new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.035, 4, 16, 1, true).translate(0, 2, 0).rotateZ(-Math.PI / 2),
+    new THREE.MeshBasicMaterial({ color: '#58b8ff', transparent: true, opacity: 0.7, depthWrite: false, side: THREE.DoubleSide }));
+  jet.position.set(0.24, 0, -0.03);
+  jet.visible = false;
+  g.add(jet);
+  const recoil = new THREE.ArrowHelper(new THREE.Vector3(-1, 0, 0), new THREE.Vector3(0, 0, 0), 1, '#ff4030', 0.18, 0.09);
+  recoil.visible = false;
+  recoil.line.material.linewidth = 2;
+  g.add(recoil);
+  return { group: g, rotors, lamp, lampOn, lampOff, halo, glow, jet, recoil };
+}
+
+// One slot per policy: its airframe, trail, set point and name tag.
+const slots = data.policies.map((name, i) => {
+  const color = COLORS[i % COLORS.length];
+  const root = new THREE.Group();
+  scene.add(root);
+  const setPoint = makeSetPoint('#30d070');
+  root.add(setPoint);
+  const frame = makeAirframe(color);
+  root.add(frame.group);
+  const trailGeometry = new THREE.BufferGeometry();
+  const trail = new THREE.Line(trailGeometry, new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.9 }));
+  trail.frustumCulled = false;
+  root.add(trail);
+  const lostMark = new THREE.Mesh(new THREE.OctahedronGeometry(0.06), new THREE.MeshBasicMaterial({ color: '#ff4030', wireframe: true }));
+  lostMark.visible = false;
+  root.add(lostMark);
+  const tag = document.createElement('div');
+  tag.className = 'tag';
+  tag.style.borderColor = color;
+  $('labels').append(tag);
+  return { name, color, root, setPoint, frame, trail, trailGeometry, lostMark, tag, offset: new THREE.Vector3(), k: -1,
+    shown: { step: -1, ended: false, trigger: false, shot: false } };
+});
+
+// Side-by-side: the policies a few metres apart along world y.
+let sideSpacing = 1.6;
+{
+  let span = 0;
+  for (const t of tracks) {
+    if (t.lost) continue;
+    for (let k = 0; k < t.n; ++k) span = Math.max(span, Math.abs(t.pose[k * 7 + 1]));
+  }
+  sideSpacing = Math.min(6, Math.max(1.6, 2 * span + 1));
+}
+function applyLayout() {
+  const n = slots.length;
+  slots.forEach((s, i) => {
+    s.offset.set(0, state.layout === 'side' ? (i - (n - 1) / 2) * -sideSpacing : 0, 0);
+    s.root.position.copy(s.offset);
+    s.setPoint.visible = state.layout === 'side' || i === 0;
+  });
+  for (const b of $('layout').querySelectorAll('button')) b.classList.toggle('on', b.dataset.layout === state.layout);
+}
+
+// ---- Camera: orbit around a target that follows the airframe ----
+const orbit = { azimuth: -1.05, elevation: 0.32, distance: 2.4, target: new THREE.Vector3() };
+function defaultDistance() {
+  return state.layout === 'side' ? Math.max(2.4, sideSpacing * slots.length * 0.9) : 2.4;
+}
+function resetView() {
+  orbit.azimuth = -1.05;
+  orbit.elevation = 0.32;
+  orbit.distance = defaultDistance();
+  orbit.target.set(0, 0, 0);
+}
+function placeCamera() {
+  const c = Math.cos(orbit.elevation);
+  camera.position.set(orbit.target.x + orbit.distance * c * Math.cos(orbit.azimuth),
+    orbit.target.y + orbit.distance * c * Math.sin(orbit.azimuth), orbit.target.z + orbit.distance * Math.sin(orbit.elevation));
+  camera.lookAt(orbit.target);
+}
+{
+  const el = renderer.domElement;
+  let drag = null;
+  el.addEventListener('contextmenu', (e) => e.preventDefault());
+  el.addEventListener('pointerdown', (e) => {
+    drag = { x: e.clientX, y: e.clientY, pan: e.button === 2 || e.shiftKey };
+    el.setPointerCapture(e.pointerId);
+  });
+  el.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+    drag.x = e.clientX;
+    drag.y = e.clientY;
+    if (drag.pan) {
+      const scale = orbit.distance / el.clientHeight;
+      const right = new THREE.Vector3().setFromMatrixColumn(camera.matrix, 0);
+      const up = new THREE.Vector3().setFromMatrixColumn(camera.matrix, 1);
+      orbit.target.addScaledVector(right, -dx * scale).addScaledVector(up, dy * scale);
+      state.follow = false;
+      $('follow').checked = false;
+    } else {
+      orbit.azimuth -= dx * 0.008;
+      orbit.elevation = Math.max(-1.4, Math.min(1.5, orbit.elevation + dy * 0.008));
+    }
+  });
+  el.addEventListener('pointerup', () => (drag = null));
+  el.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    orbit.distance = Math.max(0.4, Math.min(60, orbit.distance * Math.exp(e.deltaY * 0.001)));
+  }, { passive: false });
+}
+
+// ---- Plots: e_x, pitch and commanded thrust of the episode, a cursor at the time shown ----
+const plotDefs = [
+  { id: 'plot-ex', title: 'e_x (m)', value: (t, k) => t.pose[k * 7] },
+  { id: 'plot-pitch', title: 'pitch (deg)', value: (t, k) => pitchDeg(t, k) },
+  { id: 'plot-thrust', title: 'commanded thrust u_thrust (N)', value: (t, k) => auxAt(t, k, 'u_thrust') },
+];
+let plots = [];
+function cursorPlugin() {
+  return {
+    hooks: {
+      draw: [(u) => {
+        const ctx = u.ctx;
+        const followed = track(state.followed, state.episode);
+        const line = (t, color, dash) => {
+          const x = u.valToPos(t, 'x', true);
+          if (!Number.isFinite(x)) return;
+          ctx.save();
+          ctx.strokeStyle = color;
+          ctx.lineWidth = 1.5 * devicePixelRatio;
+          ctx.setLineDash(dash);
+          ctx.beginPath();
+          ctx.moveTo(x, u.bbox.top);
+          ctx.lineTo(x, u.bbox.top + u.bbox.height);
+          ctx.stroke();
+          ctx.restore();
+        };
+        if (followed && followed.warning >= 0) {
+          const x0 = u.valToPos(followed.t0_s + followed.warning * dt, 'x', true);
+          const off = followed.shot >= 0 ? followed.shot : followed.warning;
+          const x1 = u.valToPos(followed.t0_s + off * dt, 'x', true);
+          ctx.save();
+          ctx.fillStyle = 'rgba(255, 60, 40, 0.12)';
+          ctx.fillRect(x0, u.bbox.top, Math.max(1, x1 - x0), u.bbox.height);
+          ctx.restore();
+        }
+        if (followed && followed.shot >= 0) line(followed.t0_s + followed.shot * dt, '#58b8ff', [4, 3]);
+        line(state.time, '#ffffff', []);
+      }],
+    },
+  };
+}
+function buildPlots() {
+  for (const p of plots) p.destroy();
+  plots = [];
+  const n = Math.max(...data.policies.map((_, p) => (track(p, state.episode) || { n: 0 }).n), 1);
+  const x = Array.from({ length: n }, (_, k) => k * dt);
+  for (const def of plotDefs) {
+    const el = $(def.id);
+    const series = [{}];
+    const columns = [x];
+    data.policies.forEach((name, p) => {
+      const t = track(p, state.episode);
+      const column = new Array(n).fill(null);
+      if (t) for (let k = 0; k < t.n; ++k) column[k] = def.value(t, k);
+      columns.push(column);
+      series.push({ label: name, stroke: slots[p].color, width: 1.5, show: state.visible[p], value: (u, v) => (v == null ? '–' : v.toFixed(3)) });
+    });
+    const u = new uPlot({
+      title: def.title,
+      width: Math.max(200, el.clientWidth),
+      height: 150,
+      series,
+      scales: { x: { time: false } },
+      axes: [
+        { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, label: 't (s)', labelSize: 16, size: 30 },
+        { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, size: 46 },
+      ],
+      legend: { show: true, live: false },
+      cursor: { drag: { x: false, y: false }, points: { show: false } },
+      plugins: [cursorPlugin()],
+    }, columns, el);
+    u.over.addEventListener('click', (e) => seek(u.posToVal(e.offsetX, 'x')));
+    plots.push(u);
+  }
+}
+
+// ---- The controls ----
+const duration = () => Math.max(...tracks.filter((t) => t.episode === state.episode).map((t) => t.end_s - dt), 0);
+function fillControls() {
+  $('title').textContent = `${data.title} · replay`;
+  $('command').textContent = data.command;
+  $('command').title = data.command;
+  const episode = $('episode');
+  data.episodes.forEach((label, i) => episode.add(new Option(label, String(i))));
+  episode.addEventListener('change', () => setEpisode(Number(episode.value)));
+  const list = $('policies');
+  data.policies.forEach((name, p) => {
+    const row = document.createElement('div');
+    row.className = 'policy';
+    row.innerHTML = `<input type="checkbox" checked aria-label="show"><span class="name"><i class="sw"></i></span>
+      <label class="follow"><input type="radio" name="followed"> follow</label><span class="status"></span>`;
+    row.querySelector('.sw').style.background = slots[p].color;
+    row.querySelector('.name').append(name);
+    const box = row.querySelector('input[type=checkbox]');
+    box.addEventListener('change', () => setVisible(p, box.checked));
+    const radio = row.querySelector('input[type=radio]');
+    radio.checked = p === state.followed;
+    radio.addEventListener('change', () => setFollowed(p));
+    list.append(row);
+    slots[p].row = row;
+  });
+  $('layout').addEventListener('click', (e) => {
+    if (e.target.dataset.layout) setLayout(e.target.dataset.layout);
+  });
+  $('follow').addEventListener('change', (e) => (state.follow = e.target.checked));
+  $('reset-view').addEventListener('click', () => {
+    resetView();
+    state.follow = true;
+    $('follow').checked = true;
+  });
+  $('bookmarks').addEventListener('click', (e) => {
+    if (e.target.dataset.bookmark) jump(e.target.dataset.bookmark);
+  });
+  $('play').addEventListener('click', () => (state.playing ? pause() : play()));
+  $('time').addEventListener('input', (e) => seek(Number(e.target.value)));
+  $('speed').addEventListener('change', (e) => (state.speed = Number(e.target.value)));
+  window.addEventListener('keydown', (e) => {
+    if (e.target.tagName === 'SELECT') return;
+    if (e.key === ' ') {
+      e.preventDefault();
+      state.playing ? pause() : play();
+    } else if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
+      e.preventDefault();
+      pause();
+      seek(state.time + (e.key === 'ArrowRight' ? dt : -dt));
+    }
+  });
+}
+
+function bookmarkTime(name) {
+  const t = track(state.followed, state.episode);
+  if (!t || t[name] < 0) return null;
+  return t.t0_s + t[name] * dt;
+}
+function refreshPanel() {
+  const lostTexts = [];
+  data.policies.forEach((name, p) => {
+    const t = track(p, state.episode);
+    const status = slots[p].row.querySelector('.status');
+    let text = '', lost = false;
+    if (!t) text = 'not in this episode';
+    else if (t.lost) {
+      lost = true;
+      const bound = data.max_error_m > 0 ? `left the ${fmt(data.max_error_m, 1)} m sphere` : 'left the error bound';
+      text = `lost at t = ${fmt(t.end_s)} s (${bound}); its trail ends there`;
+      lostTexts.push(`${name} was lost at t = ${fmt(t.end_s)} s in ${data.episodes[state.episode]} (${bound}): its trail ends there.`);
+    } else {
+      text = `peak ${fmt(t.peak_m, 3)} m after the shot`;
+    }
+    status.textContent = text;
+    status.classList.toggle('lost', lost);
+  });
+  const banner = $('banner');
+  banner.replaceChildren();
+  for (const line of [data.note ? `This page ${data.note}.` : '', ...lostTexts]) {
+    if (!line) continue;
+    const div = document.createElement('div');
+    div.textContent = line;
+    banner.append(div);
+  }
+  banner.hidden = banner.childElementCount === 0;
+  $('bookmark-of').textContent = `(${data.policies[state.followed]})`;
+  for (const b of $('bookmarks').querySelectorAll('button')) {
+    const t = bookmarkTime(b.dataset.bookmark);
+    const label = { warning: 'Warning on', shot: 'Shot', peak: 'Peak deviation' }[b.dataset.bookmark];
+    const extra = b.dataset.bookmark === 'peak' && t != null ? `, ${fmt(track(state.followed, state.episode).peak_m, 3)} m` : '';
+    b.textContent = t == null ? `${label}: none` : `${label} · ${fmt(t)} s${extra}`;
+    b.disabled = t == null;
+  }
+  const T = duration();
+  $('time').max = String(T);
+  $('time').step = String(dt);
+}
+
+function rebuildTrails() {
+  slots.forEach((s, p) => {
+    const t = track(p, state.episode);
+    const n = t ? t.n : 0;
+    const positions = new Float32Array(Math.max(n, 1) * 3);
+    for (let k = 0; k < n; ++k) positions.set(t.pose.subarray(k * 7, k * 7 + 3), k * 3);
+    s.trailGeometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    s.trailGeometry.setDrawRange(0, 0);
+    s.trailGeometry.computeBoundingSphere();
+  });
+}
+
+// ---- Showing a moment ----
+const q0 = new THREE.Quaternion(), q1 = new THREE.Quaternion();
+const SHOT_HOLD_S = 0.3;  // the jet and the arrow stay this long after the shot, to be seen
+let lastFrameTime = performance.now();
+function show(now) {
+  const wall = (now - lastFrameTime) / 1000;
+  lastFrameTime = now;
+  slots.forEach((s, p) => {
+    const t = track(p, state.episode);
+    const f = s.frame;
+    const visible = state.visible[p] && !!t;
+    s.root.visible = visible;
+    s.tag.style.display = visible ? '' : 'none';
+    if (!t) return;
+    let x = (state.time - t.t0_s) / dt;
+    if (Math.abs(x - Math.round(x)) < 1e-6) x = Math.round(x);
+    const ended = x > t.n - 1;
+    const k = Math.max(0, Math.min(t.n - 1, Math.floor(x)));
+    const a = ended || k + 1 >= t.n ? 0 : Math.max(0, x - k);
+    const o = k * 7, o1 = Math.min(k + 1, t.n - 1) * 7, P = t.pose;
+    f.group.position.set(P[o] + a * (P[o1] - P[o]), P[o + 1] + a * (P[o1 + 1] - P[o + 1]), P[o + 2] + a * (P[o1 + 2] - P[o + 2]));
+    q0.set(P[o + 4], P[o + 5], P[o + 6], P[o + 3]);
+    q1.set(P[o1 + 4], P[o1 + 5], P[o1 + 6], P[o1 + 3]);
+    f.group.quaternion.slerpQuaternions(q0, q1, a);
+    // A lost airframe is gone after its last step: the trail ends and a mark stays.
+    const gone = t.lost && state.time >= t.end_s - 1e-9 && x > t.n - 1 + 1e-6;
+    f.group.visible = !gone;
+    s.lostMark.visible = gone;
+    if (gone) s.lostMark.position.set(P[(t.n - 1) * 7], P[(t.n - 1) * 7 + 1], P[(t.n - 1) * 7 + 2]);
+    s.trailGeometry.setDrawRange(0, Math.min(t.n, k + 1));
+    // Trigger light, rotors, jet and recoil arrow from the step shown.
+    const trigger = auxAt(t, k, 'trigger');
+    const on = trigger > 0 && !ended;
+    f.lamp.material = on ? f.lampOn : f.lampOff;
+    f.halo.visible = on;
+    f.glow.intensity = on ? 2.5 * Math.min(1, trigger) : 0;
+    for (let r = 0; r < 4; ++r) {
+      const rotor = f.rotors[r];
+      rotor.userData.blades.rotation.z += rotor.userData.spin * auxAt(t, k, `rotor_${r + 1}`) * 0.04 * Math.min(wall, 0.1) * (state.playing ? state.speed : 0.15);
+    }
+    let shotStep = -1;
+    for (let j = k; j >= 0 && (k - j) * dt <= SHOT_HOLD_S; --j) {
+      const fx = auxAt(t, j, 'fd_x'), fy = auxAt(t, j, 'fd_y'), fz = auxAt(t, j, 'fd_z');
+      if (Math.hypot(fx, fy, fz) > 1) {
+        shotStep = j;
+        break;
+      }
+    }
+    const shotNow = shotStep === k && !ended;
+    if (shotStep >= 0 && !gone) {
+      const fx = auxAt(t, shotStep, 'fd_x'), fy = auxAt(t, shotStep, 'fd_y'), fz = auxAt(t, shotStep, 'fd_z');
+      const fn = Math.hypot(fx, fy, fz);
+      const fade = 1 - Math.min(1, (x - shotStep) * dt / SHOT_HOLD_S);
+      f.jet.visible = true;
+      f.jet.material.opacity = 0.25 + 0.6 * fade;
+      f.recoil.visible = true;
+      f.recoil.setDirection(new THREE.Vector3(fx / fn, fy / fn, fz / fn));  // body frame: the arrow is in the airframe group
+      f.recoil.setLength(Math.max(0.2, fn / 1000), 0.18, 0.09);
+    } else {
+      f.jet.visible = false;
+      f.recoil.visible = false;
+    }
+    s.shown = { step: k, ended, trigger: on, shot: shotNow, shot_visible: f.jet.visible, gone };
+  });
+  // Camera target: the followed airframe.
+  const followedSlot = slots[state.followed];
+  if (state.follow && followedSlot && followedSlot.root.visible) {
+    const p = new THREE.Vector3();
+    (followedSlot.frame.group.visible ? followedSlot.frame.group : followedSlot.lostMark).getWorldPosition(p);
+    orbit.target.lerp(p, state.playing ? 0.12 : 1);
+  }
+  placeCamera();
+  renderer.render(scene, camera);
+  // Name tags over the airframes.
+  const w = renderer.domElement.clientWidth, h = renderer.domElement.clientHeight;
+  slots.forEach((s, p) => {
+    if (s.tag.style.display === 'none') return;
+    const v = new THREE.Vector3();
+    (s.frame.group.visible ? s.frame.group : s.lostMark).getWorldPosition(v);
+    v.z += 0.12;
+    v.project(camera);
+    const behind = v.z > 1;
+    s.tag.style.visibility = behind ? 'hidden' : 'visible';
+    s.tag.style.left = `${((v.x + 1) / 2) * w}px`;
+    // Overlaid airframes share a place: their tags stack.
+    const stack = state.layout === 'overlay' ? slots.slice(0, p).filter((o, j) => state.visible[j] && o.tag.style.display !== 'none').length : 0;
+    s.tag.style.top = `${((1 - v.y) / 2) * h - stack * 20}px`;
+    const t = track(p, state.episode);
+    const text = s.shown.gone ? `${s.name}: lost at ${fmt(t.end_s)} s` : s.name;
+    if (s.tag.textContent !== text) s.tag.textContent = text;
+    s.tag.classList.toggle('lost', !!s.shown.gone);
+  });
+  $('hud-time').textContent = `t = ${fmt(state.time)} s`;
+  $('hud-trigger').classList.toggle('on', slots.some((s, p) => state.visible[p] && s.shown.trigger));
+  $('hud-shot').classList.toggle('on', slots.some((s, p) => state.visible[p] && s.shown.shot_visible));
+  $('time-text').textContent = `${fmt(state.time)} / ${fmt(duration())} s`;
+}
+
+function redrawPlots() {
+  for (const u of plots) u.redraw(false, false);
+}
+function seek(t) {
+  state.time = Math.max(0, Math.min(duration(), Number.isFinite(t) ? t : 0));
+  $('time').value = String(state.time);
+  redrawPlots();
+}
+function play() {
+  if (state.time >= duration() - 1e-9) seek(0);
+  state.playing = true;
+  $('play').textContent = '❚❚';
+}
+function pause() {
+  state.playing = false;
+  $('play').textContent = '▶';
+}
+function setEpisode(e) {
+  state.episode = Math.max(0, Math.min(data.episodes.length - 1, e));
+  $('episode').value = String(state.episode);
+  rebuildTrails();
+  buildPlots();
+  refreshPanel();
+  seek(Math.min(state.time, duration()));
+}
+function setVisible(p, on) {
+  state.visible[p] = on;
+  slots[p].row.querySelector('input[type=checkbox]').checked = on;
+  for (const u of plots) u.setSeries(p + 1, { show: on });
+}
+function setFollowed(p) {
+  state.followed = p;
+  slots[p].row.querySelector('input[type=radio]').checked = true;
+  refreshPanel();
+  redrawPlots();
+}
+function setLayout(layout) {
+  state.layout = layout === 'side' ? 'side' : 'overlay';
+  applyLayout();
+  orbit.distance = defaultDistance();
+}
+function jump(name) {
+  const t = bookmarkTime(name);
+  if (t == null) return;
+  pause();
+  seek(t);
+}
+
+function resize() {
+  const w = view.clientWidth, h = view.clientHeight;
+  renderer.setSize(w, h, false);
+  camera.aspect = w / Math.max(1, h);
+  camera.updateProjectionMatrix();
+  plotDefs.forEach((def, i) => plots[i] && plots[i].setSize({ width: Math.max(200, $(def.id).clientWidth), height: 150 }));
+}
+
+function frame(now) {
+  if (state.playing) {
+    const wall = Math.min(0.1, (now - lastFrameTime) / 1000);
+    const T = duration();
+    state.time = Math.min(T, state.time + wall * state.speed);
+    $('time').value = String(state.time);
+    redrawPlots();
+    if (state.time >= T) pause();
+  }
+  show(now);
+  requestAnimationFrame(frame);
+}
+
+// ---- The hook the tests read ----
+window.recoilReplay = {
+  seek,
+  play,
+  pause,
+  setEpisode,
+  setLayout,
+  setFollowed,
+  setVisible,
+  jump,
+  setSpeed: (s) => {
+    state.speed = s;
+    $('speed').value = String(s);
+  },
+  bookmarks: () => ({ warning: bookmarkTime('warning'), shot: bookmarkTime('shot'), peak: bookmarkTime('peak') }),
+  // What the page shows now; a pose is read back from the three.js objects,
+  // in recoil's world frame (the side-by-side offset taken off).
+  state() {
+    show(performance.now());
+    return {
+      time_s: state.time,
+      duration_s: duration(),
+      episode: state.episode,
+      episode_label: data.episodes[state.episode],
+      layout: state.layout,
+      playing: state.playing,
+      speed: state.speed,
+      followed: state.followed,
+      banner: $('banner').hidden ? '' : $('banner').textContent,
+      policies: slots.map((s, p) => {
+        const g = s.frame.group;
+        return {
+          name: s.name,
+          visible: state.visible[p] && s.root.visible,
+          airframe_visible: g.visible && s.root.visible,
+          step: s.shown.step,
+          ended: s.shown.ended,
+          lost: !!(track(p, state.episode) || {}).lost,
+          gone: !!s.shown.gone,
+          position_m: [g.position.x, g.position.y, g.position.z],
+          world_position_m: [g.position.x + s.offset.x, g.position.y + s.offset.y, g.position.z + s.offset.z],
+          attitude_wxyz: [g.quaternion.w, g.quaternion.x, g.quaternion.y, g.quaternion.z],
+          slot_offset_m: [s.offset.x, s.offset.y, s.offset.z],
+          trail_points: s.trailGeometry.drawRange.count,
+          trigger_light: s.shown.trigger,
+          shot_visible: !!s.shown.shot_visible,
+          status: s.row.querySelector('.status').textContent,
+        };
+      }),
+    };
+  },
+};
+
+state.followed = Math.max(0, data.policies.findIndex((_, p) => track(p, 0) && !track(p, 0).lost));
+fillControls();
+resetView();
+applyLayout();
+setEpisode(0);
+new ResizeObserver(resize).observe(view);
+resize();
+show(performance.now());
+window.recoilReplay.ready = true;
+document.body.dataset.ready = 'true';
+requestAnimationFrame(frame);
