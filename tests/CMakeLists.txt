@@ -5,6 +5,7 @@
 #   integration/  rollout determinism and the `recoil` command end to end
 #   fixtures/     test-only plugins (built into their own folder) and scenarios
 #   plugins/      the first-party plugins' own tests
+#   replay/       replay.html in headless chromium, episodes.mcap read back by @mcap/core
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -28,6 +29,7 @@ add_subdirectory(host)
 add_subdirectory(integration)
 add_subdirectory(evaluation)
 add_subdirectory(sweep)
+add_subdirectory(replay)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
   add_subdirectory(plugins)
 endif()

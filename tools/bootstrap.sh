@@ -24,6 +24,24 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
+# The replay page (tools/web): Node.js packages pinned in package-lock.json,
+# installed by `npm ci` (again only when the lock file changed), and Debian's
+# chromium, which its browser tests drive.
+web=()
+command -v npm >/dev/null || web+=(nodejs npm)
+dpkg-query -W -f='${Status}' chromium 2>/dev/null | grep -q "install ok installed" || web+=(chromium)
+if ((${#web[@]})); then
+  echo "bootstrap: installing ${web[*]}"
+  [ "$(id -u)" -eq 0 ] && as_root="" || as_root="sudo"
+  $as_root apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $as_root apt-get install -y -qq --no-install-recommends "${web[@]}" >/dev/null
+fi
+if ! cmp -s tools/web/package-lock.json tools/web/node_modules/.recoil-installed-lock; then
+  echo "bootstrap: npm ci in tools/web"
+  (cd tools/web && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  cp tools/web/package-lock.json tools/web/node_modules/.recoil-installed-lock
+fi
+
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 # -j2: a libtorch translation unit takes ~1.3 GB and 30 s to compile.
 cmake --build build -j2

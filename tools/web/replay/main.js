@@ -440,7 +440,8 @@ function rebuildTrails() {
 const q0 = new THREE.Quaternion(), q1 = new THREE.Quaternion();
 const SHOT_HOLD_S = 0.3;  // the jet and the arrow stay this long after the shot, to be seen
 let lastFrameTime = performance.now();
-function show(now) {
+// Puts every object where the time shown says; draw() renders them.
+function update(now) {
   const wall = (now - lastFrameTime) / 1000;
   lastFrameTime = now;
   slots.forEach((s, p) => {
@@ -507,6 +508,8 @@ function show(now) {
     (followedSlot.frame.group.visible ? followedSlot.frame.group : followedSlot.lostMark).getWorldPosition(p);
     orbit.target.lerp(p, state.playing ? 0.12 : 1);
   }
+}
+function draw() {
   placeCamera();
   renderer.render(scene, camera);
   // Name tags over the airframes.
@@ -599,7 +602,8 @@ function frame(now) {
     redrawPlots();
     if (state.time >= T) pause();
   }
-  show(now);
+  update(now);
+  draw();
   requestAnimationFrame(frame);
 }
 
@@ -621,7 +625,7 @@ window.recoilReplay = {
   // What the page shows now; a pose is read back from the three.js objects,
   // in recoil's world frame (the side-by-side offset taken off).
   state() {
-    show(performance.now());
+    update(performance.now());
     return {
       time_s: state.time,
       duration_s: duration(),
@@ -663,7 +667,8 @@ applyLayout();
 setEpisode(0);
 new ResizeObserver(resize).observe(view);
 resize();
-show(performance.now());
+update(performance.now());
+draw();
 window.recoilReplay.ready = true;
 document.body.dataset.ready = 'true';
 requestAnimationFrame(frame);
