@@ -188,6 +188,7 @@ if (screenshotFile) {
   await page.evaluate((p) => window.recoilReplay.setFollowed(p), policies.indexOf(last));
   const marks0 = await page.evaluate(() => window.recoilReplay.bookmarks());
   check(marks0.shot != null, `${last}: a shot in episode 0`);
+  await page.selectOption('#speed', '1');
   await seek(page, marks0.shot + 0.03);
   await page.waitForTimeout(300);
   await page.screenshot({ path: screenshotFile });

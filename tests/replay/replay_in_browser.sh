@@ -9,7 +9,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 if [ "$kind" = paper ]; then
   # The main job: three trained policies, eight episodes; the Nominal policy is lost in every one.
-  "$recoil" run "$source_dir/scenarios/paper.toml" --out "$out/eval" >/dev/null
+  (cd "$source_dir" && "$recoil" run scenarios/paper.toml --out "$out/eval" >/dev/null)
   size=$(stat -c %s "$out/eval/replay.html")
   echo "the paper run's replay.html: $size bytes"
   test "$size" -le 5000000

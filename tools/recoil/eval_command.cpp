@@ -153,7 +153,8 @@ int eval(const EvalArgs& args) {
                       std::to_string(specs.size() * scenario.timing.episode_steps) + " samples, over the " +
                       std::to_string(kReplayMaxSamples) + " a replay holds";
       } else {
-        const ReplayData data = replay_from_evaluations(runs, scenario, args.episodes, command);
+        const ReplayData data =
+            replay_from_evaluations(runs, scenario, args.episodes, args.invoked_as.empty() ? command : args.invoked_as);
         replay_note = replay_decimation_note(data);
         replay = write_replay_outputs(data, out_dir, replay_page, args.mcap);
       }

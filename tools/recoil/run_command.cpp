@@ -74,6 +74,8 @@ int run(const ScenarioArgs& args, const std::string& out_dir, bool mcap) {
     diagnostics.throw_if_any();
     eval_args.out_dir = out_dir;
     eval_args.mcap = mcap;
+    eval_args.invoked_as = "recoil run " + args.file;
+    for (const auto& o : args.overrides) eval_args.invoked_as += " --set " + o;
     if (eval_args.out_dir.empty()) {
       // A fresh folder per run, named for the scenario and the time.
       const std::time_t now = std::time(nullptr);

@@ -307,12 +307,22 @@ function buildPlots() {
       columns.push(column);
       series.push({ label: name, stroke: slots[p].color, width: 1.5, show: state.visible[p], value: (u, v) => (v == null ? '–' : v.toFixed(3)) });
     });
+    // As in the figures, a lost policy does not set the range: its curve leaves the plot.
+    const keep = data.policies.map((_, p) => track(p, state.episode)).filter((t) => t && !t.lost);
+    let lo = Infinity, hi = -Infinity;
+    for (const t of keep.length ? keep : data.policies.map((_, p) => track(p, state.episode)).filter(Boolean))
+      for (let k = 0; k < t.n; ++k) {
+        const v = def.value(t, k);
+        if (Number.isFinite(v)) (lo = Math.min(lo, v)), (hi = Math.max(hi, v));
+      }
+    const pad = Math.max(1e-3, 0.08 * (hi - lo));
+    const range = Number.isFinite(lo) ? [lo - pad, hi + pad] : [-1, 1];
     const u = new uPlot({
       title: def.title,
       width: Math.max(200, el.clientWidth),
       height: 150,
       series,
-      scales: { x: { time: false } },
+      scales: { x: { time: false }, y: { range: () => range } },
       axes: [
         { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, label: 't (s)', labelSize: 16, size: 30 },
         { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, size: 46 },
