@@ -309,7 +309,7 @@ void write_episodes_mcap(const ReplayData& data, std::ostream& out) {
     prefix += frame;
     frame += "/body";
     const std::map<std::string, std::string> meta = {{"policy", policy}, {"episode", episode},
-                                                     {"lost", track.lost ? "true" : "false"}};
+                                                     {"lost", track.lost || track.diverged ? "true" : "false"}};
     const uint16_t pose = mcap.add_channel(transform_schema, prefix + "/pose", "json", meta);
     const uint16_t airframe = mcap.add_channel(scene_schema, prefix + "/airframe", "json", meta);
     const uint16_t error = mcap.add_channel(error_schema, prefix + "/error", "json", meta);

@@ -281,7 +281,8 @@ std::string replay_page(const ReplayData& data) {
     json += "{\"policy\":" + std::to_string(track.policy) + ",\"episode\":" + std::to_string(track.episode) +
             ",\"n\":" + std::to_string(track.rows.size()) + ",\"t0_s\":";
     append_json_number(json, track.rows.empty() ? 0.0 : track.rows.front().t_s);
-    json += std::string(",\"lost\":") + (track.lost ? "true" : "false");
+    json += std::string(",\"lost\":") + (track.lost || track.diverged ? "true" : "false");
+    json += std::string(",\"diverged\":") + (track.diverged ? "true" : "false");
     json += ",\"warning\":" + std::to_string(m.warning) + ",\"shot\":" + std::to_string(m.shot) +
             ",\"peak\":" + std::to_string(m.peak) + ",\"peak_m\":";
     append_json_number(json, m.peak_m);

@@ -171,8 +171,10 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
         track.episode = static_cast<uint32_t>(t);
         track.rows = std::move(kept[t]);
         for (const EpisodeSummary& s : result.episodes)
-          if (s.env == e && s.episode == episode)
-            track.lost = s.end == EpisodeEnd::crashed || s.end == EpisodeEnd::diverged;
+          if (s.env == e && s.episode == episode) {
+            track.lost = s.end == EpisodeEnd::crashed;
+            track.diverged = s.end == EpisodeEnd::diverged;
+          }
         data.tracks.push_back(std::move(track));
       }
       result.replay_note = replay_decimation_note(data);

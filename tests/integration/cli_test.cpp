@@ -224,7 +224,7 @@ TEST(Cli, RolloutWritesTimeseriesWithTheIssueColumnsAndTheResolvedScenario) {
   // Nothing else is left in the folder.
   auto names = files_in(out);
   std::sort(names.begin(), names.end());
-  EXPECT_EQ(names, (std::vector<std::string>{"scenario.toml", "timeseries.csv"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"replay.html", "scenario.toml", "timeseries.csv"}));
 }
 
 void expect_no_results(const std::string& out) {

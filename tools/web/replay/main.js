@@ -377,7 +377,8 @@ function fillControls() {
   $('time').addEventListener('input', (e) => seek(Number(e.target.value)));
   $('speed').addEventListener('change', (e) => (state.speed = Number(e.target.value)));
   window.addEventListener('keydown', (e) => {
-    if (e.target.tagName === 'SELECT') return;
+    // Buttons, boxes and the slider handle their own keys (a space on the play button would toggle twice).
+    if (['SELECT', 'BUTTON', 'INPUT'].includes(e.target.tagName)) return;
     if (e.key === ' ') {
       e.preventDefault();
       state.playing ? pause() : play();
@@ -403,7 +404,7 @@ function refreshPanel() {
     if (!t) text = 'not in this episode';
     else if (t.lost) {
       lost = true;
-      const bound = data.max_error_m > 0 ? `left the ${fmt(data.max_error_m, 1)} m sphere` : 'left the error bound';
+      const bound = t.diverged ? 'the simulation diverged' : data.max_error_m > 0 ? `left the ${fmt(data.max_error_m, 1)} m sphere` : 'left the error bound';
       text = `lost at t = ${fmt(t.end_s)} s (${bound}); its trail ends there`;
       lostTexts.push(`${name} was lost at t = ${fmt(t.end_s)} s in ${data.episodes[state.episode]} (${bound}): its trail ends there.`);
     } else {
@@ -437,7 +438,14 @@ function refreshPanel() {
 function rebuildTrails() {
   slots.forEach((s, p) => {
     const t = track(p, state.episode);
-    const n = t ? t.n : 0;
+    // A diverged episode's rows turn non-finite: its trail stops at the last finite one.
+    let n = t ? t.n : 0;
+    for (let k = 0; k < n; ++k)
+      if (!t.pose.subarray(k * 7, k * 7 + 7).every(Number.isFinite)) {
+        n = k;
+        break;
+      }
+    s.finite = n;
     const positions = new Float32Array(Math.max(n, 1) * 3);
     for (let k = 0; k < n; ++k) positions.set(t.pose.subarray(k * 7, k * 7 + 3), k * 3);
     s.trailGeometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
@@ -473,10 +481,11 @@ function update(now) {
     f.group.quaternion.slerpQuaternions(q0, q1, a);
     // A lost airframe is gone after its last step: the trail ends and a mark stays.
     const gone = t.lost && state.time >= t.end_s - 1e-9 && x > t.n - 1 + 1e-6;
-    f.group.visible = !gone;
+    f.group.visible = !gone && k < s.finite;
     s.lostMark.visible = gone;
-    if (gone) s.lostMark.position.set(P[(t.n - 1) * 7], P[(t.n - 1) * 7 + 1], P[(t.n - 1) * 7 + 2]);
-    s.trailGeometry.setDrawRange(0, Math.min(t.n, k + 1));
+    const last = Math.max(0, s.finite - 1) * 7;
+    if (gone) s.lostMark.position.set(P[last], P[last + 1], P[last + 2]);
+    s.trailGeometry.setDrawRange(0, Math.min(s.finite, k + 1));
     // Trigger light, rotors, jet and recoil arrow from the step shown.
     const trigger = auxAt(t, k, 'trigger');
     const on = trigger > 0 && !ended;

@@ -23,7 +23,8 @@ struct ReplayTrack {
   uint32_t policy = 0;   // index into ReplayData::policies
   uint32_t episode = 0;  // index into ReplayData::episodes
   std::vector<TimeseriesRow> rows;
-  bool lost = false;  // ended beyond the error bound before the time limit
+  bool lost = false;      // ended beyond the error bound before the time limit
+  bool diverged = false;  // lost because the simulation ran away (a rollout knows; eval counts it as lost)
 };
 
 struct ReplayData {
