@@ -17,6 +17,7 @@ add_library(recoil_core STATIC
   src/output_file.cpp
   src/plugin_instance.cpp
   src/plugin_library.cpp
+  src/provenance.cpp
   src/recording.cpp
   src/replay.cpp
   src/rollout.cpp
@@ -27,6 +28,17 @@ add_library(recoil_core STATIC
   src/vec_env.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# The version and git commit that provenance.toml records, refreshed at every
+# build (the header is rewritten only when they change).
+set(build_info ${CMAKE_CURRENT_BINARY_DIR}/generated/recoil_build_info.hpp)
+add_custom_target(recoil_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${build_info} -DVERSION=${PROJECT_VERSION}
+          -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${build_info}
+  COMMENT "Recording the version and git commit")
+add_dependencies(recoil_core recoil_build_info)
+target_include_directories(recoil_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(recoil_core
   PUBLIC recoil_sdk Eigen3::Eigen tomlplusplus::tomlplusplus Threads::Threads
   PRIVATE PkgConfig::BULLET Boost::filesystem ${CMAKE_DL_LIBS})

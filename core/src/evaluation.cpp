@@ -140,6 +140,15 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
   result.name = policy.name;
   result.own_overrides = policy.own_overrides;
   result.trigger_plugin = scenario.trigger.name_or_path;
+  result.plugins = plugins_in_use(env);
+  {
+    std::ostringstream resolved;
+    resolved << "# Resolved by `recoil eval` for policy '" << policy.name << "': every value, defaults included.\n"
+             << toml::toml_formatter(resolved_scenario(env), toml::toml_formatter::default_flags |
+                                                             toml::format_flags::relaxed_float_precision)
+             << "\n";
+    result.resolved_scenario_toml = resolved.str();
+  }
   if (PluginInstance* trigger = env.plugin(RECOIL_KIND_TRIGGER)) {
     std::ostringstream config;
     config << toml::toml_formatter(trigger->config().resolved);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
 
 namespace recoil {
@@ -184,6 +185,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
   timeseries.commit();
   resolved.commit();
   replay.commit();
+  write_provenance(out_dir, {{"", plugins_in_use(env)}});
   return result;
 }
 

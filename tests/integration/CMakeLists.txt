@@ -7,3 +7,13 @@ add_dependencies(recoil_cli_tests recoil)
 if(RECOIL_WITH_TORCH)
   target_compile_definitions(recoil_cli_tests PRIVATE RECOIL_WITH_TORCH=1)  # validate checks [train] too
 endif()
+
+# provenance.toml and the resolved scenarios beside every command's results.
+if(RECOIL_WITH_TORCH)
+  set(provenance_with_torch 1)
+else()
+  set(provenance_with_torch 0)
+endif()
+add_test(NAME Provenance.EveryCommandRecordsVersionCommitCommandAndPluginFiles
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/provenance_written.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${provenance_with_torch})
+set_tests_properties(Provenance.EveryCommandRecordsVersionCommitCommandAndPluginFiles PROPERTIES TIMEOUT 120)

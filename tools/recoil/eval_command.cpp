@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
@@ -74,6 +76,13 @@ std::string trained_trigger_mismatch(const PolicySpec& spec, const PolicyEvaluat
   (void)spec, (void)run;
   return "";
 #endif
+}
+
+// A policy name as part of a file name: letters, digits, '-', '_' and '.' kept.
+std::string file_safe(const std::string& name) {
+  std::string out;
+  for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ? c : '_';
+  return out;
 }
 
 std::string default_out_dir(const std::string& prefix) {
@@ -246,11 +255,24 @@ int eval(const EvalArgs& args) {
       r << "## Figures\n\n";
       for (const auto& p : plots) r << "![" << fs::path(p).stem().string() << "](" << fs::path(p).filename().string() << ")\n\n";
     }
+    // Provenance: the scenario each policy flew, resolved, and the build, command and plugin files.
+    std::vector<std::unique_ptr<OutputFile>> resolved;
+    std::vector<PluginGroup> groups;
+    std::set<std::string> taken;
+    for (const auto& run : runs) {
+      std::string stem = file_safe(run.name);
+      while (!taken.insert(stem).second) stem += "_";
+      resolved.push_back(std::make_unique<OutputFile>(out_dir + "/scenario." + stem + ".toml"));
+      resolved.back()->stream() << run.resolved_scenario_toml;
+      groups.push_back({run.name, run.plugins});
+    }
     metrics.commit();
     episodes.commit();
     timeseries.commit();
     report.commit();
     replay.commit();
+    for (auto& file : resolved) file->commit();
+    write_provenance(out_dir, groups);
     if (!replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", replay_note.c_str());
     std::printf("%s\n", table.str().c_str());
     std::printf("results in %s\n", out_dir.c_str());

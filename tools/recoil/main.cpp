@@ -2,13 +2,15 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "recoil/core/provenance.hpp"
 
 int main(int argc, char** argv) {
   using namespace recoil::cli;
   CLI::App app{"recoil: quadrotors under large predictable disturbances (water-cannon recoil) and the RL "
                "controllers that anticipate them"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("recoil 0.1.0"));
+  recoil::record_command_line(argc, argv);
+  app.set_version_flag("--version", "recoil " + recoil::recoil_version() + " (commit " + recoil::recoil_commit() + ")");
 
   ScenarioArgs validate_args;
   auto* validate_cmd = app.add_subcommand("validate", "Check a scenario and every plugin it names");

@@ -20,6 +20,7 @@
 
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/core/rollout.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
@@ -479,6 +480,7 @@ class Trainer {
                                                                     toml::format_flags::relaxed_float_precision)
                   << "\n";
     file.commit();
+    write_provenance(options_.out_dir, {{"", plugins_in_use(*env_)}});
   }
 
   void write_checkpoint() {

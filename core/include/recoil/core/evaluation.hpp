@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "recoil/core/rollout.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
 
@@ -79,6 +80,8 @@ struct PolicyEvaluation {
   std::vector<std::string> own_overrides;  // PolicySpec::own_overrides
   std::string trigger_plugin;              // the trigger this evaluation flew, after the overrides
   std::string trigger_config_toml;         // its resolved configuration
+  std::string resolved_scenario_toml;      // the scenario this policy flew, every value resolved
+  std::vector<PluginUse> plugins;          // the plugin files it flew with
   std::vector<EpisodeMetrics> episodes;
   std::vector<EpisodeTrace> traces;
   std::string timeseries_csv;  // rows with the rollout columns, policy name first

@@ -38,6 +38,7 @@ class PluginInstance {
   void step(const recoil_batch& batch);
 
   const recoil_plugin& descriptor() const { return library_->descriptor(); }
+  const std::string& library_path() const { return library_->path(); }
   const PluginConfig& config() const { return config_; }
   std::string label() const;  // "trigger 'pulse'"
 
