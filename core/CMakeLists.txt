@@ -11,6 +11,7 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 add_library(recoil_core STATIC
   src/airframe.cpp
   src/bullet_world.cpp
+  src/data_dictionary.cpp
   src/diagnostics.cpp
   src/evaluation.cpp
   src/mcap_writer.cpp

@@ -429,7 +429,10 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
     std::string header;
     std::getline(e, header);
     split(header, cells);
-    const auto crashed_column = std::find(cells.begin(), cells.end(), "crashed") - cells.begin();
+    // "lost"; folders written before the column was renamed say "crashed".
+    auto crashed_column = std::find(cells.begin(), cells.end(), "lost") - cells.begin();
+    if (static_cast<size_t>(crashed_column) == cells.size())
+      crashed_column = std::find(cells.begin(), cells.end(), "crashed") - cells.begin();
     const size_t header_cells = cells.size();
     uint64_t n = 1;
     while (std::getline(e, line)) {

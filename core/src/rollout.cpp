@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
@@ -186,6 +187,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
   resolved.commit();
   replay.commit();
   write_provenance(out_dir, {{"", plugins_in_use(env)}});
+  write_data_dictionary(out_dir, {"timeseries.csv"});
   return result;
 }
 

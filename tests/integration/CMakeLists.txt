@@ -17,3 +17,6 @@ endif()
 add_test(NAME Provenance.EveryCommandRecordsVersionCommitCommandAndPluginFiles
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/provenance_written.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${provenance_with_torch})
 set_tests_properties(Provenance.EveryCommandRecordsVersionCommitCommandAndPluginFiles PROPERTIES TIMEOUT 120)
+add_test(NAME DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_dictionary.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${provenance_with_torch})
+set_tests_properties(DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile PROPERTIES TIMEOUT 120)

@@ -107,7 +107,7 @@ check(stats.variance > 10 && stats.differ > 0.005, `the canvas looks blank: vari
 // The pose at a chosen time, for every policy, in episode 1 (through the episode picker).
 const episode = 1;
 await page.selectOption('#episode', String(episode));
-const flying = policies.filter((p) => !episodesCsv.find((e) => e.policy === p && e.episode === episode).crashed);
+const flying = policies.filter((p) => !episodesCsv.find((e) => e.policy === p && e.episode === episode).lost);
 const ref = trackRows(rows, flying[0], episode);
 const shot = shotRows(ref)[0];
 check(shot, 'a shot in episode 1');
@@ -157,7 +157,7 @@ const peakRow = ref.slice(shot.step).reduce((a, b) => (Math.hypot(b.px, b.py, b.
 near(s.time_s, peakRow.t, 1e-9, 'bookmark: peak deviation');
 
 // A lost policy: its trail ends with its rows, the airframe is gone after, the page says so.
-const lost = episodesCsv.find((e) => e.crashed === 1);
+const lost = episodesCsv.find((e) => e.lost === 1);
 if (lost) {
   await page.selectOption('#episode', String(lost.episode));
   const lostRows = trackRows(rows, lost.policy, lost.episode);
@@ -184,7 +184,7 @@ await page.click('#play');
 if (screenshotFile) {
   // The picture for the README: side by side, just after the last flying policy's shot in episode 0.
   await page.evaluate(() => window.recoilReplay.setEpisode(0));
-  const last = [...policies].reverse().find((p) => !episodesCsv.find((e) => e.policy === p && e.episode === 0).crashed);
+  const last = [...policies].reverse().find((p) => !episodesCsv.find((e) => e.policy === p && e.episode === 0).lost);
   await page.evaluate((p) => window.recoilReplay.setFollowed(p), policies.indexOf(last));
   const marks0 = await page.evaluate(() => window.recoilReplay.bookmarks());
   check(marks0.shot != null, `${last}: a shot in episode 0`);

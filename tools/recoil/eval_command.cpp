@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "plots.hpp"
+#include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/replay.hpp"
@@ -37,6 +38,13 @@ const std::map<std::string, PaperRow> kPaperTable2 = {
     {"I-Policy", {0.278, 0.161, 0.122, 0.344, 238}},
     {"IT-Policy", {0.106, 0.173, 0.101, 0.227, 148}},
 };
+
+// Under every printed table: what each column is.
+const char* const kTableLegend =
+    "p_x, p_y, p_z: RMSE of the position error per axis (m); ‖p‖: their norm (m); Σ_u: Σ_k ‖u(k)‖ of the\n"
+    "normalised action; peak: max ‖e_p‖ after the shot (m); recovery: from the shot until ‖e_p‖ stays within\n"
+    "0.1 m (s), over the episodes that settled; pitch at shot: > 0 nose down (deg); lost: episodes that left\n"
+    "the reward.max_error_m sphere. mean ± sample standard deviation (n − 1) over episodes. Every CSV column: columns.md.";
 
 std::string fmt(double v, int precision = 3) {
   if (std::isinf(v)) return "inf";
@@ -146,11 +154,11 @@ int eval(const EvalArgs& args) {
     // Every double to 17 significant digits: it reads back as the same value.
     metrics.stream().precision(17);
     metrics.stream() << "policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,"
-                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,crashed,not_settled\n";
+                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,lost,not_settled\n";
     OutputFile episodes(out_dir + "/episodes.csv");
     episodes.stream().precision(17);
     episodes.stream() << "policy,episode,p_x,p_y,p_z,p_norm,effort,peak_m,recovery_s,pitch_at_shot_deg,fire_time_s,"
-                         "shot_time_s,impulse_body_x_n_s,steps,crashed\n";
+                         "shot_time_s,impulse_body_x_n_s,steps,lost\n";
     OutputFile timeseries(out_dir + "/timeseries.csv");
     timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
 
@@ -212,7 +220,7 @@ int eval(const EvalArgs& args) {
     r << "# Evaluation: " << scenario.name << "\n\n"
       << "`" << command << "`\n\n"
       << args.episodes << " episodes, the same for every policy (same initial states, fire times, δ and shot forces; "
-      << "seed " << scenario.seed << "). Mean ± standard deviation over episodes. p_j is the true RMSE "
+      << "seed " << scenario.seed << "). Mean ± sample standard deviation (n − 1) over episodes. p_j is the true RMSE "
       << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
       << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
       << "against the recoil; lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
@@ -273,8 +281,9 @@ int eval(const EvalArgs& args) {
     replay.commit();
     for (auto& file : resolved) file->commit();
     write_provenance(out_dir, groups);
+    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv"});
     if (!replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", replay_note.c_str());
-    std::printf("%s\n", table.str().c_str());
+    std::printf("%s\n%s\n", table.str().c_str(), kTableLegend);
     std::printf("results in %s\n", out_dir.c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -170,7 +170,7 @@ int report(const std::string& sweep_dir) {
     const std::vector<std::string> names = {"p_x", "p_y", "p_z", "p_norm", "effort", "peak_m", "recovery_s",
                                             "pitch_at_shot_deg"};
     // Counted over all seeds, not averaged: a seed whose policy loses the airframe shows here.
-    const std::vector<std::string> counts = {"episodes", "crashed"};
+    const std::vector<std::string> counts = {"episodes", "lost"};
     for (const auto& dir : dirs) {
       const fs::path metrics_file = dir / "eval" / "metrics.csv";
       if (!fs::exists(dir / "DONE") || !fs::exists(metrics_file)) {
@@ -188,7 +188,8 @@ int report(const std::string& sweep_dir) {
       std::getline(in, header_line);
       std::getline(in, value_line);
       std::vector<std::string> columns, values;
-      for (std::stringstream h(header_line); std::getline(h, cell_text, ',');) columns.push_back(cell_text);
+      for (std::stringstream h(header_line); std::getline(h, cell_text, ',');)
+        columns.push_back(cell_text == "crashed" ? "lost" : cell_text);  // the column's name before it was renamed
       for (std::stringstream v(value_line); std::getline(v, cell_text, ',');) values.push_back(cell_text);
       auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.group == group; });
       if (it == rows.end()) {
@@ -212,10 +213,10 @@ int report(const std::string& sweep_dir) {
       table << "| " << key << " ";
       summary.stream() << key << ',';
     }
-    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) | crashed episodes |\n|";
+    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) | lost episodes |\n|";
     summary.stream() << "seeds";
     for (const auto& n : names) summary.stream() << ',' << n << ',' << n << "_std";
-    summary.stream() << ",episodes,crashed\n";
+    summary.stream() << ",episodes,lost\n";
     for (size_t k = 0; k < group_keys.size() + 8; ++k) table << "---|";
     table << '\n';
     char buffer[64];
@@ -248,12 +249,12 @@ int report(const std::string& sweep_dir) {
           for (double v : found->second) sum += v;
         return static_cast<long>(sum);
       };
-      if (row.metrics.count("crashed") && row.metrics.count("episodes"))
-        table << " | " << total("crashed") << " of " << total("episodes");
+      if (row.metrics.count("lost") && row.metrics.count("episodes"))
+        table << " | " << total("lost") << " of " << total("episodes");
       else
         table << " | –";
       table << " |\n";
-      summary.stream() << ',' << total("episodes") << ',' << total("crashed") << '\n';
+      summary.stream() << ',' << total("episodes") << ',' << total("lost") << '\n';
     }
     // A grid over two axes (the paper's Table III shape): ‖p‖ / Σ_u, first axis down, second across.
     if (group_keys.size() == 2) {

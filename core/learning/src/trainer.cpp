@@ -18,6 +18,7 @@
 #include <torch/optim/adam.h>
 #include <torch/utils.h>
 
+#include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/provenance.hpp"
@@ -481,6 +482,7 @@ class Trainer {
                   << "\n";
     file.commit();
     write_provenance(options_.out_dir, {{"", plugins_in_use(*env_)}});
+    write_data_dictionary(options_.out_dir, {"train_log.csv"});
   }
 
   void write_checkpoint() {

@@ -1,0 +1,153 @@
+#include "recoil/core/data_dictionary.hpp"
+
+#include <map>
+#include <stdexcept>
+
+#include "recoil/core/output_file.hpp"
+
+namespace recoil {
+
+namespace {
+
+using Columns = std::vector<ColumnDefinition>;
+
+const std::string kSpread = "sample standard deviation (n − 1) over the episodes of the column before";
+
+Columns with_spread(const std::vector<ColumnDefinition>& means) {
+  Columns out;
+  for (const auto& c : means) {
+    out.push_back(c);
+    out.push_back({c.column + "_std", c.unit, kSpread});
+  }
+  return out;
+}
+
+Columns timeseries_columns() {
+  return {
+      {"policy", "", "`eval` only: the policy's name"},
+      {"env", "", "environment index (in `eval`, the episode)"},
+      {"episode", "", "episode of that environment, from 0"},
+      {"step", "", "policy step within the episode, from 0"},
+      {"t", "s", "time at the start of the step"},
+      {"px", "m", "position error e_p = p − p_r along world x (the set point is the origin)"},
+      {"py", "m", "the same along world y"},
+      {"pz", "m", "the same along world z (up)"},
+      {"vx", "m/s", "velocity, world x"},
+      {"vy", "m/s", "velocity, world y"},
+      {"vz", "m/s", "velocity, world z"},
+      {"qw", "", "attitude quaternion body → world, scalar part (body x: the cannon's axis)"},
+      {"qx", "", "attitude quaternion, x"},
+      {"qy", "", "attitude quaternion, y"},
+      {"qz", "", "attitude quaternion, z"},
+      {"wx", "rad/s", "body rate about body x (roll)"},
+      {"wy", "rad/s", "body rate about body y (pitch)"},
+      {"wz", "rad/s", "body rate about body z (yaw)"},
+      {"u_thrust", "N", "commanded collective thrust without gravity (the controller adds m g)"},
+      {"u_wx", "rad/s", "commanded roll-rate reference"},
+      {"u_wy", "rad/s", "commanded pitch-rate reference"},
+      {"trigger", "", "the warning o_t the policy saw, 0 … 1"},
+      {"fd_x", "N", "disturbance force along body x, averaged over the step (the recoil pushes: fd_x < 0)"},
+      {"fd_y", "N", "the same along body y"},
+      {"fd_z", "N", "the same along body z"},
+      {"rotor_1", "rad/s", "rotor speed at the end of the step; rotor 1 front left (+x, +y)"},
+      {"rotor_2", "rad/s", "rotor 2, rear left (−x, +y)"},
+      {"rotor_3", "rad/s", "rotor 3, rear right (−x, −y)"},
+      {"rotor_4", "rad/s", "rotor 4, front right (+x, −y)"},
+  };
+}
+
+Columns metrics_columns() {
+  Columns c = {{"policy", "", "the policy's name"}, {"episodes", "", "episodes flown"}};
+  const Columns means = with_spread({
+      {"p_x", "m", "RMSE of e_p,x over an episode, sqrt(mean_k e_x(k)²); mean over episodes"},
+      {"p_y", "m", "the same for y"},
+      {"p_z", "m", "the same for z"},
+      {"p_norm", "m", "‖(p_x, p_y, p_z)‖ per episode; mean over episodes"},
+      {"effort", "", "Σ_u = Σ_k ‖u(k)‖, u the normalised action in [−1, 1]³; mean over episodes"},
+      {"peak_m", "m", "max_k ‖e_p(k)‖ after the shot; mean over episodes"},
+      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; mean over the episodes that settled"},
+      {"pitch_at_shot_deg", "deg", "pitch just before the shot lands, > 0 nose down (thrust tilted towards +x)"},
+  });
+  c.insert(c.end(), means.begin(), means.end());
+  c.push_back({"lost", "", "episodes that left the reward.max_error_m sphere (scored over the steps they flew)"});
+  c.push_back({"not_settled", "", "episodes that never settled after the shot (left out of recovery_s)"});
+  return c;
+}
+
+Columns episodes_columns() {
+  return {
+      {"policy", "", "the policy's name"},
+      {"episode", "", "episode, from 0: the same conditions for every policy"},
+      {"p_x", "m", "RMSE of e_p,x over the episode, sqrt(mean_k e_x(k)²)"},
+      {"p_y", "m", "the same for y"},
+      {"p_z", "m", "the same for z"},
+      {"p_norm", "m", "‖(p_x, p_y, p_z)‖"},
+      {"effort", "", "Σ_u = Σ_k ‖u(k)‖ of the normalised action"},
+      {"peak_m", "m", "max ‖e_p‖ after the shot"},
+      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; inf: never settled"},
+      {"pitch_at_shot_deg", "deg", "pitch just before the shot lands, > 0 nose down"},
+      {"fire_time_s", "s", "when the operator pressed fire (the warning opens)"},
+      {"shot_time_s", "s", "when the shot landed; inf: no shot"},
+      {"impulse_body_x_n_s", "N s", "Σ fd_x dt: the recoil as delivered (0 if the episode ended before the shot)"},
+      {"steps", "", "policy steps flown"},
+      {"lost", "", "1 if the episode left the reward.max_error_m sphere"},
+  };
+}
+
+Columns train_log_columns() {
+  return {
+      {"epoch", "", "training epoch, from 1"},
+      {"samples", "", "environment steps so far"},
+      {"wall_s", "s", "wall-clock time since the start (or the resume)"},
+      {"mean_return", "", "mean return of the episodes that ended in this epoch (nan: none ended)"},
+      {"mean_episode_length", "steps", "mean length of those episodes"},
+      {"episodes", "", "episodes that ended in this epoch"},
+      {"policy_loss", "", "PPO's clipped surrogate loss, mean over the epoch's minibatches"},
+      {"value_loss", "", "the critic's loss (normalised returns), mean over minibatches"},
+      {"entropy", "nats", "entropy of the Gaussian policy"},
+      {"kl", "nats", "mean KL divergence between the old and the updated policy"},
+      {"learning_rate", "", "Adam's learning rate after this epoch (the adaptive schedule's)"},
+      {"sim_s", "s", "time spent stepping the environments this epoch"},
+      {"inference_s", "s", "time spent in the networks during the rollout"},
+      {"update_s", "s", "time spent in the PPO update"},
+  };
+}
+
+Columns summary_columns() {
+  return {
+      {"<axis keys>", "", "one column per sweep axis but the seed: the group's value"},
+      {"seeds", "", "seeds (trainings) in the group"},
+      {"p_x … pitch_at_shot_deg", "as in metrics.csv", "mean over seeds of each seed's mean over episodes"},
+      {"<metric>_std", "as the metric", "sample standard deviation (n − 1) over seeds"},
+      {"episodes", "", "episodes, summed over seeds"},
+      {"lost", "", "lost episodes, summed over seeds"},
+  };
+}
+
+}  // namespace
+
+const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name) {
+  static const std::map<std::string, Columns> all = {{"timeseries.csv", timeseries_columns()},
+                                                     {"metrics.csv", metrics_columns()},
+                                                     {"episodes.csv", episodes_columns()},
+                                                     {"train_log.csv", train_log_columns()},
+                                                     {"summary.csv", summary_columns()}};
+  const auto it = all.find(file_name);
+  if (it == all.end()) throw std::invalid_argument("no data dictionary for " + file_name);
+  return it->second;
+}
+
+void write_data_dictionary(const std::string& out_dir, const std::vector<std::string>& file_names) {
+  OutputFile file(out_dir + "/columns.md");
+  std::ostream& out = file.stream();
+  out << "# The columns of the CSV files in this folder\n\n"
+         "SI units; frames: world z up, body x forward along the cannon, z up along the thrust.\n";
+  for (const auto& name : file_names) {
+    out << "\n## " << name << "\n\n| column | unit | meaning |\n|---|---|---|\n";
+    for (const auto& c : csv_columns(name))
+      out << "| `" << c.column << "` | " << (c.unit.empty() ? "—" : c.unit) << " | " << c.meaning << " |\n";
+  }
+  file.commit();
+}
+
+}  // namespace recoil
