@@ -43,3 +43,6 @@ if(RECOIL_WITH_TORCH)
 endif()
 # The SDK from a plugin author's side: install, build outside the tree, load.
 add_subdirectory(sdk)
+# The repository stands alone: no reference outside it, no broken doc link.
+add_test(NAME Docs.NoFileRefersOutsideTheRepositoryAndEveryDocLinkResolves
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
