@@ -28,5 +28,9 @@ cmp "$out/eval/timeseries.csv" "$out/again/timeseries.csv"
   --policy lost=plugin:position_hold,attitude_gain_per_s=0 --episodes 1 --out "$out/lost" >/dev/null
 grep -q ',1$' <(grep '^lost,' "$out/lost/episodes.csv")
 grep -q 'title "lost (lost at t = ' "$out/lost/plot_data/plots.gp"
+# Snapshots: one row per policy, so that no airframe hides another; a lost
+# airframe's panels say where it went instead of staying empty.
+grep -q 'set multiplot layout 2,4 title .Side view' "$out/lost/plot_data/plots.gp"
+grep -Eq "set label 1 '(out of view: x = |lost at t = )" "$out/lost/plot_data/plots.gp"
 test "$(stat -c %s "$out/lost/position_error.png")" -gt 10000
 echo "eval command: ok"

@@ -30,6 +30,13 @@ grep -q -- '- H2: `observation.history_steps=2`' "$out/both/report.md"
 cut -d, -f2,11,12 <(grep '^IT,' "$out/both/episodes.csv") > "$out/it.episodes"
 cut -d, -f2,11,12 <(grep '^H2,' "$out/both/episodes.csv") > "$out/h2.episodes"
 cmp "$out/it.episodes" "$out/h2.episodes"
+# The training-curve figure says what each policy was trained with.
+"$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:observation.history_steps=2 \
+  --policy Nominal="$source/scenarios/policies/nominal.pt" --train-log H2="$out/h2/train_log.csv" \
+  --train-log Nominal="$source/scenarios/policies/nominal_train_log.csv" --episodes 1 --out "$out/curves" >/dev/null 2>&1
+grep -q "title 'H2 (trained with recoil_impulse, warned by pulse)' noenhanced" "$out/curves/plot_data/plots.gp"
+grep -q "title 'Nominal (trained without a disturbance, no warning)' noenhanced" "$out/curves/plot_data/plots.gp"
+test -s "$out/curves/training_curves.png"
 # Both fly under the trigger they were trained with (pulse): no warning.
 if grep -q "warning" "$out/both.err"; then echo "spurious trigger warning"; cat "$out/both.err"; exit 1; fi
 

@@ -195,7 +195,13 @@ int eval(const EvalArgs& args) {
     for (const auto& text : args.train_logs) {
       const auto eq = text.find('=');
       if (eq == std::string::npos) throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
-      curves.push_back({text.substr(0, eq), text.substr(eq + 1)});
+      const std::string name = text.substr(0, eq);
+      std::string conditions;
+#ifdef RECOIL_WITH_TORCH
+      for (const auto& spec : specs)  // what the policy of that name was trained with, from its file
+        if (spec.name == name && !spec.policy_file.empty()) conditions = learning::policy_training_conditions(spec.policy_file);
+#endif
+      curves.push_back({name, text.substr(eq + 1), conditions});
     }
     std::vector<std::string> plots;
     if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);

@@ -179,30 +179,45 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   }
   const double arm_m = scenario.airframe.arm_length_m;
   const std::string snapshots_png = (dir / "snapshots.png").string();
-  g << "set output " << quoted(snapshots_png) << "\nset terminal pngcairo size 1600,520 font 'Sans,11'\n"
-    << "set multiplot layout 1," << moments.size()
-    << " title 'Side view (x right, z up) at key moments; arrows: thrust axis; +: set point'\n"
-    << "set size ratio -1\nset xrange [-2.2:1.2]\nset yrange [-1.2:1.2]\nset xlabel 'x (m)'\nset ylabel 'z (m)'\n"
-    << "unset object; unset arrow\nset key top left box opaque\nset lmargin\n";
-  for (const auto& moment : moments) {
-    g << "set title " << quoted(moment.label + ", t = " + std::to_string(moment.step * dt).substr(0, 5) + " s") << "\n";
-    g << "plot '-' with points pt 1 ps 3 lc rgb 'black' notitle";
-    for (size_t i = 0; i < runs.size(); ++i)
-      g << ", '-' with lines lw 4 lc rgb '" << colour(i) << "' title " << quoted(runs[i].name) << ", '-' with vectors head filled lw 2 lc rgb '"
-        << colour(i) << "' notitle";
-    g << "\n0 0\ne\n";
-    for (const auto& run : runs) {
-      const EpisodeTrace& t = run.traces.at(episode);
-      if (moment.step >= t.position_m.size()) {  // lost before this moment: nothing to draw
-        g << "NaN NaN\nNaN NaN\ne\nNaN NaN NaN NaN\ne\n";
+  // One row per policy, so that no airframe hides another; each panel
+  // centred on the set point, wide enough for the recoil's drift.
+  const size_t rows = runs.size(), columns = moments.size();
+  g << "set output " << quoted(snapshots_png) << "\nset terminal pngcairo size 1600," << 100 + 230 * rows
+    << " font 'Sans,11'\n"
+    << "set multiplot layout " << rows << "," << columns
+    << " title 'Side view (x right, z up) at key moments of episode " << episode
+    << ": the airframe (bar, arm to arm), its thrust axis (arrow) and the set point (+); the recoil pushes towards −x'\n"
+    << "set size ratio -1\nset xrange [-2.2:1.2]\nset yrange [-0.9:0.9]\nset xtics 0.5\nset ytics 0.5\n"
+    << "unset object; unset arrow\nunset key\nset lmargin 10\n";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const EpisodeTrace& t = runs[i].traces.at(episode);
+    for (size_t m = 0; m < moments.size(); ++m) {
+      const auto& moment = moments[m];
+      const bool top = i == 0, bottom = i + 1 == runs.size(), left = m == 0;
+      g << "set title " << quoted(top ? moment.label + ", t = " + std::to_string(moment.step * dt).substr(0, 5) + " s" : "")
+        << "\nset xlabel " << quoted(bottom ? "x (m)" : "") << "\nset ylabel "
+        << quoted(left ? titles[i] + ": z (m)" : "") << " tc rgb '" << colour(i) << "'\n";
+      if (moment.step >= t.position_m.size()) {  // lost before this moment: say so instead of an empty panel
+        g << "set label 1 'lost at t = " << std::to_string(t.position_m.size() * dt).substr(0, 4)
+          << " s' at graph 0.5, graph 0.5 center tc rgb '" << colour(i) << "'\n"
+          << "plot '-' with points pt 1 ps 3 lc rgb 'black'\n0 0\ne\nunset label 1\n";
         continue;
       }
       const size_t k = moment.step;
       const double x = t.position_m[k][0], z = t.position_m[k][2], pitch = t.pitch_rad[k];
+      const bool in_view = x > -2.2 + arm_m && x < 1.2 - arm_m && std::abs(z) < 0.9 - arm_m;
+      if (!in_view) {  // drifted out of the panel: where it is, instead of an empty panel
+        char where[96];
+        std::snprintf(where, sizeof where, "out of view: x = %.1f m, z = %.1f m", x, z);
+        g << "set label 1 '" << where << "' at graph 0.5, graph 0.5 center tc rgb '" << colour(i) << "'\n";
+      }
+      g << "plot '-' with points pt 1 ps 3 lc rgb 'black', '-' with lines lw 4 lc rgb '" << colour(i)
+        << "', '-' with vectors head filled lw 2 lc rgb '" << colour(i) << "'\n0 0\ne\n";
       // Body x in the x–z plane is (cos θ, −sin θ); body z is (sin θ, cos θ).
       g << x - arm_m * std::cos(pitch) << ' ' << z + arm_m * std::sin(pitch) << '\n'
         << x + arm_m * std::cos(pitch) << ' ' << z - arm_m * std::sin(pitch) << "\ne\n";
       g << x << ' ' << z << ' ' << 0.35 * std::sin(pitch) << ' ' << 0.35 * std::cos(pitch) << "\ne\n";
+      if (!in_view) g << "unset label 1\n";
     }
   }
   g << "unset multiplot\n";
@@ -212,11 +227,15 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     const std::string curves_png = (dir / "training_curves.png").string();
     g << "reset\nset terminal pngcairo size 1000,600 font 'Sans,11' linewidth 1.5\nset output " << quoted(curves_png)
       << "\nset datafile separator ','\nset grid lc rgb '#dddddd'\nset key bottom right box opaque\n"
-      << "set xlabel 'training samples'\nset ylabel 'mean episode return'\nset title 'Training: mean return'\nplot ";
+      << "set xlabel 'training samples'\nset ylabel 'mean episode return (training episodes)'\n"
+      << "set title \"Training: mean return per epoch. Each policy is scored on its own training task: one trained "
+         "without the recoil\\nnever meets a shot, so its return is higher; compare the policies in the tables, "
+         "not here.\"\nplot ";
     for (size_t i = 0; i < curves.size(); ++i)
       g << (i ? ", " : "") << quoted(curves[i].train_log_csv)
         << " using (column('samples')):(column('mean_return')) with lines lw 2 lc rgb '" << colour(i) << "' title "
-        << quoted(curves[i].name);
+        << quoted(curves[i].conditions.empty() ? curves[i].name : curves[i].name + " (" + curves[i].conditions + ")")
+        << " noenhanced";  // plugin names have underscores, not subscripts
     g << "\n";
     made.push_back(curves_png);
   }

@@ -12,6 +12,7 @@ namespace recoil::cli {
 struct TrainingCurve {
   std::string name;
   std::string train_log_csv;  // a train_log.csv with columns samples, mean_return
+  std::string conditions;     // what it was trained with, for the legend ("" = unknown)
 };
 
 // Writes DIR/position_error.png, actions.png, snapshots.png and, if curves

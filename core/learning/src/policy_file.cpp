@@ -98,6 +98,7 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
     archive.write("trained_on", c10::IValue(d.trained_on));
     archive.write("trigger_plugin", c10::IValue(d.trigger_plugin));
     archive.write("trigger_config", c10::IValue(d.trigger_config_toml));
+    archive.write("disturbance_plugin", c10::IValue(d.disturbance_plugin));
     archive.write("observation_mean", to_tensor(observation_mean));
     archive.write("observation_variance", to_tensor(observation_variance));
     torch::serialize::OutputArchive actor_archive;
@@ -154,6 +155,7 @@ PolicyFile load_policy_file(const std::string& path) {
     c10::IValue trigger;
     if (archive.try_read("trigger_plugin", trigger) && trigger.isString()) d.trigger_plugin = trigger.toStringRef();
     if (archive.try_read("trigger_config", trigger) && trigger.isString()) d.trigger_config_toml = trigger.toStringRef();
+    if (archive.try_read("disturbance_plugin", trigger) && trigger.isString()) d.disturbance_plugin = trigger.toStringRef();
 
     if (d.action_size != RECOIL_ACTION_SIZE)
       throw PolicyFileError(path + ": policy has " + std::to_string(d.action_size) + " actions, recoil uses " +
@@ -210,6 +212,16 @@ std::string trigger_mismatch(const PolicyDescription& trained, const std::string
 std::string policy_trigger_mismatch(const std::string& policy_file, const std::string& flown_plugin,
                                     const std::string& flown_config_toml) {
   return trigger_mismatch(load_policy_file(policy_file).description, flown_plugin, flown_config_toml);
+}
+
+std::string policy_training_conditions(const std::string& policy_file) {
+  const PolicyDescription d = load_policy_file(policy_file).description;
+  if (d.disturbance_plugin.empty() && d.trigger_plugin.empty()) return "";
+  const bool recoil = !d.disturbance_plugin.empty() && d.disturbance_plugin != "none";
+  const bool warned = d.observes_trigger && d.trigger_plugin != "none";
+  std::string text = recoil ? "trained with " + d.disturbance_plugin : "trained without a disturbance";
+  text += warned ? ", warned by " + d.trigger_plugin : ", no warning";
+  return text;
 }
 
 ObservationNormalization policy_normalization(const PolicyFile& policy) {

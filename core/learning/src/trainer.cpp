@@ -504,6 +504,7 @@ class Trainer {
                    scenario_.disturbance.name_or_path + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
                    std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
     d.trigger_plugin = scenario_.trigger.name_or_path;
+    d.disturbance_plugin = scenario_.disturbance.name_or_path;
     if (PluginInstance* trigger = env_->plugin(RECOIL_KIND_TRIGGER)) {
       std::ostringstream config;
       config << toml::toml_formatter(trigger->config().resolved);

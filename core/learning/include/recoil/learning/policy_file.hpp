@@ -43,6 +43,7 @@ struct PolicyDescription {
   // The trigger it was trained with and that trigger's resolved configuration
   // (TOML); "" when not recorded (files written before recoil recorded it).
   std::string trigger_plugin, trigger_config_toml;
+  std::string disturbance_plugin;  // what it was trained against ("" when not recorded)
 };
 
 struct PolicyFile {

@@ -12,4 +12,8 @@ namespace recoil::learning {
 std::string policy_trigger_mismatch(const std::string& policy_file, const std::string& flown_plugin,
                                     const std::string& flown_config_toml);
 
+// "trained with recoil_impulse, warned by pulse", "trained without a
+// disturbance, no warning", ...: for figure legends; "" when not recorded.
+std::string policy_training_conditions(const std::string& policy_file);
+
 }  // namespace recoil::learning
