@@ -32,6 +32,14 @@ struct TrainArgs {
 };
 int train(const TrainArgs& args);  // only in builds with RECOIL_WITH_TORCH
 
+struct ExportArgs {
+  std::string policy_file;
+  std::string out_dir;
+  std::vector<std::string> formats;  // "c", "onnx"; none: both
+  std::string plugin_name;           // empty: from the policy file's name
+};
+int export_policy(const ExportArgs& args);  // only in builds with RECOIL_WITH_TORCH
+
 struct EvalArgs {
   ScenarioArgs scenario;
   std::vector<std::string> policies;    // NAME=path/policy.pt | NAME=plugin:<name> | NAME=path.so

@@ -43,6 +43,14 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--seed", train_args.seed, "Seed (overrides [scenario] seed)")->expected(1);
   train_cmd->add_flag("--resume", train_args.resume, "Continue from DIR/checkpoint.pt");
   train_cmd->add_option("--set", train_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
+
+  ExportArgs export_args;
+  auto* export_cmd = app.add_subcommand(
+      "export", "Export a policy.pt as C99 (recoil_policy.h/.c, plugin, CMakeLists.txt) and as ONNX (policy.onnx)");
+  export_cmd->add_option("policy", export_args.policy_file, "Policy file written by recoil train")->required();
+  export_cmd->add_option("--out", export_args.out_dir, "Output folder")->required();
+  export_cmd->add_option("--format", export_args.formats, "c or onnx, repeatable (default: both)");
+  export_cmd->add_option("--name", export_args.plugin_name, "Plugin name (default: the policy file's stem)");
 #endif
 
   EvalArgs eval_args;
@@ -89,6 +97,7 @@ int main(int argc, char** argv) {
   if (*report_cmd) return report(report_dir);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
+  if (*export_cmd) return export_policy(export_args);
 #endif
   return 2;
 }

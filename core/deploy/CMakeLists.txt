@@ -1,0 +1,16 @@
+# `recoil export`: a trained policy as dependency-free C99 and as ONNX.
+# The writers work on plain float arrays and build without libtorch
+# (recoil_deploy_writers); only dense_policy.cpp, which reads the policy
+# file, includes it.
+add_library(recoil_deploy_writers STATIC
+  src/c_export.cpp
+  src/onnx_export.cpp
+)
+target_include_directories(recoil_deploy_writers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(recoil_deploy_writers PUBLIC cxx_std_20)
+
+add_library(recoil_deploy STATIC
+  src/dense_policy.cpp
+  src/export.cpp
+)
+target_link_libraries(recoil_deploy PUBLIC recoil_deploy_writers PRIVATE recoil_policy_model)

@@ -1,0 +1,37 @@
+// export: a trained policy as C99 and ONNX (core/deploy).
+#include <cstdio>
+
+#include "commands.hpp"
+#include "recoil/deploy/export.hpp"
+
+namespace recoil::cli {
+
+int export_policy(const ExportArgs& args) {
+  try {
+    deploy::ExportRequest request;
+    request.policy_file = args.policy_file;
+    request.out_dir = args.out_dir;
+    request.plugin_name = args.plugin_name;
+    for (const auto& format : args.formats) request.formats.push_back(deploy::parse_export_format(format));
+    const deploy::ExportReport report = deploy::export_policy(request);
+
+    const deploy::DensePolicy& p = report.policy;
+    std::string shape = std::to_string(p.observation_size);
+    for (const auto& layer : p.layers) shape += " -> " + std::to_string(layer.outputs);
+    std::printf("%s: %s (%s), history_steps %lld, %s trigger, %g Hz\n", args.policy_file.c_str(), shape.c_str(),
+                deploy::activation_name(p.activation), static_cast<long long>(p.history_steps),
+                p.observes_trigger ? "observes the" : "no", 1.0 / p.policy_dt_s);
+    for (const auto& file : report.files)
+      std::printf("  %s (%llu bytes)\n", file.path.c_str(), static_cast<unsigned long long>(file.bytes));
+    for (const auto& file : report.files)
+      if (file.path.ends_with("CMakeLists.txt"))
+        std::printf("plugin policy_%s.so: cmake -S %s -B %s/build -DCMAKE_PREFIX_PATH=<recoil prefix> && cmake --build %s/build\n",
+                    report.plugin_name.c_str(), args.out_dir.c_str(), args.out_dir.c_str(), args.out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("export", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli
