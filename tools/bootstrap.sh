@@ -11,7 +11,9 @@ packages=(
   libtomlplusplus-dev libcli11-dev libgtest-dev
   libtorch-dev libopenblas0-openmp
   gnuplot-nox
+  gcc-arm-none-eabi libnewlib-arm-none-eabi  # recoil export: the C built for a Cortex-M7 (tests/deploy)
 )
+command -v npm >/dev/null || packages+=(nodejs npm)  # recoil export: policy.onnx run by onnxruntime-web
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -22,6 +24,13 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# The pinned npm packages of the deploy tests (tools/deploy/package-lock.json), again only when the lock changed.
+if ! cmp -s tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-installed-lock 2>/dev/null; then
+  echo "bootstrap: npm ci in tools/deploy"
+  npm ci --prefix tools/deploy --no-audit --no-fund --loglevel=error >/dev/null
+  cp tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-installed-lock
 fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
