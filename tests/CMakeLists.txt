@@ -5,6 +5,7 @@
 #   integration/  rollout determinism and the `recoil` command end to end
 #   fixtures/     test-only plugins (built into their own folder) and scenarios
 #   plugins/      the first-party plugins' own tests
+#   deploy/       `recoil export`: C and ONNX against libtorch, in the loop, on a Cortex-M7
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -33,6 +34,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
 endif()
 if(RECOIL_WITH_TORCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
   add_subdirectory(learning)
+endif()
+if(RECOIL_WITH_TORCH)
+  add_subdirectory(deploy)  # `recoil export`
 endif()
 # The SDK from a plugin author's side: install, build outside the tree, load.
 add_subdirectory(sdk)
