@@ -3,7 +3,7 @@
 // build would), the exported plugin and the libtorch `mlp` plugin, each
 // stepping one environment, for the shipped 2 × 64 policy and a 3 × 256 one
 // (the paper's size; random weights: the time does not depend on them).
-//   build/tests/deploy/export_bench [--quick]
+//   build/tests/deploy/export_bench [--quick]   (--quick: 2 × 64 only, short blocks)
 // Prints the median over blocks of the mean CPU time per call, in ns.
 #include <algorithm>
 #include <ctime>
@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
                 "one thread\n", blocks, block_ms);
     std::printf("| network | exported C, recoil_policy_act (-O2) | exported C as a plugin | libtorch, mlp plugin |\n"
                 "|---|---|---|---|\n");
-    const std::vector<std::pair<std::string, std::string>> policies = {{"2 × 64 (it_policy.pt)", it_policy},
-                                                                       {"3 × 256 (random weights)", wide_policy(folder)}};
+    std::vector<std::pair<std::string, std::string>> policies = {{"2 × 64 (it_policy.pt)", it_policy}};
+    if (!quick) policies.push_back({"3 × 256 (random weights)", wide_policy(folder)});  // --quick: the test's smoke run
     for (const auto& [label, file] : policies) {
       const std::string dir = folder + "/" + recoil::deploy::default_plugin_name(file);
       recoil::deploy::ExportRequest request;

@@ -113,8 +113,7 @@ void expect_meaningful(const RolloutSamples& s, const Comparison& c) {
   EXPECT_GT(c.spread, 0.3);
 }
 
-void expect_c_matches_libtorch(const Case& policy, const std::string& name) {
-  const RolloutSamples s = samples_for(policy);
+void expect_c_matches_libtorch(const Case& policy, const RolloutSamples& s, const std::string& name) {
   const std::string dir = export_to(policy, name, deploy::ExportFormat::c);
   const CompiledPolicy compiled(dir);
   std::vector<float> actions(s.actions.size());
@@ -147,8 +146,7 @@ std::vector<float> run_onnx(const std::string& model, const RolloutSamples& s, c
   return result;
 }
 
-void expect_onnx_matches_libtorch(const Case& policy, const std::string& name) {
-  const RolloutSamples s = samples_for(policy);
+void expect_onnx_matches_libtorch(const Case& policy, const RolloutSamples& s, const std::string& name) {
   const std::string dir = export_to(policy, name, deploy::ExportFormat::onnx);
   const Comparison c = compare(s, run_onnx(dir + "/policy.onnx", s, dir));
   std::cout << name << ": ONNX (onnxruntime-web) vs libtorch on " << s.count() << " observations: max |diff| "
@@ -164,43 +162,47 @@ Case tanh_raw_one_history_frame() {
 }
 Case relu_three_layers() { return trained_policy("relu3", 0, {"train.activation=\"relu\"", "train.hidden_sizes=[16, 24, 8]"}); }
 
-TEST(ExportedC, MatchesLibtorchOnRolloutsOfTheShippedItPolicy) { expect_c_matches_libtorch(shipped("it_policy.pt"), "it_c"); }
+TEST(ExportedC, MatchesLibtorchOnRolloutsOfTheShippedItPolicy) {
+  const Case policy = shipped("it_policy.pt");
+  expect_c_matches_libtorch(policy, samples_for(policy), "it_c");
+}
 
 // Nominal never observed a trigger: the export masks o_t, which the scenario sets.
 TEST(ExportedC, MatchesLibtorchOnRolloutsOfTheShippedNominalPolicyWithItsTriggerMasked) {
-  expect_c_matches_libtorch(shipped("nominal.pt"), "nominal_c");
-}
-
-TEST(ExportedC, MatchesLibtorchForAPolicyWithTwoHistoryFrames) {
-  expect_c_matches_libtorch(two_history_frames(), "history2_c");
-}
-
-TEST(ExportedC, MatchesLibtorchForATanhPolicyWithoutNormaliserAndOneHistoryFrame) {
-  expect_c_matches_libtorch(tanh_raw_one_history_frame(), "tanh_raw_c");
-}
-
-TEST(ExportedC, MatchesLibtorchForAReluPolicyWithThreeHiddenLayers) {
-  expect_c_matches_libtorch(relu_three_layers(), "relu3_c");
+  const Case policy = shipped("nominal.pt");
+  expect_c_matches_libtorch(policy, samples_for(policy), "nominal_c");
 }
 
 TEST(ExportedOnnx, StockRuntimeMatchesLibtorchOnRolloutsOfTheShippedItPolicy) {
-  expect_onnx_matches_libtorch(shipped("it_policy.pt"), "it_onnx");
+  const Case policy = shipped("it_policy.pt");
+  expect_onnx_matches_libtorch(policy, samples_for(policy), "it_onnx");
 }
 
 TEST(ExportedOnnx, StockRuntimeMatchesLibtorchOnTheShippedNominalPolicyWithItsTriggerMasked) {
-  expect_onnx_matches_libtorch(shipped("nominal.pt"), "nominal_onnx");
+  const Case policy = shipped("nominal.pt");
+  expect_onnx_matches_libtorch(policy, samples_for(policy), "nominal_onnx");
 }
 
-TEST(ExportedOnnx, StockRuntimeMatchesLibtorchForAPolicyWithTwoHistoryFrames) {
-  expect_onnx_matches_libtorch(two_history_frames(), "history2_onnx");
+// The briefly trained policies: one training each, checked in both formats.
+TEST(ExportedCAndOnnx, MatchLibtorchForAPolicyWithTwoHistoryFrames) {
+  const Case policy = two_history_frames();
+  const RolloutSamples samples = samples_for(policy);
+  expect_c_matches_libtorch(policy, samples, "history2_c");
+  expect_onnx_matches_libtorch(policy, samples, "history2_onnx");
 }
 
-TEST(ExportedOnnx, StockRuntimeMatchesLibtorchForATanhPolicyWithoutNormaliser) {
-  expect_onnx_matches_libtorch(tanh_raw_one_history_frame(), "tanh_raw_onnx");
+TEST(ExportedCAndOnnx, MatchLibtorchForATanhPolicyWithoutNormaliserAndOneHistoryFrame) {
+  const Case policy = tanh_raw_one_history_frame();
+  const RolloutSamples samples = samples_for(policy);
+  expect_c_matches_libtorch(policy, samples, "tanh_raw_c");
+  expect_onnx_matches_libtorch(policy, samples, "tanh_raw_onnx");
 }
 
-TEST(ExportedOnnx, StockRuntimeMatchesLibtorchForAReluPolicyWithThreeHiddenLayers) {
-  expect_onnx_matches_libtorch(relu_three_layers(), "relu3_onnx");
+TEST(ExportedCAndOnnx, MatchLibtorchForAReluPolicyWithThreeHiddenLayers) {
+  const Case policy = relu_three_layers();
+  const RolloutSamples samples = samples_for(policy);
+  expect_c_matches_libtorch(policy, samples, "relu3_c");
+  expect_onnx_matches_libtorch(policy, samples, "relu3_onnx");
 }
 
 }  // namespace
