@@ -7,6 +7,7 @@
 #   plugins/      the first-party plugins' own tests
 #   regression/   golden results of the shipped scenarios and policies (label `regression`)
 #   replay/       replay.html in headless chromium, episodes.mcap read back by @mcap/core
+#   deploy/       `recoil export`: C and ONNX against libtorch, in the loop, on a Cortex-M7
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -40,6 +41,7 @@ endif()
 # Golden results of the shipped policies need the mlp plugin and the trainer.
 if(RECOIL_WITH_TORCH)
   add_subdirectory(regression)
+  add_subdirectory(deploy)  # `recoil export`
 endif()
 # The SDK from a plugin author's side: install, build outside the tree, load.
 add_subdirectory(sdk)

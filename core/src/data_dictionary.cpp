@@ -110,6 +110,7 @@ Columns train_log_columns() {
       {"sim_s", "s", "time spent stepping the environments this epoch"},
       {"inference_s", "s", "time spent in the networks during the rollout"},
       {"update_s", "s", "time spent in the PPO update"},
+      {"eval_return", "", "mean return of the mean action on train.eval_episodes fixed episodes (nan: no evaluation)"},
   };
 }
 

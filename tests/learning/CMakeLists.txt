@@ -25,3 +25,9 @@ gtest_discover_tests(learning_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
 add_test(NAME TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stop_and_resume.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
 set_tests_properties(TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues PROPERTIES TIMEOUT 120)
+
+# train.eval_every: a mean-action evaluation that keeps the best policy and leaves the training as it was.
+add_test(NAME TrainCommand.EvaluationKeepsTheBestPolicyAndLeavesTrainingUnchanged
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/evaluation_leaves_training_unchanged.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.EvaluationKeepsTheBestPolicyAndLeavesTrainingUnchanged PROPERTIES TIMEOUT 180)

@@ -229,12 +229,14 @@ TEST(MainJob, ShippedPolicyMetricsMatchGolden) {
                       policy_metric_rules());
 }
 
-// Three epochs of the shipped IT-Policy training (seed 1, one thread), then
-// the first 50 actions the policy it wrote takes on 4 environments.
+// Three epochs of the shipped IT-Policy training (seed 1, one thread, with a
+// mean-action evaluation after the last), then the first 50 actions the
+// policy it wrote takes on 4 environments.
 TEST(ShortTraining, TrainLogAndFirstActionsMatchGolden) {
   ScratchDir dir("train");
   recoil_cli("train " + source("scenarios/train_it_policy.toml") +
-                 " --out train --seed 1 --set scenario.threads=1 --set train.epochs=3 --set train.checkpoint_every=3",
+                 " --out train --seed 1 --set scenario.threads=1 --set train.epochs=3 --set train.checkpoint_every=3"
+                 " --set train.eval_every=3 --set train.eval_episodes=8",
              dir.path());
   if (HasFatalFailure()) return;
   ToleranceRules log_rules;

@@ -278,3 +278,52 @@ std::string write_sweep_plot(const std::string& out_dir, const std::string& titl
 }
 
 }  // namespace recoil::cli
+
+namespace recoil::cli {
+
+std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor) {
+  const fs::path dir(out_dir);
+  const std::string log = (dir / "train_log.csv").string();
+  const std::string png = (dir / "training.png").string();
+  const fs::path data_dir = dir / "plot_data";
+  fs::create_directories(data_dir);
+  auto panel = [&](const std::string& title, const std::string& expression, const std::string& extra = "") {
+    std::ostringstream p;
+    p << "set title " << quoted(title) << " noenhanced\n" << extra << "plot " << quoted(log)
+      << " using (column('epoch')):" << expression << " with lines lw 2 lc rgb '#1f5fa8' notitle\nunset logscale y\n";
+    return p.str();
+  };
+  std::ostringstream g;
+  g << "set terminal pngcairo size 1400,1100 font 'Sans,10' linewidth 1.2\nset output " << quoted(png) << "\n"
+    << "set datafile separator ','\nset datafile missing 'nan'\nset grid lc rgb '#dddddd'\nset xlabel 'epoch'\n"
+    << "set multiplot layout 4,2 title 'Training diagnostics, from the training log (columns.md defines each column)'\n";
+  // Return, with the mean-action evaluations as points when there are any.
+  g << "set title 'mean return per epoch (training episodes); points: mean-action evaluation'\nset key bottom right\n"
+    << "plot " << quoted(log) << " using (column('epoch')):(column('mean_return')) with lines lw 2 lc rgb '#1f5fa8' "
+    << "title 'training', " << quoted(log)
+    << " using (column('epoch')):(column('eval_return')) with points pt 7 ps 1 lc rgb '#c0392b' title 'evaluation'\n"
+    << "unset key\n";
+  g << panel("mean episode length (steps)", "(column('mean_episode_length'))");
+  g << panel("policy loss", "(column('policy_loss'))");
+  g << panel("value loss", "(column('value_loss'))");
+  // KL on a log scale with the adaptive schedule's band and the spike level.
+  g << "set title 'KL divergence per update (log); dashed: kl_threshold ×½, ×2 (the schedule moves the rate), "
+       "red: × "
+    << kl_spike_factor << " (a spike)' noenhanced\nset logscale y\n"
+    << "plot " << quoted(log) << " using (column('epoch')):(column('kl')) with lines lw 2 lc rgb '#1f5fa8' notitle, "
+    << 0.5 * kl_threshold << " with lines dt 2 lc rgb '#777777' notitle, " << 2 * kl_threshold
+    << " with lines dt 2 lc rgb '#777777' notitle, " << kl_spike_factor * kl_threshold
+    << " with lines lc rgb '#c0392b' notitle\nunset logscale y\n";
+  g << panel("learning rate (log)", "(column('learning_rate'))", "set logscale y\n");
+  g << panel("entropy of the policy (nats)", "(column('entropy'))");
+  g << "set title 'time per epoch (s): simulation, network inference, PPO update'\nset key top right\n"
+    << "plot " << quoted(log) << " using (column('epoch')):(column('sim_s')) with lines lw 2 lc rgb '#2e8b57' title "
+    << "'simulation', " << quoted(log)
+    << " using (column('epoch')):(column('inference_s')) with lines lw 2 lc rgb '#d4a017' title 'inference', "
+    << quoted(log) << " using (column('epoch')):(column('update_s')) with lines lw 2 lc rgb '#c0392b' title 'update'\n"
+    << "unset multiplot\n";
+  run_gnuplot(data_dir / "training.gp", g.str(), {png});
+  return png;
+}
+
+}  // namespace recoil::cli

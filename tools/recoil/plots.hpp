@@ -32,6 +32,11 @@ struct SweepSeries {
 
 // Writes DIR/p_norm.png: ‖p‖ against the last axis, one line per series, log
 // scale, error bars over seeds. Returns the file; throws if gnuplot fails.
+// DIR/training.png from DIR/train_log.csv: return (and evaluations), episode
+// length, losses, KL against the schedule's thresholds, learning rate,
+// entropy, time split. Returns the file.
+std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor);
+
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series);
 

@@ -10,6 +10,10 @@
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
+#include "plots.hpp"
+#include "recoil/core/output_file.hpp"
+#include "recoil/learning/train_config.hpp"
+#include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::cli {
@@ -58,10 +62,26 @@ int train(const TrainArgs& args) {
                    "  continue with: recoil train %s --out %s --resume (and the same --seed/--set)\n",
                    summary.epochs_completed, args.out_dir.c_str(), args.scenario.file.c_str(), args.out_dir.c_str());
     } else if (!summary.epochs.empty()) {
-      const learning::EpochReport& last = summary.epochs.back();
-      std::printf("%s: %u epochs, %llu samples in %.0f s, mean return %.2f -> %s/policy.pt\n",
-                  args.scenario.file.c_str(), summary.epochs_completed, static_cast<unsigned long long>(last.samples),
-                  last.wall_s, last.mean_return, args.out_dir.c_str());
+      // The whole log (a resumed run included), by the documented definitions.
+      const double kl_threshold = learning::read_train_config(scenario).kl_threshold;
+      const learning::TrainingDigest digest = learning::digest_train_log(args.out_dir + "/train_log.csv", kl_threshold);
+      OutputFile summary_md(args.out_dir + "/summary.md");
+      summary_md.stream() << learning::training_summary_markdown(digest);
+      summary_md.commit();
+      try {
+        write_training_plot(args.out_dir, kl_threshold, learning::kKlSpikeFactor);
+      } catch (const std::exception& e) {  // a figure that cannot be drawn costs no result
+        std::fprintf(stderr, "recoil train: warning: no training.png: %s\n", e.what());
+      }
+      std::printf("%s: %u epochs, %llu samples in %.0f s, final return %.2f (mean of the last %u epochs; last epoch "
+                  "%.2f)%s -> %s/policy.pt; summary.md, training.png\n",
+                  args.scenario.file.c_str(), digest.epochs, static_cast<unsigned long long>(digest.samples),
+                  digest.wall_s, digest.final_return, learning::kFinalReturnEpochs, digest.last_return,
+                  digest.kl_spikes.empty() ? "" : (", " + std::to_string(digest.kl_spikes.size()) + " KL spikes").c_str(),
+                  args.out_dir.c_str());
+      if (std::isfinite(digest.best_eval_return))
+        std::printf("  best mean-action evaluation %.2f at epoch %u -> %s/policy_best.pt\n", digest.best_eval_return,
+                    digest.best_eval_epoch, args.out_dir.c_str());
     }
     return 0;
   } catch (const ScenarioError& e) {

@@ -100,6 +100,8 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.reseed_every = static_cast<uint32_t>(r.integer("reseed_every", c.reseed_every, Range::between(1, 1e7)));
   c.stagger_episode_starts = r.boolean("stagger_episode_starts", c.stagger_episode_starts);
   c.threads = static_cast<uint32_t>(r.integer("threads", c.threads, Range::between(0, 256)));
+  c.eval_every = static_cast<uint32_t>(r.integer("eval_every", c.eval_every, Range::between(0, 1e7)));
+  c.eval_episodes = static_cast<uint32_t>(r.integer("eval_episodes", c.eval_episodes, Range::between(1, 4096)));
   r.finish();
 
   const uint64_t batch = static_cast<uint64_t>(c.num_envs) * c.horizon_steps;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -40,7 +41,7 @@ namespace recoil::learning {
 
 const char* const kTrainLogColumns =
     "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
-    "sim_s,inference_s,update_s";
+    "sim_s,inference_s,update_s,eval_return";
 
 namespace {
 
@@ -54,6 +55,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 constexpr uint32_t kEnvironmentSeedSlot = 0x7e50;
 constexpr uint32_t kStaggerSlot = 0x7e51;
 constexpr uint32_t kTorchSeedSlot = 0x7e52;
+constexpr uint32_t kEvaluationSeedSlot = 0x7e53;
 
 const double kHalfLogTwoPi = 0.5 * std::log(2.0 * M_PI);
 
@@ -163,6 +165,9 @@ class Trainer {
     while (progress_.epoch < config_.epochs) {
       const auto epoch_start = Clock::now();
       EpochReport report = run_epoch();
+      const bool last_epoch = progress_.epoch >= config_.epochs;
+      if (config_.eval_every > 0 && (progress_.epoch % config_.eval_every == 0 || last_epoch))
+        report.eval_return = evaluate_and_keep_best();
       const double epoch_s = seconds_since(epoch_start);
       progress_.wall_s += epoch_s;
       report.wall_s = progress_.wall_s;
@@ -187,6 +192,68 @@ class Trainer {
   }
 
  private:
+  // ---- deterministic evaluation and the best policy ---------------------
+
+  // The mean action on train.eval_episodes fixed episodes (their own
+  // environments and seed, the same at every evaluation); returns their mean
+  // return. Touches neither the training environments nor the torch
+  // generator, so a run with evaluations trains exactly as one without.
+  double evaluate_mean_action() {
+    torch::NoGradGuard no_grad;
+    const uint32_t n = config_.eval_episodes;
+    if (!eval_env_) {
+      Scenario fixed = scenario_;
+      fixed.num_envs = n;
+      fixed.seed = stream_seed(config_.seed, kEvaluationSeedSlot, 0);
+      eval_env_ = std::make_unique<VecEnv>(fixed, registry_, /*load_policy=*/false);
+      eval_inference_ = std::make_unique<MlpInference>(networks_->actor, n);
+      eval_normalized_ = torch::empty({n, observation_size_});
+    }
+    VecEnv& env = *eval_env_;
+    env.reset_all();
+    std::vector<uint8_t> done(n, 0);
+    uint32_t remaining = n;
+    double return_sum = 0;
+    while (remaining > 0) {
+      EnvBuffers& b = env.buffers();
+      normalization_.apply(torch::from_blob(b.observation.data(), {n, observation_size_}), eval_normalized_);
+      const torch::Tensor& mean = eval_inference_->run(eval_normalized_);
+      torch::from_blob(b.action.data(), {n, RECOIL_ACTION_SIZE}).copy_(mean.clamp(-1.0, 1.0));
+      env.step();
+      for (const EpisodeSummary& episode : env.ended_episodes())
+        if (episode.episode == 0 && !done[episode.env]) {
+          done[episode.env] = 1;
+          --remaining;
+          return_sum += episode.return_sum;
+        }
+    }
+    return return_sum / n;
+  }
+
+  // Evaluates, and writes policy_best.pt (with policy_best.toml: its epoch
+  // and return) when this is the best evaluation of the training so far.
+  double evaluate_and_keep_best() {
+    const double eval_return = evaluate_mean_action();
+    const std::string best_record = options_.out_dir + "/policy_best.toml";
+    double best = -std::numeric_limits<double>::infinity();
+    if (fs::exists(best_record)) {  // from before a --resume
+      try {
+        best = toml::parse_file(best_record)["eval_return"].value_or(best);
+      } catch (const toml::parse_error&) {
+      }
+    }
+    if (eval_return > best) {
+      save_policy_file(options_.out_dir + "/policy_best.pt", policy_description(), networks_->actor,
+                       observation_stats_.mean(), observation_stats_.variance());
+      OutputFile record(best_record);
+      record.stream() << "# The best deterministic evaluation so far: policy_best.pt is this epoch's policy.\n"
+                      << "epoch = " << progress_.epoch << "\neval_return = " << csv_number(eval_return)
+                      << "\neval_episodes = " << config_.eval_episodes << "\n";
+      record.commit();
+    }
+    return eval_return;
+  }
+
   // ---- environments ----------------------------------------------------
 
   void rebuild_environments(uint32_t epoch) {
@@ -485,9 +552,7 @@ class Trainer {
     write_data_dictionary(options_.out_dir, {"train_log.csv"});
   }
 
-  void write_checkpoint() {
-    progress_.env_fingerprint = environment_fingerprint();
-    save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+  PolicyDescription policy_description() {
     PolicyDescription d;
     d.observation_size = observation_size_;
     d.history_steps = scenario_.observation.history_steps;
@@ -510,7 +575,13 @@ class Trainer {
       config << toml::toml_formatter(trigger->config().resolved);
       d.trigger_config_toml = config.str();
     }
-    save_policy_file(options_.out_dir + "/policy.pt", d, networks_->actor, observation_stats_.mean(),
+    return d;
+  }
+
+  void write_checkpoint() {
+    progress_.env_fingerprint = environment_fingerprint();
+    save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+    save_policy_file(options_.out_dir + "/policy.pt", policy_description(), networks_->actor, observation_stats_.mean(),
                      observation_stats_.variance());
   }
 
@@ -541,7 +612,7 @@ class Trainer {
         << csv_number(r.mean_episode_length) << ',' << r.episodes << ',' << csv_number(r.policy_loss) << ','
         << csv_number(r.value_loss) << ',' << csv_number(r.entropy) << ',' << csv_number(r.kl) << ','
         << csv_number(r.learning_rate) << ',' << csv_number(r.sim_s) << ',' << csv_number(r.inference_s) << ','
-        << csv_number(r.update_s) << '\n';
+        << csv_number(r.update_s) << ',' << csv_number(r.eval_return) << '\n';
     log.flush();
   }
 
@@ -580,6 +651,9 @@ class Trainer {
   ActorCritic networks_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<MlpInference> actor_inference_, critic_inference_;
+  std::unique_ptr<VecEnv> eval_env_;               // train.eval_every > 0: the fixed evaluation episodes
+  std::unique_ptr<MlpInference> eval_inference_;
+  torch::Tensor eval_normalized_;
   torch::Tensor normalized_observations_;  // [T·N, obs] as the rollout normalised them
   torch::Tensor last_normalized_;          // [N, obs]
   torch::Tensor noise_, noise_squared_;    // [N, A]

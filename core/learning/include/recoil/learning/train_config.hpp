@@ -70,6 +70,10 @@ struct TrainConfig {
   // episode so that episodes (and shots) do not all happen in lock-step.
   bool stagger_episode_starts = true;
   uint32_t threads = 0;  // libtorch threads; default [scenario] threads, 0 = all cores
+  // Every this many epochs (and after the last), fly the mean action on
+  // eval_episodes fixed episodes and keep the best policy as policy_best.pt; 0: never.
+  uint32_t eval_every = 0;
+  uint32_t eval_episodes = 16;
 
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,7 @@ struct EpochReport {
   uint32_t episodes = 0;          // episodes counted this epoch
   double policy_loss = 0, value_loss = 0, entropy = 0, kl = 0, learning_rate = 0;
   double sim_s = 0, inference_s = 0, update_s = 0;  // this epoch's time split
+  double eval_return = std::numeric_limits<double>::quiet_NaN();  // mean-action evaluation (train.eval_every), else NaN
 };
 
 struct TrainSummary {

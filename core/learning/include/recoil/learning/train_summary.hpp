@@ -1,0 +1,38 @@
+// What a training did, read back from its train_log.csv: written as
+// summary.md beside it by `recoil train`, and printed.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace recoil::learning {
+
+inline constexpr uint32_t kFinalReturnEpochs = 20;  // "final return": the mean of the last this many epochs
+inline constexpr double kKlSpikeFactor = 4.0;       // a KL spike: kl > this × train.kl_threshold
+
+struct KlSpike {
+  uint32_t epoch = 0;
+  double kl = 0, return_at = 0, return_after = 0;  // mean return at that epoch and at the next one
+};
+
+struct TrainingDigest {
+  uint32_t epochs = 0;
+  uint64_t samples = 0;
+  double wall_s = 0;
+  double final_return = 0;  // mean of mean_return over the last kFinalReturnEpochs epochs that have one
+  double last_return = 0;   // the last epoch's
+  double best_eval_return = 0;  // over the evaluations (train.eval_every); NaN when none
+  uint32_t best_eval_epoch = 0;
+  double kl_threshold = 0;
+  std::vector<KlSpike> kl_spikes;  // every spike, in epoch order
+  double sim_s = 0, inference_s = 0, update_s = 0;  // summed over the epochs
+};
+
+// Throws std::runtime_error naming the file for a missing or malformed log.
+TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold);
+
+// The summary as Markdown: the definitions, the numbers, the spikes.
+std::string training_summary_markdown(const TrainingDigest& d);
+
+}  // namespace recoil::learning

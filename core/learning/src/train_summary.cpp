@@ -1,0 +1,137 @@
+#include "recoil/learning/train_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace recoil::learning {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) cells.push_back(cell);
+  return cells;
+}
+
+std::string number(double v, int decimals) {
+  if (std::isnan(v)) return "—";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", decimals, v);
+  return text;
+}
+
+}  // namespace
+
+TrainingDigest digest_train_log(const std::string& path, double kl_threshold) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the training log");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty training log");
+  const std::vector<std::string> header = split(line);
+  std::map<std::string, size_t> column;
+  for (size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
+  for (const char* needed : {"epoch", "samples", "wall_s", "mean_return", "kl"})
+    if (!column.count(needed)) throw std::runtime_error(path + ": no column '" + needed + "'");
+
+  TrainingDigest d;
+  d.kl_threshold = kl_threshold;
+  d.best_eval_return = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<uint32_t, double>> returns;  // epoch, mean_return (finite only)
+  std::vector<std::pair<uint32_t, double>> kls;
+  size_t number_of_line = 1;
+  auto value = [&](const std::vector<std::string>& cells, const std::string& name) {
+    const auto it = column.find(name);
+    if (it == column.end()) return std::numeric_limits<double>::quiet_NaN();
+    if (it->second >= cells.size())
+      throw std::runtime_error(path + ":" + std::to_string(number_of_line) + ": too few cells");
+    return std::strtod(cells[it->second].c_str(), nullptr);
+  };
+  while (std::getline(in, line)) {
+    ++number_of_line;
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = split(line);
+    const auto epoch = static_cast<uint32_t>(value(cells, "epoch"));
+    d.epochs = epoch;
+    d.samples = static_cast<uint64_t>(value(cells, "samples"));
+    d.wall_s = value(cells, "wall_s");
+    const double r = value(cells, "mean_return");
+    if (std::isfinite(r)) returns.emplace_back(epoch, r);
+    kls.emplace_back(epoch, value(cells, "kl"));
+    for (const char* part : {"sim_s", "inference_s", "update_s"}) {
+      const double s = value(cells, part);
+      if (!std::isfinite(s)) continue;
+      (std::string(part) == "sim_s" ? d.sim_s : std::string(part) == "inference_s" ? d.inference_s : d.update_s) += s;
+    }
+    const double e = value(cells, "eval_return");
+    if (std::isfinite(e) && !(e <= d.best_eval_return)) {
+      d.best_eval_return = e;
+      d.best_eval_epoch = epoch;
+    }
+  }
+  if (d.epochs == 0) throw std::runtime_error(path + ": no epochs in the training log");
+  if (!returns.empty()) {
+    const size_t from = returns.size() > kFinalReturnEpochs ? returns.size() - kFinalReturnEpochs : 0;
+    double sum = 0;
+    for (size_t i = from; i < returns.size(); ++i) sum += returns[i].second;
+    d.final_return = sum / static_cast<double>(returns.size() - from);
+    d.last_return = returns.back().second;
+  } else {
+    d.final_return = d.last_return = std::numeric_limits<double>::quiet_NaN();
+  }
+  auto return_at = [&](uint32_t epoch) {
+    for (const auto& [e, r] : returns)
+      if (e == epoch) return r;
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  for (const auto& [epoch, kl] : kls)
+    if (kl > kKlSpikeFactor * kl_threshold) d.kl_spikes.push_back({epoch, kl, return_at(epoch), return_at(epoch + 1)});
+  return d;
+}
+
+std::string training_summary_markdown(const TrainingDigest& d) {
+  std::ostringstream m;
+  m << "# Training summary\n\n"
+    << "| | |\n|---|---|\n"
+    << "| epochs | " << d.epochs << " |\n"
+    << "| samples | " << d.samples << " |\n"
+    << "| wall time | " << number(d.wall_s, 1) << " s |\n"
+    << "| final return (mean of the last " << kFinalReturnEpochs << " epochs' mean return) | "
+    << number(d.final_return, 1) << " |\n"
+    << "| last epoch's mean return | " << number(d.last_return, 1) << " |\n";
+  if (std::isfinite(d.best_eval_return))
+    m << "| best mean-action evaluation | " << number(d.best_eval_return, 1) << " at epoch " << d.best_eval_epoch
+      << " (policy_best.pt) |\n";
+  const double total = d.sim_s + d.inference_s + d.update_s;
+  if (total > 0)
+    m << "| time split | simulation " << number(100 * d.sim_s / total, 0) << " %, network inference "
+      << number(100 * d.inference_s / total, 0) << " %, PPO update " << number(100 * d.update_s / total, 0)
+      << " % |\n";
+  m << "\nThe mean return of an epoch is over the training episodes that ended in it, flown by the stochastic "
+       "policy; one epoch's value is noisy, hence the mean over the last epochs.\n\n";
+  if (d.kl_spikes.empty()) {
+    m << "No KL spike (no epoch with kl > " << kKlSpikeFactor << " × train.kl_threshold = "
+      << number(kKlSpikeFactor * d.kl_threshold, 3) << ").\n";
+  } else {
+    std::vector<KlSpike> worst = d.kl_spikes;
+    std::sort(worst.begin(), worst.end(), [](const KlSpike& a, const KlSpike& b) { return a.kl > b.kl; });
+    if (worst.size() > 5) worst.resize(5);
+    m << "**" << d.kl_spikes.size() << " KL spike" << (d.kl_spikes.size() > 1 ? "s" : "") << "** (epochs with kl > "
+      << kKlSpikeFactor << " × train.kl_threshold = " << number(kKlSpikeFactor * d.kl_threshold, 3)
+      << "): an update that moved the policy far; the return often dips after one. The largest:\n\n"
+      << "| epoch | kl | mean return then | the epoch after |\n|---|---|---|---|\n";
+    for (const auto& s : worst)
+      m << "| " << s.epoch << " | " << number(s.kl, 3) << " | " << number(s.return_at, 1) << " | "
+        << number(s.return_after, 1) << " |\n";
+  }
+  return m.str();
+}
+
+}  // namespace recoil::learning
