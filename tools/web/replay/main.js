@@ -4,6 +4,8 @@
 // pose (float32: px py pz qw qx qy qz, world frame, z up, quaternion body →
 // world) and the rest as int16 × a per-channel scale. window.recoilReplay is
 // the hook the browser tests read the page's state through.
+/*! recoil's replay page. It bundles three.js 0.187.0 (MIT License, Copyright 2010-2026 Three.js Authors)
+    and uPlot 1.6.32 (MIT License, Copyright (c) 2025 Leon Sorokin). */
 import * as THREE from 'three';
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
