@@ -45,24 +45,24 @@ mkdir "$out/cut"
 fails_with "timeseries.csv:2: 7 columns, expected 29" replay "$out/cut"
 no_page_in "$out/cut"
 
-# Thousands of episodes: the page keeps the first that fit and says so; the CSV keeps them all.
-"$recoil" eval "$scenario" --set timing.episode_steps=50 --policy hold=plugin:position_hold --episodes 3000 \
+# More episodes than a page holds (1100 × 50 steps > 50 000 samples): the page keeps the first that fit and says so; the CSV keeps them all.
+"$recoil" eval "$scenario" --set timing.episode_steps=50 --policy hold=plugin:position_hold --episodes 1100 \
   --out "$out/many" --no-plots --mcap 2>"$out/stderr" >/dev/null
-test "$(awk -F, 'NR > 1 {print $2}' "$out/many/timeseries.csv" | sort -u | wc -l)" -eq 3000
+test "$(awk -F, 'NR > 1 {print $2}' "$out/many/timeseries.csv" | sort -u | wc -l)" -eq 1100
 test ! -e "$out/many/replay.html"
 "$recoil" replay "$out/many" 2>"$out/stderr" >/dev/null
-grep -q "^recoil replay: note: shows the first 1000 of 3000 episodes of each policy" "$out/stderr"
+grep -q "^recoil replay: note: shows the first 1000 of 1100 episodes of each policy" "$out/stderr"
 size=$(stat -c %s "$out/many/replay.html")
-echo "3000 episodes of 50 steps: replay.html of $size bytes"
+echo "1100 episodes of 50 steps: replay.html of $size bytes"
 test "$size" -lt 5000000
-grep -q '"episodes_in_run":3000,"note":"shows the first 1000 of 3000 episodes' "$out/many/replay.html"
+grep -q '"episodes_in_run":1100,"note":"shows the first 1000 of 1100 episodes' "$out/many/replay.html"
 test "$(grep -o '"episode [0-9]*"' "$out/many/replay.html" | wc -l)" -eq 1000
 # The same from eval itself, and the recording keeps the same episodes.
-"$recoil" eval "$scenario" --set timing.episode_steps=50 --policy hold=plugin:position_hold --episodes 3000 \
+"$recoil" eval "$scenario" --set timing.episode_steps=50 --policy hold=plugin:position_hold --episodes 1100 \
   --out "$out/many2" --mcap 2>"$out/stderr" >/dev/null
-grep -q "^recoil eval: note: shows the first 1000 of 3000 episodes" "$out/stderr"
+grep -q "^recoil eval: note: shows the first 1000 of 1100 episodes" "$out/stderr"
 test "$(stat -c %s "$out/many2/replay.html")" -lt 5000000
-grep -q "shows the first 1000 of 3000" "$out/many2/report.md"
+grep -q "shows the first 1000 of 1100" "$out/many2/report.md"
 
 # One episode longer than a page holds: no page, a note, the run itself succeeds.
 "$recoil" eval "$scenario" --set timing.episode_steps=60000 --policy hold=plugin:position_hold --episodes 1 \
