@@ -11,14 +11,17 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 add_library(recoil_core STATIC
   src/airframe.cpp
   src/bullet_world.cpp
+  src/child_process.cpp
   src/diagnostics.cpp
   src/evaluation.cpp
+  src/input_file.cpp
   src/output_file.cpp
   src/plugin_instance.cpp
   src/plugin_library.cpp
   src/rollout.cpp
   src/scenario.cpp
   src/sweep.cpp
+  src/sweep_results.cpp
   src/table_reader.cpp
   src/thread_pool.cpp
   src/vec_env.cpp

@@ -1,6 +1,9 @@
 #include "recoil/core/evaluation.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -18,6 +21,7 @@ EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
   const size_t n = trace.position_m.size();
   m.steps = static_cast<uint32_t>(n);
   m.crashed = trace.crashed;
+  m.diverged = trace.diverged;
   if (n == 0) return m;
   double sum_sq[3] = {0, 0, 0};
   for (const auto& e : trace.position_m)
@@ -43,11 +47,13 @@ EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
       any_outside = true;
     }
   }
-  if (shot_step >= n) {
-    m.recovery_s = 0;
+  if (trace.crashed) {
+    m.recovery_s = std::numeric_limits<double>::infinity();  // lost, before or after the shot: never recovered
+  } else if (shot_step >= n) {
+    m.recovery_s = 0;  // no shot landed in this episode
   } else if (!any_outside) {
     m.recovery_s = 0;
-  } else if (last_outside + 1 >= n || trace.crashed) {
+  } else if (last_outside + 1 >= n) {
     m.recovery_s = std::numeric_limits<double>::infinity();
   } else {
     m.recovery_s = (last_outside + 1) * trace.dt_s - trace.shot_time_s;
@@ -105,6 +111,85 @@ PolicySpec parse_policy_spec(const std::string& text) {
     spec.overrides = {"policy.plugin=\"mlp\"", "policy.config.file=" + quoted(std::filesystem::absolute(what).string())};
   }
   return spec;
+}
+
+TrainLogSpec parse_train_log_spec(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+namespace {
+
+// A train_log.csv as `recoil train` writes it: the samples and mean_return
+// columns and at least one row whose cells there are numbers ("nan" allowed:
+// epochs without a finished episode).
+void check_train_log(const TrainLogSpec& log) {
+  const std::string where = "--train-log " + log.name + "=" + log.path + ": ";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(log.path, ec))
+    throw std::invalid_argument(where + (std::filesystem::exists(log.path, ec) ? "not a regular file" : "no such file"));
+  std::ifstream in(log.path);
+  std::string header;
+  if (!in || !std::getline(in, header)) throw std::invalid_argument(where + "cannot read it, or it is empty");
+  std::vector<std::string> columns;
+  for (std::stringstream h(header); std::getline(h, header, ',');) columns.push_back(header);
+  const auto column = [&](const char* name) {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    if (it == columns.end()) throw std::invalid_argument(where + "not a train_log.csv (no column '" + name + "')");
+    return static_cast<size_t>(it - columns.begin());
+  };
+  const size_t samples = column("samples"), mean_return = column("mean_return");
+  size_t rows = 0, line_number = 1;
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    for (std::stringstream l(line); std::getline(l, line, ',');) cells.push_back(line);
+    for (size_t c : {samples, mean_return}) {
+      double value = 0;
+      const std::string cell = c < cells.size() ? cells[c] : "";
+      const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+      if (cell.empty() || error != std::errc() || end != cell.data() + cell.size())
+        throw std::invalid_argument(where + "line " + std::to_string(line_number) + ": " + columns[c] + " '" + cell +
+                                    "' is not a number");
+    }
+    ++rows;
+  }
+  if (rows == 0) throw std::invalid_argument(where + "no epochs in it");
+}
+
+}  // namespace
+
+void check_eval_inputs(const std::vector<PolicySpec>& policies, const std::vector<TrainLogSpec>& train_logs) {
+  for (size_t i = 0; i < policies.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (policies[i].name == policies[j].name)
+        throw std::invalid_argument("--policy " + policies[i].name + ": two policies of that name; names label the tables");
+  for (const TrainLogSpec& log : train_logs) {
+    if (std::none_of(policies.begin(), policies.end(), [&](const PolicySpec& p) { return p.name == log.name; })) {
+      std::string names;
+      for (const auto& p : policies) names += (names.empty() ? "" : ", ") + p.name;
+      throw std::invalid_argument("--train-log " + log.name + "=" + log.path + ": no --policy named '" + log.name +
+                                  "' (policies: " + names + ")");
+    }
+    check_train_log(log);
+  }
+}
+
+std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& runs) {
+  std::vector<std::string> lines;
+  for (const auto& run : runs)
+    for (size_t e = 0; e < run.traces.size(); ++e) {
+      const EpisodeTrace& t = run.traces[e];
+      if (!t.diverged) continue;
+      char time[32];
+      std::snprintf(time, sizeof time, "%.2f", t.end_time_s);
+      lines.push_back("policy '" + run.name + "': episode " + std::to_string(e) + " diverged at t = " + time + " s (" +
+                      t.end_detail + ")");
+    }
+  return lines;
 }
 
 PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
@@ -166,7 +251,11 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
       if (ended.episode != 0 || done[ended.env]) continue;
       done[ended.env] = 1;
       --remaining;
-      result.traces[ended.env].crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
+      EpisodeTrace& trace = result.traces[ended.env];
+      trace.crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
+      trace.diverged = ended.end == EpisodeEnd::diverged;
+      trace.end_time_s = ended.time_s;
+      trace.end_detail = ended.detail;
     }
   }
   for (const EpisodeTrace& t : result.traces) result.episodes.push_back(episode_metrics(t));

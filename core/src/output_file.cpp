@@ -1,5 +1,12 @@
 #include "recoil/core/output_file.hpp"
 
+#include "recoil/core/atomic_write.hpp"
+
+#include <signal.h>
+#include <sys/statvfs.h>
+
+#include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -8,10 +15,44 @@
 
 namespace recoil {
 
+namespace {
+
+// The temporary paths of the OutputFiles alive, for the signal handler.
+constexpr int kMaxOpenOutputs = 64;
+std::atomic<const char*> open_outputs[kMaxOpenOutputs];
+
+void track(const char* path) {
+  for (auto& slot : open_outputs) {
+    const char* expected = nullptr;
+    if (slot.compare_exchange_strong(expected, path)) return;
+  }
+}
+
+void untrack(const char* path) {
+  for (auto& slot : open_outputs) {
+    const char* expected = path;
+    if (slot.compare_exchange_strong(expected, nullptr)) return;
+  }
+}
+
+extern "C" void remove_partials_and_die(int signal) {
+  for (auto& slot : open_outputs)
+    if (const char* path = slot.load()) ::unlink(path);
+  ::signal(signal, SIG_DFL);
+  ::raise(signal);
+}
+
+}  // namespace
+
 OutputFile::OutputFile(std::string path)
     : path_(std::move(path)), temporary_path_(path_ + ".partial." + std::to_string(::getpid())) {
+  remove_stale_partials(path_);
+  track(temporary_path_.c_str());
   stream_.open(temporary_path_, std::ios::binary | std::ios::trunc);
-  if (!stream_) throw std::runtime_error(path_ + ": cannot write");
+  if (!stream_) {
+    untrack(temporary_path_.c_str());
+    throw std::runtime_error(path_ + ": cannot write");
+  }
 }
 
 OutputFile::~OutputFile() {
@@ -20,6 +61,24 @@ OutputFile::~OutputFile() {
     std::error_code ec;
     std::filesystem::remove(temporary_path_, ec);
   }
+  untrack(temporary_path_.c_str());
+}
+
+void remove_partial_outputs_on_stop_signals() {
+  struct sigaction action {};
+  action.sa_handler = remove_partials_and_die;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+uint64_t free_bytes_at(const std::string& path) {
+  std::filesystem::path p = std::filesystem::absolute(path);
+  std::error_code ec;
+  while (!p.empty() && !std::filesystem::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  struct statvfs info {};
+  if (::statvfs(p.c_str(), &info) != 0) return UINT64_MAX;
+  return static_cast<uint64_t>(info.f_bavail) * info.f_frsize;
 }
 
 void OutputFile::commit() {

@@ -79,8 +79,23 @@ toml::table resolved_scenario(VecEnv& env) {
   return resolved;
 }
 
+void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir) {
+  const uint64_t rows = static_cast<uint64_t>(scenario.num_envs) * scenario.episodes * scenario.timing.episode_steps;
+  const uint64_t estimate = rows * kTimeseriesBytesPerRow;
+  const uint64_t free = free_bytes_at(out_dir);
+  if (estimate > free) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "%s/timeseries.csv: up to %llu rows (envs × episodes × episode_steps), about %.1f GB, but only %.1f GB "
+                  "are free there",
+                  out_dir.c_str(), static_cast<unsigned long long>(rows), estimate / 1e9, free / 1e9);
+    throw std::runtime_error(text);
+  }
+}
+
 RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, const std::string& out_dir,
                           bool progress) {
+  check_rollout_output_fits(scenario, out_dir);  // before minutes of work, not when the disk is full
   VecEnv env(scenario, registry, /*load_policy=*/true);
   std::filesystem::create_directories(out_dir);
   OutputFile timeseries(out_dir + "/timeseries.csv");

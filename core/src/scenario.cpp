@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil {
@@ -22,6 +23,11 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
   }
   const std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (text.find_first_of("\r\n") != std::string::npos) {
+    // TOML would read the next line as another key and drop it from view.
+    diagnostics.error("--set " + path + ": the value has a line break; --set sets one key to a one-line value");
+    return;
+  }
   toml::table* table = &document;
   size_t start = 0;
   while (true) {
@@ -32,12 +38,26 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
       return;
     }
     if (dot == std::string::npos) {
+      toml::table holder;
       try {
-        toml::table holder = toml::parse("v = " + text, std::string_view("--set"));
-        table->insert_or_assign(key, *holder.get("v"));
+        holder = toml::parse("v = " + text, std::string_view("--set"));
       } catch (const toml::parse_error&) {
-        table->insert_or_assign(key, text);  // bare words are strings
+        holder.insert_or_assign("v", text);  // bare words are strings
       }
+      const toml::node& value = *holder.get("v");
+      bool holds_table = value.is_table();
+      if (const toml::array* array = value.as_array())
+        for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
+      if (holds_table) {
+        diagnostics.error("--set " + path + ": the value is a table; --set sets one key: " + path + ".<key>=value");
+        return;
+      }
+      if (const toml::node* existing = table->get(key); existing && existing->is_table()) {
+        diagnostics.error("--set " + path + ": '" + path + "' is a table; --set sets one of its keys: " + path +
+                          ".<key>=value");
+        return;
+      }
+      table->insert_or_assign(key, value);
       return;
     }
     toml::node* next = table->get(key);
@@ -156,6 +176,19 @@ Scenario read_document(toml::table document, const std::string& file, const std:
       diagnostics.error(r.location("fire_time_max_s") + ": must be >= fire_time_min_s");
     if (sh.jitter_s >= sh.lead_time_s)
       diagnostics.error(r.location("jitter_s") + ": must be smaller than lead_time_s, or the shot could land before the warning");
+    // A shot that lands after the episode's end never happens. Legitimate for a
+    // short check of the physics, so a warning, not an error.
+    const double episode_s = s.timing.episode_steps * s.timing.policy_dt_s;
+    const double earliest_s = sh.fire_time_min_s + sh.lead_time_s - sh.jitter_s;
+    const double latest_s = sh.fire_time_max_s + sh.lead_time_s + sh.jitter_s;
+    std::ostringstream w;
+    if (sh.enabled && earliest_s >= episode_s)
+      w << r.location("fire_time_min_s") << ": the earliest shot lands at " << earliest_s << " s, after the episode ends at "
+        << episode_s << " s (timing.episode_steps): no episode has a shot (shot.enabled = false says so)";
+    else if (sh.enabled && latest_s >= episode_s)
+      w << r.location("fire_time_max_s") << ": shots can land up to " << latest_s << " s, after the episode ends at "
+        << episode_s << " s (timing.episode_steps): some episodes have no shot";
+    if (!w.str().empty()) s.warnings.push_back(w.str());
     r.finish();
   }
   {
@@ -175,7 +208,12 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     TableReader r = root.child("plugins");
     for (const auto& dir : r.text_list("search_path")) {
       fs::path p(dir);
-      s.plugin_search_path.push_back((p.is_absolute() ? p : fs::path(s.base_dir) / p).lexically_normal().string());
+      const std::string folder = (p.is_absolute() ? p : fs::path(s.base_dir) / p).lexically_normal().string();
+      std::error_code ec;
+      if (!fs::is_directory(folder, ec))
+        diagnostics.error(r.location("search_path") + ": no folder " + folder +
+                          (fs::exists(folder, ec) ? " (it is a file)" : ""));
+      s.plugin_search_path.push_back(folder);
     }
     r.finish();
   }
@@ -205,11 +243,13 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 }
 
 Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ScenarioError({file + ": cannot open scenario file"});
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file, overrides);
+  std::string text;
+  try {
+    text = read_input_file(file, "scenario file");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError({e.what()});
+  }
+  return parse_scenario(text, file, overrides);
 }
 
 }  // namespace recoil

@@ -1,13 +1,17 @@
 #include "recoil/core/sweep.hpp"
 
+#include <csignal>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include <toml++/toml.h>
 
+#include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil {
@@ -40,7 +44,13 @@ std::string absolute_near(const std::string& base_dir, const std::string& path) 
 Sweep load_sweep(const std::string& file) {
   toml::table document;
   try {
-    document = toml::parse_file(file);
+    std::string text;
+    try {
+      text = read_input_file(file, "sweep file");
+    } catch (const std::runtime_error& e) {
+      throw ScenarioError({e.what()});
+    }
+    document = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
                          std::string(e.description())});
@@ -164,6 +174,75 @@ std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
 
 bool job_done(const std::string& sweep_dir, const SweepJob& job) {
   return fs::exists(fs::path(sweep_dir) / job.id / "DONE");
+}
+
+std::vector<JobStep> job_steps(const Sweep& sweep, const SweepJob& job, const std::string& job_dir,
+                               const std::string& recoil) {
+  const fs::path train_dir = fs::path(job_dir) / "train";
+  const std::string threads = "scenario.threads=" + std::to_string(sweep.threads_per_job);
+  JobStep train{"train", {recoil, "train", job.train_scenario, "--out", train_dir.string(), "--seed",
+                          std::to_string(job.seed), "--set", threads}};
+  if (fs::exists(train_dir / "checkpoint.pt")) train.argv.push_back("--resume");
+  for (const auto& o : job.train_overrides) train.argv.insert(train.argv.end(), {"--set", o});
+  for (const auto& o : job.overrides) train.argv.insert(train.argv.end(), {"--set", o});
+  JobStep eval{"eval", {recoil, "eval", sweep.eval_scenario, "--policy", job.id + "=" + (train_dir / "policy.pt").string(),
+                        "--episodes", std::to_string(sweep.episodes), "--no-plots", "--out",
+                        (fs::path(job_dir) / "eval").string(), "--set", threads}};
+  for (const auto& o : job.overrides) eval.argv.insert(eval.argv.end(), {"--set", o});
+  return {train, eval};
+}
+
+namespace {
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+std::string job_command_line(const std::vector<JobStep>& steps, const std::string& log) {
+  std::ostringstream line;  // (a stream: GCC 12 warns falsely on chained string +)
+  for (size_t s = 0; s < steps.size(); ++s) {
+    if (s) line << " && ";
+    for (size_t i = 0; i < steps[s].argv.size(); ++i) line << (i ? " " : "") << shell_quote(steps[s].argv[i]);
+    line << " >> " << shell_quote(log) << " 2>&1";
+  }
+  return line.str();
+}
+
+JobResult run_sweep_job(const Sweep& sweep, const SweepJob& job, const std::string& sweep_dir,
+                        const std::string& recoil) {
+  const fs::path job_dir = fs::path(sweep_dir) / job.id;
+  fs::create_directories(job_dir);
+  pid_t holder = 0;
+  std::optional<FolderLock> lock = FolderLock::try_acquire(job_dir.string(), &holder);
+  if (!lock)
+    return {JobOutcome::busy, "its folder is locked by another process" +
+                                  (holder > 0 ? " (pid " + std::to_string(holder) + ")" : std::string())};
+  if (job_done(sweep_dir, job)) return {JobOutcome::done, "already done"};  // finished while we waited for the lock
+  {
+    toml::table labels;
+    for (const auto& [key, label] : job.labels) labels.insert_or_assign(key, label);
+    toml::table record{{"id", job.id}, {"index", static_cast<int64_t>(job.index)}, {"labels", labels}};
+    std::ofstream(job_dir / "job.toml") << record << "\n";
+  }
+  const std::string log = (job_dir / "log.txt").string();
+  bool diverged = false;
+  for (const JobStep& step : job_steps(sweep, job, job_dir.string(), recoil)) {
+    if (stop_requested()) return {JobOutcome::interrupted, "before " + step.name};
+    std::ofstream(log, std::ios::app) << "$ " << job_command_line({step}, log) << "\n";
+    const ChildResult r = run_child(step.argv, log, lock->fd());
+    const bool stopped_by_signal = r.signal == SIGINT || r.signal == SIGTERM;
+    if (r.exit_code == kExitInterrupted || (stopped_by_signal && stop_requested()))
+      return {JobOutcome::interrupted, step.name + " stopped (" + r.describe() + ")"};
+    if (step.name == "eval" && r.exit_code == 3) {
+      diverged = true;
+      continue;
+    }
+    if (!r.ok()) return {JobOutcome::failed, step.name + " failed (" + r.describe() + ")"};
+  }
+  std::ofstream(job_dir / "DONE") << "ok\n";
+  return {diverged ? JobOutcome::diverged : JobOutcome::done, ""};
 }
 
 }  // namespace recoil

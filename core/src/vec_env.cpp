@@ -308,6 +308,7 @@ void VecEnv::reset_all() {
     reset_envs(chunk, all);
     const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.policy_dt_s, *trigger_);
     trigger_->instance->step(batch);
+    check_trigger(chunk.first, chunk.count);
     for (uint32_t i = 0; i < chunk.count; ++i) write_observation(chunk.first + i, true);
   });
   std::fill(buffers_.episode_index.begin(), buffers_.episode_index.end(), 0u);
@@ -334,6 +335,20 @@ void VecEnv::act() {
     pool_->run([&](uint32_t t) { run_policy(chunks_[t]->first, chunks_[t]->count); });
   else
     run_policy(0, num_envs_);
+}
+
+// o_t goes into the observation as a float: it must be finite and of a size
+// a network can take (kMaxTrigger), checked like every other plugin output.
+void VecEnv::check_trigger(uint32_t first, uint32_t count) const {
+  for (uint32_t e = first; e < first + count; ++e) {
+    const double o = buffers_.trigger[e];
+    if (!std::isfinite(o) || std::abs(o) > kMaxTrigger) {
+      std::ostringstream m;
+      m << trigger_->instance->label() << ": returned " << (std::isfinite(o) ? "the out-of-range trigger " : "a non-finite trigger ")
+        << o << " for env " << e << " at t = " << buffers_.time_s[e] << " s (o_t must be finite, |o_t| <= " << kMaxTrigger << ")";
+      throw PluginError(m.str());
+    }
+  }
 }
 
 void VecEnv::step_chunk(Chunk& chunk) {
@@ -468,6 +483,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
   reset_envs(chunk, chunk.ended_local);
   const recoil_batch trigger = make_batch(first, count, timing.policy_dt_s, *trigger_);
   trigger_->instance->step(trigger);
+  check_trigger(first, count);
   for (uint32_t local = 0; local < count; ++local)
     write_observation(first + local, b.ended[first + local] != EpisodeEnd::running);
 }

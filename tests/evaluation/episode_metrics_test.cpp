@@ -72,6 +72,30 @@ TEST(EpisodeMetrics, StayingInsideTheBandIsZeroRecoveryTime) {
   EXPECT_EQ(recoil::episode_metrics(t).recovery_s, 0.0);
 }
 
+TEST(EpisodeMetrics, AnEpisodeLostBeforeTheShotNeverRecovers) {
+  // Lost at step 30 (t = 0.3 s) beyond e_m; the shot was due at 0.5 s. It is
+  // "not settled" (inf), not a recovery time of 0 s.
+  auto t = constant_trace(30, {0.0, 0, 0}, {0, 0, 0});
+  t.position_m[29] = {3.2, 0, 0};
+  t.fire_time_s = 0.0;
+  t.shot_time_s = 0.5;
+  t.crashed = true;
+  const auto m = recoil::episode_metrics(t);
+  EXPECT_TRUE(std::isinf(m.recovery_s)) << m.recovery_s;
+  EXPECT_TRUE(m.crashed);
+  // Without a shot due (shot disabled) a lost episode has not recovered either.
+  t.shot_time_s = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isinf(recoil::episode_metrics(t).recovery_s));
+}
+
+TEST(EpisodeMetrics, AnEpisodeLostAfterTheShotNeverRecovers) {
+  auto t = constant_trace(30, {0.0, 0, 0}, {0, 0, 0});
+  t.shot_time_s = 0.1;
+  for (int k = 12; k < 30; ++k) t.position_m[k] = {0.5 + 0.1 * k, 0, 0};
+  t.crashed = true;
+  EXPECT_TRUE(std::isinf(recoil::episode_metrics(t).recovery_s));
+}
+
 TEST(Spread, MeanAndSampleStandardDeviation) {
   const auto s = recoil::spread({1.0, 2.0, 3.0, 4.0});
   EXPECT_DOUBLE_EQ(s.mean, 2.5);

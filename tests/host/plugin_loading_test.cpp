@@ -101,6 +101,31 @@ TEST(PluginLoading, FileThatIsNotASharedLibraryIsRefused) {
   EXPECT_CONTAINS(m, "cannot load shared library");
 }
 
+TEST(PluginLoading, AFileThatCannotBeAPluginSaysWhatItIs) {
+  recoil::test::ScratchDir dir("files");
+  // Each of these made the loader say only "Bad file descriptor".
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open(fixture_plugin("disturbance", "garbage")); }),
+                  "cannot load shared library: not an ELF file (it is a text file)");
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open("/dev/zero"); }),
+                  "/dev/zero: is not a regular file (a device, pipe or socket), so not a plugin library");
+  EXPECT_CONTAINS(plugin_error([&] { PluginLibrary::open(dir.str()); }), dir.str() + ": is a folder, not a plugin library");
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open("/bin/true"); }),
+                  "/bin/true: is an executable program (position-independent), not a shared library");
+  recoil::test::write_file(dir / "empty.so", "");
+  EXPECT_CONTAINS(plugin_error([&] { PluginLibrary::open(dir / "empty.so"); }), "the file is empty");
+  recoil::test::write_file(dir / "binary.so", std::string("\x7f" "ELF" "\x01\x01\x01", 7));
+  EXPECT_CONTAINS(plugin_error([&] { PluginLibrary::open(dir / "binary.so"); }), "a 32-bit ELF file");
+}
+
+TEST(PluginLoading, APluginWhoseDeclaredKeysAreInconsistentIsRefusedWhenLoaded) {
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open(fixture_plugin("disturbance", "duplicate_key")); }),
+                  "plugin 'duplicate_key' declares config key 'gain' twice");
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open(fixture_plugin("disturbance", "empty_range")); }),
+                  "plugin 'empty_range' declares config key 'gain' with the empty range [5, 0]");
+  EXPECT_CONTAINS(plugin_error([] { PluginLibrary::open(fixture_plugin("disturbance", "default_out_of_range")); }),
+                  "declares config key 'gain' whose default 20 is outside its range [0, 10]");
+}
+
 TEST(PluginLoading, MissingFileIsRefused) {
   const std::string path = recoil::test::fixture_plugin_dir() + "/disturbance_does_not_exist.so";
   const std::string m = plugin_error([&] { PluginLibrary::open(path); });

@@ -73,6 +73,30 @@ TEST(PluginRuntimeErrors, DisturbanceReturningNaNForceIsNamed) {
   EXPECT_CONTAINS(m, "env 3");
 }
 
+TEST(PluginRuntimeErrors, TriggerReturningNaNOrAHugeValueIsNamedNotBlamedOnThePolicy) {
+  auto registry = recoil::test::registry();
+  for (const char* value : {"nan", "inf", "1e30"}) {
+    const recoil::Scenario s = recoil::parse_scenario(
+        std::string("[scenario]\nenvs = 4\nthreads = 2\n[timing]\nepisode_steps = 100\n[disturbance]\nplugin = \"none\"\n"
+                    "[trigger]\nplugin = \"bad_value\"\n[trigger.config]\nafter_s = 0.05\nvalue = \"") +
+            value + "\"\n[controller]\nplugin = \"hover_hold\"\n[policy]\nplugin = \"zero\"\n",
+        "trigger.toml");
+    recoil::VecEnv env(s, registry);
+    const std::string m = plugin_error([&] { run(env, 20); });
+    EXPECT_CONTAINS(m, "trigger plugin 'bad_value': returned");
+    EXPECT_CONTAINS(m, std::string(value) == "1e30" ? "the out-of-range trigger 1e+30" : "a non-finite trigger");
+    EXPECT_CONTAINS(m, "for env 0 at t = 0.05 s");
+  }
+  // In range: fine (|o_t| <= 1e6).
+  const recoil::Scenario fine = recoil::parse_scenario(
+      "[scenario]\nenvs = 2\n[timing]\nepisode_steps = 10\n[disturbance]\nplugin = \"none\"\n[trigger]\nplugin = "
+      "\"bad_value\"\n[trigger.config]\nvalue = \"1e6\"\n[controller]\nplugin = \"hover_hold\"\n[policy]\nplugin = \"zero\"\n",
+      "trigger.toml");
+  recoil::VecEnv env(fine, registry);
+  run(env, 5);
+  EXPECT_EQ(env.buffers().trigger[0], 1e6);
+}
+
 TEST(PluginRuntimeErrors, PolicyReturningNaNActionIsNamed) {
   auto registry = recoil::test::registry();
   recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n",

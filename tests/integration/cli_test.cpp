@@ -26,11 +26,12 @@ struct CliRun {
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 // Runs `recoil <args>` with RECOIL_PLUGIN_PATH set to `plugin_path` ("" = none).
-CliRun recoil_cli(const std::string& args, const std::string& plugin_path = "") {
+// `env`: more VAR=value assignments for the command.
+CliRun recoil_cli(const std::string& args, const std::string& plugin_path = "", const std::string& env = "") {
   ScratchDir io("io");
   // In a sanitizer build an ASan report would exit 1, the code of "bad input":
   // give it its own code, and look for reports on stderr as well.
-  const std::string command = "ASAN_OPTIONS=exitcode=86 RECOIL_PLUGIN_PATH=" + quote(plugin_path) + " " +
+  const std::string command = "ASAN_OPTIONS=exitcode=86 RECOIL_PLUGIN_PATH=" + quote(plugin_path) + " " + env + " " +
                               quote(RECOIL_TEST_BINARY) + " " + args + " >" + quote(io / "out") + " 2>" +
                               quote(io / "err");
   const int status = std::system(command.c_str());
@@ -279,6 +280,66 @@ TEST(Cli, DivergentScenarioIsReportedPerEnvironmentWithExitCode3) {
   EXPECT_CONTAINS(r.err, "3 episodes diverged");
 }
 
+TEST(Cli, EvalOfADivergingScenarioKeepsItsResultsAndExitsWith3LikeRollout) {
+  ScratchDir dir("eval");
+  const std::string out = dir / "eval";
+  const CliRun r = recoil_cli("eval " + fixture("runaway.toml") + " --policy zero=plugin:zero --episodes 2 --no-plots --out " +
+                                  quote(out),
+                              recoil::test::fixture_plugin_dir());
+  EXPECT_EXIT_CODE(r, 3);
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("recoil eval: policy 'zero': episode 0 diverged at t = [0-9.]+ s \\(.*\\|w\\| = ")))
+      << r.err;
+  EXPECT_CONTAINS(r.err, "episode 1 diverged");
+  EXPECT_CONTAINS(r.err, "2 episodes diverged");
+  EXPECT_TRUE(fs::exists(out + "/metrics.csv"));  // the results stay, as rollout keeps its trajectories
+  EXPECT_TRUE(fs::exists(out + "/episodes.csv"));
+}
+
+TEST(Cli, EvalRefusesDuplicatePolicyNamesAndTrainLogsOfNoPolicyBeforeAnyWork) {
+  ScratchDir dir("eval");
+  const std::string out = dir / "eval";
+  const std::string base = "eval " + shipped_scenario() + " --episodes 1 --no-plots --out " + quote(out);
+  const CliRun twice = recoil_cli(base + " --policy a=plugin:position_hold --policy a=plugin:position_hold");
+  EXPECT_EXIT_CODE(twice, 1);
+  EXPECT_CONTAINS(twice.err, "recoil eval: error: --policy a: two policies of that name");
+  ScratchDir logs("logs");
+  const std::string good_log = recoil::test::source_path("scenarios/policies/it_policy_train_log.csv");
+  const CliRun unknown = recoil_cli(base + " --policy a=plugin:position_hold --train-log b=" + quote(good_log));
+  EXPECT_EXIT_CODE(unknown, 1);
+  EXPECT_CONTAINS(unknown.err, "--train-log b=" + good_log + ": no --policy named 'b' (policies: a)");
+  expect_one_line_errors(unknown, "eval");
+  for (const auto& name : files_in(out)) ADD_FAILURE() << "left behind: " << name;
+}
+
+TEST(Cli, EvalChecksTrainLogsBeforeTheEvaluationAndAFigureThatFailsKeepsTheResults) {
+  ScratchDir dir("eval");
+  const std::string out = dir / "eval";
+  const std::string base = "eval " + shipped_scenario() + " --episodes 1 --out " + quote(out) +
+                           " --policy a=plugin:position_hold --train-log a=";
+  const CliRun missing = recoil_cli(base + quote(dir / "absent.csv"));
+  EXPECT_EXIT_CODE(missing, 1);
+  EXPECT_CONTAINS(missing.err, "absent.csv: no such file");
+  EXPECT_EQ(missing.err.find("eval: a, 1 episodes"), std::string::npos) << "evaluated before checking: " << missing.err;
+  recoil::test::write_file(dir / "garbage.csv", "this is not,a train log\n1,2\n");
+  const CliRun garbage = recoil_cli(base + quote(dir / "garbage.csv"));
+  EXPECT_EXIT_CODE(garbage, 1);
+  EXPECT_CONTAINS(garbage.err, "not a train_log.csv (no column 'samples')");
+  recoil::test::write_file(dir / "bad_row.csv", "epoch,samples,mean_return\n1,2048,oops\n");
+  const CliRun bad_row = recoil_cli(base + quote(dir / "bad_row.csv"));
+  EXPECT_EXIT_CODE(bad_row, 1);
+  EXPECT_CONTAINS(bad_row.err, "line 2: mean_return 'oops' is not a number");
+  EXPECT_TRUE(files_in(out).empty());
+  // A figure that cannot be drawn (here: no gnuplot on the PATH) is a warning: the results stay, no PNG is left.
+  const CliRun no_gnuplot = recoil_cli("eval " + shipped_scenario() + " --episodes 1 --out " + quote(out) +
+                                           " --policy a=plugin:position_hold",
+                                       "", "PATH=/nonexistent");
+  EXPECT_EXIT_CODE(no_gnuplot, 0);
+  EXPECT_CONTAINS(no_gnuplot.err, "recoil eval: warning: no figures: gnuplot failed");
+  for (const char* file : {"metrics.csv", "episodes.csv", "timeseries.csv", "report.md"})
+    EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+  for (const auto& name : files_in(out)) EXPECT_FALSE(name.ends_with(".png")) << "left behind: " << name;
+}
+
 TEST(Cli, SetThatMakesTheShippedScenarioBlowUpExitsWith3) {
   // A 100 kN, 50 ms shot on 3.1 kg: 1600 m/s, past the 1000 m/s runaway limit.
   ScratchDir dir("rollout");
@@ -312,6 +373,22 @@ TEST(Cli, UsageErrorsExitNonZeroWithoutCrashing) {
   const CliRun bad_set = recoil_cli("validate " + shipped_scenario() + " --set nokey");
   EXPECT_EXIT_CODE(bad_set, 1);
   EXPECT_CONTAINS(bad_set.err, "expected key=value");
+}
+
+TEST(Cli, ABadEpisodeCountIsAOneLineErrorAboutEpisodes) {
+  // -1 was a CLI11 message and exit 104; 0 blamed scenario.envs.
+  for (const char* count : {"-1", "0", "x", "10001"}) {
+    const CliRun r = recoil_cli("eval " + shipped_scenario() + " --policy a=plugin:position_hold --no-plots --episodes " + count);
+    EXPECT_EXIT_CODE(r, 1);
+    expect_one_line_errors(r, "eval");
+    EXPECT_CONTAINS(r.err, "--episodes");
+    EXPECT_EQ(r.err.find("scenario.envs"), std::string::npos) << r.err;
+  }
+  const CliRun unknown = recoil_cli("rollout --no-such-flag");
+  EXPECT_EXIT_CODE(unknown, 1);
+  expect_one_line_errors(unknown, "rollout");
+  const CliRun help = recoil_cli("eval --help");
+  EXPECT_EXIT_CODE(help, 0);
 }
 
 }  // namespace

@@ -20,7 +20,12 @@ add_dependencies(learning_tests recoil_plugins)
 gtest_discover_tests(learning_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
 
-# SIGTERM finishes the epoch, checkpoints and exits 0; --resume carries on.
-add_test(NAME TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues
+# SIGTERM finishes the epoch, checkpoints and exits 4 without policy.pt; --resume carries on.
+add_test(NAME TrainCommand.SigtermCheckpointsExitsInterruptedWithoutPolicyThenResumeFinishes
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stop_and_resume.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
-set_tests_properties(TrainCommand.SigtermCheckpointsAndExitsCleanlyThenResumeContinues PROPERTIES TIMEOUT 120)
+set_tests_properties(TrainCommand.SigtermCheckpointsExitsInterruptedWithoutPolicyThenResumeFinishes PROPERTIES TIMEOUT 120)
+
+# A checkpoint write that fails (a full disk) is exit 1 with the last good checkpoint kept.
+add_test(NAME TrainCommand.AFailedCheckpointWriteIsAnErrorAndKeepsTheLastGoodCheckpoint
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_write_fails.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.AFailedCheckpointWriteIsAnErrorAndKeepsTheLastGoodCheckpoint PROPERTIES TIMEOUT 120)

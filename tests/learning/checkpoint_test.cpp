@@ -283,11 +283,15 @@ void expect_resume_matches_uninterrupted(uint32_t reseed_every, uint32_t stop_af
   const TrainSummary first = train(scenario, registry, options);
   ASSERT_TRUE(first.stopped);
   ASSERT_EQ(first.epochs_completed, stop_after);
+  // Interrupted: the folder must not look finished.
+  EXPECT_FALSE(std::filesystem::exists(resumed + "/policy.pt"));
+  EXPECT_TRUE(std::filesystem::exists(resumed + "/policy_unfinished.pt"));
   options.stop_after_epoch = 0;
   options.resume = true;
   const TrainSummary second = train(scenario, registry, options);
   ASSERT_EQ(second.first_epoch, stop_after);
   ASSERT_EQ(second.epochs_completed, 4u);
+  EXPECT_FALSE(std::filesystem::exists(resumed + "/policy_unfinished.pt"));
 
   ActorCritic a = load_networks(straight + "/checkpoint.pt");
   ActorCritic b = load_networks(resumed + "/checkpoint.pt");

@@ -21,6 +21,51 @@ TEST(ScenarioErrors, EmptyDocumentGivesTheDefaults) {
   EXPECT_EQ(s.observation_size(), 19u);
 }
 
+TEST(ScenarioErrors, AFileThatIsNotARegularNonEmptyScenarioIsRefused) {
+  recoil::test::ScratchDir dir("files");
+  auto load_error = [](const std::string& path) {
+    const auto m = recoil::test::scenario_errors([&] { recoil::load_scenario(path); });
+    return m.empty() ? std::string() : m[0];
+  };
+  EXPECT_EQ(load_error(dir.str()), dir.str() + ": is a folder, not a scenario file");
+  EXPECT_EQ(load_error("/dev/null"), "/dev/null: is a device or socket, not a scenario file (a regular file)");
+  // /dev/zero never ends: it must be refused before reading, not read until memory runs out.
+  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: is a device or socket, not a scenario file (a regular file)");
+  recoil::test::write_file(dir / "empty.toml", "");
+  EXPECT_EQ(load_error(dir / "empty.toml"), dir / "empty.toml" + ": empty scenario file");
+  recoil::test::write_file(dir / "blank.toml", "\n  \n");
+  EXPECT_EQ(load_error(dir / "blank.toml"), dir / "blank.toml" + ": empty scenario file");
+  recoil::test::write_file(dir / "huge.toml", "# " + std::string(2 << 20, 'x') + "\n");
+  EXPECT_SOME_MESSAGE(std::vector<std::string>{load_error(dir / "huge.toml")}, "too large for a scenario file",
+                      "at most 1048576");
+  EXPECT_EQ(load_error(dir / "absent.toml"), dir / "absent.toml" + ": cannot open scenario file: no such file");
+  // A comment-only file is a scenario of defaults on purpose: it is not empty.
+  recoil::test::write_file(dir / "comment.toml", "# the defaults\n");
+  EXPECT_EQ(recoil::load_scenario(dir / "comment.toml").timing.episode_steps, 1000u);
+}
+
+TEST(ScenarioErrors, AShotWindowPastTheEpisodeEndIsAWarning) {
+  // 2 s episodes; fire in [3, 4] s: no episode ever has a shot.
+  const recoil::Scenario none = recoil::parse_scenario(
+      "[timing]\nepisode_steps = 200\n[shot]\nfire_time_min_s = 3.0\nfire_time_max_s = 4.0\n", "t.toml");
+  ASSERT_EQ(none.warnings.size(), 1u);
+  EXPECT_SOME_MESSAGE(none.warnings, "t.toml:4: shot.fire_time_min_s: the earliest shot lands at 3.45 s",
+                      "after the episode ends at 2 s", "no episode has a shot");
+  // Fire in [1, 1.8] s: the late ones land after 2 s.
+  const recoil::Scenario some = recoil::parse_scenario(
+      "[timing]\nepisode_steps = 200\n[shot]\nfire_time_min_s = 1.0\nfire_time_max_s = 1.8\n", "t.toml");
+  EXPECT_SOME_MESSAGE(some.warnings, "t.toml:5: shot.fire_time_max_s: shots can land up to 2.35 s", "some episodes have no shot");
+  // No shot wanted, or every shot inside the episode: no warning.
+  EXPECT_TRUE(recoil::parse_scenario("[timing]\nepisode_steps = 200\n[shot]\nenabled = false\n", "t.toml").warnings.empty());
+  EXPECT_TRUE(recoil::parse_scenario("", "t.toml").warnings.empty());
+}
+
+TEST(ScenarioErrors, APluginSearchPathFolderThatDoesNotExistIsAnError) {
+  const auto m = parse_errors("[plugins]\nsearch_path = [\"no_such_folder\"]\n", "/tmp/t.toml");
+  EXPECT_SOME_MESSAGE(m, "/tmp/t.toml:2: plugins.search_path: no folder /tmp/no_such_folder");
+  EXPECT_TRUE(recoil::parse_scenario("[plugins]\nsearch_path = [\"/tmp\"]\n", "t.toml").plugin_search_path.size() == 1);
+}
+
 TEST(ScenarioErrors, MalformedTomlNamesFileLineAndSaysMalformedToml) {
   const auto m = parse_errors("[scenario]\nname = \"x\"\nseed = = 3\n", "bad.toml");
   ASSERT_EQ(m.size(), 1u);

@@ -62,6 +62,25 @@ TEST(ScenarioOverrides, MalformedAssignmentsAreRefused) {
   EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"airframe.mass_kg.x=3"}), "--set", "'mass_kg' is not a table");
 }
 
+TEST(ScenarioOverrides, SetSetsOneKeyNotAWholeTable) {
+  // scenario={envs=2} would replace the whole [scenario] table (name, seed, ... back to defaults).
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"scenario={envs=2}"}), "--set scenario: the value is a table",
+                      "scenario.<key>=value");
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"scenario=2"}), "--set scenario: 'scenario' is a table");
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"disturbance.config={duration_s=0.02}"}),
+                      "--set disturbance.config: the value is a table");
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"airframe.inertia_kg_m2=[{a=1}]"}), "the value is a table");
+  // One scalar or array key is fine.
+  EXPECT_EQ(parse_scenario(kFile, "t.toml", {"scenario.envs=2"}).name, "file");
+}
+
+TEST(ScenarioOverrides, AValueWithALineBreakIsRefusedNotHalfApplied) {
+  // "2\nscenario.seed=5" would set envs = 2 and hide the second line in the document.
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"scenario.envs=2\nscenario.seed=5"}),
+                      "--set scenario.envs: the value has a line break");
+  EXPECT_SOME_MESSAGE(parse_errors(kFile, "t.toml", {"scenario.name=a\rb"}), "line break");
+}
+
 TEST(ScenarioOverrides, ErrorsInTheFileKeepTheirFileLineWhenAnotherKeyIsSet) {
   const auto m = parse_errors("[airframe]\nmass_kg = 3.1\narm_length_m = -1\n", "t.toml", {"airframe.mass_kg=2"});
   EXPECT_SOME_MESSAGE(m, "t.toml:3: airframe.arm_length_m:");

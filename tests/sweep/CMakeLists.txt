@@ -1,3 +1,9 @@
 recoil_add_gtest(recoil_sweep_tests SOURCES sweep_test.cpp)
-add_test(NAME ReportCommand.TablesMeanAndStdOverSeedsOfAFixtureSweep
+add_test(NAME ReportCommand.TablesMeanAndStdOverSeedsAndNamesEveryJobLeftOut
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture_sweep.sh $<TARGET_FILE:recoil>)
+if(RECOIL_WITH_TORCH)  # the jobs train
+  add_test(NAME SweepCommand.SigintAndSigtermStopTheJobsResumablyALockRefusesASecondSweepARerunResumes
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_stop_and_resume.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(SweepCommand.SigintAndSigtermStopTheJobsResumablyALockRefusesASecondSweepARerunResumes
+    PROPERTIES TIMEOUT 240)
+endif()

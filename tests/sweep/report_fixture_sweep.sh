@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # `recoil report` on a hand-made sweep folder: two policies × two seeds plus
-# one unfinished job; the table must show mean ± std over the seeds.
+# an unfinished job, a job that never ran and one whose metrics.csv is
+# garbage; the table must show mean ± std over the seeds, and every job of
+# jobs.csv left out must be named.
 set -euo pipefail
 recoil=$1
 dir=$(mktemp -d)
@@ -17,7 +19,21 @@ job Nominal_seed2 1 Nominal 2 0.6 0.7 3 inf
 job IT_seed1 2 IT-Policy 1 0.1 0.2 0 1.5
 job IT_seed2 3 IT-Policy 2 0.3 0.4 0 inf
 mkdir -p "$dir/IT_seed3" && printf 'id = "IT_seed3"\nindex = 4\n[labels]\nscenario = "IT-Policy"\nseed = "3"\n' > "$dir/IT_seed3/job.toml"
-"$recoil" report "$dir" > "$dir/out.txt"
+job Nominal_seed3 5 Nominal 3 0.5 0.5 0 1.0
+printf 'policy,episodes,p_x\nNominal_seed3,8,0.5,garbage\n' > "$dir/Nominal_seed3/eval/metrics.csv"
+# jobs.csv, as `recoil sweep` writes it; IT_seed4 (index 6) never ran (another shard's).
+{ echo 'index,id,train_scenario,seed,overrides,train_overrides'
+  i=0; for id in Nominal_seed1 Nominal_seed2 IT_seed1 IT_seed2 IT_seed3 Nominal_seed3 IT_seed4; do
+    echo "$i,$id,/x/train.toml,1,,train.hidden_sizes=[64, 64]"; i=$((i + 1)); done; } > "$dir/jobs.csv"
+"$recoil" report "$dir" > "$dir/out.txt" 2> "$dir/err.txt"
+grep -q '^4 of 7 jobs; 2 not finished, 1 unreadable left out' "$dir/out.txt"
+grep -q '^recoil report: warning: 4 of 7 jobs; left out: IT_seed3 (not finished), IT_seed4 (not finished), Nominal_seed3 (unreadable: eval/metrics.csv: 3 columns but 4 cells)$' "$dir/err.txt"
+grep -q '4 of 7 jobs (INCOMPLETE)' "$dir/report.md"
+grep -q 'IT_seed4 (not finished)' "$dir/report.md"
+# --require-complete: the same report, and exit 1.
+status=0; "$recoil" report "$dir" --require-complete > /dev/null 2> "$dir/err.txt" || status=$?
+test "$status" -eq 1
+grep -q '^recoil report: error: .*: incomplete: 4 of 7 jobs finished and readable (--require-complete)$' "$dir/err.txt"
 # Nominal: p_x mean 0.7, sample std 0.1414; IT: p_x 0.2 ± 0.1414, p_norm 0.3 ± 0.1414
 grep -q '| Nominal | 2 | 0.700 ± 0.141 |.* | 11 of 16 |$' "$dir/report.md"  # crashed episodes summed over seeds
 grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"
@@ -47,7 +63,8 @@ cell H0_Tt0.1_seed1 0 H0 Tt0.1 1 0.30 200
 cell H0_Tt0.1_seed2 1 H0 Tt0.1 2 0.40 240
 cell H0_Tt0.5_seed1 2 H0 Tt0.5 1 0.20 150
 cell H10_Tt0.1_seed1 3 H10 Tt0.1 1 0.25 300
-"$recoil" report "$grid" > /dev/null
+printf 'index,id,train_scenario,seed,overrides,train_overrides\n0,H0_Tt0.1_seed1,,1,,\n1,H0_Tt0.1_seed2,,2,,\n2,H0_Tt0.5_seed1,,1,,\n3,H10_Tt0.1_seed1,,1,,\n' > "$grid/jobs.csv"
+"$recoil" report "$grid" --require-complete > /dev/null  # every job finished: exit 0
 grep -q '^| H \\ Tt | Tt0.1 | Tt0.5 |$' "$grid/report.md"
 grep -q '^| H0 | 0.350 / 220 | 0.200 / 150 |$' "$grid/report.md"
 grep -q '^| H10 | 0.250 / 300 | – |$' "$grid/report.md"  # a cell without finished jobs

@@ -1,5 +1,6 @@
 // The subcommands of the `recoil` tool. Each returns the process exit code:
-// 0 success, 1 bad input (scenario, plugin), 3 a simulation diverged.
+// 0 success, 1 bad input (scenario, plugin), 3 a simulation diverged,
+// 4 interrupted (SIGINT/SIGTERM) with the work left resumable (kExitInterrupted).
 #pragma once
 
 #include <string>
@@ -54,9 +55,12 @@ struct SweepArgs {
   bool dry_run = false;
 };
 int sweep(const SweepArgs& args);
-int report(const std::string& sweep_dir);
+// require_complete: exit 1 unless every job of DIR/jobs.csv is finished and readable.
+int report(const std::string& sweep_dir, bool require_complete = false);
 
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
+// "recoil <command>: warning: ..." for each of a scenario's warnings.
+void print_warnings(const std::string& command, const std::vector<std::string>& warnings);
 
 }  // namespace recoil::cli

@@ -76,7 +76,13 @@ int eval(const EvalArgs& args) {
     const std::string out_dir = args.out_dir.empty() ? default_out_dir("eval") : args.out_dir;
     std::vector<PolicySpec> specs;
     for (const auto& text : args.policies) specs.push_back(parse_policy_spec(text));
+    std::vector<TrainingCurve> curves;
+    std::vector<TrainLogSpec> logs;
+    for (const auto& text : args.train_logs) logs.push_back(parse_train_log_spec(text));
+    for (const auto& log : logs) curves.push_back({log.name, log.path});
+    check_eval_inputs(specs, logs);  // before the work: a typo must not cost an evaluation
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
+    print_warnings("eval", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
 
     std::vector<PolicyEvaluation> runs;
@@ -126,14 +132,12 @@ int eval(const EvalArgs& args) {
       timeseries.stream() << run.timeseries_csv;
     }
 
-    std::vector<TrainingCurve> curves;
-    for (const auto& text : args.train_logs) {
-      const auto eq = text.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
-      curves.push_back({text.substr(0, eq), text.substr(eq + 1)});
-    }
     std::vector<std::string> plots;
-    if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
+    try {
+      if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
+    } catch (const std::exception& e) {  // a figure is not worth the results
+      std::fprintf(stderr, "recoil eval: warning: no figures: %s\n", e.what());
+    }
 
     OutputFile report(out_dir + "/report.md");
     std::ostream& r = report.stream();
@@ -178,6 +182,13 @@ int eval(const EvalArgs& args) {
     report.commit();
     std::printf("%s\n", table.str().c_str());
     std::printf("results in %s\n", out_dir.c_str());
+    const std::vector<std::string> diverged = diverged_episodes(runs);
+    for (const auto& line : diverged) std::fprintf(stderr, "recoil eval: %s\n", line.c_str());
+    if (!diverged.empty()) {
+      std::fprintf(stderr, "recoil eval: %zu episodes diverged; the results and trajectories are kept for inspection\n",
+                   diverged.size());
+      return 3;
+    }
     return 0;
   } catch (const std::exception& e) {
     print_error("eval", e.what());

@@ -1,7 +1,10 @@
 // recoil — simulate aerial robots under large predictable disturbances.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+
 #include "commands.hpp"
+#include "recoil/core/output_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace recoil::cli;
@@ -50,7 +53,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("file", eval_args.scenario.file, "Scenario TOML file")->required();
   eval_cmd->add_option("--policy", eval_args.policies, "NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so")
       ->required();
-  eval_cmd->add_option("--episodes", eval_args.episodes, "Episodes per policy")->capture_default_str();
+  eval_cmd->add_option("--episodes", eval_args.episodes, "Episodes per policy")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 10000u));
   eval_cmd->add_option("--out", eval_args.out_dir, "Output folder (default runs/eval-<time>)");
   eval_cmd->add_option("--train-log", eval_args.train_logs, "NAME=train_log.csv for the training-curve figure");
   eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures");
@@ -74,11 +79,27 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--dry-run", sweep_args.dry_run, "List the commands of the jobs still to run");
 
   std::string report_dir;
+  bool require_complete = false;
   auto* report_cmd = app.add_subcommand("report", "Tables (mean ± std over seeds) of a finished sweep");
   report_cmd->add_option("dir", report_dir, "Sweep folder")->required();
+  report_cmd->add_flag("--require-complete", require_complete,
+                       "Exit 1 unless every job of DIR/jobs.csv is finished and readable");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A usage error is bad input like any other: one line, exit 1.
+    std::string command;
+    for (const CLI::App* sub : app.get_subcommands()) command = sub->get_name();
+    if (command.empty() && argc > 1) command = argv[1];
+    std::fprintf(stderr, "recoil%s%s: error: %s (see recoil %s--help)\n", command.empty() ? "" : " ", command.c_str(),
+                 e.what(), command.empty() ? "" : (command + " ").c_str());
+    return 1;
+  }
 
+  // Commands without a clean stop of their own: Ctrl-C leaves no *.partial.* file behind.
+  if (*rollout_cmd || *eval_cmd || *run_cmd || *report_cmd) recoil::remove_partial_outputs_on_stop_signals();
   if (*validate_cmd) return validate(validate_args);
   if (*plugins_cmd) return list_plugins(plugin_dirs);
   if (*rollout_cmd) return rollout(rollout_args, rollout_out);
@@ -86,7 +107,7 @@ int main(int argc, char** argv) {
   if (*eval_cmd) return eval(eval_args);
   if (*run_cmd) return run(run_args, run_out);
   if (*sweep_cmd) return sweep(sweep_args);
-  if (*report_cmd) return report(report_dir);
+  if (*report_cmd) return report(report_dir, require_complete);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
 #endif

@@ -26,10 +26,18 @@ void run_gnuplot(const fs::path& script, const std::string& text, const std::vec
   std::ofstream(script) << text;
   const fs::path log = script.parent_path() / "gnuplot.log";
   const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted(log.string());
-  if (std::system(command.c_str()) != 0)
-    throw std::runtime_error("gnuplot failed on " + script.string() + " (see " + log.string() + ")");
+  std::string problem;
+  if (std::system(command.c_str()) != 0) problem = "gnuplot failed on " + script.string() + " (see " + log.string() + ")";
   for (const auto& file : expected)
-    if (!fs::exists(file) || fs::file_size(file) == 0) throw std::runtime_error("plot not written: " + file);
+    if (problem.empty() && (!fs::exists(file) || fs::file_size(file) == 0)) problem = "plot not written: " + file;
+  if (!problem.empty()) {
+    // None of them is left to look like a figure: gnuplot leaves empty or partial files.
+    for (const auto& file : expected) {
+      std::error_code ec;
+      fs::remove(file, ec);
+    }
+    throw std::runtime_error(problem);
+  }
 }
 
 // Marks the warning window (shaded) and the shot (red dashed line) on the next plot.

@@ -23,6 +23,10 @@ void print_error(const std::string& command, const std::string& message) {
   }
 }
 
+void print_warnings(const std::string& command, const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "recoil %s: warning: %s\n", command.c_str(), w.c_str());
+}
+
 namespace {
 
 // Loads the scenario and checks every plugin and its configuration, creating
@@ -66,6 +70,7 @@ std::string range_text(const recoil_config_key& key) {
 int validate(const ScenarioArgs& args) {
   try {
     const Scenario scenario = load_scenario(args.file, args.overrides);
+    print_warnings("validate", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
     check_scenario_plugins(scenario, registry);
     std::printf("%s: ok (scenario '%s', %u environments, disturbance '%s', trigger '%s', controller '%s', policy '%s')\n",
@@ -107,6 +112,7 @@ int list_plugins(const std::vector<std::string>& extra_dirs) {
 int rollout(const ScenarioArgs& args, const std::string& out_dir) {
   try {
     const Scenario scenario = load_scenario(args.file, args.overrides);
+    print_warnings("rollout", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
     const RolloutResult result = run_rollout(scenario, registry, out_dir);
     double mean_return = 0;

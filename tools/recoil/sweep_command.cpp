@@ -3,8 +3,6 @@
 // runs one share; --emit-slurm writes a job-array script whose task i runs
 // shard i/N. `recoil report DIR` collects a finished sweep into tables of
 // mean ± standard deviation over seeds.
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -17,9 +15,11 @@
 
 #include "commands.hpp"
 #include "plots.hpp"
+#include "recoil/core/child_process.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/sweep.hpp"
+#include "recoil/core/sweep_results.hpp"
 
 namespace recoil::cli {
 
@@ -41,29 +41,15 @@ std::string space_separated(const std::vector<std::string>& items) {
   return out;
 }
 
-std::string job_command(const Sweep& sweep, const SweepJob& job, const fs::path& job_dir, const std::string& recoil) {
-  std::ostringstream c;
-  const fs::path train_dir = job_dir / "train";
-  const fs::path log = job_dir / "log.txt";
-  c << shell_quote(recoil) << " train " << shell_quote(job.train_scenario) << " --out " << shell_quote(train_dir.string())
-    << " --seed " << job.seed << " --set scenario.threads=" << sweep.threads_per_job;
-  if (fs::exists(train_dir / "checkpoint.pt")) c << " --resume";
-  for (const auto& o : job.train_overrides) c << " --set " << shell_quote(o);
-  for (const auto& o : job.overrides) c << " --set " << shell_quote(o);
-  c << " >> " << shell_quote(log.string()) << " 2>&1 && " << shell_quote(recoil) << " eval "
-    << shell_quote(sweep.eval_scenario) << " --policy " << shell_quote(job.id + "=" + (train_dir / "policy.pt").string())
-    << " --episodes " << sweep.episodes << " --no-plots --out " << shell_quote((job_dir / "eval").string())
-    << " --set scenario.threads=" << sweep.threads_per_job;
-  for (const auto& o : job.overrides) c << " --set " << shell_quote(o);
-  c << " >> " << shell_quote(log.string()) << " 2>&1";
-  return c.str();
-}
-
-void write_job_record(const fs::path& job_dir, const SweepJob& job) {
-  toml::table labels;
-  for (const auto& [key, label] : job.labels) labels.insert_or_assign(key, label);
-  toml::table record{{"id", job.id}, {"index", static_cast<int64_t>(job.index)}, {"labels", labels}};
-  std::ofstream(job_dir / "job.toml") << record << "\n";
+const char* outcome_text(JobOutcome outcome) {
+  switch (outcome) {
+    case JobOutcome::done: return "done";
+    case JobOutcome::diverged: return "done (some evaluation episodes diverged)";
+    case JobOutcome::failed: return "FAILED";
+    case JobOutcome::interrupted: return "interrupted (resumable)";
+    case JobOutcome::busy: return "skipped";
+  }
+  return "?";
 }
 
 }  // namespace
@@ -109,38 +95,60 @@ int sweep(const SweepArgs& args) {
                 args.parallel ? args.parallel : sweep.parallel, out_dir.c_str());
     std::fflush(stdout);  // before the progress lines on stderr, also when stdout is a file
     if (args.dry_run) {
-      for (const auto& job : todo) std::printf("%s\n", job_command(sweep, job, fs::path(out_dir) / job.id, recoil).c_str());
+      for (const auto& job : todo) {
+        const fs::path job_dir = fs::path(out_dir) / job.id;
+        std::printf("%s\n", job_command_line(job_steps(sweep, job, job_dir.string(), recoil), (job_dir / "log.txt").string()).c_str());
+      }
       return 0;
     }
 
-    std::atomic<size_t> next{0}, finished{0}, failed{0};
+    // Ctrl-C / SIGTERM: the running jobs checkpoint and stop, no new job starts.
+    forward_stop_signals_to_children(
+        "\nrecoil sweep: stopping: the running jobs checkpoint and stop (Ctrl-C again stops them at once); "
+        "run the same command again to resume\n");
+    std::atomic<size_t> next{0}, finished{0};
+    std::map<JobOutcome, size_t> outcomes;
     std::mutex print;
     const auto start = std::chrono::steady_clock::now();
     auto worker = [&] {
-      for (size_t i = next++; i < todo.size(); i = next++) {
+      for (size_t i = next++; i < todo.size() && !stop_requested(); i = next++) {
         const SweepJob& job = todo[i];
-        const fs::path job_dir = fs::path(out_dir) / job.id;
-        fs::create_directories(job_dir);
-        write_job_record(job_dir, job);
-        const int status = std::system(job_command(sweep, job, job_dir, recoil).c_str());
-        if (status == 0) std::ofstream(job_dir / "DONE") << "ok\n";
+        JobResult result;
+        try {
+          result = run_sweep_job(sweep, job, out_dir, recoil);
+        } catch (const std::exception& e) {
+          result = {JobOutcome::failed, e.what()};
+        }
         const size_t done = ++finished;
-        if (status != 0) ++failed;
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::lock_guard lock(print);
-        std::fprintf(stderr, "sweep: %s %s (%zu/%zu, %.0f s, ETA %.0f s)%s\n", job.id.c_str(),
-                     status == 0 ? "done" : "FAILED", done, todo.size(), elapsed,
-                     elapsed / done * (todo.size() - done),
-                     status == 0 ? "" : (" see " + (job_dir / "log.txt").string()).c_str());
+        ++outcomes[result.outcome];
+        const bool see_log = result.outcome == JobOutcome::failed || result.outcome == JobOutcome::diverged;
+        std::fprintf(stderr, "sweep: %s %s (%zu/%zu, %.0f s, ETA %.0f s)%s%s%s\n", job.id.c_str(),
+                     outcome_text(result.outcome), done, todo.size(), elapsed, elapsed / done * (todo.size() - done),
+                     result.detail.empty() ? "" : ": ", result.detail.c_str(),
+                     see_log ? (" see " + (fs::path(out_dir) / job.id / "log.txt").string()).c_str() : "");
       }
     };
     std::vector<std::thread> workers;
     const unsigned parallel = args.parallel ? args.parallel : sweep.parallel;
     for (unsigned p = 0; p < std::min<size_t>(parallel, std::max<size_t>(1, todo.size())); ++p) workers.emplace_back(worker);
     for (auto& w : workers) w.join();
-    if (failed > 0) {
-      std::fprintf(stderr, "recoil sweep: %zu of %zu jobs failed; run the same command again to retry them\n",
-                   failed.load(), todo.size());
+    if (stop_requested() || outcomes[JobOutcome::interrupted] > 0) {
+      std::fprintf(stderr,
+                   "recoil sweep: interrupted: %zu of %zu jobs done, %zu stopped with their checkpoints; run the same "
+                   "command again to resume\n",
+                   outcomes[JobOutcome::done] + outcomes[JobOutcome::diverged], todo.size(),
+                   outcomes[JobOutcome::interrupted]);
+      return kExitInterrupted;
+    }
+    if (outcomes[JobOutcome::failed] > 0 || outcomes[JobOutcome::busy] > 0) {
+      if (outcomes[JobOutcome::failed] > 0)
+        print_error("sweep", std::to_string(outcomes[JobOutcome::failed]) + " of " + std::to_string(todo.size()) +
+                                 " jobs failed; run the same command again to retry them");
+      if (outcomes[JobOutcome::busy] > 0)
+        print_error("sweep", std::to_string(outcomes[JobOutcome::busy]) +
+                                 " jobs are being run by another process (their folders are locked); not run here");
       return 1;
     }
     std::printf("sweep %s: all jobs done; `recoil report %s` for the tables\n", sweep.name.c_str(), out_dir.c_str());
@@ -151,57 +159,40 @@ int sweep(const SweepArgs& args) {
   }
 }
 
-int report(const std::string& sweep_dir) {
+int report(const std::string& sweep_dir, bool require_complete) {
   try {
     struct Row {
       std::vector<std::pair<std::string, std::string>> group;  // labels without the seed
       std::map<std::string, std::vector<double>> metrics;      // per metric, one value per seed
     };
+    const SweepResults results = collect_sweep_results(sweep_dir);
     std::vector<Row> rows;
-    size_t jobs = 0;
-    std::vector<std::string> missing;
-    std::vector<fs::path> dirs;
-    for (const auto& entry : fs::directory_iterator(sweep_dir))
-      if (entry.is_directory() && fs::exists(entry.path() / "job.toml")) dirs.push_back(entry.path());
-    std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
-      return toml::parse_file((a / "job.toml").string())["index"].value_or(0) <
-             toml::parse_file((b / "job.toml").string())["index"].value_or(0);
-    });
+    const size_t jobs = results.finished.size();
     const std::vector<std::string> names = {"p_x", "p_y", "p_z", "p_norm", "effort", "peak_m", "recovery_s",
                                             "pitch_at_shot_deg"};
     // Counted over all seeds, not averaged: a seed whose policy loses the airframe shows here.
     const std::vector<std::string> counts = {"episodes", "crashed"};
-    for (const auto& dir : dirs) {
-      const fs::path metrics_file = dir / "eval" / "metrics.csv";
-      if (!fs::exists(dir / "DONE") || !fs::exists(metrics_file)) {
-        missing.push_back(dir.filename().string());
-        continue;
-      }
-      const toml::table record = toml::parse_file((dir / "job.toml").string());
+    for (const FinishedJob& job : results.finished) {
       std::vector<std::pair<std::string, std::string>> group;
-      if (const toml::table* labels = record["labels"].as_table())
-        for (const auto& [key, value] : *labels)
-          if (key.str() != "seed") group.emplace_back(std::string(key.str()), value.value_or(std::string()));
-      // metrics.csv of a sweep job: a header and one row (its one policy).
-      std::ifstream in(metrics_file);
-      std::string header_line, value_line, cell_text;
-      std::getline(in, header_line);
-      std::getline(in, value_line);
-      std::vector<std::string> columns, values;
-      for (std::stringstream h(header_line); std::getline(h, cell_text, ',');) columns.push_back(cell_text);
-      for (std::stringstream v(value_line); std::getline(v, cell_text, ',');) values.push_back(cell_text);
+      for (const auto& [key, label] : job.labels)
+        if (key != "seed") group.emplace_back(key, label);
       auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.group == group; });
       if (it == rows.end()) {
         rows.push_back({group, {}});
         it = rows.end() - 1;
       }
-      for (size_t c = 0; c < columns.size() && c < values.size(); ++c)
-        if (std::find(names.begin(), names.end(), columns[c]) != names.end() ||
-            std::find(counts.begin(), counts.end(), columns[c]) != counts.end())
-          it->metrics[columns[c]].push_back(std::stod(values[c]));
-      ++jobs;
+      for (const auto& [column, value] : job.metrics)
+        if (std::find(names.begin(), names.end(), column) != names.end() ||
+            std::find(counts.begin(), counts.end(), column) != counts.end())
+          it->metrics[column].push_back(value);
     }
-    if (rows.empty()) throw std::runtime_error(sweep_dir + ": no finished job (a job folder with DONE and eval/metrics.csv)");
+    // Every job of jobs.csv is accounted for: the ones left out are named.
+    std::string left_out;
+    for (const auto& id : results.missing) left_out += (left_out.empty() ? "" : ", ") + id + " (not finished)";
+    for (const auto& [id, why] : results.unreadable) left_out += (left_out.empty() ? "" : ", ") + id + " (unreadable: " + why + ")";
+    const std::string coverage = std::to_string(jobs) + " of " + std::to_string(results.jobs) + " jobs";
+    if (!left_out.empty()) std::fprintf(stderr, "recoil report: warning: %s; left out: %s\n", coverage.c_str(), left_out.c_str());
+    if (rows.empty()) throw std::runtime_error(sweep_dir + ": no finished job of " + std::to_string(results.jobs) + " (a job folder with DONE and eval/metrics.csv)");
 
     OutputFile summary(sweep_dir + "/summary.csv");
     OutputFile report(sweep_dir + "/report.md");
@@ -285,14 +276,11 @@ int report(const std::string& sweep_dir) {
       }
     }
     report.stream() << "# Sweep " << fs::path(sweep_dir).filename().string() << "\n\n`recoil report " << sweep_dir
-                    << "`: " << jobs << " finished jobs; mean ± standard deviation over training seeds of the "
+                    << "`: " << coverage << (results.complete() ? "" : " (INCOMPLETE)")
+                    << "; mean ± standard deviation over training seeds of the "
                     << "per-policy means over evaluation episodes.\n\n"
                     << table.str() << "\n";
-    if (!missing.empty()) {
-      report.stream() << "Not finished (left out): ";
-      for (size_t i = 0; i < missing.size(); ++i) report.stream() << (i ? ", " : "") << missing[i];
-      report.stream() << "\n";
-    }
+    if (!left_out.empty()) report.stream() << "Left out of the tables: " << left_out << "\n";
     // The figure: ‖p‖ against the last axis, a line per value of the first.
     std::string figure;
     if (group_keys.size() == 1 || group_keys.size() == 2) {
@@ -321,8 +309,13 @@ int report(const std::string& sweep_dir) {
     }
     summary.commit();
     report.commit();
-    std::printf("%s\n%zu jobs; %zu unfinished left out -> %s/report.md%s%s\n", table.str().c_str(), jobs, missing.size(),
-                sweep_dir.c_str(), figure.empty() ? "" : ", ", figure.c_str());
+    std::printf("%s\n%s; %zu not finished, %zu unreadable left out -> %s/report.md%s%s\n", table.str().c_str(),
+                coverage.c_str(), results.missing.size(), results.unreadable.size(), sweep_dir.c_str(),
+                figure.empty() ? "" : ", ", figure.c_str());
+    if (require_complete && !results.complete()) {
+      print_error("report", sweep_dir + ": incomplete: " + coverage + " finished and readable (--require-complete)");
+      return 1;
+    }
     return 0;
   } catch (const std::exception& e) {
     print_error("report", e.what());

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
@@ -43,6 +44,7 @@ int train(const TrainArgs& args) {
     std::vector<std::string> overrides = args.scenario.overrides;
     if (!args.seed.empty()) overrides.push_back("scenario.seed=" + std::to_string(args.seed.front()));
     const Scenario scenario = load_scenario(args.scenario.file, overrides);
+    print_warnings("train", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
 
     install_stop_handlers();
@@ -54,9 +56,11 @@ int train(const TrainArgs& args) {
 
     if (summary.stopped) {
       std::fprintf(stderr,
-                   "recoil train: stopped after epoch %u; checkpoint in %s/checkpoint.pt\n"
+                   "recoil train: interrupted after epoch %u: not finished (no policy.pt); checkpoint in "
+                   "%s/checkpoint.pt\n"
                    "  continue with: recoil train %s --out %s --resume (and the same --seed/--set)\n",
                    summary.epochs_completed, args.out_dir.c_str(), args.scenario.file.c_str(), args.out_dir.c_str());
+      return kExitInterrupted;
     } else if (!summary.epochs.empty()) {
       const learning::EpochReport& last = summary.epochs.back();
       std::printf("%s: %u epochs, %llu samples in %.0f s, mean return %.2f -> %s/policy.pt\n",

@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "recoil/core/atomic_write.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 
 #include <torch/serialize/input-archive.h>
@@ -209,9 +210,18 @@ void save_checkpoint(const std::string& path, const CheckpointState& s) {
     outer.write("payload_fnv1a64", c10::IValue(static_cast<int64_t>(hash.value())));
     outer.write("payload", torch::from_blob(const_cast<char*>(payload.data()), {static_cast<int64_t>(payload.size())},
                                             torch::kUInt8));
-    const std::string temporary = path + ".partial";
-    outer.save_to(temporary);
-    std::filesystem::rename(temporary, path);
+    // Serialised in memory, then written by hand: libtorch's file writer
+    // throws again from its destructor when a write fails (a full disk),
+    // which terminates the process.
+    std::ostringstream file_bytes;
+    outer.save_to(file_bytes);
+    try {
+      write_file_atomically(path, file_bytes.view());
+    } catch (const std::runtime_error& e) {
+      throw CheckpointError(std::string(e.what()) + " (the previous checkpoint, if any, is kept)");
+    }
+  } catch (const CheckpointError&) {
+    throw;
   } catch (const std::exception& e) {
     throw CheckpointError(path + ": cannot write the checkpoint: " + e.what());
   }

@@ -7,6 +7,7 @@
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
 
+#include "recoil/core/atomic_write.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 #include "recoil/plugin_abi.h"
 
@@ -101,9 +102,16 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
     actor->save(actor_archive);
     archive.write("actor", actor_archive);
     archive.write("checksum", c10::IValue(content_fingerprint(d, actor, observation_mean, observation_variance)));
-    const std::string temporary = path + ".partial";
-    archive.save_to(temporary);
-    std::filesystem::rename(temporary, path);
+    // In memory first: libtorch's file writer terminates the process when a write fails (see checkpoint.cpp).
+    std::ostringstream file_bytes;
+    archive.save_to(file_bytes);
+    try {
+      write_file_atomically(path, file_bytes.view());
+    } catch (const std::runtime_error& e) {
+      throw PolicyFileError(e.what());
+    }
+  } catch (const PolicyFileError&) {
+    throw;
   } catch (const std::exception& e) {
     throw PolicyFileError(path + ": cannot write the policy file: " + e.what());
   }

@@ -145,11 +145,18 @@ class Trainer {
     }
     write_scenario();
     summary.first_epoch = progress_.epoch;
+    if (progress_.epoch < config_.epochs) {
+      // More epochs to go: a policy.pt from an earlier, shorter run is no longer this folder's result.
+      std::error_code ec;
+      fs::remove(options_.out_dir + "/policy.pt", ec);
+    }
 
     if (progress_.epoch >= config_.epochs) {
       if (options_.progress)
         std::fprintf(stderr, "recoil train: %s already holds %u of %u epochs; nothing to do\n", checkpoint_path.c_str(),
                      progress_.epoch, config_.epochs);
+      // Stopped earlier past this run's train.epochs: the checkpoint is the result.
+      if (!fs::exists(options_.out_dir + "/policy.pt")) write_policy(true);
       summary.epochs_completed = progress_.epoch;
       return summary;
     }
@@ -173,7 +180,7 @@ class Trainer {
       const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
                         (options_.stop_after_epoch != 0 && progress_.epoch >= options_.stop_after_epoch);
       const bool last = progress_.epoch >= config_.epochs;
-      if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint();
+      if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint(last);
       if (stop && !last) {
         summary.stopped = true;
         break;
@@ -480,9 +487,14 @@ class Trainer {
     file.commit();
   }
 
-  void write_checkpoint() {
+  // `finished`: train.epochs are done, the policy goes to policy.pt.
+  void write_checkpoint(bool finished) {
     progress_.env_fingerprint = environment_fingerprint();
     save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+    write_policy(finished);
+  }
+
+  void write_policy(bool finished) {
     PolicyDescription d;
     d.observation_size = observation_size_;
     d.history_steps = scenario_.observation.history_steps;
@@ -498,8 +510,13 @@ class Trainer {
     d.trained_on = "scenario '" + scenario_.name + "' (" + scenario_.file + "), disturbance '" +
                    scenario_.disturbance.name_or_path + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
                    std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
-    save_policy_file(options_.out_dir + "/policy.pt", d, networks_->actor, observation_stats_.mean(),
-                     observation_stats_.variance());
+    const std::string unfinished = options_.out_dir + "/policy_unfinished.pt";
+    save_policy_file(finished ? options_.out_dir + "/policy.pt" : unfinished, d, networks_->actor,
+                     observation_stats_.mean(), observation_stats_.variance());
+    if (finished) {
+      std::error_code ec;
+      fs::remove(unfinished, ec);
+    }
   }
 
   // Keeps the header and the rows of epochs <= `epoch` (rows past the
@@ -531,6 +548,7 @@ class Trainer {
         << csv_number(r.learning_rate) << ',' << csv_number(r.sim_s) << ',' << csv_number(r.inference_s) << ','
         << csv_number(r.update_s) << '\n';
     log.flush();
+    if (!log) throw TrainError(options_.out_dir + "/train_log.csv: write failed (is the disk full?)");
   }
 
   void print_progress(const EpochReport& r, double epoch_s, double run_s, size_t run_epochs) const {

@@ -9,7 +9,9 @@
 //   p_norm     = |(p_x, p_y, p_z)|
 //   effort     = Σ_k |u(k)|, u the normalised action in [−1, 1]³
 //   peak_m     = max_k |e_p(k)| after the shot
-//   recovery_s = time from the shot until |e_p| is back within the band for good
+//   recovery_s = time from the shot until |e_p| is back within the band for good;
+//                +inf (never settled) for an episode that lost the airframe,
+//                whether before or after the shot; 0 if no shot landed in it
 //   pitch_at_shot_deg = pitch just before the shot lands (positive: nose down,
 //                thrust tilted towards +x, against the recoil along −x)
 #pragma once
@@ -33,7 +35,10 @@ struct EpisodeTrace {
   std::vector<double> trigger;                    // o_t the policy saw at each step
   double fire_time_s = 0, shot_time_s = 0;        // +inf: no shot
   double impulse_body_x_n_s = 0;                  // Σ fd_x dt: the shot as delivered
-  bool crashed = false;                           // ended beyond e_m before the time limit
+  bool crashed = false;                           // ended beyond e_m (or diverged) before the time limit
+  bool diverged = false;                          // the integration ran away (rollout's exit code 3)
+  double end_time_s = 0;                          // when the episode ended
+  std::string end_detail;                         // for diverged: what ran away
 };
 
 struct EpisodeMetrics {
@@ -44,6 +49,7 @@ struct EpisodeMetrics {
   double pitch_at_shot_deg = 0;
   uint32_t steps = 0;
   bool crashed = false;
+  bool diverged = false;
 };
 
 EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double recovery_band_m = 0.1);
@@ -65,6 +71,18 @@ struct PolicySpec {
 // (a policy plugin by name, with config keys) or "NAME=path/policy_x.so".
 PolicySpec parse_policy_spec(const std::string& text);
 
+// A training curve for the figure: "NAME=path/train_log.csv".
+struct TrainLogSpec {
+  std::string name, path;
+};
+TrainLogSpec parse_train_log_spec(const std::string& text);
+
+// What `recoil eval` checks before any work, so that a bad argument cannot
+// cost an evaluation: policy names are unique, each train log names one of
+// the policies and is a readable train_log.csv (columns samples and
+// mean_return, at least one row of numbers). Throws std::invalid_argument.
+void check_eval_inputs(const std::vector<PolicySpec>& policies, const std::vector<TrainLogSpec>& train_logs);
+
 struct PolicyEvaluation {
   std::string name;
   std::vector<EpisodeMetrics> episodes;
@@ -74,6 +92,10 @@ struct PolicyEvaluation {
 
 // Flies `episodes` episodes of `scenario` with the policy. The scenario's
 // episode count, environment count and thread count are set here.
+// One line per diverged episode ("policy 'X': episode 3 diverged at t = 2.41 s (...)");
+// `recoil eval` prints them and exits 3, as `recoil rollout` does.
+std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& runs);
+
 PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
                                  const PolicySpec& policy, uint32_t episodes, PluginRegistry* registry = nullptr);
 

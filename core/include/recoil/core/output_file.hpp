@@ -1,7 +1,10 @@
-// A result file written beside its final name and renamed into place only
-// when complete, so a failed run never leaves a file that looks like a result.
+// A result file written beside its final name (PATH.partial.<pid>) and renamed
+// into place only when complete, so a failed run never leaves a file that
+// looks like a result. Opening one removes the PATH.partial.* files of
+// writers that were killed.
 #pragma once
 
+#include <cstdint>
 #include <fstream>
 #include <string>
 
@@ -22,6 +25,15 @@ class OutputFile {
   std::ofstream stream_;
   bool committed_ = false;
 };
+
+// SIGINT/SIGTERM handlers that remove the temporary files of every OutputFile
+// still open, then end the process by the same signal (for commands without a
+// clean stop of their own: rollout, eval).
+void remove_partial_outputs_on_stop_signals();
+
+// Free bytes for an unprivileged writer on the filesystem holding `path`
+// (or its nearest existing parent); max() if unknown.
+uint64_t free_bytes_at(const std::string& path);
 
 // Shortest text that reads back as the same double (std::to_chars).
 void append_number(std::string& out, double value);

@@ -23,8 +23,18 @@ struct RolloutResult {
   std::vector<EpisodeSummary> diverged;    // those that ran away
 };
 
+// A generous size of one timeseries.csv row (28 numbers in shortest
+// round-trip form): the measured average on the shipped scenarios is below it.
+inline constexpr uint64_t kTimeseriesBytesPerRow = 400;
+
+// Throws std::runtime_error if the rollout's timeseries (at most envs ×
+// episodes × episode_steps rows of kTimeseriesBytesPerRow) would not fit in
+// the free space where out_dir is.
+void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir);
+
 // Writes out_dir/timeseries.csv and out_dir/scenario.toml (the resolved
-// configuration). `progress` prints a line to stderr every few seconds.
+// configuration), after check_rollout_output_fits(). `progress` prints a
+// line to stderr every few seconds.
 RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, const std::string& out_dir,
                           bool progress = true);
 

@@ -86,6 +86,8 @@ struct Scenario {
 
   toml::table document;  // the file after --set, for sections other commands own ([train], [eval], ...)
   toml::table resolved;  // every value, defaults included: written beside results
+  // Accepted, but probably not what was meant ("file:line: key: ..."); commands print them.
+  std::vector<std::string> warnings;
 
   uint32_t observation_size() const { return 19u * (observation.history_steps + 1u); }
 };

@@ -59,4 +59,33 @@ std::pair<uint32_t, uint32_t> parse_shard(const std::string& text);
 // A job is done when its folder holds DONE (written last, after its evaluation).
 bool job_done(const std::string& sweep_dir, const SweepJob& job);
 
+// The commands of a job, in order: `recoil train` (with --resume when its
+// folder holds a checkpoint), then `recoil eval` of the trained policy.
+struct JobStep {
+  std::string name;               // "train", "eval"
+  std::vector<std::string> argv;  // argv[0]: the recoil binary
+};
+std::vector<JobStep> job_steps(const Sweep& sweep, const SweepJob& job, const std::string& job_dir,
+                               const std::string& recoil);
+// The steps as one shell command line (for --dry-run and the job's log).
+std::string job_command_line(const std::vector<JobStep>& steps, const std::string& log);
+
+enum class JobOutcome {
+  done,         // trained and evaluated: DONE written
+  diverged,     // done, but some evaluation episodes diverged (eval exit 3)
+  failed,       // a step failed: see the job's log.txt
+  interrupted,  // stopped by SIGINT/SIGTERM; resumable, not failed
+  busy,         // another process holds the job folder's lock
+};
+struct JobResult {
+  JobOutcome outcome = JobOutcome::failed;
+  std::string detail;  // which step, its exit code; the lock holder's pid
+};
+
+// Runs one job in DIR/<job id>: takes the folder's lock, writes job.toml,
+// runs the steps as child processes (output appended to log.txt) and writes
+// DONE last. Call forward_stop_signals_to_children() first.
+JobResult run_sweep_job(const Sweep& sweep, const SweepJob& job, const std::string& sweep_dir,
+                        const std::string& recoil);
+
 }  // namespace recoil

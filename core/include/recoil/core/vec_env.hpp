@@ -23,6 +23,9 @@
 
 namespace recoil {
 
+// The largest |o_t| a trigger plugin may return (its values enter the observation).
+inline constexpr double kMaxTrigger = 1e6;
+
 enum class EpisodeEnd : uint8_t { running = 0, time_limit = 1, crashed = 2, diverged = 3 };
 const char* episode_end_name(EpisodeEnd end);
 
@@ -90,6 +93,7 @@ class VecEnv {
   void reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs);
   void write_observation(uint32_t env, bool fill_history);
   void sample_initial_state(uint32_t env, RigidBodyState& state);
+  void check_trigger(uint32_t first, uint32_t count) const;
 
   Scenario scenario_;
   uint32_t num_envs_;

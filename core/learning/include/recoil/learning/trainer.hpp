@@ -5,7 +5,9 @@
 // Files written into out_dir:
 //   train_log.csv   one row per epoch (kTrainLogColumns)
 //   checkpoint.pt   every checkpoint_every epochs, at the end and when stopped
-//   policy.pt       with every checkpoint: what the `mlp` plugin flies
+//   policy.pt       only once train.epochs are done: what the `mlp` plugin flies
+//   policy_unfinished.pt  with every checkpoint before that (removed at the end),
+//                   so an interrupted training never looks finished
 //   scenario.toml   the resolved scenario, [train] included
 #pragma once
 

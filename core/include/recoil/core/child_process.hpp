@@ -1,0 +1,59 @@
+// Running the steps of a sweep job as child processes that a Ctrl-C or a
+// SIGTERM stops cleanly, and a lock per job folder.
+//
+// Each child runs in its own process group, so a signal reaches the whole
+// command (not just the sweep), and it receives SIGTERM if the sweep dies
+// (PR_SET_PDEATHSIG), so no training is left orphaned. The sweep forwards
+// SIGINT/SIGTERM to every running child and stops starting new ones.
+#pragma once
+
+#include <sys/types.h>
+
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace recoil {
+
+// The exit code of a command stopped by SIGINT/SIGTERM that left its work
+// resumable (a training with its checkpoint, a sweep with its job folders).
+inline constexpr int kExitInterrupted = 4;
+
+// An exclusive lock on DIR/lock (flock), held while this object lives and by
+// the child processes started with it. The file holds the holder's pid.
+class FolderLock {
+ public:
+  // The lock, or nullopt if another process holds it (its pid in *holder).
+  static std::optional<FolderLock> try_acquire(const std::string& dir, pid_t* holder = nullptr);
+  FolderLock(FolderLock&& other) noexcept;
+  FolderLock& operator=(FolderLock&&) = delete;
+  ~FolderLock();
+  int fd() const { return fd_; }
+
+ private:
+  explicit FolderLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
+struct ChildResult {
+  int exit_code = -1;  // when it exited
+  int signal = 0;      // when a signal ended it
+  bool ok() const { return signal == 0 && exit_code == 0; }
+  std::string describe() const;  // "exit 1", "killed by SIGKILL"
+};
+
+// Installs SIGINT/SIGTERM handlers that set stop_requested(), write `message`
+// (a static string) to stderr and forward the signal to every running child's
+// process group. A second signal is forwarded too: the children then stop at
+// once instead of at their next checkpoint.
+void forward_stop_signals_to_children(const char* message);
+bool stop_requested();
+
+// Runs argv[0] with argv in its own process group, stdin from /dev/null and
+// stdout and stderr appended to `log_path`; `inherit_fd` (if >= 0, e.g. a
+// FolderLock) stays open in the child. Waits for it. Throws std::runtime_error
+// if it cannot be started.
+ChildResult run_child(const std::vector<std::string>& argv, const std::string& log_path, int inherit_fd = -1);
+
+}  // namespace recoil
