@@ -12,6 +12,7 @@ endif()
 option(RECOIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RECOIL_BUILD_TESTS "Build the test suite" ON)
 option(RECOIL_WITH_TORCH "Build the libtorch parts (trainer, mlp policy)" ON)
+option(RECOIL_FUZZ "Build only the libFuzzer targets of tests/fuzz (clang, ASan + UBSan)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(RECOIL_SANITIZE)
@@ -32,6 +33,11 @@ find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+
+if(RECOIL_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 include(cmake/RecoilPlugin.cmake)
 

@@ -5,6 +5,7 @@
 #   integration/  rollout determinism and the `recoil` command end to end
 #   fixtures/     test-only plugins (built into their own folder) and scenarios
 #   plugins/      the first-party plugins' own tests
+#   fuzz/         libFuzzer targets (a clang sub-build) and their kept crashing inputs
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -36,3 +37,5 @@ if(RECOIL_WITH_TORCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.
 endif()
 # The SDK from a plugin author's side: install, build outside the tree, load.
 add_subdirectory(sdk)
+# libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
+include(fuzz/ci.cmake)

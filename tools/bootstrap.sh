@@ -11,6 +11,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev libgtest-dev
   libtorch-dev libopenblas0-openmp
   gnuplot-nox
+  clang libclang-rt-14-dev        # the fuzz tests (tests/fuzz)
+  slurm-wlm munge                 # the Slurm test (tools/slurm-test.sh)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # A running sweep stops cleanly: SIGINT or SIGTERM stops the sweep and the
 # training it runs (no orphan keeps training), the interrupted job is left
-# resumable (not FAILED, not DONE, no policy.pt), the sweep exits 4, a second
-# sweep on a job another one is running refuses it, and a rerun resumes.
+# resumable (not FAILED, not DONE, no policy.pt), the sweep exits 4 without
+# starting the next job, a second sweep on a job another one is running
+# refuses it, and a rerun resumes the job and finishes it.
 set -euo pipefail
 recoil=$1 source_dir=$2
 dir=$(mktemp -d)
@@ -82,13 +83,13 @@ test "$status" -eq 4 || fail "first sweep exit $status"
 no_training_left
 echo "lock: a second sweep refuses the running job"
 
-# The rerun resumes the interrupted job and finishes both.
+# The rerun (of seed1's share) resumes the interrupted job and finishes it.
 stopped_at=$(tail -1 "$job/train/train_log.csv" | cut -d, -f1)
 sweep_file finite $((stopped_at + 2))
-"$recoil" sweep "$dir/finite.toml" --out "$dir/out" > "$dir/c.out" 2> "$dir/c.err" || fail "rerun: $(cat "$dir/c.err")"
+"$recoil" sweep "$dir/finite.toml" --out "$dir/out" --shard 0/2 > "$dir/c.out" 2> "$dir/c.err" || fail "rerun: $(cat "$dir/c.err")"
 grep -q -- "train .* --resume" "$job/log.txt" || fail "the rerun did not resume seed1"
-test -e "$job/DONE" && test -e "$dir/out/seed2/DONE" || fail "rerun did not finish both jobs"
+test -e "$job/DONE" && test -s "$job/eval/metrics.csv" || fail "the rerun did not finish seed1"
 test "$(tail -1 "$job/train/train_log.csv" | cut -d, -f1)" -eq $((stopped_at + 2)) || fail "seed1 did not resume"
 test "$(head -2 "$job/train/train_log.csv" | tail -1 | cut -d, -f1)" -eq 1 || fail "seed1's log lost its first epochs"
-echo "rerun: resumed at epoch $stopped_at, both jobs done"
+echo "rerun: resumed at epoch $stopped_at, done"
 echo "sweep stop and resume: ok"

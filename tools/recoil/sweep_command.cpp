@@ -61,12 +61,14 @@ int sweep(const SweepArgs& args) {
     const std::string out_dir = args.out_dir.empty() ? "runs/" + sweep.name : args.out_dir;
     fs::create_directories(out_dir);
     {
-      std::ofstream list(fs::path(out_dir) / "jobs.csv");
-      list << "index,id,train_scenario,seed,overrides,train_overrides\n";
+      // Renamed into place: the tasks of a job array write it at the same time.
+      OutputFile list((fs::path(out_dir) / "jobs.csv").string());
+      list.stream() << "index,id,train_scenario,seed,overrides,train_overrides\n";
       for (const auto& job : all_jobs) {
-        list << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ','
-             << space_separated(job.overrides) << ',' << space_separated(job.train_overrides) << '\n';
+        list.stream() << job.index << ',' << job.id << ',' << job.train_scenario << ',' << job.seed << ','
+                      << space_separated(job.overrides) << ',' << space_separated(job.train_overrides) << '\n';
       }
+      list.commit();
     }
     const std::string recoil = self_executable();
     if (args.emit_slurm) {

@@ -1,5 +1,8 @@
 #include "recoil/learning/checkpoint.hpp"
 
+// C++17-clean on purpose (as policy_file.cpp): the fuzz build compiles the
+// file readers with clang 14, whose C++20 mode cannot read libtorch's headers.
+
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -7,6 +10,7 @@
 
 #include "recoil/core/atomic_write.hpp"
 #include "recoil/learning/fnv_hash.hpp"
+#include "recoil/learning/tensor_bounds.hpp"
 
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
@@ -30,7 +34,7 @@ void flatten(const toml::table& table, const std::string& prefix, std::vector<st
 
 bool ignored_in_identity(const std::string& key) {
   return key == "train.epochs" || key == "train.checkpoint_every" || key == "scenario.episodes" ||
-         key == "policy" || key.starts_with("policy.");
+         key == "policy" || key.rfind("policy.", 0) == 0;
 }
 
 std::string key_of(const std::string& line) { return line.substr(0, line.find(" = ")); }
@@ -40,7 +44,7 @@ bool is_thread_count(const std::string& key) { return key == "scenario.threads" 
 torch::Tensor doubles(const std::vector<double>& values) { return torch::tensor(values, torch::kFloat64); }
 
 std::vector<double> to_doubles(const torch::Tensor& tensor, const std::string& path, const std::string& key) {
-  if (tensor.scalar_type() != torch::kFloat64 || tensor.dim() != 1)
+  if (tensor.scalar_type() != torch::kFloat64 || tensor.dim() != 1 || !storage_covers(tensor))
     throw CheckpointError(path + ": entry '" + key + "' is not a vector of float64");
   const torch::Tensor t = tensor.contiguous();
   return std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel());
@@ -112,7 +116,7 @@ void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchi
   module.load(archive);
   const auto loaded = module.parameters();
   for (size_t i = 0; i < loaded.size(); ++i)
-    if (loaded[i].sizes().vec() != expected[i])
+    if (loaded[i].sizes().vec() != expected[i] || !storage_covers(loaded[i]))
       throw CheckpointError(path + ": the saved network has other layer sizes than the scenario's");
 }
 
@@ -133,9 +137,10 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
     if (version != kCheckpointFormatVersion)
       throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this build reads " +
                             std::to_string(kCheckpointFormatVersion));
-    const torch::Tensor payload = o.tensor("payload").contiguous();
-    if (payload.scalar_type() != torch::kUInt8 || payload.dim() != 1)
+    const torch::Tensor stored = o.tensor("payload");
+    if (stored.scalar_type() != torch::kUInt8 || stored.dim() != 1 || !storage_covers(stored))
       throw CheckpointError(path + ": entry 'payload' is not a byte vector");
+    const torch::Tensor payload = stored.contiguous();
     Fnv1a64 hash;
     hash.add_bytes(payload.data_ptr(), static_cast<size_t>(payload.numel()));
     if (static_cast<int64_t>(hash.value()) != o.integer("payload_fnv1a64"))
@@ -162,7 +167,9 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
 std::vector<std::string> training_identity(const toml::table& resolved_scenario) {
   std::vector<std::string> lines;
   flatten(resolved_scenario, "", lines);
-  std::erase_if(lines, [](const std::string& line) { return ignored_in_identity(key_of(line)); });
+  lines.erase(std::remove_if(lines.begin(), lines.end(),
+                             [](const std::string& line) { return ignored_in_identity(key_of(line)); }),
+              lines.end());
   std::sort(lines.begin(), lines.end());
   return lines;
 }
@@ -216,7 +223,7 @@ void save_checkpoint(const std::string& path, const CheckpointState& s) {
     std::ostringstream file_bytes;
     outer.save_to(file_bytes);
     try {
-      write_file_atomically(path, file_bytes.view());
+      write_file_atomically(path, file_bytes.str());
     } catch (const std::runtime_error& e) {
       throw CheckpointError(std::string(e.what()) + " (the previous checkpoint, if any, is kept)");
     }
@@ -271,7 +278,7 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     p.env_fingerprint = static_cast<uint64_t>(r.integer("env_fingerprint"));
     {
       const torch::Tensor actions = r.tensor("actions_since_reseed");
-      if (actions.scalar_type() != torch::kFloat32 || actions.dim() != 1)
+      if (actions.scalar_type() != torch::kFloat32 || actions.dim() != 1 || !storage_covers(actions))
         throw CheckpointError(path + ": entry 'actions_since_reseed' is not a float vector");
       const torch::Tensor a = actions.contiguous();
       p.actions_since_reseed.assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
@@ -285,7 +292,9 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     s.optimizer->load(optimizer);
     read_normalizer(r.sub("observation_stats"), path, "observation_stats", *s.observation_stats);
     read_normalizer(r.sub("value_stats"), path, "value_stats", *s.value_stats);
-    s.generator.set_state(r.tensor("generator"));
+    const torch::Tensor generator_state = r.tensor("generator");
+    if (!storage_covers(generator_state)) throw CheckpointError(path + ": entry 'generator' holds less data than its shape says");
+    s.generator.set_state(generator_state);
     *s.progress = std::move(p);
   } catch (const CheckpointError&) {
     throw;
@@ -295,6 +304,25 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     throw CheckpointError(path + ": not a valid checkpoint: " + what);
   }
   return warnings;
+}
+
+std::vector<std::string> checkpoint_identity(const std::string& path) {
+  torch::serialize::InputArchive archive = open_checkpoint_payload(path);
+  try {
+    const c10::IValue identity = Reader(archive, path).value("identity");
+    if (!identity.isList()) throw CheckpointError(path + ": entry 'identity' is not a list");
+    std::vector<std::string> lines;
+    for (const auto& item : identity.toListRef()) {
+      if (!item.isString()) throw CheckpointError(path + ": entry 'identity' is not a list of strings");
+      lines.push_back(item.toStringRef());
+    }
+    return lines;
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    throw CheckpointError(path + ": not a valid checkpoint: " + what.substr(0, what.find('\n')));
+  }
 }
 
 }  // namespace recoil::learning

@@ -1,5 +1,7 @@
 #include "recoil/learning/policy_file.hpp"
 
+// C++17-clean on purpose: the fuzz build compiles it with clang 14 (see checkpoint.cpp).
+
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -9,6 +11,7 @@
 
 #include "recoil/core/atomic_write.hpp"
 #include "recoil/learning/fnv_hash.hpp"
+#include "recoil/learning/tensor_bounds.hpp"
 #include "recoil/plugin_abi.h"
 
 namespace recoil::learning {
@@ -19,7 +22,8 @@ torch::Tensor to_tensor(const std::vector<double>& values) {
   return torch::tensor(values, torch::kFloat64);
 }
 
-std::vector<double> to_vector(const torch::Tensor& tensor) {
+std::vector<double> to_vector(const torch::Tensor& tensor, const std::string& path, const std::string& key) {
+  if (!storage_covers(tensor)) throw PolicyFileError(path + ": entry '" + key + "' holds less data than its shape says");
   const torch::Tensor t = tensor.to(torch::kFloat64).contiguous();
   return std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel());
 }
@@ -106,7 +110,7 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
     std::ostringstream file_bytes;
     archive.save_to(file_bytes);
     try {
-      write_file_atomically(path, file_bytes.view());
+      write_file_atomically(path, file_bytes.str());
     } catch (const std::runtime_error& e) {
       throw PolicyFileError(e.what());
     }
@@ -159,15 +163,31 @@ PolicyFile load_policy_file(const std::string& path) {
     if (d.action_size != RECOIL_ACTION_SIZE)
       throw PolicyFileError(path + ": policy has " + std::to_string(d.action_size) + " actions, recoil uses " +
                             std::to_string(RECOIL_ACTION_SIZE));
+    // Bounds before any size is used: a header must not make the reader allocate
+    // whatever it claims (found by tests/fuzz). The scenario allows H <= 1000.
+    if (d.history_steps < 0 || d.history_steps > 1000)
+      throw PolicyFileError(path + ": history_steps " + std::to_string(d.history_steps) + " is not in [0, 1000]");
     if (d.observation_size != static_cast<int64_t>(RECOIL_OBS_FRAME_SIZE) * (d.history_steps + 1))
       throw PolicyFileError(path + ": observation size " + std::to_string(d.observation_size) +
                             " does not match history_steps " + std::to_string(d.history_steps));
+    int64_t parameters = 0, inputs = d.observation_size;
+    for (int64_t width : d.hidden_sizes) {
+      if (width < 1 || width > kMaxPolicyLayerWidth)
+        throw PolicyFileError(path + ": hidden layer width " + std::to_string(width) + " is not in [1, " +
+                              std::to_string(kMaxPolicyLayerWidth) + "]");
+      parameters += (inputs + 1) * width;
+      inputs = width;
+    }
+    if (d.hidden_sizes.size() > 64 || parameters > kMaxPolicyParameters)
+      throw PolicyFileError(path + ": a network of " + std::to_string(d.hidden_sizes.size()) + " hidden layers and " +
+                            std::to_string(parameters) + " parameters is beyond what this reader accepts (" +
+                            std::to_string(kMaxPolicyParameters) + ")");
 
     torch::Tensor mean, variance;
     if (!archive.try_read("observation_mean", mean) || !archive.try_read("observation_variance", variance))
       throw PolicyFileError(path + ": the observation statistics are missing");
-    policy.observation_mean = to_vector(mean);
-    policy.observation_variance = to_vector(variance);
+    policy.observation_mean = to_vector(mean, path, "observation_mean");
+    policy.observation_variance = to_vector(variance, path, "observation_variance");
     if (static_cast<int64_t>(policy.observation_mean.size()) != d.observation_size ||
         static_cast<int64_t>(policy.observation_variance.size()) != d.observation_size)
       throw PolicyFileError(path + ": observation statistics do not match the observation size");
@@ -181,7 +201,8 @@ PolicyFile load_policy_file(const std::string& path) {
     // InputArchive::read reshapes silently; the shapes must be what the header says.
     const auto loaded = policy.actor->parameters();
     for (size_t i = 0; i < loaded.size(); ++i)
-      if (loaded[i].sizes().vec() != expected_shapes[i] || loaded[i].scalar_type() != torch::kFloat32)
+      if (loaded[i].sizes().vec() != expected_shapes[i] || loaded[i].scalar_type() != torch::kFloat32 ||
+          !storage_covers(loaded[i]))
         throw PolicyFileError(path + ": actor weights do not match the network the file describes");
     if (read_int(archive, "checksum", path) !=
         content_fingerprint(d, policy.actor, policy.observation_mean, policy.observation_variance))

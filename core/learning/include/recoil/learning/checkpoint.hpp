@@ -79,6 +79,9 @@ void save_checkpoint(const std::string& path, const CheckpointState& state);
 // continues correctly, just not bit-identically.
 std::vector<std::string> load_checkpoint(const std::string& path, CheckpointState& state);
 
+// The identity lines of the training a checkpoint belongs to (tools, the fuzz target).
+std::vector<std::string> checkpoint_identity(const std::string& path);
+
 // Only the weights (tools, tests): `networks` must have the checkpoint's shape.
 void load_checkpoint_networks(const std::string& path, ActorCritic& networks);
 

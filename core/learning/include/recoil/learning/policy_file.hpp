@@ -23,6 +23,10 @@ namespace recoil::learning {
 
 inline constexpr int64_t kPolicyFormatVersion = 1;
 inline constexpr const char* kPolicyFormat = "recoil-mlp-policy";
+// What load_policy_file accepts, far beyond any trained network (2 × 64 here,
+// 3 × 256 in the paper): a corrupt or hostile header is refused, not allocated.
+inline constexpr int64_t kMaxPolicyLayerWidth = 65536;
+inline constexpr int64_t kMaxPolicyParameters = 50'000'000;
 
 class PolicyFileError : public std::runtime_error {
  public:
