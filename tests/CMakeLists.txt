@@ -8,6 +8,7 @@
 #   regression/   golden results of the shipped scenarios and policies (label `regression`)
 #   replay/       replay.html in headless chromium, episodes.mcap read back by @mcap/core
 #   deploy/       `recoil export`: C and ONNX against libtorch, in the loop, on a Cortex-M7
+#   fuzz/         libFuzzer targets (a clang sub-build) and their kept crashing inputs
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -48,3 +49,5 @@ add_subdirectory(sdk)
 # The repository stands alone: no reference outside it, no broken doc link.
 add_test(NAME Docs.NoFileRefersOutsideTheRepositoryAndEveryDocLinkResolves
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+# libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
+include(fuzz/ci.cmake)

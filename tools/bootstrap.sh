@@ -12,6 +12,8 @@ packages=(
   libtorch-dev libopenblas0-openmp
   gnuplot-nox
   gcc-arm-none-eabi libnewlib-arm-none-eabi  # recoil export: the C built for a Cortex-M7 (tests/deploy)
+  clang libclang-rt-14-dev        # the fuzz tests (tests/fuzz)
+  slurm-wlm munge                 # the Slurm test (tools/slurm-test.sh)
 )
 command -v npm >/dev/null || packages+=(nodejs npm)  # recoil export: policy.onnx run by onnxruntime-web
 missing=()

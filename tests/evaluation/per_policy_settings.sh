@@ -63,7 +63,7 @@ if "$recoil" eval "$paper" --policy A=plugin:position_hold --policy-set B:observ
 grep -q "NAME one of the --policy names" "$out/bad2.err"
 if "$recoil" eval "$paper" --policy A=plugin:position_hold --policy A=plugin:position_hold --episodes 1 \
     --out "$out/bad3" >/dev/null 2>"$out/bad3.err"; then echo "duplicate policy names accepted"; exit 1; fi
-grep -q "two policies named 'A'" "$out/bad3.err"
+grep -q "two policies of that name" "$out/bad3.err"
 
 # [[eval.policy]] carries the same: `set = [...]`, checked with file:line.
 cat > "$out/two.toml" <<TOML

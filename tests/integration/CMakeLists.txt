@@ -20,3 +20,9 @@ set_tests_properties(Provenance.EveryCommandRecordsVersionCommitCommandAndPlugin
 add_test(NAME DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_dictionary.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${provenance_with_torch})
 set_tests_properties(DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile PROPERTIES TIMEOUT 120)
+
+# Ctrl-C and killed runs leave no partial files; too large an output is refused up front.
+add_test(NAME RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefused
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rollout_stop_and_size.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
+set_tests_properties(RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefused PROPERTIES TIMEOUT 120)

@@ -107,11 +107,19 @@ int eval(const EvalArgs& args) {
     if (args.policies.empty()) throw std::invalid_argument("give at least one --policy NAME=PATH");
     const std::string out_dir = args.out_dir.empty() ? default_out_dir("eval") : args.out_dir;
     std::vector<PolicySpec> specs;
-    for (const auto& text : args.policies) {
-      specs.push_back(parse_policy_spec(text));
-      for (const auto& earlier : specs)
-        if (&earlier != &specs.back() && earlier.name == specs.back().name)
-          throw std::invalid_argument("--policy " + text + ": two policies named '" + earlier.name + "'");
+    for (const auto& text : args.policies) specs.push_back(parse_policy_spec(text));
+    std::vector<TrainingCurve> curves;
+    std::vector<TrainLogSpec> logs;
+    for (const auto& text : args.train_logs) logs.push_back(parse_train_log_spec(text));
+    check_eval_inputs(specs, logs);  // before the work: a typo must not cost an evaluation
+    for (const auto& log : logs) {
+      std::string conditions;
+#ifdef RECOIL_WITH_TORCH
+      for (const auto& spec : specs)  // what the policy of that name was trained with, from its file
+        if (spec.name == log.name && !spec.policy_file.empty())
+          conditions = learning::policy_training_conditions(spec.policy_file);
+#endif
+      curves.push_back({log.name, log.path, conditions});
     }
     for (const auto& text : args.policy_sets) {  // NAME:key=value
       const auto colon = text.find(':');
@@ -124,6 +132,7 @@ int eval(const EvalArgs& args) {
       add_policy_override(*target, text.substr(colon + 1));
     }
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
+    print_warnings("eval", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
     const bool replay_page = !args.no_plots;
     if (replay_page) check_replay_assets();  // before the work, not after
@@ -191,20 +200,12 @@ int eval(const EvalArgs& args) {
       timeseries.stream() << run.timeseries_csv;
     }
 
-    std::vector<TrainingCurve> curves;
-    for (const auto& text : args.train_logs) {
-      const auto eq = text.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
-      const std::string name = text.substr(0, eq);
-      std::string conditions;
-#ifdef RECOIL_WITH_TORCH
-      for (const auto& spec : specs)  // what the policy of that name was trained with, from its file
-        if (spec.name == name && !spec.policy_file.empty()) conditions = learning::policy_training_conditions(spec.policy_file);
-#endif
-      curves.push_back({name, text.substr(eq + 1), conditions});
-    }
     std::vector<std::string> plots;
-    if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
+    try {
+      if (!args.no_plots) plots = write_evaluation_plots(out_dir, runs, scenario, curves);
+    } catch (const std::exception& e) {  // a figure is not worth the results
+      std::fprintf(stderr, "recoil eval: warning: no figures: %s\n", e.what());
+    }
 
     std::string replay_note;
     ReplayOutputs replay;
@@ -291,6 +292,13 @@ int eval(const EvalArgs& args) {
     if (!replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", replay_note.c_str());
     std::printf("%s\n%s\n", table.str().c_str(), kTableLegend);
     std::printf("results in %s\n", out_dir.c_str());
+    const std::vector<std::string> diverged = diverged_episodes(runs);
+    for (const auto& line : diverged) std::fprintf(stderr, "recoil eval: %s\n", line.c_str());
+    if (!diverged.empty()) {
+      std::fprintf(stderr, "recoil eval: %zu episodes diverged; the results and trajectories are kept for inspection\n",
+                   diverged.size());
+      return 3;
+    }
     return 0;
   } catch (const std::exception& e) {
     print_error("eval", e.what());

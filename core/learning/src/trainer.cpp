@@ -150,11 +150,18 @@ class Trainer {
     }
     write_scenario();
     summary.first_epoch = progress_.epoch;
+    if (progress_.epoch < config_.epochs) {
+      // More epochs to go: a policy.pt from an earlier, shorter run is no longer this folder's result.
+      std::error_code ec;
+      fs::remove(options_.out_dir + "/policy.pt", ec);
+    }
 
     if (progress_.epoch >= config_.epochs) {
       if (options_.progress)
         std::fprintf(stderr, "recoil train: %s already holds %u of %u epochs; nothing to do\n", checkpoint_path.c_str(),
                      progress_.epoch, config_.epochs);
+      // Stopped earlier past this run's train.epochs: the checkpoint is the result.
+      if (!fs::exists(options_.out_dir + "/policy.pt")) write_policy(true);
       summary.epochs_completed = progress_.epoch;
       return summary;
     }
@@ -181,7 +188,7 @@ class Trainer {
       const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
                         (options_.stop_after_epoch != 0 && progress_.epoch >= options_.stop_after_epoch);
       const bool last = progress_.epoch >= config_.epochs;
-      if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint();
+      if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint(last);
       if (stop && !last) {
         summary.stopped = true;
         break;
@@ -552,6 +559,13 @@ class Trainer {
     write_data_dictionary(options_.out_dir, {"train_log.csv"});
   }
 
+  // `finished`: train.epochs are done, the policy goes to policy.pt.
+  void write_checkpoint(bool finished) {
+    progress_.env_fingerprint = environment_fingerprint();
+    save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+    write_policy(finished);
+  }
+
   PolicyDescription policy_description() {
     PolicyDescription d;
     d.observation_size = observation_size_;
@@ -578,11 +592,14 @@ class Trainer {
     return d;
   }
 
-  void write_checkpoint() {
-    progress_.env_fingerprint = environment_fingerprint();
-    save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
-    save_policy_file(options_.out_dir + "/policy.pt", policy_description(), networks_->actor, observation_stats_.mean(),
-                     observation_stats_.variance());
+  void write_policy(bool finished) {
+    const std::string unfinished = options_.out_dir + "/policy_unfinished.pt";
+    save_policy_file(finished ? options_.out_dir + "/policy.pt" : unfinished, policy_description(), networks_->actor,
+                     observation_stats_.mean(), observation_stats_.variance());
+    if (finished) {
+      std::error_code ec;
+      fs::remove(unfinished, ec);
+    }
   }
 
   // Keeps the header and the rows of epochs <= `epoch` (rows past the
@@ -614,6 +631,7 @@ class Trainer {
         << csv_number(r.learning_rate) << ',' << csv_number(r.sim_s) << ',' << csv_number(r.inference_s) << ','
         << csv_number(r.update_s) << ',' << csv_number(r.eval_return) << '\n';
     log.flush();
+    if (!log) throw TrainError(options_.out_dir + "/train_log.csv: write failed (is the disk full?)");
   }
 
   void print_progress(const EpochReport& r, double epoch_s, double run_s, size_t run_epochs) const {
