@@ -71,4 +71,15 @@ grep -q '^| H10 | 0.250 / 300 | – |$' "$grid/report.md"  # a cell without fini
 png_ok "$grid/p_norm.png"  # a line per H against T_t
 grep -qF "set xtics ('Tt0.1' 0, 'Tt0.5' 1)" "$grid/plot_data/p_norm.gp"
 grep -o "title '[^']*'" "$grid/plot_data/p_norm.gp" | grep -q "title 'H10'"
+# Named after sweep.name (sweep.toml), with the training overrides every job
+# shares, and recovery and peak in the table; --out puts the report elsewhere.
+printf '# Written by recoil sweep\nname = "fixture sweep"\nfile = "x.toml"\ntrain_overrides = ["train.epochs=50"]\n' > "$dir/sweep.toml"
+"$recoil" report "$dir" --out "$dir/elsewhere" > /dev/null 2>&1
+grep -q '^# Sweep fixture sweep$' "$dir/elsewhere/report.md"
+grep -q 'Every job.s training also sets: `train.epochs=50`' "$dir/elsewhere/report.md"
+grep -q '| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) | lost episodes |' "$dir/elsewhere/report.md"
+# IT: recovery over the seed that settled, 1.50 ± 0.00; peak not in these metrics: –
+grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |.* | – | 1.50 ± 0.00 |' "$dir/elsewhere/report.md"
+test -s "$dir/elsewhere/summary.csv"
+test "$(stat -c %Y "$dir/report.md")" -le "$(stat -c %Y "$dir/elsewhere/report.md")"
 echo "report: ok"

@@ -69,7 +69,8 @@ struct SweepArgs {
 };
 int sweep(const SweepArgs& args);
 // require_complete: exit 1 unless every job of DIR/jobs.csv is finished and readable.
-int report(const std::string& sweep_dir, bool require_complete = false);
+// out_dir "": the tables and figure go into the sweep folder.
+int report(const std::string& sweep_dir, const std::string& out_dir = "", bool require_complete = false);
 
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);

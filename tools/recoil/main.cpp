@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
   bool require_complete = false;
   auto* report_cmd = app.add_subcommand("report", "Tables (mean ± std over seeds) of a finished sweep");
   report_cmd->add_option("dir", report_dir, "Sweep folder")->required();
+  std::string report_out;
+  report_cmd->add_option("--out", report_out, "Folder for report.md, summary.csv, p_norm.png (default: DIR)");
   report_cmd->add_flag("--require-complete", require_complete,
                        "Exit 1 unless every job of DIR/jobs.csv is finished and readable");
 
@@ -132,7 +134,7 @@ int main(int argc, char** argv) {
   if (*run_cmd) return run(run_args, run_out, run_mcap);
   if (*replay_cmd) return replay(replay_dir, replay_out, replay_mcap);
   if (*sweep_cmd) return sweep(sweep_args);
-  if (*report_cmd) return report(report_dir, require_complete);
+  if (*report_cmd) return report(report_dir, report_out, require_complete);
 #ifdef RECOIL_WITH_TORCH
   if (*train_cmd) return train(train_args);
   if (*export_cmd) return export_policy(export_args);

@@ -69,6 +69,15 @@ int sweep(const SweepArgs& args) {
                       << space_separated(job.overrides) << ',' << space_separated(job.train_overrides) << '\n';
       }
       list.commit();
+      // What the report names the sweep by, and the settings every job shares.
+      OutputFile about((fs::path(out_dir) / "sweep.toml").string());
+      toml::array overrides;
+      for (const auto& o : sweep.train_overrides) overrides.push_back(o);
+      about.stream() << "# Written by `recoil sweep`; `recoil report` reads it.\n"
+                     << toml::table{{"name", sweep.name}, {"file", args.file},
+                                    {"train_overrides", std::move(overrides)}}
+                     << "\n";
+      about.commit();
     }
     const std::string recoil = self_executable();
     if (args.emit_slurm) {
@@ -161,7 +170,7 @@ int sweep(const SweepArgs& args) {
   }
 }
 
-int report(const std::string& sweep_dir, bool require_complete) {
+int report(const std::string& sweep_dir, const std::string& out_option, bool require_complete) {
   try {
     struct Row {
       std::vector<std::pair<std::string, std::string>> group;  // labels without the seed
@@ -196,8 +205,20 @@ int report(const std::string& sweep_dir, bool require_complete) {
     if (!left_out.empty()) std::fprintf(stderr, "recoil report: warning: %s; left out: %s\n", coverage.c_str(), left_out.c_str());
     if (rows.empty()) throw std::runtime_error(sweep_dir + ": no finished job of " + std::to_string(results.jobs) + " (a job folder with DONE and eval/metrics.csv)");
 
-    OutputFile summary(sweep_dir + "/summary.csv");
-    OutputFile report(sweep_dir + "/report.md");
+    // The sweep's name and shared training settings (sweep.toml); a folder
+    // from before that file: its folder name.
+    std::string sweep_name = fs::path(sweep_dir).filename().string();
+    std::vector<std::string> shared_overrides;
+    if (fs::is_regular_file(fs::path(sweep_dir) / "sweep.toml")) {
+      const toml::table about = toml::parse_file((fs::path(sweep_dir) / "sweep.toml").string());
+      sweep_name = about["name"].value_or(sweep_name);
+      if (const toml::array* o = about["train_overrides"].as_array())
+        for (const auto& v : *o) shared_overrides.push_back(v.value_or(std::string()));
+    }
+    const std::string out_dir = out_option.empty() ? sweep_dir : out_option;
+    fs::create_directories(out_dir);
+    OutputFile summary(out_dir + "/summary.csv");
+    OutputFile report(out_dir + "/report.md");
     std::ostringstream table;
     std::vector<std::string> group_keys;
     for (const auto& [key, label] : rows[0].group) group_keys.push_back(key);
@@ -205,11 +226,12 @@ int report(const std::string& sweep_dir, bool require_complete) {
       table << "| " << key << " ";
       summary.stream() << key << ',';
     }
-    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | pitch at shot (deg) | lost episodes |\n|";
+    table << "| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) | "
+             "lost episodes |\n|";
     summary.stream() << "seeds";
     for (const auto& n : names) summary.stream() << ',' << n << ',' << n << "_std";
     summary.stream() << ",episodes,lost\n";
-    for (size_t k = 0; k < group_keys.size() + 8; ++k) table << "---|";
+    for (size_t k = 0; k < group_keys.size() + 10; ++k) table << "---|";
     table << '\n';
     char buffer[64];
     auto cell = [&](const Spread& s, int precision) {
@@ -231,8 +253,11 @@ int report(const std::string& sweep_dir, bool require_complete) {
                          : n == "recovery_s"        ? finite_spread(found->second)
                                                     : spread(found->second);
         summary.stream() << ',' << s.mean << ',' << s.std;
-        if (n == "peak_m" || n == "recovery_s") continue;
-        table << " | " << cell(s, n == "effort" ? 0 : (n == "pitch_at_shot_deg" ? 1 : 3));
+        if (found == row.metrics.end()) {
+          table << " | –";
+          continue;
+        }
+        table << " | " << cell(s, n == "effort" ? 0 : n == "pitch_at_shot_deg" ? 1 : n == "peak_m" || n == "recovery_s" ? 2 : 3);
       }
       const auto total = [&](const char* n) {
         const auto found = row.metrics.find(n);
@@ -277,11 +302,17 @@ int report(const std::string& sweep_dir, bool require_complete) {
         table << '\n';
       }
     }
-    report.stream() << "# Sweep " << fs::path(sweep_dir).filename().string() << "\n\n`recoil report " << sweep_dir
+    report.stream() << "# Sweep " << sweep_name << "\n\n`recoil report " << sweep_dir
                     << "`: " << coverage << (results.complete() ? "" : " (INCOMPLETE)")
-                    << "; mean ± standard deviation over training seeds of the "
-                    << "per-policy means over evaluation episodes.\n\n"
-                    << table.str() << "\n";
+                    << "; mean ± sample standard deviation (n − 1) over training seeds of the "
+                    << "per-policy means over evaluation episodes. Recovery: over the seeds in which an episode "
+                    << "settled; lost episodes: summed over seeds.\n\n";
+    if (!shared_overrides.empty()) {
+      report.stream() << "Every job's training also sets:";
+      for (const auto& o : shared_overrides) report.stream() << " `" << o << "`";
+      report.stream() << "\n\n";
+    }
+    report.stream() << table.str() << "\n";
     if (!left_out.empty()) report.stream() << "Left out of the tables: " << left_out << "\n";
     // The figure: ‖p‖ against the last axis, a line per value of the first.
     std::string figure;
@@ -302,7 +333,7 @@ int report(const std::string& sweep_dir, bool require_complete) {
         it->std_m.push_back(s.std);
       }
       try {
-        figure = write_sweep_plot(sweep_dir, "Sweep " + fs::path(sweep_dir).filename().string() + ": position error",
+        figure = write_sweep_plot(out_dir, "Sweep " + sweep_name + ": position error",
                                   group_keys.back(), series);
         report.stream() << "![‖p‖ against " << group_keys.back() << "](p_norm.png)\n";
       } catch (const std::exception& e) {
@@ -312,7 +343,7 @@ int report(const std::string& sweep_dir, bool require_complete) {
     summary.commit();
     report.commit();
     std::printf("%s\n%s; %zu not finished, %zu unreadable left out -> %s/report.md%s%s\n", table.str().c_str(),
-                coverage.c_str(), results.missing.size(), results.unreadable.size(), sweep_dir.c_str(),
+                coverage.c_str(), results.missing.size(), results.unreadable.size(), out_dir.c_str(),
                 figure.empty() ? "" : ", ", figure.c_str());
     if (require_complete && !results.complete()) {
       print_error("report", sweep_dir + ": incomplete: " + coverage + " finished and readable (--require-complete)");
