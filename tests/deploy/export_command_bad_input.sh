@@ -30,7 +30,7 @@ echo "undefined symbols of recoil_policy.o: $undefined"
 test "$undefined" = "expf "
 # Only the formats asked for.
 "$recoil" export "$policy" --out "$work/onnx_only" --format onnx >/dev/null
-test "$(ls "$work/onnx_only")" = "policy.onnx"
+test "$(ls "$work/onnx_only" | tr '\n' ' ')" = "policy.onnx provenance.toml "
 "$recoil" export "$policy" --out "$work/c_only" --format c --name my_policy >/dev/null
 test ! -e "$work/c_only/policy.onnx"
 grep -q 'recoil_add_plugin(my_policy KIND policy' "$work/c_only/CMakeLists.txt"

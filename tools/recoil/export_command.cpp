@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/deploy/export.hpp"
 
 namespace recoil::cli {
@@ -14,6 +15,7 @@ int export_policy(const ExportArgs& args) {
     request.plugin_name = args.plugin_name;
     for (const auto& format : args.formats) request.formats.push_back(deploy::parse_export_format(format));
     const deploy::ExportReport report = deploy::export_policy(request);
+    write_provenance(args.out_dir, {});  // the build and the command line, beside the export
 
     const deploy::DensePolicy& p = report.policy;
     std::string shape = std::to_string(p.observation_size);

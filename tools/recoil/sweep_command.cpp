@@ -18,6 +18,7 @@
 #include "recoil/core/child_process.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/core/sweep.hpp"
 #include "recoil/core/sweep_results.hpp"
 
@@ -78,6 +79,7 @@ int sweep(const SweepArgs& args) {
                                     {"train_overrides", std::move(overrides)}}
                      << "\n";
       about.commit();
+      write_provenance(out_dir, {});  // the build and the command line; each job's folders have their own
     }
     const std::string recoil = self_executable();
     if (args.emit_slurm) {
