@@ -87,18 +87,21 @@ toml::table resolved_scenario(VecEnv& env) {
   return resolved;
 }
 
-void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir) {
-  const uint64_t rows = static_cast<uint64_t>(scenario.num_envs) * scenario.episodes * scenario.timing.episode_steps;
+void check_timeseries_fits(const std::string& out_dir, uint64_t rows, const std::string& rows_are) {
   const uint64_t estimate = rows * kTimeseriesBytesPerRow;
   const uint64_t free = free_bytes_at(out_dir);
   if (estimate > free) {
-    char text[256];
-    std::snprintf(text, sizeof text,
-                  "%s/timeseries.csv: up to %llu rows (envs × episodes × episode_steps), about %.1f GB, but only %.1f GB "
-                  "are free there",
-                  out_dir.c_str(), static_cast<unsigned long long>(rows), estimate / 1e9, free / 1e9);
+    char text[320];
+    std::snprintf(text, sizeof text, "%s/timeseries.csv: up to %llu rows (%s), about %.1f GB, but only %.1f GB are free there",
+                  out_dir.c_str(), static_cast<unsigned long long>(rows), rows_are.c_str(), estimate / 1e9, free / 1e9);
     throw std::runtime_error(text);
   }
+}
+
+void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir) {
+  check_timeseries_fits(out_dir,
+                        static_cast<uint64_t>(scenario.num_envs) * scenario.episodes * scenario.timing.episode_steps,
+                        "envs × episodes × episode_steps");
 }
 
 RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, const std::string& out_dir,

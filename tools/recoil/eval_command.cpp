@@ -132,6 +132,9 @@ int eval(const EvalArgs& args) {
       add_policy_override(*target, text.substr(colon + 1));
     }
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
+    // Before minutes of work, not when the disk is full.
+    check_timeseries_fits(out_dir, static_cast<uint64_t>(args.policies.size()) * args.episodes * scenario.timing.episode_steps,
+                          "policies × episodes × episode_steps");
     print_warnings("eval", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
     const bool replay_page = !args.no_plots;

@@ -55,6 +55,8 @@ inline constexpr uint64_t kTimeseriesBytesPerRow = 400;
 // episodes × episode_steps rows of kTimeseriesBytesPerRow) would not fit in
 // the free space where out_dir is.
 void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir);
+// The same check for any count of rows (`rows_are` says how they were counted).
+void check_timeseries_fits(const std::string& out_dir, uint64_t rows, const std::string& rows_are);
 
 // Writes out_dir/timeseries.csv and out_dir/scenario.toml (the resolved
 // configuration), and the replay page and recording if asked, after
