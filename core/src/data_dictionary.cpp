@@ -65,11 +65,12 @@ Columns metrics_columns() {
       {"p_norm", "m", "‖(p_x, p_y, p_z)‖ per episode; mean over episodes"},
       {"effort", "", "Σ_u = Σ_k ‖u(k)‖, u the normalised action in [−1, 1]³; mean over episodes"},
       {"peak_m", "m", "max_k ‖e_p(k)‖ after the shot; mean over episodes"},
-      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; mean over the episodes that settled"},
-      {"pitch_at_shot_deg", "deg", "pitch just before the shot lands, > 0 nose down (thrust tilted towards +x)"},
+      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; mean over the episodes that settled (inf, std 0: none did)"},
+      {"pitch_at_shot_deg", "deg", "pitch at the start of the policy step in which the shot lands, > 0 nose down (thrust tilted towards +x); mean over episodes"},
   });
   c.insert(c.end(), means.begin(), means.end());
-  c.push_back({"lost", "", "episodes that left the reward.max_error_m sphere (scored over the steps they flew)"});
+  c.push_back({"lost", "", "episodes that left the reward.max_error_m sphere (3 m in the training scenarios, 20 m in "
+                           "scenarios/paper.toml; see the resolved scenario.*.toml), scored over the steps they flew"});
   c.push_back({"not_settled", "", "episodes that never settled after the shot (left out of recovery_s)"});
   return c;
 }
@@ -90,7 +91,7 @@ Columns episodes_columns() {
       {"shot_time_s", "s", "when the shot landed; inf: no shot"},
       {"impulse_body_x_n_s", "N s", "Σ fd_x dt: the recoil as delivered (0 if the episode ended before the shot)"},
       {"steps", "", "policy steps flown"},
-      {"lost", "", "1 if the episode left the reward.max_error_m sphere"},
+      {"lost", "", "1 if the episode left the reward.max_error_m sphere (its value: the resolved scenario.*.toml)"},
   };
 }
 

@@ -81,5 +81,6 @@ grep -q '| seeds | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) |
 # IT: recovery over the seed that settled, 1.50 ± 0.00; peak not in these metrics: –
 grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |.* | – | 1.50 ± 0.00 |' "$dir/elsewhere/report.md"
 test -s "$dir/elsewhere/summary.csv"
+grep -q "^## summary.csv$" "$dir/elsewhere/columns.md"
 test "$(stat -c %Y "$dir/report.md")" -le "$(stat -c %Y "$dir/elsewhere/report.md")"
 echo "report: ok"

@@ -17,6 +17,7 @@
 #include "plots.hpp"
 #include "recoil/core/child_process.hpp"
 #include "recoil/core/evaluation.hpp"
+#include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/sweep.hpp"
@@ -343,6 +344,7 @@ int report(const std::string& sweep_dir, const std::string& out_option, bool req
       }
     }
     summary.commit();
+    write_data_dictionary(out_dir, {"summary.csv"});
     report.commit();
     std::printf("%s\n%s; %zu not finished, %zu unreadable left out -> %s/report.md%s%s\n", table.str().c_str(),
                 coverage.c_str(), results.missing.size(), results.unreadable.size(), out_dir.c_str(),
