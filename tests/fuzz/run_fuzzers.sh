@@ -64,7 +64,7 @@ fi
 findings=$build/findings/$target
 mkdir -p "$findings"
 status=0
-"$fuzzer" -max_total_time="$seconds" -rss_limit_mb=$memory_mb -malloc_limit_mb=$memory_mb -timeout=$unit_timeout_s -print_final_stats=1 \
+"$fuzzer" -seed="${RECOIL_FUZZ_SEED:-1}" -max_total_time="$seconds" -rss_limit_mb=$memory_mb -malloc_limit_mb=$memory_mb -timeout=$unit_timeout_s -print_final_stats=1 \
   -artifact_prefix="$findings/" "$corpus" > "$work/fuzz.log" 2>&1 || status=$?
 grep -E '^stat::number_of_executed_units|^Done' "$work/fuzz.log" || true
 if [ "$status" -ne 0 ]; then
