@@ -11,26 +11,44 @@
  * (recoil/sdk.hpp declares both symbols for a C++ plugin in one macro.)
  *
  * Kinds and what each step reads and writes (all arrays are per environment,
- * row-major, `count` rows; frames: world W is z-up, body B is x forward, z up):
+ * row-major, `count` rows; frames: world W is z-up, body B is x forward, z up;
+ * N = rotor_count, the airframe's number of rotors, 4..RECOIL_MAX_ROTORS):
  *
  *   DISTURBANCE  reads time_s, shot_time_s, state  writes force_body_n[3], torque_body_nm[3]
  *                Called once per physics sub-step. Must write the force and
  *                torque AVERAGED over [time_s, time_s + dt_s), so the impulse
  *                is exact whatever the step size. Applied at the centre of mass.
+ *                A scenario may stack several disturbances ([[disturbance]]):
+ *                each has its own instance, state, random stream and outputs,
+ *                and the host sums their forces and torques.
+ *                In reset() it writes the privileged facts of the new episode:
+ *                shot_impulse_body_n_s[3] and shot_duration_s[1] (0 if it
+ *                delivers no shot; the host zeroes them before the call).
  *   TRIGGER      reads time_s, fire_time_s, expected_shot_time_s   writes trigger[1]
  *                Called once per policy step, after physics, at the new time_s.
  *                The value is the warning o_t the policy observes.
  *   CONTROLLER   reads command[4] (f_a N without gravity compensation,
- *                ω_ref x,y,z rad/s body), body_rate_rad_s, attitude_wxyz, state
- *                writes rotor_speed_cmd_rad_s[4] in [0, max_rotor_speed]
- *                Called once per physics sub-step. Rotors, X frame, arm d:
- *                1 at (+x,+y), 2 at (-x,+y), 3 at (-x,-y), 4 at (+x,-y) times
- *                d/sqrt(2); yaw reaction torque +c_q f on rotors 1 and 3, -c_q f
- *                on 2 and 4.
+ *                ω_ref x,y,z rad/s body), body_rate_rad_s, attitude_wxyz,
+ *                rotor_speed_rad_s[N], state
+ *                writes rotor_speed_cmd_rad_s[N] in [0, max_rotor_speed]
+ *                Called once per physics sub-step. The rotors are the setup's
+ *                rotor_position_m / rotor_spin (recoil/mixer.hpp allocates a
+ *                wrench to them). Gets NULL for every shot time and fact.
  *   POLICY       reads observation[observation_size], state
  *                writes action[3] in [-1, 1]: collective thrust, ω_ref x, ω_ref y
  *                Called once per policy step with the whole batch, on one thread,
  *                or on disjoint ranges concurrently if it sets RECOIL_FLAG_PARALLEL_POLICY.
+ *                Only a policy that sets RECOIL_FLAG_PRIVILEGED (an oracle) gets
+ *                shot_time_s, fire_time_s, expected_shot_time_s,
+ *                shot_impulse_body_n_s (summed over the disturbances) and
+ *                shot_duration_s; every other policy gets NULL for them.
+ *
+ * Rotors (recoil_setup.rotor_*): rotor i sits at rotor_position_m[3i..3i+2]
+ * (body frame, m) and pushes its thrust f_i along body z; its yaw reaction
+ * torque is rotor_spin[i] * c_q * f_i, rotor_spin = +1 or -1. The default
+ * layout "quad_x" is rotor 1 at (+x,+y), 2 at (-x,+y), 3 at (-x,-y), 4 at
+ * (+x,-y) times d/sqrt(2), spin +1 on 1 and 3, -1 on 2 and 4 (the ABI 1
+ * airframe). The arrays are valid during create(): copy what you need.
  *
  * Observation (float, per environment): frames of RECOIL_OBS_FRAME_SIZE = 19
  * values, frame 0 the newest, then the H previous steps (observation_size =
@@ -44,11 +62,18 @@
  *   policy.step (all envs)  ->  for each sub-step { disturbance.step; controller.step; physics }
  *   ->  trigger.step  ->  observation, reward, resets (reset() of every plugin for ended envs)
  *
- * Threading: disturbance, trigger and controller steps may be called
- * concurrently from several threads on DISJOINT ranges of environments
- * (first_env, count). They must keep all mutable per-environment data in the
- * host-owned `state` and must not mutate the instance in step(). Policy steps
- * are called from one thread with every environment.
+ * Threading: disturbance, trigger and controller steps (and their resets) may
+ * be called concurrently from several threads on DISJOINT ranges of
+ * environments (first_env, count); so may two stacked disturbances' instances.
+ * They must keep all mutable per-environment data in the host-owned `state`
+ * and must not mutate the instance in step(). Policy steps are called from one
+ * thread with every environment unless the policy sets RECOIL_FLAG_PARALLEL_POLICY.
+ *
+ * ABI 2 (this header) changed from ABI 1: N rotors (setup.rotor_count,
+ * rotor_position_m, rotor_spin; batch.rotor_count; rotor arrays of N per row),
+ * stacked disturbances, the privileged facts (batch.shot_impulse_body_n_s,
+ * shot_duration_s, RECOIL_FLAG_PRIVILEGED), and shot times passed only to the
+ * kinds listed above. docs/plugins.md, "Migrating from ABI 1 to ABI 2".
  *
  * Determinism: every plugin slot has its own random stream per environment
  * (`rng`); draw only with recoil_rng_uniform() so runs repeat bit for bit.
@@ -67,10 +92,12 @@ extern "C" {
 #endif
 
 /* Bump on any change of the structs or the meaning of a field. */
-#define RECOIL_ABI_VERSION 1u
+#define RECOIL_ABI_VERSION 2u
 
 #define RECOIL_OBS_FRAME_SIZE 19u
 #define RECOIL_ACTION_SIZE 3u
+/* The most rotors an airframe may have (and the fewest is 4). */
+#define RECOIL_MAX_ROTORS 8u
 
 typedef enum recoil_plugin_kind {
   RECOIL_KIND_DISTURBANCE = 1,
@@ -112,7 +139,8 @@ typedef struct recoil_setup {
   uint32_t num_envs;                   /* environments in the whole batch */
   double mass_kg;
   double inertia_kg_m2[3];             /* principal, body frame */
-  double arm_length_m;                 /* centre to rotor */
+  double arm_length_m;                 /* centre to rotor of a named layout; for an explicit
+                                          rotor list, the largest |(x, y)| */
   double thrust_coefficient;           /* c_f, N / (rad/s)^2 */
   double yaw_torque_per_thrust_m;      /* c_q: rotor yaw torque = c_q * rotor thrust */
   double max_rotor_speed_rad_s;
@@ -124,6 +152,10 @@ typedef struct recoil_setup {
   uint32_t action_size;                /* floats per environment in `action` (3) */
   double max_collective_thrust_n;      /* action[0] = ±1 maps to ±this (no gravity) */
   double max_body_rate_rad_s;          /* action[1..2] = ±1 maps to ±this */
+  /* ABI 2 */
+  uint32_t rotor_count;                /* number of rotors, 4..RECOIL_MAX_ROTORS */
+  const double* rotor_position_m;      /* [rotor_count * 3] body frame, x fwd, z up */
+  const double* rotor_spin;            /* [rotor_count] +1 or -1: yaw reaction torque = spin * c_q * rotor thrust */
 } recoil_setup;
 
 /* A view of `count` environments starting at global index first_env.
@@ -138,14 +170,17 @@ typedef struct recoil_batch {
   const double* time_s;                /* [1] episode time at the start of the interval; for a
                                           TRIGGER, the time after this step's physics, when the
                                           policy observes o_t */
-  const double* fire_time_s;           /* [1] operator presses fire; +inf: no shot */
-  const double* expected_shot_time_s;  /* [1] fire + lead_time: what the warning announces */
-  const double* shot_time_s;           /* [1] when the shot really lands: expected - delta */
+  const double* fire_time_s;           /* [1] operator presses fire; +inf: no shot. TRIGGER,
+                                          privileged POLICY; NULL otherwise */
+  const double* expected_shot_time_s;  /* [1] fire + lead_time: what the warning announces. TRIGGER,
+                                          privileged POLICY; NULL otherwise */
+  const double* shot_time_s;           /* [1] when the shot really lands: expected - delta.
+                                          DISTURBANCE, privileged POLICY; NULL otherwise */
   const double* position_m;            /* [3] world, relative to the set point */
   const double* velocity_m_s;          /* [3] world */
   const double* attitude_wxyz;         /* [4] unit quaternion, body to world */
   const double* body_rate_rad_s;       /* [3] body frame */
-  const double* rotor_speed_rad_s;     /* [4] current rotor speeds */
+  const double* rotor_speed_rad_s;     /* [rotor_count] current rotor speeds */
   const double* command;               /* [4] controller input, see CONTROLLER */
   const float* observation;            /* [observation_size] policy input */
   double* state;                       /* [state_doubles_per_env] this plugin's, host-owned */
@@ -153,8 +188,14 @@ typedef struct recoil_batch {
   double* force_body_n;                /* [3] DISTURBANCE output */
   double* torque_body_nm;              /* [3] DISTURBANCE output */
   double* trigger;                     /* [1] TRIGGER output */
-  double* rotor_speed_cmd_rad_s;       /* [4] CONTROLLER output */
+  double* rotor_speed_cmd_rad_s;       /* [rotor_count] CONTROLLER output */
   float* action;                       /* [3] POLICY output */
+  /* ABI 2 */
+  uint32_t rotor_count;                /* == setup.rotor_count: width of the rotor arrays */
+  double* shot_impulse_body_n_s;       /* [3] DISTURBANCE writes it in reset(): the impulse its shots will
+                                          deliver this episode (N s, body frame; 0 if none). For a POLICY
+                                          with RECOIL_FLAG_PRIVILEGED: the sum over the disturbances. */
+  double* shot_duration_s;             /* [1] same rules: the length of the (first) shot, s; 0 if none */
 } recoil_batch;
 
 typedef struct recoil_error {
@@ -188,6 +229,11 @@ typedef struct recoil_plugin {
  * disjoint ranges of environments (a per-environment controller). Without
  * it a policy gets one call with every environment, on one thread. */
 #define RECOIL_FLAG_PARALLEL_POLICY 1u
+
+/* "This policy reads privileged episode facts": the true shot time and the
+ * drawn impulse (an oracle controller, for comparison). Only a policy with it
+ * gets the shot times and facts in its batch; `recoil plugins` says so. */
+#define RECOIL_FLAG_PRIVILEGED 2u
 
 typedef uint32_t (*recoil_plugin_abi_version_fn)(void);
 typedef const recoil_plugin* (*recoil_plugin_entry_fn)(void);

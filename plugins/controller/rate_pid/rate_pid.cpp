@@ -1,5 +1,5 @@
 // controller "rate_pid": PX4-shaped body-rate loop for the airframe in
-// recoil_setup (mass, inertia, arm, c_f, c_q, max rotor speed).
+// recoil_setup (mass, inertia, rotor positions and spins, c_f, c_q, max rotor speed).
 //
 // Input command = (f_a N, without gravity compensation; ω_ref x, y, z rad/s body).
 //   e       = ω_ref - ω
@@ -9,7 +9,8 @@
 // The derivative acts on the measured rate, not on the error, so a step in
 // ω_ref gives no kick. Gains are angular acceleration per unit of error and are
 // multiplied by the inertia, so they carry over to another airframe.
-// Rotor thrusts: recoil::Mixer::thrusts_from_wrench with saturation that keeps
+// Rotor thrusts (one per rotor of the setup, 4 to 8): recoil::Mixer, built from
+// the rotor geometry, thrusts_from_wrench with saturation that keeps
 // roll/pitch first, collective second, yaw last (thrust_allocation.hpp); rotor
 // speed Ω = sqrt(f / c_f) in [0, max_rotor_speed]. Attitude is not used.
 //
@@ -67,7 +68,7 @@ class RatePid {
         max_rotor_speed_rad_s_(
             recoil::plugins::positive_setup_value(setup.max_rotor_speed_rad_s, "max_rotor_speed_rad_s")),
         max_rotor_thrust_n_(thrust_coefficient_ * max_rotor_speed_rad_s_ * max_rotor_speed_rad_s_),
-        mixer_(recoil::plugins::positive_setup_value(setup.arm_length_m, "arm_length_m"),
+        mixer_(setup.rotor_position_m, setup.rotor_spin, setup.rotor_count,
                recoil::plugins::positive_setup_value(setup.yaw_torque_per_thrust_m, "yaw_torque_per_thrust_m")),
         kp_per_s_{checked("kp_xy_per_s", config), checked("kp_xy_per_s", config), checked("kp_z_per_s", config)},
         ki_per_s2_{checked("ki_xy_per_s2", config), checked("ki_xy_per_s2", config), checked("ki_z_per_s2", config)},
@@ -82,8 +83,8 @@ class RatePid {
         throw std::invalid_argument(std::string("config key '") + key + "' times setup.physics_dt_s = " +
                                     recoil::plugins::number_text(config.number(key) * physics_dt_s) +
                                     " must be < 1 for a stable discrete rate loop");
-    if (mass_kg_ * gravity_m_s2_ > 4.0 * max_rotor_thrust_n_)
-      throw std::invalid_argument("setup: weight m g exceeds the rotors' total thrust 4 c_f max_rotor_speed²");
+    if (mass_kg_ * gravity_m_s2_ > mixer_.rotor_count() * max_rotor_thrust_n_)
+      throw std::invalid_argument("setup: weight m g exceeds the rotors' total thrust N c_f max_rotor_speed²");
   }
 
   void reset(const recoil_batch& batch, const uint32_t* env_index, uint32_t n) {
@@ -95,6 +96,8 @@ class RatePid {
 
   void step(const recoil_batch& batch) const {
     if (!(batch.dt_s > 0.0)) throw std::invalid_argument("batch.dt_s must be > 0");
+    if (batch.rotor_count != mixer_.rotor_count())
+      throw std::invalid_argument("batch.rotor_count differs from setup.rotor_count");
     const double dt_s = batch.dt_s;
     for (uint32_t row = 0; row < batch.count; ++row) {
       const double* command = batch.command + 4 * static_cast<size_t>(row);
@@ -124,8 +127,9 @@ class RatePid {
 
       const recoil::plugins::ThrustAllocation allocation =
           recoil::plugins::allocate_rotor_thrusts(mixer_, wrench, max_rotor_thrust_n_);
-      double* rotor_speed_cmd = batch.rotor_speed_cmd_rad_s + 4 * static_cast<size_t>(row);
-      for (int i = 0; i < 4; ++i)
+      const uint32_t rotors = mixer_.rotor_count();
+      double* rotor_speed_cmd = batch.rotor_speed_cmd_rad_s + rotors * static_cast<size_t>(row);
+      for (uint32_t i = 0; i < rotors; ++i)
         rotor_speed_cmd[i] =
             std::fmin(std::sqrt(allocation.rotor_thrust_n[i] / thrust_coefficient_), max_rotor_speed_rad_s_);
 

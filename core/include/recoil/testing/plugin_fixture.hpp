@@ -16,9 +16,13 @@
 //   EXPECT_EQ(fx.trigger[0], 0.5);
 //
 // Buffers are public, one row per environment, laid out as in the batch:
-// time_s[n], position_m[3n], ..., state[n * state_doubles_per_env]. Defaults:
-// hover at the set point (zeros), identity attitude (also in every observation
-// frame's R), no shot (fire, expected and shot times +inf), rng[i] = seed + i.
+// time_s[n], position_m[3n], rotor_speed_rad_s[N n], ...,
+// state[n * state_doubles_per_env], with N = setup().rotor_count. Defaults:
+// the paper's X quadrotor (set_rotors() for another), hover at the set point
+// (zeros), identity attitude (also in every observation frame's R), no shot
+// (fire, expected and shot times +inf, facts 0), rng[i] = seed + i. The
+// fixture hands every field to every kind (the host hands each kind only its
+// own: plugin_abi.h).
 // step() does not advance time_s: set the inputs, step, read the outputs.
 // Before each step the outputs of the plugin's kind are filled with NaN, so a
 // plugin that leaves an output unwritten fails visibly.
@@ -86,6 +90,17 @@ class PluginFixture {
   // The setup given to create(), pre-filled with the paper's airframe.
   recoil_setup& setup() { return setup_; }
 
+  // Another rotor geometry (before create()): positions [3 n] m, spins [n].
+  void set_rotors(const std::vector<double>& position_m, const std::vector<double>& spin) {
+    if (position_m.size() != 3 * spin.size()) throw std::invalid_argument("PluginFixture::set_rotors: 3 positions per spin");
+    rotor_position_m_ = position_m;
+    rotor_spin_ = spin;
+    setup_.rotor_count = static_cast<uint32_t>(spin.size());
+    setup_.rotor_position_m = rotor_position_m_.data();
+    setup_.rotor_spin = rotor_spin_.data();
+    resize_setup_dependent_buffers();
+  }
+
   // Resolves the configuration like the host and creates the instance.
   // Throws std::runtime_error naming the key (bad config) or carrying the
   // plugin's message (create() returned NULL). May be called again to
@@ -142,6 +157,7 @@ class PluginFixture {
     view.first_env = first_env;
     view.observation_size = setup_.observation_size;
     view.dt_s = dt_s;
+    view.rotor_count = setup_.rotor_count;
     view.time_s = time_s.data() + e;
     view.fire_time_s = fire_time_s.data() + e;
     view.expected_shot_time_s = expected_shot_time_s.data() + e;
@@ -150,7 +166,7 @@ class PluginFixture {
     view.velocity_m_s = velocity_m_s.data() + 3 * e;
     view.attitude_wxyz = attitude_wxyz.data() + 4 * e;
     view.body_rate_rad_s = body_rate_rad_s.data() + 3 * e;
-    view.rotor_speed_rad_s = rotor_speed_rad_s.data() + 4 * e;
+    view.rotor_speed_rad_s = rotor_speed_rad_s.data() + setup_.rotor_count * e;
     view.command = command.data() + 4 * e;
     view.observation = observation.data() + setup_.observation_size * e;
     view.state = state.data() + plugin_->state_doubles_per_env * e;
@@ -158,8 +174,10 @@ class PluginFixture {
     view.force_body_n = force_body_n.data() + 3 * e;
     view.torque_body_nm = torque_body_nm.data() + 3 * e;
     view.trigger = trigger.data() + e;
-    view.rotor_speed_cmd_rad_s = rotor_speed_cmd_rad_s.data() + 4 * e;
+    view.rotor_speed_cmd_rad_s = rotor_speed_cmd_rad_s.data() + setup_.rotor_count * e;
     view.action = action.data() + setup_.action_size * e;
+    view.shot_impulse_body_n_s = shot_impulse_body_n_s.data() + 3 * e;
+    view.shot_duration_s = shot_duration_s.data() + e;
     return view;
   }
 
@@ -181,6 +199,7 @@ class PluginFixture {
   std::vector<double> position_m, velocity_m_s, attitude_wxyz, body_rate_rad_s, rotor_speed_rad_s, command;
   std::vector<float> observation;
   std::vector<double> force_body_n, torque_body_nm, trigger, rotor_speed_cmd_rad_s;
+  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1]: privileged facts
   std::vector<float> action;
   std::vector<double> state;
   std::vector<uint64_t> rng;
@@ -206,6 +225,12 @@ class PluginFixture {
     s.max_collective_thrust_n = 30.0;
     s.max_body_rate_rad_s = 3.0;
     return s;
+  }
+
+  // Layout "quad_x" at d = 0.28 m (plugin_abi.h).
+  static std::vector<double> quad_x_positions(double arm_length_m) {
+    const double a = arm_length_m * std::sqrt(0.5);
+    return {a, a, 0, -a, a, 0, -a, -a, 0, a, -a, 0};
   }
 
   static std::string number_text(double value) {
@@ -258,18 +283,18 @@ class PluginFixture {
     attitude_wxyz.assign(4 * n, 0.0);
     for (size_t i = 0; i < n; ++i) attitude_wxyz[4 * i] = 1.0;
     body_rate_rad_s.assign(3 * n, 0.0);
-    rotor_speed_rad_s.assign(4 * n, 0.0);
     command.assign(4 * n, 0.0);
     force_body_n.assign(3 * n, 0.0);
     torque_body_nm.assign(3 * n, 0.0);
     trigger.assign(n, 0.0);
-    rotor_speed_cmd_rad_s.assign(4 * n, 0.0);
+    shot_impulse_body_n_s.assign(3 * n, 0.0);
+    shot_duration_s.assign(n, 0.0);
     state.assign(n * plugin_->state_doubles_per_env, 0.0);
     rng.assign(n, 0);
     seed_rng(kDefaultSeed);
     setup_ = paper_airframe_setup();
     setup_.num_envs = num_envs_;
-    resize_setup_dependent_buffers();
+    set_rotors(quad_x_positions(setup_.arm_length_m), {1, -1, 1, -1});
   }
 
   // observation and action follow setup(), which the test may change before create().
@@ -282,6 +307,10 @@ class PluginFixture {
         for (size_t k = 0; k < 3; ++k) observation[offset + 6 + 4 * k] = 1.0f;  // R = identity
     }
     if (action.size() != n * setup_.action_size) action.assign(n * setup_.action_size, 0.0f);
+    if (rotor_speed_rad_s.size() != n * setup_.rotor_count) {
+      rotor_speed_rad_s.assign(n * setup_.rotor_count, 0.0);
+      rotor_speed_cmd_rad_s.assign(n * setup_.rotor_count, 0.0);
+    }
   }
 
   const recoil_config_key* find_key(const std::string& name) const {
@@ -365,7 +394,7 @@ class PluginFixture {
         poison(trigger, 1);
         break;
       case RECOIL_KIND_CONTROLLER:
-        poison(rotor_speed_cmd_rad_s, 4);
+        poison(rotor_speed_cmd_rad_s, setup_.rotor_count);
         break;
       case RECOIL_KIND_POLICY:
         poison(action, setup_.action_size);
@@ -392,6 +421,7 @@ class PluginFixture {
   const recoil_plugin* plugin_ = nullptr;
   void* instance_ = nullptr;
   recoil_setup setup_{};
+  std::vector<double> rotor_position_m_, rotor_spin_;  // setup_'s rotor arrays
   std::map<std::string, double> numbers_;
   std::map<std::string, std::string> texts_;
   std::vector<double> resolved_numbers_;
