@@ -135,6 +135,10 @@ std::shared_ptr<PluginLibrary> PluginLibrary::open(const std::string& path) {
     throw PluginError(path + ": not a recoil plugin (no recoil_plugin_abi_version / recoil_plugin_entry symbol)");
 
   const uint32_t abi = handle->library.get<uint32_t()>("recoil_plugin_abi_version")();
+  if (abi == 1)
+    throw PluginError(path + ": built for plugin ABI 1; this recoil uses ABI " + std::to_string(RECOIL_ABI_VERSION) +
+                      ". Rebuild it against this SDK; the changes are in docs/plugins.md, section \"Migrating from "
+                      "ABI 1 to ABI 2\"");
   if (abi != RECOIL_ABI_VERSION)
     throw PluginError(path + ": plugin built for recoil ABI " + std::to_string(abi) + ", this recoil uses ABI " +
                       std::to_string(RECOIL_ABI_VERSION) + "; rebuild the plugin against this SDK");

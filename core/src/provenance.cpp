@@ -21,8 +21,10 @@ std::string& recorded_command_line() {
 
 std::vector<PluginUse> plugins_in_use(VecEnv& env) {
   std::vector<PluginUse> uses;
-  for (auto kind : {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY}) {
-    PluginInstance* plugin = env.plugin(kind);
+  std::vector<std::pair<recoil_plugin_kind, PluginInstance*>> plugins;
+  for (PluginInstance* disturbance : env.disturbance_plugins()) plugins.emplace_back(RECOIL_KIND_DISTURBANCE, disturbance);
+  for (auto kind : {RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY}) plugins.emplace_back(kind, env.plugin(kind));
+  for (const auto& [kind, plugin] : plugins) {
     if (!plugin) continue;
     const recoil_plugin& d = plugin->descriptor();
     uses.push_back({kind_name(kind), d.name, d.version ? d.version : "", plugin->library_path(),

@@ -71,7 +71,9 @@ void TimeseriesRecorder::after_step(const VecEnv& env, std::string& out, std::ve
     if (!recording_[e]) continue;
     TimeseriesRow& row = rows_[e];
     for (int k = 0; k < 3; ++k) row.force_body_n[k] = b.step_force_body_n[3 * e + k];
-    for (int k = 0; k < 4; ++k) row.rotor_speed_rad_s[k] = b.step_rotor_speed_rad_s[4 * e + k];
+    // The timeseries has columns for four rotors: the first four of a larger airframe.
+    const uint32_t rotors = env.rotor_count();
+    for (uint32_t k = 0; k < 4; ++k) row.rotor_speed_rad_s[k] = k < rotors ? b.step_rotor_speed_rad_s[rotors * e + k] : 0.0;
     append_timeseries_row(out, row);
     if (typed) typed->push_back(row);
   }
@@ -79,6 +81,10 @@ void TimeseriesRecorder::after_step(const VecEnv& env, std::string& out, std::ve
 
 toml::table resolved_scenario(VecEnv& env) {
   toml::table resolved = env.scenario().resolved;
+  const std::vector<PluginInstance*> disturbances = env.disturbance_plugins();
+  if (toml::array* entries = resolved["disturbance"].as_array())  // [[disturbance]]
+    for (size_t i = 0; i < entries->size() && i < disturbances.size(); ++i)
+      if (toml::table* slot = entries->get(i)->as_table()) slot->insert_or_assign("config", disturbances[i]->config().resolved);
   for (auto kind : {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY}) {
     PluginInstance* plugin = env.plugin(kind);
     if (!plugin) continue;

@@ -1,5 +1,7 @@
 #include "recoil/core/scenario.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -31,7 +33,7 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
   toml::table* table = &document;
   size_t start = 0;
   while (true) {
-    const auto dot = path.find('.', start);
+    auto dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (key.empty()) {
       diagnostics.error("--set " + assignment + ": empty key in '" + path + "'");
@@ -62,6 +64,29 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
     }
     toml::node* next = table->get(key);
     if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
+    if (toml::array* entries = next->as_array(); entries && entries->is_array_of_tables() && !entries->empty()) {
+      // [[disturbance]]: entry <i> by index (disturbance.1.config.x), or the only one without.
+      const auto after = path.find('.', dot + 1);
+      const std::string index = path.substr(dot + 1, after == std::string::npos ? std::string::npos : after - dot - 1);
+      const bool numeric = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
+      if (numeric && after != std::string::npos) {
+        const size_t i = std::stoul(index);
+        if (i >= entries->size()) {
+          diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
+                            " entries (0 to " + std::to_string(entries->size() - 1) + ")");
+          return;
+        }
+        next = entries->get(i);
+        dot = after;
+      } else if (entries->size() == 1) {
+        next = entries->get(0);
+      } else {
+        diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
+                          " entries; name one by index: " + key + ".<0.." + std::to_string(entries->size() - 1) +
+                          ">." + path.substr(dot + 1));
+        return;
+      }
+    }
     if (!next->is_table()) {
       diagnostics.error("--set " + assignment + ": '" + key + "' is not a table");
       return;
@@ -71,9 +96,10 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
   }
 }
 
-PluginChoice read_plugin_slot(TableReader& root, toml::table& document, const std::string& slot,
-                              const std::string& default_plugin, Diagnostics& diagnostics) {
-  TableReader reader = root.child(slot);
+// One plugin slot from its table. `source` is the same table in the document,
+// from which the config table is moved to keep its source lines.
+PluginChoice read_plugin_entry(TableReader reader, toml::table* source, const std::string& default_plugin,
+                               Diagnostics& diagnostics) {
   PluginChoice choice;
   choice.location = reader.location("plugin");
   choice.name_or_path = reader.text("plugin", default_plugin);
@@ -81,12 +107,132 @@ PluginChoice read_plugin_slot(TableReader& root, toml::table& document, const st
   if (reader.take_table("config")) {
     // A toml++ copy drops source positions: move the table out so messages
     // about its keys keep their file:line, and leave a copy in the document.
-    toml::table& config = *document[slot]["config"].as_table();
+    toml::table& config = *(*source)["config"].as_table();
     choice.config = std::move(config);
     config = choice.config;
   }
   reader.finish();
   return choice;
+}
+
+PluginChoice read_plugin_slot(TableReader& root, toml::table& document, const std::string& slot,
+                              const std::string& default_plugin, Diagnostics& diagnostics) {
+  return read_plugin_entry(root.child(slot), document[slot].as_table(), default_plugin, diagnostics);
+}
+
+// `[disturbance]` (a list of one) or `[[disturbance]]` entries, addressed as disturbance.<i>.
+std::vector<PluginChoice> read_disturbances(TableReader& root, toml::table& document, Diagnostics& diagnostics) {
+  toml::array* entries = document["disturbance"].as_array();
+  if (!entries) return {read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics)};
+  root.take("disturbance");
+  std::vector<PluginChoice> choices;
+  if (entries->empty() || !entries->is_array_of_tables()) {
+    diagnostics.error(root.location("disturbance") +
+                      ": expected [disturbance] or [[disturbance]] tables (plugin = \"none\" for no disturbance)");
+    return choices;
+  }
+  std::vector<toml::table> resolved(entries->size());
+  for (size_t i = 0; i < entries->size(); ++i) {
+    toml::table* entry = entries->get(i)->as_table();
+    TableReader reader(entry, "disturbance." + std::to_string(i), root.file(), diagnostics, resolved[i]);
+    choices.push_back(read_plugin_entry(std::move(reader), entry, "recoil_impulse", diagnostics));
+  }
+  toml::array out;
+  for (auto& table : resolved) out.push_back(std::move(table));
+  root.resolve("disturbance", std::move(out));
+  return choices;
+}
+
+// airframe.rotors: a layout name, or a list of { position_m = [x, y, z], spin = ±1 }.
+void read_rotors(TableReader& r, AirframeParams& a, Diagnostics& diagnostics) {
+  const toml::node* node = r.take("rotors");
+  if (!node || node->is_string()) {
+    a.rotor_layout = node ? node->as_string()->get() : "quad_x";
+    if (!named_rotor_layout(a.rotor_layout, a.arm_length_m, a.rotor_position_m, a.rotor_spin)) {
+      std::string names;
+      for (const auto& n : rotor_layout_names()) names += (names.empty() ? "\"" : ", \"") + n + "\"";
+      const std::string near = closest_match(a.rotor_layout, rotor_layout_names());
+      diagnostics.error(r.location("rotors") + ": \"" + a.rotor_layout + "\" is not a rotor layout" +
+                        (near.empty() ? "" : " (did you mean \"" + near + "\"?)") + "; the layouts are " + names +
+                        ", or a list of { position_m = [x, y, z], spin = 1 or -1 }");
+      named_rotor_layout("quad_x", a.arm_length_m, a.rotor_position_m, a.rotor_spin);
+      return;
+    }
+    r.resolve("rotors", a.rotor_layout);
+    return;
+  }
+  const toml::array* list = node->as_array();
+  if (!list) {
+    diagnostics.error(r.location("rotors") + ": expected a layout name or a list of { position_m = [x, y, z], spin = 1 or -1 }");
+    return;
+  }
+  a.rotor_layout = "list";
+  a.rotor_position_m.clear();
+  a.rotor_spin.clear();
+  if (list->size() < kMinRotors || list->size() > kMaxRotors) {
+    diagnostics.error(r.location("rotors") + ": " + std::to_string(list->size()) + " rotors; an airframe has " +
+                      std::to_string(kMinRotors) + " to " + std::to_string(kMaxRotors));
+    return;
+  }
+  toml::array resolved;
+  bool ok = true;
+  for (size_t i = 0; i < list->size(); ++i) {
+    const toml::node& item = *list->get(i);
+    const std::string where = node_location(r.file(), item) + ": " + r.prefix() + ".rotors[" + std::to_string(i) + "]";
+    const toml::table* rotor = item.as_table();
+    if (!rotor) {
+      diagnostics.error(where + ": expected { position_m = [x, y, z], spin = 1 or -1 }");
+      ok = false;
+      continue;
+    }
+    toml::table resolved_rotor;
+    TableReader reader(rotor, r.prefix() + ".rotors[" + std::to_string(i) + "]", r.file(), diagnostics, resolved_rotor);
+    if (!rotor->contains("position_m")) diagnostics.error(where + ": position_m = [x, y, z] (m, body frame) is missing");
+    if (!rotor->contains("spin")) diagnostics.error(where + ": spin = 1 or -1 is missing");
+    ok = ok && rotor->contains("position_m") && rotor->contains("spin");
+    const std::array<double, 3> position = reader.vec3("position_m", {0, 0, 0}, Range::between(-100, 100));
+    const double spin = reader.number("spin", 1.0);
+    if (rotor->contains("spin") && spin != 1.0 && spin != -1.0) {
+      diagnostics.error(reader.location("spin") + ": must be 1 or -1 (the sense of the rotor's yaw reaction torque)");
+      ok = false;
+    }
+    reader.finish();
+    a.rotor_position_m.insert(a.rotor_position_m.end(), position.begin(), position.end());
+    a.rotor_spin.push_back(spin);
+    resolved.push_back(std::move(resolved_rotor));
+  }
+  r.resolve("rotors", std::move(resolved));
+  if (!ok || !diagnostics.empty()) return;
+  double arm_m = 0;
+  for (uint32_t i = 0; i < a.rotor_count(); ++i)
+    arm_m = std::max(arm_m, std::hypot(a.rotor_position_m[3 * i], a.rotor_position_m[3 * i + 1]));
+  // A resolved scenario carries both: accept arm_length_m when it agrees.
+  if (r.take("arm_length_m") && std::abs(a.arm_length_m - arm_m) > 1e-9 * std::max(1.0, arm_m)) {
+    std::ostringstream m;
+    m << r.location("arm_length_m") << ": is " << a.arm_length_m << " m but the rotor list's largest |(x, y)| is "
+      << arm_m << " m; leave arm_length_m out when airframe.rotors is a list";
+    diagnostics.error(m.str());
+  }
+  a.arm_length_m = arm_m;
+  r.resolve("arm_length_m", arm_m);
+}
+
+// The geometry must make every wrench, and hover with every rotor pushing.
+void check_rotor_geometry(TableReader& r, const AirframeParams& a, Diagnostics& diagnostics) {
+  try {
+    const Mixer mixer = a.mixer();
+    Wrench hover;
+    hover.thrust_n = a.mass_kg * a.gravity_m_s2;
+    const RotorValues f = mixer.thrusts_from_wrench_n(hover);
+    for (uint32_t i = 0; i < a.rotor_count(); ++i)
+      if (!(f[i] > 0)) {
+        diagnostics.error(r.location("rotors") + ": rotor " + std::to_string(i + 1) +
+                          " would have to pull down to hover (the rotors do not surround the centre of mass)");
+        return;
+      }
+  } catch (const std::invalid_argument& e) {
+    diagnostics.error(r.location("rotors") + ": " + e.what());
+  }
 }
 
 Scenario read_document(toml::table document, const std::string& file, const std::vector<std::string>& overrides) {
@@ -119,7 +265,9 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     a.yaw_torque_per_thrust_m = r.number("yaw_torque_per_thrust_m", a.yaw_torque_per_thrust_m, Range::positive());
     a.rotor_time_constant_s = r.number("rotor_time_constant_s", a.rotor_time_constant_s, Range::between(0, 1));
     a.gravity_m_s2 = r.number("gravity_m_s2", a.gravity_m_s2, Range::non_negative());
-    const double max_thrust_n = 4 * a.max_rotor_thrust_n();
+    read_rotors(r, a, diagnostics);
+    if (diagnostics.empty()) check_rotor_geometry(r, a, diagnostics);
+    const double max_thrust_n = a.rotor_count() * a.max_rotor_thrust_n();
     const double weight_n = a.mass_kg * a.gravity_m_s2;
     if (diagnostics.empty() && max_thrust_n <= weight_n) {
       std::ostringstream m;
@@ -200,7 +348,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     w.max_error_m = r.number("max_error_m", w.max_error_m, Range::positive());
     r.finish();
   }
-  s.disturbance = read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics);
+  s.disturbances = read_disturbances(root, document, diagnostics);
   s.trigger = read_plugin_slot(root, document, "trigger", "pulse", diagnostics);
   s.controller = read_plugin_slot(root, document, "controller", "rate_pid", diagnostics);
   s.policy = read_plugin_slot(root, document, "policy", "position_hold", diagnostics);
@@ -231,6 +379,12 @@ std::string parse_error_message(const toml::parse_error& e, const std::string& f
 }
 
 }  // namespace
+
+std::string Scenario::disturbance_names() const {
+  std::string names;
+  for (const auto& d : disturbances) names += (names.empty() ? "" : "+") + d.name_or_path;
+  return names;
+}
 
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
   toml::table document;

@@ -20,7 +20,15 @@ constexpr double kRunawayPosition_m = 1e4;
 constexpr double kRunawaySpeed_m_s = 1e3;
 constexpr double kRunawayRate_rad_s = 1e4;
 
-enum StreamSlot : uint32_t { kInitialStream = 0, kNoiseStream = 1, kPluginStreamBase = 2 };
+// Plugin slot k's stream is kPluginStreamBase + kind; the disturbances after
+// the first take kExtraDisturbanceStreamBase + index (the first keeps its
+// stream, so a scenario with one disturbance draws what it always drew).
+enum StreamSlot : uint32_t {
+  kInitialStream = 0,
+  kNoiseStream = 1,
+  kPluginStreamBase = 2,
+  kExtraDisturbanceStreamBase = 64
+};
 
 double gaussian(uint64_t* rng) {
   // Box–Muller; 1 − u keeps the logarithm finite.
@@ -70,15 +78,36 @@ recoil_setup make_setup(const Scenario& scenario) {
   s.action_size = RECOIL_ACTION_SIZE;
   s.max_collective_thrust_n = scenario.action.max_collective_thrust_n;
   s.max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
+  s.rotor_count = a.rotor_count();
+  s.rotor_position_m = a.rotor_position_m.data();
+  s.rotor_spin = a.rotor_spin.data();
   return s;
 }
 
 ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, recoil_plugin_kind kind,
                               Diagnostics& diagnostics) {
-  const PluginChoice& choice = kind == RECOIL_KIND_DISTURBANCE ? scenario.disturbance
+  const PluginChoice& choice = kind == RECOIL_KIND_DISTURBANCE ? scenario.disturbances.at(0)
                                : kind == RECOIL_KIND_TRIGGER   ? scenario.trigger
                                : kind == RECOIL_KIND_CONTROLLER ? scenario.controller
                                                                 : scenario.policy;
+  return resolve_plugin(scenario, registry, choice, kind, diagnostics);
+}
+
+std::vector<std::pair<recoil_plugin_kind, ResolvedPlugin>> resolve_plugins(const Scenario& scenario,
+                                                                           PluginRegistry& registry, bool with_policy,
+                                                                           Diagnostics& diagnostics) {
+  std::vector<std::pair<recoil_plugin_kind, ResolvedPlugin>> resolved;
+  for (const PluginChoice& choice : scenario.disturbances)
+    resolved.emplace_back(RECOIL_KIND_DISTURBANCE,
+                          resolve_plugin(scenario, registry, choice, RECOIL_KIND_DISTURBANCE, diagnostics));
+  for (auto kind : {RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY})
+    if (kind != RECOIL_KIND_POLICY || with_policy)
+      resolved.emplace_back(kind, resolve_plugin(scenario, registry, kind, diagnostics));
+  return resolved;
+}
+
+ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, const PluginChoice& choice,
+                              recoil_plugin_kind kind, Diagnostics& diagnostics) {
   ResolvedPlugin resolved;
   std::string name_or_path = choice.name_or_path;
   const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".so");
@@ -99,6 +128,11 @@ struct VecEnv::PluginSlot {
   uint32_t state_size = 0;
   std::vector<double> state;
   std::vector<uint64_t> rng;
+  // A disturbance's own outputs: the first writes straight into the host's
+  // force and torque; the others here, added to them.
+  uint32_t disturbance_index = 0;
+  std::vector<double> force_body_n, torque_body_nm;   // [3] each, disturbances after the first
+  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1] every disturbance
 };
 
 struct VecEnv::Chunk {
@@ -112,28 +146,32 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     : scenario_(scenario),
       num_envs_(scenario.num_envs),
       observation_size_(scenario.observation_size()),
-      setup_(make_setup(scenario)),
-      mixer_(scenario.airframe.mixer()) {
+      rotor_count_(scenario.airframe.rotor_count()),
+      setup_(make_setup(scenario_)),
+      mixer_(scenario_.airframe.mixer()) {
   const uint32_t n = num_envs_;
   EnvBuffers& b = buffers_;
   b.time_s.assign(n, 0);
   b.fire_time_s.assign(n, kInfinity);
   b.expected_shot_time_s.assign(n, kInfinity);
   b.shot_time_s.assign(n, kInfinity);
+  b.shot_impulse_body_n_s.assign(3 * n, 0);
+  b.shot_duration_s.assign(n, 0);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
   b.position_m.assign(3 * n, 0);
   b.velocity_m_s.assign(3 * n, 0);
   b.attitude_wxyz.assign(4 * n, 0);
   b.body_rate_rad_s.assign(3 * n, 0);
-  b.rotor_speed_rad_s.assign(4 * n, 0);
-  b.rotor_speed_cmd_rad_s.assign(4 * n, 0);
+  const uint32_t rotors = rotor_count_;
+  b.rotor_speed_rad_s.assign(rotors * n, 0);
+  b.rotor_speed_cmd_rad_s.assign(rotors * n, 0);
   b.command.assign(4 * n, 0);
   b.force_body_n.assign(3 * n, 0);
   b.torque_body_nm.assign(3 * n, 0);
   b.trigger.assign(n, 0);
   b.step_force_body_n.assign(3 * n, 0);
-  b.step_rotor_speed_rad_s.assign(4 * n, 0);
+  b.step_rotor_speed_rad_s.assign(rotors * n, 0);
   b.observation.assign(static_cast<size_t>(observation_size_) * n, 0.f);
   b.final_observation.assign(static_cast<size_t>(observation_size_) * n, 0.f);
   b.action.assign(RECOIL_ACTION_SIZE * n, 0.f);
@@ -147,25 +185,32 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     initial_rng_[i] = stream_seed(scenario.seed, kInitialStream, i);
     noise_rng_[i] = stream_seed(scenario.seed, kNoiseStream, i);
   }
+  for (uint32_t r = 0; r < rotors; ++r) hover_rotor_speed_rad_s_.push_back(scenario_.airframe.hover_rotor_speed_rad_s(r));
 
   Diagnostics diagnostics;
-  std::vector<recoil_plugin_kind> kinds = {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER};
-  if (load_policy) kinds.push_back(RECOIL_KIND_POLICY);
-  std::vector<ResolvedPlugin> resolved;
-  for (auto kind : kinds) resolved.push_back(resolve_plugin(scenario, registry, kind, diagnostics));
+  auto resolved = resolve_plugins(scenario_, registry, load_policy, diagnostics);
   diagnostics.throw_if_any();
-  for (size_t k = 0; k < kinds.size(); ++k) {
+  for (auto& [kind, plugin] : resolved) {
     auto slot = std::make_unique<PluginSlot>();
-    slot->state_size = resolved[k].library->descriptor().state_doubles_per_env;
+    slot->state_size = plugin.library->descriptor().state_doubles_per_env;
     slot->state.assign(static_cast<size_t>(slot->state_size) * n, 0.0);
     slot->rng.resize(n);
-    for (uint32_t i = 0; i < n; ++i) slot->rng[i] = stream_seed(scenario.seed, kPluginStreamBase + static_cast<uint32_t>(kinds[k]), i);
-    slot->instance = std::make_unique<PluginInstance>(resolved[k].library, std::move(resolved[k].config), setup_);
-    PluginSlot*& target = kinds[k] == RECOIL_KIND_DISTURBANCE ? disturbance_
-                          : kinds[k] == RECOIL_KIND_TRIGGER   ? trigger_
-                          : kinds[k] == RECOIL_KIND_CONTROLLER ? controller_
-                                                               : policy_;
-    target = slot.get();
+    const uint32_t index = kind == RECOIL_KIND_DISTURBANCE ? static_cast<uint32_t>(disturbances_.size()) : 0;
+    const uint32_t stream = index == 0 ? kPluginStreamBase + static_cast<uint32_t>(kind) : kExtraDisturbanceStreamBase + index;
+    for (uint32_t i = 0; i < n; ++i) slot->rng[i] = stream_seed(scenario.seed, stream, i);
+    slot->instance = std::make_unique<PluginInstance>(plugin.library, std::move(plugin.config), setup_);
+    if (kind == RECOIL_KIND_DISTURBANCE) {
+      slot->disturbance_index = index;
+      if (index > 0) {
+        slot->force_body_n.assign(3 * n, 0.0);
+        slot->torque_body_nm.assign(3 * n, 0.0);
+      }
+      slot->shot_impulse_body_n_s.assign(3 * n, 0.0);
+      slot->shot_duration_s.assign(n, 0.0);
+      disturbances_.push_back(slot.get());
+    } else {
+      (kind == RECOIL_KIND_TRIGGER ? trigger_ : kind == RECOIL_KIND_CONTROLLER ? controller_ : policy_) = slot.get();
+    }
     slots_.push_back(std::move(slot));
   }
 
@@ -186,8 +231,14 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
 
 VecEnv::~VecEnv() = default;
 
+std::vector<PluginInstance*> VecEnv::disturbance_plugins() {
+  std::vector<PluginInstance*> plugins;
+  for (PluginSlot* slot : disturbances_) plugins.push_back(slot->instance.get());
+  return plugins;
+}
+
 PluginInstance* VecEnv::plugin(recoil_plugin_kind kind) {
-  PluginSlot* slot = kind == RECOIL_KIND_DISTURBANCE ? disturbance_
+  PluginSlot* slot = kind == RECOIL_KIND_DISTURBANCE ? disturbances_.front()
                      : kind == RECOIL_KIND_TRIGGER   ? trigger_
                      : kind == RECOIL_KIND_CONTROLLER ? controller_
                                                       : policy_;
@@ -202,29 +253,41 @@ recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, Plu
   batch.first_env = first;
   batch.observation_size = observation_size_;
   batch.dt_s = dt_s;
+  batch.rotor_count = rotor_count_;
   batch.time_s = b.time_s.data() + first;
-  batch.fire_time_s = b.fire_time_s.data() + first;
-  batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
-  batch.shot_time_s = b.shot_time_s.data() + first;
   batch.position_m = b.position_m.data() + 3 * first;
   batch.velocity_m_s = b.velocity_m_s.data() + 3 * first;
   batch.attitude_wxyz = b.attitude_wxyz.data() + 4 * first;
   batch.body_rate_rad_s = b.body_rate_rad_s.data() + 3 * first;
-  batch.rotor_speed_rad_s = b.rotor_speed_rad_s.data() + 4 * first;
+  batch.rotor_speed_rad_s = b.rotor_speed_rad_s.data() + static_cast<size_t>(rotor_count_) * first;
   batch.command = b.command.data() + 4 * first;
   batch.observation = b.observation.data() + static_cast<size_t>(observation_size_) * first;
   batch.state = slot.state.empty() ? nullptr : slot.state.data() + static_cast<size_t>(slot.state_size) * first;
   batch.rng = slot.rng.data() + first;
+  // The shot times and facts go only where the ABI says (plugin_abi.h).
   const recoil_plugin_kind kind = slot.instance->descriptor().kind;
   if (kind == RECOIL_KIND_DISTURBANCE) {
-    batch.force_body_n = b.force_body_n.data() + 3 * first;
-    batch.torque_body_nm = b.torque_body_nm.data() + 3 * first;
+    batch.shot_time_s = b.shot_time_s.data() + first;
+    const bool first_slot = slot.disturbance_index == 0;
+    batch.force_body_n = (first_slot ? b.force_body_n : slot.force_body_n).data() + 3 * first;
+    batch.torque_body_nm = (first_slot ? b.torque_body_nm : slot.torque_body_nm).data() + 3 * first;
+    batch.shot_impulse_body_n_s = slot.shot_impulse_body_n_s.data() + 3 * first;
+    batch.shot_duration_s = slot.shot_duration_s.data() + first;
   } else if (kind == RECOIL_KIND_TRIGGER) {
+    batch.fire_time_s = b.fire_time_s.data() + first;
+    batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
     batch.trigger = b.trigger.data() + first;
   } else if (kind == RECOIL_KIND_CONTROLLER) {
-    batch.rotor_speed_cmd_rad_s = b.rotor_speed_cmd_rad_s.data() + 4 * first;
+    batch.rotor_speed_cmd_rad_s = b.rotor_speed_cmd_rad_s.data() + static_cast<size_t>(rotor_count_) * first;
   } else {
     batch.action = b.action.data() + RECOIL_ACTION_SIZE * first;
+    if (slot.instance->descriptor().flags & RECOIL_FLAG_PRIVILEGED) {
+      batch.fire_time_s = b.fire_time_s.data() + first;
+      batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
+      batch.shot_time_s = b.shot_time_s.data() + first;
+      batch.shot_impulse_body_n_s = b.shot_impulse_body_n_s.data() + 3 * first;
+      batch.shot_duration_s = b.shot_duration_s.data() + first;
+    }
   }
   return batch;
 }
@@ -259,7 +322,7 @@ void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
 void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
   if (local_envs.empty()) return;
   EnvBuffers& b = buffers_;
-  const double hover_rad_s = scenario_.airframe.hover_rotor_speed_rad_s();
+  const uint32_t rotors = rotor_count_;
   for (uint32_t local : local_envs) {
     const uint32_t env = chunk.first + local;
     RigidBodyState s;
@@ -269,12 +332,36 @@ void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
     std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * env]);
     std::copy(s.attitude_wxyz.begin(), s.attitude_wxyz.end(), &b.attitude_wxyz[4 * env]);
     std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * env]);
-    for (int r = 0; r < 4; ++r) b.rotor_speed_rad_s[4 * env + r] = b.rotor_speed_cmd_rad_s[4 * env + r] = hover_rad_s;
+    for (uint32_t r = 0; r < rotors; ++r)
+      b.rotor_speed_rad_s[rotors * env + r] = b.rotor_speed_cmd_rad_s[rotors * env + r] = hover_rotor_speed_rad_s_[r];
     b.time_s[env] = 0;
     b.step_in_episode[env] = 0;
     b.episode_return[env] = 0;
   }
-  for (PluginSlot* slot : {disturbance_, trigger_, controller_}) {
+  // Each disturbance states its shot's impulse and duration for the new
+  // episode (0 unless it writes them); the host sums them for an oracle.
+  for (uint32_t local : local_envs) {
+    const uint32_t env = chunk.first + local;
+    for (PluginSlot* slot : disturbances_) {
+      std::fill_n(&slot->shot_impulse_body_n_s[3 * env], 3, 0.0);
+      slot->shot_duration_s[env] = 0.0;
+    }
+  }
+  for (PluginSlot* slot : disturbances_) {
+    const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.physics_dt_s(), *slot);
+    slot->instance->reset(batch, local_envs.data(), static_cast<uint32_t>(local_envs.size()));
+  }
+  for (uint32_t local : local_envs) {
+    const uint32_t env = chunk.first + local;
+    double impulse[3] = {0, 0, 0}, duration = 0;
+    for (PluginSlot* slot : disturbances_) {
+      for (int k = 0; k < 3; ++k) impulse[k] += slot->shot_impulse_body_n_s[3 * env + k];
+      duration = std::max(duration, slot->shot_duration_s[env]);
+    }
+    std::copy_n(impulse, 3, &b.shot_impulse_body_n_s[3 * env]);
+    b.shot_duration_s[env] = duration;
+  }
+  for (PluginSlot* slot : {trigger_, controller_}) {
     const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.physics_dt_s(), *slot);
     slot->instance->reset(batch, local_envs.data(), static_cast<uint32_t>(local_envs.size()));
   }
@@ -378,31 +465,44 @@ void VecEnv::step_chunk(Chunk& chunk) {
   // First-order rotor lag, exact for a command held over the sub-step.
   const double lag_keep = air.rotor_time_constant_s > 0 ? std::exp(-dt_s / air.rotor_time_constant_s) : 0.0;
   const double max_speed = air.max_rotor_speed_rad_s;
+  const uint32_t rotors = rotor_count_;
   for (uint32_t sub = 0; sub < timing.physics_substeps; ++sub) {
-    const recoil_batch disturbance = make_batch(first, count, dt_s, *disturbance_);
-    disturbance_->instance->step(disturbance);
+    for (PluginSlot* slot : disturbances_) {
+      const recoil_batch disturbance = make_batch(first, count, dt_s, *slot);
+      slot->instance->step(disturbance);
+    }
     const recoil_batch control = make_batch(first, count, dt_s, *controller_);
     controller_->instance->step(control);
     for (uint32_t local = 0; local < count; ++local) {
       const uint32_t e = first + local;
-      std::array<double, 4> thrust_n;
-      for (int r = 0; r < 4; ++r) {
-        const double cmd = b.rotor_speed_cmd_rad_s[4 * e + r];
+      RotorValues thrust_n;
+      for (uint32_t r = 0; r < rotors; ++r) {
+        const double cmd = b.rotor_speed_cmd_rad_s[rotors * e + r];
         if (!std::isfinite(cmd))
           throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
                             std::to_string(e));
         const double target = std::clamp(cmd, 0.0, max_speed);
-        double& speed = b.rotor_speed_rad_s[4 * e + r];
+        double& speed = b.rotor_speed_rad_s[rotors * e + r];
         speed = target + (speed - target) * lag_keep;
         thrust_n[r] = air.thrust_coefficient * speed * speed;
       }
-      const double* fd = &b.force_body_n[3 * e];
-      const double* td = &b.torque_body_nm[3 * e];
-      for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(fd[k]) || !std::isfinite(td[k]))
-          throw PluginError(disturbance_->instance->label() + ": returned a non-finite force or torque for env " +
-                            std::to_string(e));
-      const Wrench w = mixer_.wrench_from_thrusts(thrust_n);
+      double* fd = &b.force_body_n[3 * e];
+      double* td = &b.torque_body_nm[3 * e];
+      for (PluginSlot* slot : disturbances_) {
+        const bool first_slot = slot->disturbance_index == 0;
+        const double* f = first_slot ? fd : &slot->force_body_n[3 * e];
+        const double* t = first_slot ? td : &slot->torque_body_nm[3 * e];
+        for (int k = 0; k < 3; ++k)
+          if (!std::isfinite(f[k]) || !std::isfinite(t[k]))
+            throw PluginError(slot->instance->label() + ": returned a non-finite force or torque for env " +
+                              std::to_string(e));
+        if (!first_slot)
+          for (int k = 0; k < 3; ++k) {
+            fd[k] += f[k];
+            td[k] += t[k];
+          }
+      }
+      const Wrench w = mixer_.wrench_from_thrusts(thrust_n.data());
       const Eigen::Quaterniond q = quaternion(&b.attitude_wxyz[4 * e]);
       const Eigen::Vector3d force_world = q * Eigen::Vector3d(fd[0], fd[1], fd[2] + w.thrust_n);
       const Eigen::Vector3d torque_world =
@@ -429,7 +529,8 @@ void VecEnv::step_chunk(Chunk& chunk) {
   chunk.ended.clear();
   for (uint32_t local = 0; local < count; ++local) {
     const uint32_t e = first + local;
-    for (int r = 0; r < 4; ++r) b.step_rotor_speed_rad_s[4 * e + r] = b.rotor_speed_rad_s[4 * e + r];
+    for (uint32_t r = 0; r < rotor_count_; ++r)
+      b.step_rotor_speed_rad_s[rotor_count_ * e + r] = b.rotor_speed_rad_s[rotor_count_ * e + r];
     b.step_in_episode[e] += 1;
     const double* p = &b.position_m[3 * e];
     const double* v = &b.velocity_m_s[3 * e];

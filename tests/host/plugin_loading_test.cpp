@@ -2,6 +2,9 @@
 // be a usable plugin. Each refusal is a PluginError naming the file.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include <filesystem>
 
 #include "recoil/core/plugin_library.hpp"
@@ -77,6 +80,20 @@ TEST(PluginLoading, WrongAbiVersionIsRefusedNamingTheFileAndBothVersions) {
   EXPECT_CONTAINS(m, path);
   EXPECT_CONTAINS(m, "ABI " + std::to_string(RECOIL_ABI_VERSION + 1));
   EXPECT_CONTAINS(m, "ABI " + std::to_string(RECOIL_ABI_VERSION));
+}
+
+TEST(PluginLoading, AbiOnePluginIsRefusedWithTheMigrationMessage) {
+  // Built for ABI 1 (its entry aborts): refused on the version, naming the
+  // file, both versions and the migration section of the plugin guide.
+  const std::string path = fixture_plugin("disturbance", "abi_v1");
+  const std::string m = plugin_error([&] { PluginLibrary::open(path); });
+  EXPECT_EQ(m, path +
+                   ": built for plugin ABI 1; this recoil uses ABI 2. Rebuild it against this SDK; the changes are in "
+                   "docs/plugins.md, section \"Migrating from ABI 1 to ABI 2\"");
+  // The section the message sends the author to exists.
+  std::ifstream guide(std::string(RECOIL_TEST_SOURCE_DIR) + "/docs/plugins.md");
+  const std::string text((std::istreambuf_iterator<char>(guide)), std::istreambuf_iterator<char>());
+  EXPECT_CONTAINS(text, "\n## Migrating from ABI 1 to ABI 2\n");
 }
 
 TEST(PluginLoading, WrongDescriptorStructSizeIsRefused) {

@@ -1,4 +1,5 @@
 recoil_add_gtest(recoil_scenario_tests SOURCES
   scenario_errors_test.cpp
   scenario_overrides_test.cpp
+  rotors_and_disturbances_test.cpp
   plugin_config_test.cpp)

@@ -14,7 +14,7 @@ TEST(ScenarioErrors, EmptyDocumentGivesTheDefaults) {
   EXPECT_DOUBLE_EQ(s.airframe.mass_kg, 3.1);
   EXPECT_DOUBLE_EQ(s.timing.policy_dt_s, 0.01);
   EXPECT_EQ(s.timing.episode_steps, 1000u);
-  EXPECT_EQ(s.disturbance.name_or_path, "recoil_impulse");
+  EXPECT_EQ(s.disturbances.at(0).name_or_path, "recoil_impulse");
   EXPECT_EQ(s.trigger.name_or_path, "pulse");
   EXPECT_EQ(s.controller.name_or_path, "rate_pid");
   EXPECT_EQ(s.policy.name_or_path, "position_hold");
@@ -181,7 +181,7 @@ TEST(ScenarioErrors, LoadScenarioOfAMissingFileSaysSo) {
 TEST(ScenarioErrors, TheShippedScenarioLoads) {
   const recoil::Scenario s = recoil::load_scenario(recoil::test::source_path("scenarios/hover_one_shot.toml"));
   EXPECT_EQ(s.name, "hover_one_shot");
-  EXPECT_EQ(s.disturbance.name_or_path, "recoil_impulse");
+  EXPECT_EQ(s.disturbances.at(0).name_or_path, "recoil_impulse");
   EXPECT_EQ(s.policy.name_or_path, "position_hold");
 }
 

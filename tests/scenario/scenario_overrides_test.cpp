@@ -43,7 +43,7 @@ TEST(ScenarioOverrides, SetCreatesMissingTables) {
   const recoil::Scenario s =
       parse_scenario("", "t.toml", {"timing.physics_substeps=4", "disturbance.config.duration_s=0.02"});
   EXPECT_EQ(s.timing.physics_substeps, 4u);
-  EXPECT_DOUBLE_EQ(s.disturbance.config["duration_s"].value_or(0.0), 0.02);
+  EXPECT_DOUBLE_EQ(s.disturbances.at(0).config["duration_s"].value_or(0.0), 0.02);
 }
 
 TEST(ScenarioOverrides, BadSetValueIsReportedAtLocationDashDashSet) {

@@ -39,12 +39,10 @@ namespace {
 // each once so that plugin-side checks run too.
 void check_scenario_plugins(const Scenario& scenario, PluginRegistry& registry) {
   Diagnostics diagnostics;
-  std::vector<ResolvedPlugin> resolved;
-  for (auto kind : {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY})
-    resolved.push_back(resolve_plugin(scenario, registry, kind, diagnostics));
+  auto resolved = resolve_plugins(scenario, registry, /*with_policy=*/true, diagnostics);
   diagnostics.throw_if_any();
   const recoil_setup setup = make_setup(scenario);
-  for (auto& plugin : resolved) {
+  for (auto& [kind, plugin] : resolved) {
     try {
       PluginInstance instance(plugin.library, plugin.config, setup);
     } catch (const PluginError& e) {
@@ -84,7 +82,7 @@ int validate(const ScenarioArgs& args) {
     if (scenario.document.contains("train")) learning::read_train_config(scenario);
 #endif
     std::printf("%s: ok (scenario '%s', %u environments, disturbance '%s', trigger '%s', controller '%s', policy '%s')\n",
-                args.file.c_str(), scenario.name.c_str(), scenario.num_envs, scenario.disturbance.name_or_path.c_str(),
+                args.file.c_str(), scenario.name.c_str(), scenario.num_envs, scenario.disturbance_names().c_str(),
                 scenario.trigger.name_or_path.c_str(), scenario.controller.name_or_path.c_str(),
                 scenario.policy.name_or_path.c_str());
     return 0;
@@ -107,6 +105,8 @@ int list_plugins(const std::vector<std::string>& extra_dirs) {
     ++found;
     std::printf("\n%-12s %-16s ABI %u  version %s\n  %s\n  file: %s\n", kind_name(d.kind), d.name, d.abi_version,
                 d.version ? d.version : "?", d.summary ? d.summary : "", listing.path.c_str());
+    if (d.kind == RECOIL_KIND_POLICY && (d.flags & RECOIL_FLAG_PRIVILEGED))
+      std::printf("  privileged: reads the true shot time and force\n");
     for (uint32_t i = 0; i < d.config_key_count; ++i) {
       const recoil_config_key& key = d.config_keys[i];
       std::printf("    %-22s = %-12s%s  %s\n", key.name, value_text(key).c_str(), range_text(key).c_str(),

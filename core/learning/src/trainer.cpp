@@ -580,10 +580,10 @@ class Trainer {
     d.normalize_observation = config_.normalize_observation;
     d.observation_clip = config_.observation_clip;
     d.trained_on = "scenario '" + scenario_.name + "' (" + scenario_.file + "), disturbance '" +
-                   scenario_.disturbance.name_or_path + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
+                   scenario_.disturbance_names() + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
                    std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
     d.trigger_plugin = scenario_.trigger.name_or_path;
-    d.disturbance_plugin = scenario_.disturbance.name_or_path;
+    d.disturbance_plugin = scenario_.disturbance_names();
     if (PluginInstance* trigger = env_->plugin(RECOIL_KIND_TRIGGER)) {
       std::ostringstream config;
       config << toml::toml_formatter(trigger->config().resolved);

@@ -27,6 +27,9 @@
 // Per episode, reset() draws, for each shot k of the burst, the peak and then
 // the duration from the environment's stream. State (host-owned, fixed size
 // for the largest burst): [peak_n[kMaxShots], duration_s[kMaxShots]].
+// reset() also writes the privileged facts: the burst's whole impulse along
+// body x (the exact integral of every shot's profile) and the first shot's
+// duration; both 0 when the episode has no shot (shot_time_s not finite).
 //
 // step() writes the force AVERAGED over [time_s, time_s + dt_s): the exact
 // integral of the profile over the overlap of that interval with each shot
@@ -183,6 +186,16 @@ class RecoilImpulse {
         peak_n[shot] = recoil_rng_range(rng, peak_min_n_, peak_max_n_);
         duration_s[shot] = duration_s_ * (1.0 + duration_jitter_ * recoil_rng_range(rng, -1.0, 1.0));
       }
+      const bool shoots = batch.shot_time_s && std::isfinite(batch.shot_time_s[row]);
+      if (batch.shot_impulse_body_n_s) {
+        double impulse_n_s = 0.0;
+        for (uint32_t shot = 0; shoots && shot < shots_; ++shot)
+          impulse_n_s += shot_impulse(peak_n[shot], duration_s[shot], 0.0, duration_s[shot]);
+        double* impulse = batch.shot_impulse_body_n_s + 3 * static_cast<size_t>(row);
+        impulse[0] = impulse_n_s;
+        impulse[1] = impulse[2] = 0.0;
+      }
+      if (batch.shot_duration_s) batch.shot_duration_s[row] = shoots ? duration_s[0] : 0.0;
     }
   }
 

@@ -81,7 +81,10 @@ struct Scenario {
   ShotParams shot;
   RewardParams reward;
 
-  PluginChoice disturbance, trigger, controller, policy;
+  // Disturbances act together (forces and torques summed): `[[disturbance]]`
+  // entries, or one `[disturbance]` table (a list of one). Never empty.
+  std::vector<PluginChoice> disturbances;
+  PluginChoice trigger, controller, policy;
   std::vector<std::string> plugin_search_path;  // absolute
 
   toml::table document;  // the file after --set, for sections other commands own ([train], [eval], ...)
@@ -90,6 +93,8 @@ struct Scenario {
   std::vector<std::string> warnings;
 
   uint32_t observation_size() const { return 19u * (observation.history_steps + 1u); }
+  // The disturbance plugins by name, joined with "+" ("recoil_impulse" for one).
+  std::string disturbance_names() const;
 };
 
 // Reads and checks a scenario. `overrides` are "dotted.key=value" strings; the

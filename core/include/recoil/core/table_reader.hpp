@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -44,6 +45,13 @@ class TableReader {
   const toml::table* take_table(std::string_view key);
   // A key taken as it is (opaque sections owned by other commands).
   void accept(std::string_view key);
+  // A key the caller parses itself (null if absent); it records the meaning with resolve().
+  const toml::node* take(std::string_view key) { return lookup(key); }
+  template <class T>
+  void resolve(std::string_view key, T&& value) {
+    resolved_.insert_or_assign(key, std::forward<T>(value));
+  }
+  const std::string& file() const { return file_; }
 
   // Reports every key that no call above asked for.
   void finish();

@@ -1,10 +1,10 @@
 // The vector environment: N airframes in Bullet, with the scenario's
-// disturbance, trigger and controller plugins (and optionally its policy),
+// disturbances (summed), trigger and controller plugins (and optionally its policy),
 // stepped in lock-step one policy step at a time. Host-owned
 // structure-of-arrays buffers; nothing is allocated per step.
 //
 // One step(): actions (normalised, clamped to [−1, 1]) → commands →
-// physics sub-steps {disturbance, controller, rotors, Bullet} → reward,
+// physics sub-steps {disturbances, controller, rotors, Bullet} → reward,
 // termination → automatic reset of ended environments → trigger →
 // observations. Each worker thread owns one Bullet world and a contiguous
 // range of environments; results do not depend on the thread count.
@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "recoil/core/airframe.hpp"
@@ -33,16 +34,19 @@ const char* episode_end_name(EpisodeEnd end);
 struct EnvBuffers {
   // Episode clock and the shot schedule (docs/model.md §3).
   std::vector<double> time_s, fire_time_s, expected_shot_time_s, shot_time_s;
+  // Privileged facts of the episode, summed over the disturbances at reset.
+  std::vector<double> shot_impulse_body_n_s;   // [3] N s, body frame
+  std::vector<double> shot_duration_s;         // [1] s, the longest first shot; 0 if none
   std::vector<uint32_t> step_in_episode, episode_index;
   // Rigid-body state: position relative to the set point, world frame.
   std::vector<double> position_m, velocity_m_s, attitude_wxyz, body_rate_rad_s;
-  std::vector<double> rotor_speed_rad_s, rotor_speed_cmd_rad_s;
+  std::vector<double> rotor_speed_rad_s, rotor_speed_cmd_rad_s;  // [rotor_count]
   std::vector<double> command;                 // [4] f_a N, ω_ref x,y,z rad/s
-  std::vector<double> force_body_n, torque_body_nm;  // this sub-step's disturbance
+  std::vector<double> force_body_n, torque_body_nm;  // this sub-step's disturbances, summed
   std::vector<double> trigger;                 // o_t at time_s
   // Over the last policy step, kept across resets for logging.
   std::vector<double> step_force_body_n;       // [3] mean disturbance force
-  std::vector<double> step_rotor_speed_rad_s;  // [4] rotor speeds at the end of the step
+  std::vector<double> step_rotor_speed_rad_s;  // [rotor_count] rotor speeds at the end of the step
   // Learning interface.
   std::vector<float> observation;              // [observation_size]
   std::vector<float> action;                   // [3] in [−1, 1]
@@ -69,12 +73,16 @@ class VecEnv {
 
   uint32_t num_envs() const { return num_envs_; }
   uint32_t observation_size() const { return observation_size_; }
+  uint32_t rotor_count() const { return rotor_count_; }
   const Scenario& scenario() const { return scenario_; }
   const recoil_setup& setup() const { return setup_; }
   EnvBuffers& buffers() { return buffers_; }
   const EnvBuffers& buffers() const { return buffers_; }
   bool has_policy() const { return policy_ != nullptr; }
+  // The plugin of a slot; for DISTURBANCE the first of the list.
   PluginInstance* plugin(recoil_plugin_kind kind);
+  // Every disturbance, in scenario order.
+  std::vector<PluginInstance*> disturbance_plugins();
 
   // Starts a new episode in every environment.
   void reset_all();
@@ -98,21 +106,24 @@ class VecEnv {
   Scenario scenario_;
   uint32_t num_envs_;
   uint32_t observation_size_;
+  uint32_t rotor_count_;
   recoil_setup setup_{};
   Mixer mixer_;
   EnvBuffers buffers_;
   std::vector<std::unique_ptr<PluginSlot>> slots_;
-  PluginSlot* disturbance_ = nullptr;
+  std::vector<PluginSlot*> disturbances_;
   PluginSlot* trigger_ = nullptr;
   PluginSlot* controller_ = nullptr;
   PluginSlot* policy_ = nullptr;
   std::vector<uint64_t> initial_rng_, noise_rng_;
+  std::vector<double> hover_rotor_speed_rad_s_;  // [rotor_count]
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<EpisodeSummary> ended_;
 };
 
-// Builds the recoil_setup handed to plugins.
+// Builds the recoil_setup handed to plugins; its rotor arrays point into
+// scenario.airframe, which must outlive it.
 recoil_setup make_setup(const Scenario& scenario);
 
 // Opens a scenario's plugin for one slot and checks its configuration.
@@ -120,8 +131,16 @@ struct ResolvedPlugin {
   std::shared_ptr<PluginLibrary> library;
   PluginConfig config;
 };
+// For DISTURBANCE, the first of the list.
 ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, recoil_plugin_kind kind,
                               Diagnostics& diagnostics);
+ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, const PluginChoice& choice,
+                              recoil_plugin_kind kind, Diagnostics& diagnostics);
+// Every plugin of the scenario: the disturbances, trigger, controller and (if
+// `with_policy`) policy, in that order, with their kinds.
+std::vector<std::pair<recoil_plugin_kind, ResolvedPlugin>> resolve_plugins(const Scenario& scenario,
+                                                                           PluginRegistry& registry, bool with_policy,
+                                                                           Diagnostics& diagnostics);
 
 // Seeds the stream of (scenario seed, slot, environment).
 uint64_t stream_seed(uint64_t seed, uint32_t slot, uint32_t env);
