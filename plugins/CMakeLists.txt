@@ -9,6 +9,7 @@ target_link_libraries(recoil_plugin_common INTERFACE recoil::sdk)
 
 add_subdirectory(disturbance/none)
 add_subdirectory(disturbance/recoil_impulse)
+add_subdirectory(disturbance/constant_force)
 add_subdirectory(trigger/none)
 add_subdirectory(trigger/pulse)
 add_subdirectory(trigger/countdown)

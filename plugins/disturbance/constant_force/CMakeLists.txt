@@ -1,0 +1,2 @@
+recoil_add_plugin(constant_force KIND disturbance SOURCES constant_force.cpp)
+target_link_libraries(disturbance_constant_force PRIVATE recoil_plugin_common)
