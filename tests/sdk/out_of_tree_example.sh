@@ -15,7 +15,7 @@ ctest --test-dir "$work/example" --output-on-failure
 
 plugin="$work/example/trigger_double_pulse.so"
 listing=$("$recoil" plugins --plugin-path "$work/example")
-grep "trigger *double_pulse" <<<"$listing"
+grep "trigger *double_pulse *ABI 2 " <<<"$listing"
 "$recoil" validate "$source_dir/scenarios/hover_one_shot.toml" --set "trigger.plugin=$plugin"
 "$recoil" rollout "$source_dir/scenarios/hover_one_shot.toml" --out "$work/run" \
   --set "trigger.plugin=$plugin" --set scenario.envs=2

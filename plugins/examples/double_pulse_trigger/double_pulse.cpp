@@ -5,6 +5,12 @@
 // Keys: beep_s  length of each beep, s (default 0.05)
 //       level   signal value during a beep (default 1)
 // o_t is evaluated at batch.time_s (the start of the policy step).
+//
+// Plugin ABI 2 (RECOIL_PLUGIN exports the version of the SDK it is built
+// with). A trigger reads fire_time_s and expected_shot_time_s, which ABI 2
+// hands to triggers (and to privileged policies) only: it refuses a batch
+// without them rather than crash, so it fails clearly under a host that
+// would pass it in another slot.
 #include <cmath>
 #include <stdexcept>
 
@@ -31,6 +37,8 @@ class DoublePulse {
   void reset(const recoil_batch&, const uint32_t*, uint32_t) {}
 
   void step(const recoil_batch& batch) const {
+    if (!batch.fire_time_s || !batch.expected_shot_time_s)
+      throw std::invalid_argument("double_pulse runs as a trigger: the batch has no fire or expected shot times");
     for (uint32_t i = 0; i < batch.count; ++i) {
       const double t = batch.time_s[i];
       const double fire = batch.fire_time_s[i];
@@ -48,5 +56,5 @@ class DoublePulse {
 
 }  // namespace
 
-RECOIL_PLUGIN(DoublePulse, RECOIL_KIND_TRIGGER, "double_pulse", "1.0",
+RECOIL_PLUGIN(DoublePulse, RECOIL_KIND_TRIGGER, "double_pulse", "2.0",
               "two short beeps: at fire and just before the expected shot", kKeys, 0)

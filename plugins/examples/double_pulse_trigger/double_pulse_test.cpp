@@ -25,3 +25,9 @@ TEST(DoublePulse, RefusesBeepsLongerThanHalfTheLeadTime) {
   fx.set("beep_s", 0.3);
   EXPECT_THROW(fx.create(), std::runtime_error);
 }
+
+TEST(DoublePulse, IsBuiltForPluginAbi2) {
+  recoil::testing::PluginFixture fx(PLUGIN_FILE, 1);
+  EXPECT_EQ(fx.plugin().abi_version, 2u);
+  EXPECT_EQ(fx.plugin().struct_size, sizeof(recoil_plugin));
+}
