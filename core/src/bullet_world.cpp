@@ -7,6 +7,8 @@
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
+#include <stdexcept>
+
 namespace recoil {
 
 struct BulletWorld::Impl {
@@ -39,6 +41,7 @@ BulletWorld::BulletWorld(int body_count, double mass_kg, const std::array<double
     body->setUseGyroTerm(true);
     body->setCanSleep(false);
     body->finalizeMultiDof();
+    if (body->getNumDofs() != 0) throw std::logic_error("BulletWorld: an airframe is a floating base without joints");
     impl_->world->addMultiBody(body.get());
     impl_->bodies.push_back(std::move(body));
   }
@@ -83,5 +86,60 @@ void BulletWorld::apply(int i, const std::array<double, 3>& f, const std::array<
 }
 
 void BulletWorld::step(double dt_s) { impl_->world->stepSimulation(dt_s, 0); }
+
+// What a floating base without joints keeps across steps (Bullet 3.24,
+// btMultiBody): m_basePos and m_baseQuat (world to body, as stored: not its
+// inverse), their "interpolate" copies, and m_realBuf, of 6 + 2 n + n² + 6 =
+// 12 values for n = 0 dofs (angular then linear velocity, world frame, then
+// the position-correction vector). The rest is cleared at the end of every
+// step (forces and torques, constraint forces, m_deltaV, m_splitV),
+// recomputed from the constant airframe before it is read (m_matrixBuf,
+// m_vectorBuf, the cached inertia), or fixed in the constructor (mass,
+// inertia, damping, sleeping off, gyro term). The world keeps nothing across
+// steps either: stepSimulation(dt, 0) takes one variable step, no
+// interpolation clock.
+namespace {
+constexpr int kVelocityBufferSize = 12;
+static_assert(3 + 4 + 3 + 4 + kVelocityBufferSize == BulletWorld::kBodyStateDoubles);
+}  // namespace
+
+void BulletWorld::save_body(int i, double* out) const {
+  const btMultiBody& body = *impl_->bodies[i];
+  auto put3 = [&](const btVector3& v) {
+    for (int k = 0; k < 3; ++k) *out++ = v[k];
+  };
+  auto put4 = [&](const btQuaternion& q) {
+    for (int k = 0; k < 4; ++k) *out++ = q[k];  // x, y, z, w
+  };
+  put3(body.getBasePos());
+  put4(body.getWorldToBaseRot());
+  put3(body.getInterpolateBasePos());
+  put4(body.getInterpolateWorldToBaseRot());
+  const btScalar* velocity = body.getVelocityVector();
+  for (int k = 0; k < kVelocityBufferSize; ++k) *out++ = velocity[k];
+}
+
+void BulletWorld::load_body(int i, const double* in) {
+  btMultiBody& body = *impl_->bodies[i];
+  auto get3 = [&] {
+    const btVector3 v(in[0], in[1], in[2]);
+    in += 3;
+    return v;
+  };
+  auto get4 = [&] {
+    const btQuaternion q(in[0], in[1], in[2], in[3]);
+    in += 4;
+    return q;
+  };
+  body.setBasePos(get3());
+  body.setWorldToBaseRot(get4());
+  body.setInterpolateBasePos(get3());
+  body.setInterpolateWorldToBaseRot(get4());
+  // No setter for the whole buffer; Bullet's own world writes it the same way.
+  btScalar* velocity = const_cast<btScalar*>(body.getVelocityVector());
+  for (int k = 0; k < kVelocityBufferSize; ++k) velocity[k] = in[k];
+  body.clearForcesAndTorques();
+  body.clearConstraintForces();
+}
 
 }  // namespace recoil

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "recoil/core/airframe.hpp"
 #include "recoil/core/bullet_world.hpp"
@@ -220,6 +221,72 @@ TEST(BulletWorld, SpinAboutAPrincipalAxisIsSteady) {
   EXPECT_NEAR(r.body_rate_rad_s[1], 0.0, 1e-12);
   const double yaw = 2.0 * std::atan2(r.attitude_wxyz[3], r.attitude_wxyz[0]);
   EXPECT_NEAR(std::remainder(yaw - 5.0, 2 * M_PI), 0.0, 1e-6);
+}
+
+// A tumbling body pushed by changing forces and torques, for `steps` steps of 1 ms.
+void drive(BulletWorld& world, int body, int first_step, int steps) {
+  for (int n = first_step; n < first_step + steps; ++n) {
+    world.apply(body, {3.0 * std::sin(0.1 * n), -2.0, 30.0 + std::cos(0.07 * n)},
+                {0.02 * std::cos(0.3 * n), 0.05, -0.01 * std::sin(0.2 * n)});
+    world.step(0.001);
+  }
+}
+
+std::vector<double> saved(const BulletWorld& world, int body) {
+  std::vector<double> out(BulletWorld::kBodyStateDoubles);
+  world.save_body(body, out.data());
+  return out;
+}
+
+TEST(BulletWorld, SavedBodyLoadedIntoAnotherWorldContinuesBitIdentically) {
+  BulletWorld original(2, kAirframe.mass_kg, kAirframe.inertia_kg_m2, kG);
+  RigidBodyState s;
+  s.velocity_m_s = {0.3, -0.2, 0.1};
+  s.body_rate_rad_s = {1.1, -2.3, 0.7};  // off the principal axes: the gyroscopic term acts
+  original.set_state(1, s);
+  drive(original, 1, 0, 500);
+  const std::vector<double> at_500 = saved(original, 1);
+
+  // The target has a past of its own, and the body sits at another index.
+  BulletWorld target(3, kAirframe.mass_kg, kAirframe.inertia_kg_m2, kG);
+  RigidBodyState other;
+  other.body_rate_rad_s = {-4, 2, 1};
+  target.set_state(0, other);
+  drive(target, 0, 100, 37);
+  target.load_body(0, at_500.data());
+  EXPECT_EQ(saved(target, 0), at_500);
+
+  drive(original, 1, 500, 2000);
+  drive(target, 0, 500, 2000);
+  EXPECT_EQ(saved(target, 0), saved(original, 1)) << "every stored value, bit for bit";
+  const RigidBodyState a = original.state(1), b = target.state(0);
+  EXPECT_EQ(a.position_m, b.position_m);
+  EXPECT_EQ(a.velocity_m_s, b.velocity_m_s);
+  EXPECT_EQ(a.attitude_wxyz, b.attitude_wxyz);
+  EXPECT_EQ(a.body_rate_rad_s, b.body_rate_rad_s);
+}
+
+TEST(BulletWorld, SavedBodyHoldsBulletsOwnWorldToBodyQuaternionAndWorldFrameRates) {
+  // The layout of save_body against what set_state puts in: position, the
+  // stored world-to-body rotation (the inverse of the attitude), and the
+  // world-frame angular velocity before the linear one.
+  BulletWorld world(1, kAirframe.mass_kg, kAirframe.inertia_kg_m2, kG);
+  RigidBodyState s;
+  s.position_m = {1, 2, 3};
+  s.velocity_m_s = {4, 5, 6};
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));  // yaw 90°
+  s.attitude_wxyz = {q.w(), q.x(), q.y(), q.z()};
+  s.body_rate_rad_s = {1, 0, 0};  // about body x = world y after the yaw
+  world.set_state(0, s);
+  const std::vector<double> v = saved(world, 0);
+  EXPECT_EQ((std::vector<double>(v.begin(), v.begin() + 3)), (std::vector<double>{1, 2, 3}));
+  EXPECT_DOUBLE_EQ(v[5], -q.z());  // x, y, z, w of the inverse
+  EXPECT_DOUBLE_EQ(v[6], q.w());
+  EXPECT_EQ((std::vector<double>(v.begin() + 7, v.begin() + 10)), (std::vector<double>{1, 2, 3}));  // interpolated copy
+  EXPECT_NEAR(v[14], 0.0, 1e-15);  // ω world x
+  EXPECT_NEAR(v[15], 1.0, 1e-15);  // ω world y
+  EXPECT_NEAR(v[16], 0.0, 1e-15);
+  EXPECT_EQ((std::vector<double>(v.begin() + 17, v.begin() + 20)), (std::vector<double>{4, 5, 6}));
 }
 
 }  // namespace

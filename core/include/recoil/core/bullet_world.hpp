@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -34,6 +35,14 @@ class BulletWorld {
   // Force and torque in the WORLD frame at the centre of mass, for the next step only.
   void apply(int body, const std::array<double, 3>& force_world_n, const std::array<double, 3>& torque_world_nm);
   void step(double dt_s);
+
+  // Everything Bullet keeps of one body from one step to the next, exactly as
+  // it stores it (bullet_world.cpp lists it), so that a body loaded into any
+  // world of the same airframe continues bit-identically. set_state() cannot
+  // do that: it rotates the body rate into the world frame, which rounds.
+  static constexpr size_t kBodyStateDoubles = 26;
+  void save_body(int body, double* out) const;  // kBodyStateDoubles values
+  void load_body(int body, const double* in);
 
  private:
   struct Impl;
