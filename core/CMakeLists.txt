@@ -26,10 +26,12 @@ add_library(recoil_core STATIC
   src/rollout.cpp
   src/scenario.cpp
   src/sweep.cpp
+  src/state_snapshot.cpp
   src/sweep_results.cpp
   src/table_reader.cpp
   src/thread_pool.cpp
   src/vec_env.cpp
+  src/vec_env_state.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "recoil/core/diagnostics.hpp"
+#include "vec_env_internal.hpp"
 
 namespace recoil {
 
@@ -93,20 +94,6 @@ ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry
                                         scenario.base_dir, diagnostics);
   return resolved;
 }
-
-struct VecEnv::PluginSlot {
-  std::unique_ptr<PluginInstance> instance;
-  uint32_t state_size = 0;
-  std::vector<double> state;
-  std::vector<uint64_t> rng;
-};
-
-struct VecEnv::Chunk {
-  uint32_t first = 0, count = 0;
-  std::unique_ptr<BulletWorld> world;
-  std::vector<uint32_t> ended_local;  // scratch, reserved once
-  std::vector<EpisodeSummary> ended;
-};
 
 VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_policy)
     : scenario_(scenario),

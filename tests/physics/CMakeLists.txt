@@ -3,4 +3,5 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   bullet_world_test.cpp
   mixer_test.cpp
   vec_env_physics_test.cpp
+  vec_env_snapshot_test.cpp
   LIBRARIES Eigen3::Eigen)

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,37 @@ struct EnvBuffers {
   std::vector<double> episode_return;          // running sum of rewards of the current episode
 };
 
+// Calls f(name, buffer) for every member of EnvBuffers, in the order a state
+// snapshot stores them. A new buffer is one line here (vec_env_state.cpp
+// refuses to compile while a member is missing).
+template <class Buffers, class F>
+constexpr void for_each_env_buffer(Buffers& b, F&& f) {
+  f("time_s", b.time_s);
+  f("fire_time_s", b.fire_time_s);
+  f("expected_shot_time_s", b.expected_shot_time_s);
+  f("shot_time_s", b.shot_time_s);
+  f("step_in_episode", b.step_in_episode);
+  f("episode_index", b.episode_index);
+  f("position_m", b.position_m);
+  f("velocity_m_s", b.velocity_m_s);
+  f("attitude_wxyz", b.attitude_wxyz);
+  f("body_rate_rad_s", b.body_rate_rad_s);
+  f("rotor_speed_rad_s", b.rotor_speed_rad_s);
+  f("rotor_speed_cmd_rad_s", b.rotor_speed_cmd_rad_s);
+  f("command", b.command);
+  f("force_body_n", b.force_body_n);
+  f("torque_body_nm", b.torque_body_nm);
+  f("trigger", b.trigger);
+  f("step_force_body_n", b.step_force_body_n);
+  f("step_rotor_speed_rad_s", b.step_rotor_speed_rad_s);
+  f("observation", b.observation);
+  f("action", b.action);
+  f("reward", b.reward);
+  f("ended", b.ended);
+  f("final_observation", b.final_observation);
+  f("episode_return", b.episode_return);
+}
+
 struct EpisodeSummary {
   uint32_t env, episode, steps;
   double return_sum;
@@ -85,6 +117,33 @@ class VecEnv {
   // Episodes that ended in the last step().
   const std::vector<EpisodeSummary>& ended_episodes() const { return ended_; }
 
+  // ---- model and state (vec_env_state.cpp) ----
+  // The model is what the constructor fixed: the resolved scenario (without
+  // seed, thread count, episodes and name, which do not change what a state
+  // means), num_envs, the observation size and every plugin slot's name,
+  // version, state size and resolved configuration. The state is everything
+  // a step changes: every EnvBuffers array, each plugin slot's state and
+  // random streams, the initial-state and noise streams, what Bullet keeps
+  // per body, the episodes that ended in the last step.
+  //
+  // The model as "key = value" lines, and their FNV-1a 64 hash.
+  std::vector<std::string> model_description() const;
+  uint64_t model_hash() const;
+  // The state as bytes (format: state_snapshot.hpp), between steps. The same
+  // state gives the same bytes.
+  std::vector<uint8_t> snapshot() const;
+  // Puts this environment in the saved state, after which it continues
+  // exactly as the one that was saved (whatever either's seed or thread
+  // count). Throws SnapshotError, before changing anything, for a snapshot of
+  // another model (naming the differences), a truncated or corrupt one.
+  void restore(std::span<const uint8_t> snapshot);
+  // Moves every environment's episode clock to start_step[env] policy steps
+  // into its episode (< episode_steps), e.g. right after reset_all() so that
+  // episodes do not all end together. Only the clocks move: the shot
+  // schedule, the state and the observation stay as drawn; the trigger sees
+  // the new time from the next step on. Throws std::invalid_argument.
+  void stagger_episode_clocks(const std::vector<uint32_t>& start_step);
+
  private:
   struct Chunk;
   struct PluginSlot;
@@ -94,6 +153,9 @@ class VecEnv {
   void write_observation(uint32_t env, bool fill_history);
   void sample_initial_state(uint32_t env, RigidBodyState& state);
   void check_trigger(uint32_t first, uint32_t count) const;
+  std::string slot_label(size_t slot) const;
+  template <class Env, class F>
+  static void for_each_state_array(Env& env, F&& f);
 
   Scenario scenario_;
   uint32_t num_envs_;
