@@ -2,6 +2,8 @@
 // foreign files, and the resume guarantee.
 #include "recoil/learning/checkpoint.hpp"
 
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -56,8 +58,7 @@ struct State {
     progress.wall_s = 12.5;
     progress.learning_rate = 2.5e-4;
     progress.env_seed_epoch = 5;
-    progress.actions_since_reseed = {0.1f, -0.2f, 0.3f, 1.5f, -2.f, 0.f};
-    progress.env_fingerprint = 0xfedcba9876543210ull;
+    progress.environment_snapshot = {0, 1, 2, 0xfe, 0x80, 0x7f, 3};
     progress.mean_return = 123.25;
     progress.mean_episode_length = 456.5;
   }
@@ -109,8 +110,7 @@ TEST(Checkpoint, SaveLoadRoundTripIsBitExact) {
   EXPECT_EQ(b.wall_s, a.wall_s);
   EXPECT_EQ(b.learning_rate, a.learning_rate);
   EXPECT_EQ(b.env_seed_epoch, a.env_seed_epoch);
-  EXPECT_EQ(b.actions_since_reseed, a.actions_since_reseed);
-  EXPECT_EQ(b.env_fingerprint, a.env_fingerprint);
+  EXPECT_EQ(b.environment_snapshot, a.environment_snapshot);
   EXPECT_EQ(b.mean_return, a.mean_return);
   EXPECT_EQ(b.mean_episode_length, a.mean_episode_length);
 }
@@ -167,6 +167,28 @@ TEST(Checkpoint, RefusesCorruptAndTruncatedFiles) {
     } catch (const CheckpointError& e) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
+  }
+}
+
+TEST(Checkpoint, RefusesAFormatVersion1CheckpointSayingWhatChanged) {
+  // Version 1 stored the actions since the last environment rebuild; its
+  // outer archive has the same format name with version 1.
+  const std::string dir = test::scratch_folder("version1");
+  torch::serialize::OutputArchive outer;
+  outer.write("format", c10::IValue(std::string(kCheckpointFormat)));
+  outer.write("format_version", c10::IValue(int64_t{1}));
+  outer.write("payload_fnv1a64", c10::IValue(int64_t{0}));
+  outer.write("payload", torch::zeros({8}, torch::kUInt8));
+  outer.save_to(dir + "/checkpoint.pt");
+  State target(false);
+  CheckpointState view = target.view();
+  try {
+    load_checkpoint(dir + "/checkpoint.pt", view);
+    FAIL() << "a version 1 checkpoint was accepted";
+  } catch (const CheckpointError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("checkpoint format version 1, this build reads version 2"), std::string::npos) << what;
+    EXPECT_NE(what.find("train again into a new --out folder"), std::string::npos) << what;
   }
 }
 
@@ -305,7 +327,7 @@ void expect_resume_matches_uninterrupted(uint32_t reseed_every, uint32_t stop_af
 }
 
 TEST(Resume, StoppedBetweenReseedsThenResumedEqualsUninterrupted) {
-  // Stop at epoch 2 of a reseed interval of 3: the environments are restored by replay.
+  // Stop at epoch 2 of a reseed interval of 3: the environments are restored from their snapshot.
   expect_resume_matches_uninterrupted(3, 2);
 }
 
@@ -334,6 +356,32 @@ TEST(Resume, RefusesAForeignCheckpointAndAnOccupiedFolder) {
   } catch (const CheckpointError& e) {
     EXPECT_NE(std::string(e.what()).find("train.hidden_sizes"), std::string::npos) << e.what();
   }
+}
+
+// The shipped training's checkpoint holds its environments' snapshot, not the
+// actions since their last rebuild: it stays the same size from one epoch to
+// the next (the replay log grew by 128 steps x 256 envs x 12 B = 393 KB per
+// epoch) and far below 5 MB. Two epochs of the real scenario, on one thread.
+TEST(Checkpoint, TheShippedTrainingsCheckpointIsUnder5MBAndDoesNotGrowWithEpochs) {
+  PluginRegistry registry = test::test_registry();
+  const std::string dir = test::scratch_folder("shipped");
+  const Scenario scenario = load_scenario(std::string(RECOIL_SOURCE_DIR) + "/scenarios/train_it_policy.toml",
+                                          {"train.epochs=2", "train.checkpoint_every=1", "scenario.threads=1", "train.threads=1"});
+  TrainOptions options;
+  options.progress = false;
+  options.out_dir = dir;
+  options.stop_after_epoch = 1;
+  ASSERT_TRUE(train(scenario, registry, options).stopped);
+  const auto after_1 = std::filesystem::file_size(dir + "/checkpoint.pt");
+  options.stop_after_epoch = 0;
+  options.resume = true;
+  ASSERT_EQ(train(scenario, registry, options).epochs_completed, 2u);
+  const auto after_2 = std::filesystem::file_size(dir + "/checkpoint.pt");
+  std::printf("[ measured ] checkpoint.pt of scenarios/train_it_policy.toml: %ju bytes after epoch 1, %ju after epoch 2\n",
+              static_cast<uintmax_t>(after_1), static_cast<uintmax_t>(after_2));
+  EXPECT_LE(after_2, 5u * 1000 * 1000);
+  // Same content sizes; a few bytes of archive framing may differ.
+  EXPECT_NEAR(static_cast<double>(after_2), static_cast<double>(after_1), 1000.0);
 }
 
 }  // namespace

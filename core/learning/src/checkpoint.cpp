@@ -134,6 +134,12 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
     Reader o(outer, path);
     if (o.text("format") != kCheckpointFormat) throw CheckpointError(path + ": not a recoil training checkpoint");
     const int64_t version = o.integer("format_version");
+    if (version == 1)
+      throw CheckpointError(path + ": checkpoint format version 1, this build reads version " +
+                            std::to_string(kCheckpointFormatVersion) +
+                            " (version 1 replayed the actions since the last environment rebuild; version 2 stores "
+                            "the environments' state): resume it with the recoil that wrote it, or train again into "
+                            "a new --out folder");
     if (version != kCheckpointFormatVersion)
       throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this build reads " +
                             std::to_string(kCheckpointFormatVersion));
@@ -184,10 +190,9 @@ void save_checkpoint(const std::string& path, const CheckpointState& s) {
     archive.write("wall_s", c10::IValue(p.wall_s));
     archive.write("learning_rate", c10::IValue(p.learning_rate));
     archive.write("env_seed_epoch", c10::IValue(static_cast<int64_t>(p.env_seed_epoch)));
-    archive.write("env_fingerprint", c10::IValue(static_cast<int64_t>(p.env_fingerprint)));
-    archive.write("actions_since_reseed",
-                  torch::from_blob(const_cast<float*>(p.actions_since_reseed.data()),
-                                   {static_cast<int64_t>(p.actions_since_reseed.size())}, torch::kFloat32));
+    archive.write("environment_snapshot",
+                  torch::from_blob(const_cast<uint8_t*>(p.environment_snapshot.data()),
+                                   {static_cast<int64_t>(p.environment_snapshot.size())}, torch::kUInt8));
     archive.write("mean_return", c10::IValue(p.mean_return));
     archive.write("mean_episode_length", c10::IValue(p.mean_episode_length));
     {
@@ -275,13 +280,12 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     p.wall_s = r.number("wall_s");
     p.learning_rate = r.number("learning_rate");
     p.env_seed_epoch = static_cast<uint32_t>(r.integer("env_seed_epoch"));
-    p.env_fingerprint = static_cast<uint64_t>(r.integer("env_fingerprint"));
     {
-      const torch::Tensor actions = r.tensor("actions_since_reseed");
-      if (actions.scalar_type() != torch::kFloat32 || actions.dim() != 1 || !storage_covers(actions))
-        throw CheckpointError(path + ": entry 'actions_since_reseed' is not a float vector");
-      const torch::Tensor a = actions.contiguous();
-      p.actions_since_reseed.assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+      const torch::Tensor snapshot = r.tensor("environment_snapshot");
+      if (snapshot.scalar_type() != torch::kUInt8 || snapshot.dim() != 1 || !storage_covers(snapshot))
+        throw CheckpointError(path + ": entry 'environment_snapshot' is not a byte vector");
+      const torch::Tensor bytes = snapshot.contiguous();
+      p.environment_snapshot.assign(bytes.data_ptr<uint8_t>(), bytes.data_ptr<uint8_t>() + bytes.numel());
     }
     p.mean_return = r.number("mean_return");
     p.mean_episode_length = r.number("mean_episode_length");

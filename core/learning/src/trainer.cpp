@@ -24,10 +24,10 @@
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/rollout.hpp"
+#include "recoil/core/state_snapshot.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/checkpoint.hpp"
-#include "recoil/learning/fnv_hash.hpp"
 #include "recoil/learning/gae.hpp"
 #include "recoil/learning/learning_rate_schedule.hpp"
 #include "recoil/learning/networks.hpp"
@@ -182,7 +182,7 @@ class Trainer {
       write_log_row(log, report);
       if (options_.progress) print_progress(report, epoch_s, seconds_since(run_start), summary.epochs.size());
 
-      // A reseed boundary: rebuild now, so the checkpoint carries no replay log.
+      // A reseed boundary: rebuild now, before the checkpoint, which then holds the rebuilt environments.
       if (progress_.epoch % config_.reseed_every == 0) rebuild_environments(progress_.epoch);
 
       const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
@@ -272,55 +272,31 @@ class Trainer {
     if (config_.stagger_episode_starts) {
       // Each environment starts somewhere inside its first episode, so that
       // episodes, shots and time limits are spread over the epochs instead of
-      // happening to all 1024 environments at once. (VecEnv has no per-env
-      // start offset, so the trainer sets the episode clock itself. Episodes
-      // that restart together after early crashes fall into step again.)
-      EnvBuffers& b = env_->buffers();
+      // happening to all environments at once. (Episodes that restart
+      // together after early crashes fall into step again.)
       uint64_t rng = stream_seed(config_.seed, kStaggerSlot, epoch);
       const uint32_t episode_steps = scenario_.timing.episode_steps;
-      for (uint32_t e = 0; e < num_envs_; ++e) {
+      std::vector<uint32_t> start_step(num_envs_);
+      for (uint32_t& start : start_step) {
         const auto offset = static_cast<uint32_t>(recoil_rng_uniform(&rng) * episode_steps);
-        b.step_in_episode[e] = std::min(offset, episode_steps - 1);
-        b.time_s[e] = scenario_.timing.policy_dt_s * b.step_in_episode[e];
+        start = std::min(offset, episode_steps - 1);
       }
+      env_->stagger_episode_clocks(start_step);
     }
     progress_.env_seed_epoch = epoch;
-    progress_.actions_since_reseed.clear();
-    progress_.actions_since_reseed.reserve(static_cast<size_t>(config_.reseed_every) * batch_size_ *
-                                           RECOIL_ACTION_SIZE);
   }
 
-  // Rebuilds the environments at the checkpoint's reseed epoch and replays the
-  // actions taken since, which brings them to the checkpoint's state.
+  // Builds the environments as they were last rebuilt and puts them in the
+  // checkpoint's state.
   void restore_environments() {
-    const std::vector<float> actions = std::move(progress_.actions_since_reseed);
-    const size_t per_step = static_cast<size_t>(num_envs_) * RECOIL_ACTION_SIZE;
-    const size_t expected = static_cast<size_t>(progress_.epoch - progress_.env_seed_epoch) * batch_size_ * RECOIL_ACTION_SIZE;
-    if (actions.size() != expected)
-      throw CheckpointError(options_.out_dir + "/checkpoint.pt: the replay log holds " + std::to_string(actions.size()) +
-                            " values, expected " + std::to_string(expected));
-    const uint64_t fingerprint = progress_.env_fingerprint;
-    rebuild_environments(progress_.env_seed_epoch);
-    for (size_t offset = 0; offset < actions.size(); offset += per_step) {
-      std::memcpy(env_->buffers().action.data(), actions.data() + offset, per_step * sizeof(float));
-      env_->step();
+    const uint32_t seed_epoch = progress_.env_seed_epoch;
+    rebuild_environments(seed_epoch);
+    try {
+      env_->restore(progress_.environment_snapshot);
+    } catch (const SnapshotError& e) {
+      throw CheckpointError(options_.out_dir + "/checkpoint.pt: the environments' state: " + e.what());
     }
-    progress_.actions_since_reseed.assign(actions.begin(), actions.end());
-    if (environment_fingerprint() != fingerprint)
-      throw TrainError(options_.out_dir +
-                       "/checkpoint.pt: replaying the environments did not reproduce their checkpointed state (did a "
-                       "plugin, the simulator or the thread count change?)");
-  }
-
-  uint64_t environment_fingerprint() const {
-    const EnvBuffers& b = env_->buffers();
-    Fnv1a64 f;
-    f.add(b.observation);
-    f.add(b.episode_return);
-    f.add(b.step_in_episode);
-    f.add(b.position_m);
-    f.add(b.velocity_m_s);
-    return f.value();
+    progress_.environment_snapshot.clear();
   }
 
   // ---- one epoch ---------------------------------------------------------
@@ -386,8 +362,6 @@ class Trainer {
 
       // The environment clamps to [−1, 1] in place; the buffer keeps the sample.
       std::memcpy(b.action.data(), action, sizeof(float) * n * RECOIL_ACTION_SIZE);
-      progress_.actions_since_reseed.insert(progress_.actions_since_reseed.end(), action,
-                                            action + static_cast<size_t>(n) * RECOIL_ACTION_SIZE);
       const auto step_start = Clock::now();
       env_->step();
       sim_s += seconds_since(step_start);
@@ -561,8 +535,9 @@ class Trainer {
 
   // `finished`: train.epochs are done, the policy goes to policy.pt.
   void write_checkpoint(bool finished) {
-    progress_.env_fingerprint = environment_fingerprint();
+    progress_.environment_snapshot = env_->snapshot();
     save_checkpoint(options_.out_dir + "/checkpoint.pt", checkpoint_state());
+    progress_.environment_snapshot.clear();
     write_policy(finished);
   }
 

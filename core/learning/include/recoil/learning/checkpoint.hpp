@@ -1,13 +1,9 @@
 // checkpoint.pt: everything needed to continue a training bit for bit.
 //
-// The environments cannot be snapshotted (their random streams and plugin
-// state live inside VecEnv), so they are made reproducible instead: the
-// trainer rebuilds them from a seed derived from (seed, epoch) every
-// reseed_every epochs, and a checkpoint stores the epoch of the last rebuild
-// plus every action taken since. Resuming rebuilds the environments at that
-// epoch and replays the actions (simulation only, no networks), which puts
-// them exactly where they were; a fingerprint of their observations and
-// returns checks that. A run stopped and resumed therefore follows the same
+// The environments are stored as their state snapshot (VecEnv::snapshot:
+// buffers, plugin state, random streams, Bullet's bodies), which --resume
+// restores into freshly built ones: nothing is replayed, and the file does not
+// grow with the epochs. A run stopped and resumed therefore follows the same
 // path as one that never stopped, whether it stopped on a periodic checkpoint
 // or on Ctrl-C in between (same seed, same thread count).
 //
@@ -15,7 +11,9 @@
 // scenario and [train] section, so a checkpoint from another network,
 // observation size or seed is refused), epoch, samples, wall time, learning
 // rate, actor/critic/log-std weights, Adam's state, both running normalisers,
-// the torch generator state, the environment replay log and reporting state.
+// the torch generator state, the environments' snapshot and reporting state.
+// Format version 1 (which stored the actions since the last environment
+// rebuild, to replay them) is refused with a message saying so.
 #pragma once
 
 #include <cstdint>
@@ -33,7 +31,7 @@
 
 namespace recoil::learning {
 
-inline constexpr int64_t kCheckpointFormatVersion = 1;
+inline constexpr int64_t kCheckpointFormatVersion = 2;
 inline constexpr const char* kCheckpointFormat = "recoil-ppo-checkpoint";
 
 class CheckpointError : public std::runtime_error {
@@ -48,8 +46,7 @@ struct TrainingProgress {
   double wall_s = 0;      // training wall time so far, over every run
   double learning_rate = 0;
   uint32_t env_seed_epoch = 0;                // epoch at which the environments were last rebuilt
-  std::vector<float> actions_since_reseed;    // [steps][envs][3] taken since, in order
-  uint64_t env_fingerprint = 0;               // of the environments' state at this epoch
+  std::vector<uint8_t> environment_snapshot;  // VecEnv::snapshot() at this epoch
   double mean_return = std::numeric_limits<double>::quiet_NaN();  // last reported, carried over empty epochs
   double mean_episode_length = std::numeric_limits<double>::quiet_NaN();
 };

@@ -60,11 +60,10 @@ struct TrainConfig {
   // Bookkeeping.
   uint32_t checkpoint_every = 50;  // epochs; also at the end and on SIGINT/SIGTERM
   // The environments are rebuilt from a seed derived from (seed, epoch) every
-  // this many epochs: that bounds what a checkpoint must store to resume bit
-  // for bit (the actions taken since the last rebuild: 12 bytes per env-step,
-  // ~0.4 MB per epoch at 1024 envs). A rebuild restarts every episode at once,
-  // a jolt to the data distribution (measured: it tipped a 3 × 256 run into a
-  // collapse at lr 1e-2), so keep rebuilds rare; set it >= epochs for none.
+  // this many epochs. A rebuild restarts every episode at once, a jolt to the
+  // data distribution (measured: it tipped a 3 × 256 run into a collapse at
+  // lr 1e-2), so keep rebuilds rare; set it >= epochs for none. (Checkpoints
+  // store the environments' state snapshot, whatever this is.)
   uint32_t reseed_every = 250;
   // After each rebuild, start every environment at a random point of its
   // episode so that episodes (and shots) do not all happen in lock-step.
