@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "recoil/core/diagnostics.hpp"
+#include "vec_env_internal.hpp"
 
 namespace recoil {
 
@@ -122,25 +123,6 @@ ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry
                                         scenario.base_dir, diagnostics);
   return resolved;
 }
-
-struct VecEnv::PluginSlot {
-  std::unique_ptr<PluginInstance> instance;
-  uint32_t state_size = 0;
-  std::vector<double> state;
-  std::vector<uint64_t> rng;
-  // A disturbance's own outputs: the first writes straight into the host's
-  // force and torque; the others here, added to them.
-  uint32_t disturbance_index = 0;
-  std::vector<double> force_body_n, torque_body_nm;   // [3] each, disturbances after the first
-  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1] every disturbance
-};
-
-struct VecEnv::Chunk {
-  uint32_t first = 0, count = 0;
-  std::unique_ptr<BulletWorld> world;
-  std::vector<uint32_t> ended_local;  // scratch, reserved once
-  std::vector<EpisodeSummary> ended;
-};
 
 VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_policy)
     : scenario_(scenario),

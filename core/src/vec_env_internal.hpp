@@ -1,0 +1,32 @@
+// VecEnv's private parts, shared by vec_env.cpp (the step) and
+// vec_env_state.cpp (snapshots and episode clocks).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "recoil/core/vec_env.hpp"
+
+namespace recoil {
+
+struct VecEnv::PluginSlot {
+  std::unique_ptr<PluginInstance> instance;
+  uint32_t state_size = 0;
+  std::vector<double> state;
+  std::vector<uint64_t> rng;
+  // A disturbance's own outputs: the first writes straight into the host's
+  // force and torque; the others here, added to them.
+  uint32_t disturbance_index = 0;
+  std::vector<double> force_body_n, torque_body_nm;   // [3] each, disturbances after the first
+  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1] every disturbance, written at reset
+};
+
+struct VecEnv::Chunk {
+  uint32_t first = 0, count = 0;
+  std::unique_ptr<BulletWorld> world;
+  std::vector<uint32_t> ended_local;  // scratch, reserved once
+  std::vector<EpisodeSummary> ended;
+};
+
+}  // namespace recoil
