@@ -25,11 +25,19 @@ add_library(recoil_core STATIC
   src/replay.cpp
   src/rollout.cpp
   src/scenario.cpp
-  src/sweep.cpp
-  src/sweep_results.cpp
   src/table_reader.cpp
   src/thread_pool.cpp
   src/vec_env.cpp
+  # The pipeline: evaluation and its report, sweeps and theirs, the figures.
+  src/pipeline/eval_config.cpp
+  src/pipeline/evaluation_run.cpp
+  src/pipeline/evaluation_summary.cpp
+  src/pipeline/figures.cpp
+  src/pipeline/sweep.cpp
+  src/pipeline/sweep_report.cpp
+  src/pipeline/sweep_results.cpp
+  src/pipeline/sweep_run.cpp
+  src/pipeline/validation.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -83,118 +83,6 @@ Spread finite_spread(const std::vector<double>& values) {
   return finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
 }
 
-PolicySpec parse_policy_spec(const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw std::invalid_argument("--policy " + text + ": expected NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so");
-  PolicySpec spec;
-  spec.name = text.substr(0, eq);
-  const std::string what = text.substr(eq + 1);
-  auto quoted = [](const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-      if (c == '"' || c == '\\') out += '\\';
-      out += c;
-    }
-    return out + "\"";
-  };
-  if (what.rfind("plugin:", 0) == 0) {
-    // plugin:<name>[,key=value...]: the keys go to the plugin's config table.
-    std::stringstream parts(what.substr(7));
-    std::string part;
-    std::getline(parts, part, ',');
-    spec.overrides = {"policy.plugin=" + quoted(part)};
-    while (std::getline(parts, part, ',')) spec.overrides.push_back("policy.config." + part);
-  } else if (what.ends_with(".so")) {
-    spec.overrides = {"policy.plugin=" + quoted(std::filesystem::absolute(what).string())};
-  } else {
-    if (!std::filesystem::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
-    spec.policy_file = std::filesystem::absolute(what).string();
-    spec.overrides = {"policy.plugin=\"mlp\"", "policy.config.file=" + quoted(spec.policy_file)};
-  }
-  return spec;
-}
-
-void add_policy_override(PolicySpec& spec, const std::string& key_value) {
-  const auto eq = key_value.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw std::invalid_argument(spec.name + ": policy override '" + key_value + "': expected dotted.key=value");
-  const std::string key = key_value.substr(0, eq);
-  // What the policy flies with may differ; what decides the episodes and the
-  // airframe may not, or the policies would not meet the same episodes.
-  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe."})
-    if (key.rfind(shared, 0) == 0)
-      throw std::invalid_argument(spec.name + ": policy override '" + key_value + "': " + shared +
-                                  "* decides the shared episodes; set it for every policy (--set) instead");
-  spec.overrides.push_back(key_value);
-  spec.own_overrides.push_back(key_value);
-}
-
-TrainLogSpec parse_train_log_spec(const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw std::invalid_argument("--train-log " + text + ": expected NAME=train_log.csv");
-  return {text.substr(0, eq), text.substr(eq + 1)};
-}
-
-namespace {
-
-// A train_log.csv as `recoil train` writes it: the samples and mean_return
-// columns and at least one row whose cells there are numbers ("nan" allowed:
-// epochs without a finished episode).
-void check_train_log(const TrainLogSpec& log) {
-  const std::string where = "--train-log " + log.name + "=" + log.path + ": ";
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(log.path, ec))
-    throw std::invalid_argument(where + (std::filesystem::exists(log.path, ec) ? "not a regular file" : "no such file"));
-  std::ifstream in(log.path);
-  std::string header;
-  if (!in || !std::getline(in, header)) throw std::invalid_argument(where + "cannot read it, or it is empty");
-  std::vector<std::string> columns;
-  for (std::stringstream h(header); std::getline(h, header, ',');) columns.push_back(header);
-  const auto column = [&](const char* name) {
-    const auto it = std::find(columns.begin(), columns.end(), name);
-    if (it == columns.end()) throw std::invalid_argument(where + "not a train_log.csv (no column '" + name + "')");
-    return static_cast<size_t>(it - columns.begin());
-  };
-  const size_t samples = column("samples"), mean_return = column("mean_return");
-  size_t rows = 0, line_number = 1;
-  for (std::string line; std::getline(in, line);) {
-    ++line_number;
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    for (std::stringstream l(line); std::getline(l, line, ',');) cells.push_back(line);
-    for (size_t c : {samples, mean_return}) {
-      double value = 0;
-      const std::string cell = c < cells.size() ? cells[c] : "";
-      const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), value);
-      if (cell.empty() || error != std::errc() || end != cell.data() + cell.size())
-        throw std::invalid_argument(where + "line " + std::to_string(line_number) + ": " + columns[c] + " '" + cell +
-                                    "' is not a number");
-    }
-    ++rows;
-  }
-  if (rows == 0) throw std::invalid_argument(where + "no epochs in it");
-}
-
-}  // namespace
-
-void check_eval_inputs(const std::vector<PolicySpec>& policies, const std::vector<TrainLogSpec>& train_logs) {
-  for (size_t i = 0; i < policies.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (policies[i].name == policies[j].name)
-        throw std::invalid_argument("--policy " + policies[i].name + ": two policies of that name; names label the tables");
-  for (const TrainLogSpec& log : train_logs) {
-    if (std::none_of(policies.begin(), policies.end(), [&](const PolicySpec& p) { return p.name == log.name; })) {
-      std::string names;
-      for (const auto& p : policies) names += (names.empty() ? "" : ", ") + p.name;
-      throw std::invalid_argument("--train-log " + log.name + "=" + log.path + ": no --policy named '" + log.name +
-                                  "' (policies: " + names + ")");
-    }
-    check_train_log(log);
-  }
-}
-
 std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& runs) {
   std::vector<std::string> lines;
   for (const auto& run : runs)
@@ -209,26 +97,24 @@ std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& 
   return lines;
 }
 
-PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
-                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* shared_registry,
+PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& name,
+                                 const std::vector<std::string>& own_overrides, PluginRegistry* shared_registry,
                                  uint32_t keep_rows) {
-  std::vector<std::string> all = overrides;
-  all.insert(all.end(), policy.overrides.begin(), policy.overrides.end());
-  all.push_back("scenario.envs=" + std::to_string(episodes));
-  all.push_back("scenario.episodes=1");
-  const Scenario scenario = load_scenario(scenario_file, all);
+  if (scenario.episodes != 1)
+    throw std::invalid_argument("evaluate_policy: the scenario must have scenario.episodes = 1 (one per environment)");
+  const uint32_t episodes = scenario.num_envs;
   PluginRegistry local_registry(scenario.plugin_search_path);
   PluginRegistry& registry = shared_registry ? *shared_registry : local_registry;
   VecEnv env(scenario, registry, true);
 
   PolicyEvaluation result;
-  result.name = policy.name;
-  result.own_overrides = policy.own_overrides;
+  result.name = name;
+  result.own_overrides = own_overrides;
   result.trigger_plugin = scenario.trigger.name_or_path;
   result.plugins = plugins_in_use(env);
   {
     std::ostringstream resolved;
-    resolved << "# Resolved by `recoil eval` for policy '" << policy.name << "': every value, defaults included.\n"
+    resolved << "# Resolved by `recoil eval` for policy '" << name << "': every value, defaults included.\n"
              << toml::toml_formatter(resolved_scenario(env), toml::toml_formatter::default_flags |
                                                              toml::format_flags::relaxed_float_precision)
              << "\n";
@@ -280,7 +166,7 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
     size_t start = 0;
     while (start < step_rows.size()) {
       const size_t end = step_rows.find('\n', start);
-      rows += policy.name;
+      rows += name;
       rows += ',';
       rows.append(step_rows, start, end - start + 1);
       start = end + 1;

@@ -242,6 +242,11 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   return read_document(std::move(document), file, overrides);
 }
 
+Scenario read_scenario_document(toml::table document, const std::string& file,
+                                const std::vector<std::string>& overrides) {
+  return read_document(std::move(document), file, overrides);
+}
+
 Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   std::string text;
   try {

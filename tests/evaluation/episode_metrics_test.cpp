@@ -112,14 +112,4 @@ TEST(Spread, FiniteSpreadLeavesOutTheNeverSettled) {
   EXPECT_EQ(recoil::finite_spread({inf, inf}).std, 0.0);
 }
 
-TEST(PolicySpec, PluginNameWithConfigKeysBecomesOverrides) {
-  const auto spec = recoil::parse_policy_spec("soft=plugin:position_hold,position_gain_per_s2=0.8");
-  EXPECT_EQ(spec.name, "soft");
-  ASSERT_EQ(spec.overrides.size(), 2u);
-  EXPECT_EQ(spec.overrides[0], "policy.plugin=\"position_hold\"");
-  EXPECT_EQ(spec.overrides[1], "policy.config.position_gain_per_s2=0.8");
-  EXPECT_THROW(recoil::parse_policy_spec("no_equals_sign"), std::invalid_argument);
-  EXPECT_THROW(recoil::parse_policy_spec("x=/no/such/policy.pt"), std::invalid_argument);
-}
-
 }  // namespace

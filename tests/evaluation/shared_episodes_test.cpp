@@ -6,9 +6,18 @@
 #include <fstream>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 
 namespace {
+
+// The policy `--policy text` names, on `episodes` episodes of the scenario file.
+recoil::PolicyEvaluation evaluate(const std::string& file, const std::vector<std::string>& overrides,
+                                  const std::string& text, uint32_t episodes, recoil::PluginRegistry& registry) {
+  const recoil::pipeline::ScenarioSource source(file, overrides);
+  const recoil::pipeline::PolicyChoice policy = recoil::pipeline::parse_policy_choice(text);
+  return recoil::evaluate_policy(source.for_policy(policy, episodes), policy.name, {}, &registry);
+}
 
 std::string write_scenario(const recoil::test::ScratchDir& dir) {
   const std::string path = (dir.path() / "eval.toml").string();
@@ -22,9 +31,8 @@ TEST(SharedEpisodes, DifferentPoliciesMeetIdenticalConditions) {
   recoil::test::ScratchDir dir("eval");
   const std::string file = write_scenario(dir);
   auto registry = recoil::test::registry();
-  const auto stiff = recoil::evaluate_policy(file, {}, recoil::parse_policy_spec("stiff=plugin:position_hold"), 5, &registry);
-  const auto soft = recoil::evaluate_policy(
-      file, {}, recoil::parse_policy_spec("soft=plugin:position_hold,position_gain_per_s2=0.5"), 5, &registry);
+  const auto stiff = evaluate(file, {}, "stiff=plugin:position_hold", 5, registry);
+  const auto soft = evaluate(file, {}, "soft=plugin:position_hold,position_gain_per_s2=0.5", 5, registry);
   ASSERT_EQ(stiff.traces.size(), 5u);
   bool trajectories_differ = false;
   for (size_t e = 0; e < 5; ++e) {
@@ -45,9 +53,8 @@ TEST(SharedEpisodes, TheSameEvaluationTwiceGivesIdenticalNumbers) {
   recoil::test::ScratchDir dir("eval");
   const std::string file = write_scenario(dir);
   auto registry = recoil::test::registry();
-  const auto spec = recoil::parse_policy_spec("hold=plugin:position_hold");
-  const auto first = recoil::evaluate_policy(file, {}, spec, 3, &registry);
-  const auto second = recoil::evaluate_policy(file, {"scenario.threads=1"}, spec, 3, &registry);
+  const auto first = evaluate(file, {}, "hold=plugin:position_hold", 3, registry);
+  const auto second = evaluate(file, {"scenario.threads=1"}, "hold=plugin:position_hold", 3, registry);
   EXPECT_EQ(first.timeseries_csv, second.timeseries_csv);
   for (size_t e = 0; e < 3; ++e) {
     EXPECT_EQ(first.episodes[e].p_norm, second.episodes[e].p_norm);

@@ -52,7 +52,6 @@ struct EvalArgs {
   std::string out_dir;                  // empty: runs/eval-<time>
   bool no_plots = false;                // no figures and no replay.html
   bool mcap = false;                    // episodes.mcap
-  std::string invoked_as;               // the command the replay page names; empty: this eval's own
 };
 int eval(const EvalArgs& args);
 

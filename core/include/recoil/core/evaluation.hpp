@@ -64,38 +64,9 @@ Spread spread(const std::vector<double>& values);
 // {inf, 0} when there are none.
 Spread finite_spread(const std::vector<double>& values);
 
-// A policy to evaluate: a name for tables and how to load it.
-struct PolicySpec {
-  std::string name;
-  std::vector<std::string> overrides;  // applied to the scenario: the policy slot, then the policy's own
-  std::string policy_file;             // the policy.pt it flies, if any ("" for a plugin)
-  // The policy's own overrides (history, trigger, ...) on top of the shared
-  // scenario, as given: for the report.
-  std::vector<std::string> own_overrides;
-};
-// Adds `key=value` to the policy's own overrides. A key that decides the
-// episodes (scenario.*, initial.*, shot.*, disturbance.*) is refused: the
-// policies would no longer meet the same episodes.
-void add_policy_override(PolicySpec& spec, const std::string& key_value);
-// "NAME=path/policy.pt" (mlp plugin), "NAME=plugin:position_hold[,key=value...]"
-// (a policy plugin by name, with config keys) or "NAME=path/policy_x.so".
-PolicySpec parse_policy_spec(const std::string& text);
-
-// A training curve for the figure: "NAME=path/train_log.csv".
-struct TrainLogSpec {
-  std::string name, path;
-};
-TrainLogSpec parse_train_log_spec(const std::string& text);
-
-// What `recoil eval` checks before any work, so that a bad argument cannot
-// cost an evaluation: policy names are unique, each train log names one of
-// the policies and is a readable train_log.csv (columns samples and
-// mean_return, at least one row of numbers). Throws std::invalid_argument.
-void check_eval_inputs(const std::vector<PolicySpec>& policies, const std::vector<TrainLogSpec>& train_logs);
-
 struct PolicyEvaluation {
   std::string name;
-  std::vector<std::string> own_overrides;  // PolicySpec::own_overrides
+  std::vector<std::string> own_overrides;  // the policy's own settings as given, for the report
   std::string trigger_plugin;              // the trigger this evaluation flew, after the overrides
   std::string trigger_config_toml;         // its resolved configuration
   std::string resolved_scenario_toml;      // the scenario this policy flew, every value resolved
@@ -106,14 +77,15 @@ struct PolicyEvaluation {
   std::vector<std::vector<TimeseriesRow>> rows;  // of the first `keep_rows` episodes, typed (the replay page)
 };
 
-// Flies `episodes` episodes of `scenario` with the policy. The scenario's
-// episode count, environment count and thread count are set here.
 // One line per diverged episode ("policy 'X': episode 3 diverged at t = 2.41 s (...)");
 // `recoil eval` prints them and exits 3, as `recoil rollout` does.
 std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& runs);
 
-PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::vector<std::string>& overrides,
-                                 const PolicySpec& policy, uint32_t episodes, PluginRegistry* registry = nullptr,
+// Flies the policy of a scenario already resolved for it (its slot and own
+// settings applied, scenario.envs = the episode count, scenario.episodes = 1:
+// pipeline::ScenarioSource::for_policy), one environment per episode.
+PolicyEvaluation evaluate_policy(const Scenario& policy_scenario, const std::string& name,
+                                 const std::vector<std::string>& own_overrides, PluginRegistry* registry = nullptr,
                                  uint32_t keep_rows = 0);
 
 }  // namespace recoil

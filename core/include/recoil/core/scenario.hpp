@@ -100,4 +100,9 @@ Scenario load_scenario(const std::string& file, const std::vector<std::string>& 
 // The same from TOML text (tests); `file` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides = {});
 
+// The same from a parsed document (a command that reads the file once and
+// resolves several variants of it); `file` names it in messages.
+Scenario read_scenario_document(toml::table document, const std::string& file,
+                                const std::vector<std::string>& overrides = {});
+
 }  // namespace recoil

@@ -1,0 +1,85 @@
+// What an evaluation flies, typed: the policies (from the scenario's
+// [eval] section, or from `recoil eval --policy / --policy-set / --train-log`)
+// and the episode count. Read like TrainConfig: unknown keys, wrong types and
+// out-of-range values are errors with file:line.
+//
+//   [eval]
+//   episodes = 8
+//   [[eval.policy]]            # one per policy, in table order
+//   name = "Nominal"
+//   file = "policies/nominal.pt"        # relative to the scenario, or "plugin:<name>[,key=value]" or a .so
+//   train_log = "policies/nominal.csv"  # optional: a train_log.csv for the training-curve figure
+//   set = ["observation.history_steps=10"]  # optional: this policy's own settings
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/scenario.hpp"
+
+namespace recoil::pipeline {
+
+// One scenario key set to one value, typed as TOML types it ("10" an
+// integer, "0.5" a float, a bare word a string). `given` is the text as the
+// user wrote it, for the report and the command line.
+struct Setting {
+  using Value = std::variant<bool, int64_t, double, std::string, toml::array>;
+  std::string key;  // dotted: "observation.history_steps"
+  Value value;
+  std::string given;  // "observation.history_steps=10"
+};
+// "dotted.key=value" → Setting, read as `--set` reads it. Throws
+// std::invalid_argument naming `what` ("--set", "NAME: policy override").
+Setting parse_setting(const std::string& key_value, const std::string& what);
+// Sets the key in the document, creating tables on the way; throws
+// std::invalid_argument if a part of the path is not a table.
+void apply_setting(toml::table& document, const Setting& setting);
+
+enum class PolicySource {
+  policy_file,    // a policy.pt, flown by the mlp plugin
+  plugin,         // a policy plugin by name, with its config keys
+  shared_object,  // a policy plugin's .so by path
+};
+
+struct PolicyChoice {
+  std::string name;  // labels the tables
+  PolicySource source = PolicySource::policy_file;
+  std::string path;                    // absolute policy.pt or .so; the plugin's name
+  std::vector<Setting> plugin_config;  // plugin:<name>,key=value → policy.config.key
+  std::vector<Setting> settings;       // the policy's own (history, trigger, ...) on the shared scenario
+  std::string train_log;               // "" or a train_log.csv, for the training-curve figure
+  std::string given;                   // what followed NAME= as given, for the command line
+  // The policy.pt it flies, "" for a plugin.
+  std::string policy_file() const { return source == PolicySource::policy_file ? path : ""; }
+};
+
+// "NAME=path/policy.pt", "NAME=plugin:<name>[,key=value...]" or "NAME=path.so".
+PolicyChoice parse_policy_choice(const std::string& text);
+// Adds a setting of the policy's own. A key that decides the episodes
+// (scenario.*, initial.*, shot.*, disturbance.*, timing.*, reward.*,
+// airframe.*) is refused: the policies would no longer meet the same episodes.
+void add_policy_setting(PolicyChoice& policy, const std::string& key_value);
+// `--policy-set NAME:key=value`: the setting goes to the policy of that name.
+void add_policy_setting(std::vector<PolicyChoice>& policies, const std::string& name_key_value);
+// `--train-log NAME=path`: the training curve of the policy of that name.
+void add_train_log(std::vector<PolicyChoice>& policies, const std::string& name_path);
+
+struct EvalConfig {
+  uint32_t episodes = 8;
+  std::vector<PolicyChoice> policies;
+};
+
+// The [eval] section of a scenario (paths relative to the scenario's folder);
+// ScenarioError with every problem, each "file:line: eval.key: ...".
+// `require_policies`: an [eval] without a policy is an error (`recoil run`).
+EvalConfig read_eval_config(const Scenario& scenario, bool require_policies = true);
+
+// Before any work: names unique, each train log a readable train_log.csv.
+// Throws std::invalid_argument.
+void check_eval_config(const EvalConfig& config);
+
+}  // namespace recoil::pipeline

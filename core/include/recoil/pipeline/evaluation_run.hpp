@@ -1,0 +1,78 @@
+// An evaluation from start to end: every policy of an EvalConfig flies the
+// same episodes of one scenario, and the results are written into a folder
+// (metrics.csv, episodes.csv, timeseries.csv, report.md, the scenario each
+// policy flew, the figures, replay.html, provenance). `recoil eval` and
+// `recoil run` are this with their arguments.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "recoil/core/evaluation.hpp"
+#include "recoil/core/scenario.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+
+namespace recoil::pipeline {
+
+// A scenario file read once per command, with its `--set` overrides; every
+// policy's scenario is resolved from the same text.
+class ScenarioSource {
+ public:
+  // Reads and checks the file (ScenarioError, as load_scenario).
+  ScenarioSource(std::string file, std::vector<std::string> overrides);
+  const Scenario& shared() const { return shared_; }
+  const std::string& file() const { return file_; }
+  const std::vector<std::string>& overrides() const { return override_text_; }
+  // What `policy` flies: the shared scenario with the policy slot and the
+  // policy's own settings applied, one environment per episode.
+  Scenario for_policy(const PolicyChoice& policy, uint32_t episodes) const;
+
+ private:
+  std::string file_, text_;
+  std::vector<std::string> override_text_;
+  std::vector<Setting> overrides_;
+  Scenario shared_;
+};
+
+// Facts only the learning library (libtorch) can read from a policy.pt;
+// empty functions in builds without it.
+struct PolicyFileFacts {
+  // "" if the policy flies under the trigger it was trained with, else one line.
+  std::function<std::string(const std::string& policy_file, const PolicyEvaluation& run)> trigger_mismatch;
+  // What it was trained with, for the training-curve legend; "" unknown.
+  std::function<std::string(const std::string& policy_file)> training_conditions;
+};
+
+struct EvalRequest {
+  EvalConfig config;
+  std::string out_dir;
+  bool figures = true;  // the figures and replay.html
+  bool mcap = false;    // episodes.mcap
+  std::string command;     // the command line report.md names
+  std::string invoked_as;  // the one the replay page names; "" = command
+  PolicyFileFacts facts;
+  std::function<void(const std::string&)> progress;  // one line per policy flown
+  std::function<void(const std::string&)> warning;   // a problem that does not stop the evaluation
+};
+
+struct EvalOutcome {
+  std::string table;                  // the markdown table of report.md
+  std::string replay_note;            // why the replay is shortened or absent; ""
+  std::vector<std::string> diverged;  // one line per diverged episode (exit 3)
+};
+
+// Checks the inputs before any work (names, train logs, free space, replay
+// assets), flies every policy and writes the folder. Throws on bad input
+// with nothing written that looks complete.
+EvalOutcome run_evaluation(const ScenarioSource& scenario, const EvalRequest& request);
+
+// `recoil eval FILE --set ... --policy NAME=... --policy-set NAME:... --episodes N`
+// for an EvalConfig (as `recoil run` names what it evaluated).
+std::string eval_command_line(const ScenarioSource& scenario, const EvalConfig& config);
+
+// runs/<prefix>-YYYYmmdd-HHMMSS, local time.
+std::string default_run_folder(const std::string& prefix);
+
+}  // namespace recoil::pipeline
