@@ -11,7 +11,7 @@
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
-#include "plots.hpp"
+#include "recoil/pipeline/figures.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_summary.hpp"
@@ -73,7 +73,7 @@ int train(const TrainArgs& args) {
       summary_md.stream() << learning::training_summary_markdown(digest);
       summary_md.commit();
       try {
-        write_training_plot(args.out_dir, kl_threshold, learning::kKlSpikeFactor);
+        pipeline::write_training_plot(args.out_dir, kl_threshold, learning::kKlSpikeFactor);
       } catch (const std::exception& e) {  // a figure that cannot be drawn costs no result
         std::fprintf(stderr, "recoil train: warning: no training.png: %s\n", e.what());
       }

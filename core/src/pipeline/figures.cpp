@@ -1,4 +1,4 @@
-#include "plots.hpp"
+#include "recoil/pipeline/figures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace recoil::cli {
+namespace recoil::pipeline {
 
 namespace {
 
@@ -54,6 +54,34 @@ std::string event_marks(double fire_s, double expected_s, double shot_s) {
 
 }  // namespace
 
+TimeWindow shot_zoom_window(double fire_s, double shot_s, double end_s) {
+  // From 1 s before the warning to 4 s after the shot.
+  return {std::isfinite(fire_s) ? std::max(0.0, fire_s - 1.0) : 0.0,
+          std::isfinite(shot_s) ? std::min(end_s, shot_s + 4.0) : end_s};
+}
+
+std::vector<bool> traces_that_set_ranges(const std::vector<const EpisodeTrace*>& traces) {
+  bool any_stayed = false;
+  for (const EpisodeTrace* t : traces) any_stayed |= !t->crashed;
+  std::vector<bool> sets;
+  for (const EpisodeTrace* t : traces) sets.push_back(!any_stayed || !t->crashed);
+  return sets;
+}
+
+size_t largest_deviation_step(const std::vector<const EpisodeTrace*>& traces, size_t first_step) {
+  size_t peak_step = first_step;
+  double peak = -1;
+  for (const EpisodeTrace* t : traces)
+    for (size_t k = first_step; k < t->position_m.size(); ++k) {
+      const double d = std::hypot(t->position_m[k][0], t->position_m[k][2]);
+      if (d > peak) {  // the first step of the largest, earliest trace first
+        peak = d;
+        peak_step = k;
+      }
+    }
+  return peak_step;
+}
+
 std::vector<std::string> write_evaluation_plots(const std::string& out_dir, const std::vector<PolicyEvaluation>& runs,
                                                 const Scenario& scenario, const std::vector<TrainingCurve>& curves,
                                                 uint32_t episode) {
@@ -86,9 +114,10 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   // A policy that lost the airframe would squash everyone else's curves to a
   // flat line: the ranges follow the policies that stayed (all, if none did),
   // and the legend says when the others left the e_m sphere.
-  bool any_stayed = false;
-  for (const auto& run : runs) any_stayed |= !run.traces.at(episode).crashed;
-  auto sets_range = [&](size_t i) { return !any_stayed || !runs[i].traces.at(episode).crashed; };
+  std::vector<const EpisodeTrace*> shown;
+  for (const auto& run : runs) shown.push_back(&run.traces.at(episode));
+  const std::vector<bool> ranged = traces_that_set_ranges(shown);
+  auto sets_range = [&](size_t i) { return ranged[i]; };
   std::vector<std::string> titles;
   for (const auto& run : runs) {
     const EpisodeTrace& t = run.traces.at(episode);
@@ -103,9 +132,8 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   size_t longest = 0;  // steps of the longest trace: the reference may be one that was lost early
   for (const auto& run : runs) longest = std::max(longest, run.traces.at(episode).position_m.size());
   const double t_end = longest * dt;
-  // Zoom on the shot: from 1 s before the warning to 4 s after the shot.
-  const double t0 = std::isfinite(fire_s) ? std::max(0.0, fire_s - 1.0) : 0.0;
-  const double t1 = std::isfinite(shot_s) ? std::min(t_end, shot_s + 4.0) : t_end;
+  const TimeWindow zoom = shot_zoom_window(fire_s, shot_s, t_end);
+  const double t0 = zoom.begin_s, t1 = zoom.end_s;
   // Column values of every policy inside the zoom, for a y-range that shows
   // at least ±min_half_range (so numerical noise is not blown up to full height).
   auto value = [&](const EpisodeTrace& t, size_t k, int column) {
@@ -159,19 +187,10 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   // Side views (x–z) at four moments, as the paper's snapshot strip.
   const size_t n = longest;
   auto step_at = [&](double time_s) { return std::min(n - 1, static_cast<size_t>(std::max(0.0, std::floor(time_s / dt + 1e-9)))); };
-  size_t peak_step = std::isfinite(shot_s) ? step_at(shot_s) : 0;
-  double peak = -1;
-  for (size_t i = 0; i < runs.size(); ++i) {
-    if (!sets_range(i)) continue;  // a lost airframe's distance is not the moment to show
-    const auto& position_m = runs[i].traces.at(episode).position_m;
-    for (size_t k = std::isfinite(shot_s) ? step_at(shot_s) : 0; k < position_m.size(); ++k) {
-      const double d = std::hypot(position_m[k][0], position_m[k][2]);
-      if (d > peak) {
-        peak = d;
-        peak_step = k;
-      }
-    }
-  }
+  std::vector<const EpisodeTrace*> counted;
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (sets_range(i)) counted.push_back(&runs[i].traces.at(episode));  // a lost airframe's distance is not the moment to show
+  const size_t peak_step = largest_deviation_step(counted, std::isfinite(shot_s) ? step_at(shot_s) : 0);
   struct Moment {
     std::string label;
     size_t step;
@@ -285,9 +304,9 @@ std::string write_sweep_plot(const std::string& out_dir, const std::string& titl
   return png;
 }
 
-}  // namespace recoil::cli
+}  // namespace recoil::pipeline
 
-namespace recoil::cli {
+namespace recoil::pipeline {
 
 std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor) {
   const fs::path dir(out_dir);
@@ -334,4 +353,4 @@ std::string write_training_plot(const std::string& out_dir, double kl_threshold,
   return png;
 }
 
-}  // namespace recoil::cli
+}  // namespace recoil::pipeline

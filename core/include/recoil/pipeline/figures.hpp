@@ -7,13 +7,30 @@
 
 #include "recoil/core/evaluation.hpp"
 
-namespace recoil::cli {
+namespace recoil::pipeline {
 
 struct TrainingCurve {
   std::string name;
   std::string train_log_csv;  // a train_log.csv with columns samples, mean_return
   std::string conditions;     // what it was trained with, for the legend ("" = unknown)
 };
+
+// The choices the figures make, apart from the drawing.
+struct TimeWindow {
+  double begin_s = 0, end_s = 0;
+};
+// The time plots' zoom on the shot: from 1 s before the warning (fire_s) to
+// 4 s after the shot lands (shot_s), inside [0, end_s]; the whole episode
+// when there is no shot (inf).
+TimeWindow shot_zoom_window(double fire_s, double shot_s, double end_s);
+// Which traces set the plots' ranges: those that stayed inside the e_m
+// sphere (all of them when none did), so that a lost airframe does not
+// squash the others' curves to flat lines.
+std::vector<bool> traces_that_set_ranges(const std::vector<const EpisodeTrace*>& traces);
+// The snapshot strip's "largest deviation": the step, at or after
+// first_step, of the largest x–z distance from the set point over the given
+// traces (the earliest of equal ones); first_step when none is longer.
+size_t largest_deviation_step(const std::vector<const EpisodeTrace*>& traces, size_t first_step);
 
 // Writes DIR/position_error.png, actions.png, snapshots.png and, if curves
 // are given, training_curves.png. Returns the files made; throws if gnuplot fails.
@@ -40,4 +57,4 @@ std::string write_training_plot(const std::string& out_dir, double kl_threshold,
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series);
 
-}  // namespace recoil::cli
+}  // namespace recoil::pipeline
