@@ -4,7 +4,7 @@
 #include <fstream>
 #include <set>
 
-#include "recoil/core/sweep.hpp"
+#include "recoil/pipeline/sweep.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -23,8 +23,8 @@ const char* const kTable3Like =
 
 TEST(Sweep, ExpandsEveryCombinationWithTheFirstAxisSlowest) {
   recoil::test::ScratchDir dir("sweep");
-  const auto sweep = recoil::load_sweep(write(dir, "t3.toml", kTable3Like));
-  const auto jobs = recoil::expand_sweep(sweep);
+  const auto sweep = recoil::pipeline::load_sweep(write(dir, "t3.toml", kTable3Like));
+  const auto jobs = recoil::pipeline::expand_sweep(sweep);
   ASSERT_EQ(jobs.size(), 36u);
   EXPECT_EQ(jobs[0].id, "H0_shot.lead_time_s=0.1_seed1");
   EXPECT_EQ(jobs[1].id, "H0_shot.lead_time_s=0.1_seed2");
@@ -41,11 +41,11 @@ TEST(Sweep, ExpandsEveryCombinationWithTheFirstAxisSlowest) {
 
 TEST(Sweep, ScenarioAxisChoosesTheTrainingFileAndLabelsTheJob) {
   recoil::test::ScratchDir dir("sweep");
-  const auto sweep = recoil::load_sweep(write(dir, "t2.toml",
+  const auto sweep = recoil::pipeline::load_sweep(write(dir, "t2.toml",
       "[sweep]\neval_scenario = \"paper.toml\"\n[[sweep.axis]]\nkey = \"scenario\"\n"
       "values = [\"a.toml\", \"b.toml\"]\nlabels = [\"Nominal\", \"IT-Policy\"]\n"
       "[[sweep.axis]]\nkey = \"seed\"\nvalues = [4, 5]\n"));
-  const auto jobs = recoil::expand_sweep(sweep);
+  const auto jobs = recoil::pipeline::expand_sweep(sweep);
   ASSERT_EQ(jobs.size(), 4u);
   EXPECT_EQ(jobs[2].id, "IT-Policy_seed4");
   EXPECT_EQ(jobs[2].train_scenario, (dir.path() / "b.toml").string());
@@ -54,11 +54,11 @@ TEST(Sweep, ScenarioAxisChoosesTheTrainingFileAndLabelsTheJob) {
 
 TEST(Sweep, TrainOverridesReachEveryJobsTrainingOnly) {
   recoil::test::ScratchDir dir("sweep");
-  const auto sweep = recoil::load_sweep(write(dir, "t.toml",
+  const auto sweep = recoil::pipeline::load_sweep(write(dir, "t.toml",
       "[sweep]\ntrain_scenario = \"train.toml\"\neval_scenario = \"paper.toml\"\n"
       "train_overrides = [\"train.epochs=300\", \"train.hidden_sizes=[64, 64]\"]\n"
       "[[sweep.axis]]\nkey = \"shot.lead_time_s\"\nvalues = [0.1, 0.5]\n"));
-  const auto jobs = recoil::expand_sweep(sweep);
+  const auto jobs = recoil::pipeline::expand_sweep(sweep);
   ASSERT_EQ(jobs.size(), 2u);
   for (const auto& job : jobs) {
     ASSERT_EQ(job.train_overrides.size(), 2u);
@@ -66,7 +66,7 @@ TEST(Sweep, TrainOverridesReachEveryJobsTrainingOnly) {
     ASSERT_EQ(job.overrides.size(), 1u) << "the axes' overrides stay apart: they reach the evaluation too";
   }
   try {
-    recoil::load_sweep(write(dir, "bad.toml",
+    recoil::pipeline::load_sweep(write(dir, "bad.toml",
         "[sweep]\ntrain_scenario = \"t.toml\"\neval_scenario = \"p.toml\"\ntrain_overrides = [\"train.epochs\"]\n"
         "[[sweep.axis]]\nkey = \"seed\"\nvalues = [1]\n"));
     FAIL() << "accepted an override without '='";
@@ -77,37 +77,37 @@ TEST(Sweep, TrainOverridesReachEveryJobsTrainingOnly) {
 
 TEST(Sweep, ShardsAreDisjointAndCoverEveryJob) {
   recoil::test::ScratchDir dir("sweep");
-  const auto jobs = recoil::expand_sweep(recoil::load_sweep(write(dir, "t3.toml", kTable3Like)));
+  const auto jobs = recoil::pipeline::expand_sweep(recoil::pipeline::load_sweep(write(dir, "t3.toml", kTable3Like)));
   std::multiset<uint32_t> seen;
   for (uint32_t i = 0; i < 5; ++i)
-    for (const auto& job : recoil::shard(jobs, i, 5)) seen.insert(job.index);
+    for (const auto& job : recoil::pipeline::shard(jobs, i, 5)) seen.insert(job.index);
   EXPECT_EQ(seen.size(), jobs.size());
   for (uint32_t i = 0; i < jobs.size(); ++i) EXPECT_EQ(seen.count(i), 1u);
-  EXPECT_EQ(recoil::shard(jobs, 7, 36).size(), 1u);
-  EXPECT_EQ(recoil::shard(jobs, 7, 36)[0].index, 7u);
+  EXPECT_EQ(recoil::pipeline::shard(jobs, 7, 36).size(), 1u);
+  EXPECT_EQ(recoil::pipeline::shard(jobs, 7, 36)[0].index, 7u);
 }
 
 TEST(Sweep, ParseShardAcceptsIOfNAndRefusesTheRest) {
-  EXPECT_EQ(recoil::parse_shard("3/30"), std::make_pair(3u, 30u));
-  for (const char* bad : {"30/30", "3", "a/3", "3/0", "-1/3", "1/3x"}) EXPECT_THROW(recoil::parse_shard(bad), std::invalid_argument) << bad;
+  EXPECT_EQ(recoil::pipeline::parse_shard("3/30"), std::make_pair(3u, 30u));
+  for (const char* bad : {"30/30", "3", "a/3", "3/0", "-1/3", "1/3x"}) EXPECT_THROW(recoil::pipeline::parse_shard(bad), std::invalid_argument) << bad;
 }
 
 TEST(Sweep, AJobWithADoneMarkerIsSkipped) {
   recoil::test::ScratchDir dir("sweep");
-  const auto jobs = recoil::expand_sweep(recoil::load_sweep(write(dir, "t3.toml", kTable3Like)));
+  const auto jobs = recoil::pipeline::expand_sweep(recoil::pipeline::load_sweep(write(dir, "t3.toml", kTable3Like)));
   const std::string out = dir.path().string();
-  EXPECT_FALSE(recoil::job_done(out, jobs[4]));
+  EXPECT_FALSE(recoil::pipeline::job_done(out, jobs[4]));
   std::filesystem::create_directories(dir.path() / jobs[4].id / "train");  // started, not finished
-  EXPECT_FALSE(recoil::job_done(out, jobs[4]));
+  EXPECT_FALSE(recoil::pipeline::job_done(out, jobs[4]));
   std::ofstream(dir.path() / jobs[4].id / "DONE") << "ok\n";
-  EXPECT_TRUE(recoil::job_done(out, jobs[4]));
-  EXPECT_FALSE(recoil::job_done(out, jobs[5]));
+  EXPECT_TRUE(recoil::pipeline::job_done(out, jobs[4]));
+  EXPECT_FALSE(recoil::pipeline::job_done(out, jobs[5]));
 }
 
 TEST(Sweep, BadFilesNameTheProblem) {
   recoil::test::ScratchDir dir("sweep");
   try {
-    recoil::load_sweep(write(dir, "bad.toml", "[sweep]\neval_scenario = \"p.toml\"\nparalel = 2\n"));
+    recoil::pipeline::load_sweep(write(dir, "bad.toml", "[sweep]\neval_scenario = \"p.toml\"\nparalel = 2\n"));
     FAIL() << "accepted a sweep without axes and with a misspelt key";
   } catch (const recoil::ScenarioError& e) {
     const std::string m = e.what();

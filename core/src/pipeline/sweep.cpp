@@ -1,4 +1,4 @@
-#include "recoil/core/sweep.hpp"
+#include "recoil/pipeline/sweep.hpp"
 
 #include <csignal>
 #include <filesystem>
@@ -14,7 +14,7 @@
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/table_reader.hpp"
 
-namespace recoil {
+namespace recoil::pipeline {
 
 namespace fs = std::filesystem;
 
@@ -41,15 +41,19 @@ std::string absolute_near(const std::string& base_dir, const std::string& path) 
 
 }  // namespace
 
-Sweep load_sweep(const std::string& file) {
+SweepConfig load_sweep(const std::string& file) {
+  std::string text;
+  try {
+    text = read_input_file(file, "sweep file");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError({e.what()});
+  }
+  return parse_sweep(text, file);
+}
+
+SweepConfig parse_sweep(const std::string& text, const std::string& file) {
   toml::table document;
   try {
-    std::string text;
-    try {
-      text = read_input_file(file, "sweep file");
-    } catch (const std::runtime_error& e) {
-      throw ScenarioError({e.what()});
-    }
     document = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
@@ -57,7 +61,7 @@ Sweep load_sweep(const std::string& file) {
   }
   Diagnostics diagnostics;
   toml::table resolved;
-  Sweep sweep;
+  SweepConfig sweep;
   sweep.file = file;
   sweep.base_dir = fs::absolute(file).parent_path().string();
   TableReader root(&document, "", file, diagnostics, resolved);
@@ -118,7 +122,7 @@ Sweep load_sweep(const std::string& file) {
   return sweep;
 }
 
-std::vector<SweepJob> expand_sweep(const Sweep& sweep) {
+std::vector<SweepJob> expand_sweep(const SweepConfig& sweep) {
   std::vector<SweepJob> jobs(1);
   jobs[0].train_scenario = sweep.train_scenario;
   jobs[0].train_overrides = sweep.train_overrides;
@@ -176,7 +180,7 @@ bool job_done(const std::string& sweep_dir, const SweepJob& job) {
   return fs::exists(fs::path(sweep_dir) / job.id / "DONE");
 }
 
-std::vector<JobStep> job_steps(const Sweep& sweep, const SweepJob& job, const std::string& job_dir,
+std::vector<JobStep> job_steps(const SweepConfig& sweep, const SweepJob& job, const std::string& job_dir,
                                const std::string& recoil) {
   const fs::path train_dir = fs::path(job_dir) / "train";
   const std::string threads = "scenario.threads=" + std::to_string(sweep.threads_per_job);
@@ -210,7 +214,7 @@ std::string job_command_line(const std::vector<JobStep>& steps, const std::strin
   return line.str();
 }
 
-JobResult run_sweep_job(const Sweep& sweep, const SweepJob& job, const std::string& sweep_dir,
+JobResult run_sweep_job(const SweepConfig& sweep, const SweepJob& job, const std::string& sweep_dir,
                         const std::string& recoil) {
   const fs::path job_dir = fs::path(sweep_dir) / job.id;
   fs::create_directories(job_dir);
@@ -245,4 +249,4 @@ JobResult run_sweep_job(const Sweep& sweep, const SweepJob& job, const std::stri
   return {diverged ? JobOutcome::diverged : JobOutcome::done, ""};
 }
 
-}  // namespace recoil
+}  // namespace recoil::pipeline

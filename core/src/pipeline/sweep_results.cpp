@@ -1,4 +1,4 @@
-#include "recoil/core/sweep_results.hpp"
+#include "recoil/pipeline/sweep_results.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <toml++/toml.h>
 
-namespace recoil {
+namespace recoil::pipeline {
 
 namespace {
 
@@ -104,4 +104,4 @@ SweepResults collect_sweep_results(const std::string& sweep_dir) {
   return results;
 }
 
-}  // namespace recoil
+}  // namespace recoil::pipeline

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace recoil {
+namespace recoil::pipeline {
 
 struct SweepAxis {
   std::string key;
@@ -39,7 +39,7 @@ struct SweepJob {
   std::vector<std::string> train_overrides;         // --set key=value for the training only
 };
 
-struct Sweep {
+struct SweepConfig {
   std::string file, base_dir, name;
   std::string train_scenario, eval_scenario;  // absolute
   uint32_t episodes = 8, parallel = 2, threads_per_job = 1;
@@ -48,9 +48,11 @@ struct Sweep {
 };
 
 // Reads a sweep file; errors name file, line and key (ScenarioError).
-Sweep load_sweep(const std::string& file);
+SweepConfig load_sweep(const std::string& file);
+// The same from the file's text; `file` names it in messages and anchors relative paths.
+SweepConfig parse_sweep(const std::string& text, const std::string& file);
 // Every combination of the axes' values, the first axis varying slowest.
-std::vector<SweepJob> expand_sweep(const Sweep& sweep);
+std::vector<SweepJob> expand_sweep(const SweepConfig& sweep);
 // The jobs of shard `index` of `count` (job.index % count == index).
 std::vector<SweepJob> shard(const std::vector<SweepJob>& jobs, uint32_t index, uint32_t count);
 // "I/N" → (I, N); throws std::invalid_argument on anything else.
@@ -65,7 +67,7 @@ struct JobStep {
   std::string name;               // "train", "eval"
   std::vector<std::string> argv;  // argv[0]: the recoil binary
 };
-std::vector<JobStep> job_steps(const Sweep& sweep, const SweepJob& job, const std::string& job_dir,
+std::vector<JobStep> job_steps(const SweepConfig& sweep, const SweepJob& job, const std::string& job_dir,
                                const std::string& recoil);
 // The steps as one shell command line (for --dry-run and the job's log).
 std::string job_command_line(const std::vector<JobStep>& steps, const std::string& log);
@@ -85,7 +87,7 @@ struct JobResult {
 // Runs one job in DIR/<job id>: takes the folder's lock, writes job.toml,
 // runs the steps as child processes (output appended to log.txt) and writes
 // DONE last. Call forward_stop_signals_to_children() first.
-JobResult run_sweep_job(const Sweep& sweep, const SweepJob& job, const std::string& sweep_dir,
+JobResult run_sweep_job(const SweepConfig& sweep, const SweepJob& job, const std::string& sweep_dir,
                         const std::string& recoil);
 
-}  // namespace recoil
+}  // namespace recoil::pipeline

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-namespace recoil {
+namespace recoil::pipeline {
 
 struct FinishedJob {
   uint32_t index = 0;
@@ -37,4 +37,4 @@ SweepResults collect_sweep_results(const std::string& sweep_dir);
 // what is wrong.
 std::map<std::string, double> read_job_metrics(const std::string& metrics_csv);
 
-}  // namespace recoil
+}  // namespace recoil::pipeline
