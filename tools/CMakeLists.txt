@@ -1,10 +1,10 @@
 add_executable(recoil
   recoil/main.cpp
-  recoil/scenario_commands.cpp
+  recoil/validate_command.cpp
+  recoil/plugins_command.cpp
+  recoil/rollout_command.cpp
   recoil/bench_command.cpp
   recoil/eval_command.cpp
-  recoil/plots.cpp
-  recoil/run_command.cpp
   recoil/sweep_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)

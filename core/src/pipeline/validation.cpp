@@ -1,0 +1,100 @@
+#include "recoil/pipeline/validation.hpp"
+
+#include <algorithm>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/input_file.hpp"
+#include "recoil/core/plugin_instance.hpp"
+#include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/sweep.hpp"
+
+namespace recoil::pipeline {
+
+void check_scenario_plugins(const Scenario& scenario) {
+  PluginRegistry registry(scenario.plugin_search_path);
+  Diagnostics diagnostics;
+  std::vector<ResolvedPlugin> resolved;
+  for (auto kind : {RECOIL_KIND_DISTURBANCE, RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY})
+    resolved.push_back(resolve_plugin(scenario, registry, kind, diagnostics));
+  diagnostics.throw_if_any();
+  const recoil_setup setup = make_setup(scenario);
+  for (auto& plugin : resolved) {
+    try {
+      PluginInstance instance(plugin.library, plugin.config, setup);
+    } catch (const PluginError& e) {
+      diagnostics.error(scenario.file + ": " + e.what());
+    }
+  }
+  diagnostics.throw_if_any();
+}
+
+namespace {
+
+// A sweep file: a [sweep] table and no [scenario] (a scenario with a [sweep]
+// table is a scenario with an unknown key, and its reader says so).
+bool is_sweep_document(const std::string& text, const std::string& file) {
+  try {
+    const toml::table document = toml::parse(text, file);
+    return document.contains("sweep") && !document.contains("scenario");
+  } catch (const toml::parse_error&) {
+    return false;  // the scenario reader says what is wrong with it
+  }
+}
+
+// Every scenario a sweep's jobs read, with each job's settings; the first
+// problem of each scenario only, named with the job it came from.
+void check_sweep_scenarios(const SweepConfig& sweep, const TrainSectionCheck& check_train) {
+  Diagnostics diagnostics;
+  std::vector<std::string> seen;
+  auto check = [&](const std::string& file, const std::vector<std::string>& overrides, bool train, const SweepJob& job) {
+    try {
+      const Scenario scenario = load_scenario(file, overrides);
+      if (train && check_train) check_train(scenario);
+    } catch (const std::exception& e) {
+      const std::string message = std::string(e.what());
+      if (std::find(seen.begin(), seen.end(), message) != seen.end()) return;
+      seen.push_back(message);
+      diagnostics.error(message + " (job " + job.id + " of " + sweep.file + ")");
+    }
+  };
+  for (const SweepJob& job : expand_sweep(sweep)) {
+    std::vector<std::string> train = job.train_overrides;
+    train.insert(train.end(), job.overrides.begin(), job.overrides.end());
+    check(job.train_scenario, train, true, job);
+    check(sweep.eval_scenario, job.overrides, false, job);
+  }
+  diagnostics.throw_if_any();
+}
+
+}  // namespace
+
+std::string validate_file(const std::string& file, const std::vector<std::string>& overrides,
+                          const TrainSectionCheck& check_train,
+                          const std::function<void(const std::vector<std::string>&)>& warn) {
+  std::string text;
+  try {
+    text = read_input_file(file, "scenario file");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError({e.what()});
+  }
+  if (overrides.empty() && is_sweep_document(text, file)) {
+    const SweepConfig sweep = parse_sweep(text, file);
+    check_sweep_scenarios(sweep, check_train);
+    return "ok (sweep '" + sweep.name + "', " + std::to_string(expand_sweep(sweep).size()) + " jobs, evaluated on " +
+           sweep.eval_scenario + ")";
+  }
+  const Scenario scenario = parse_scenario(text, file, overrides);
+  if (warn) warn(scenario.warnings);
+  check_scenario_plugins(scenario);
+  // [eval] and [train] are read as `recoil run` and `recoil train` read them.
+  if (scenario.document.contains("eval")) read_eval_config(scenario);
+  if (check_train && scenario.document.contains("train")) check_train(scenario);
+  return "ok (scenario '" + scenario.name + "', " + std::to_string(scenario.num_envs) + " environments, disturbance '" +
+         scenario.disturbance.name_or_path + "', trigger '" + scenario.trigger.name_or_path + "', controller '" +
+         scenario.controller.name_or_path + "', policy '" + scenario.policy.name_or_path + "')";
+}
+
+}  // namespace recoil::pipeline

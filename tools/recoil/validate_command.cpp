@@ -1,0 +1,45 @@
+// `recoil validate FILE`: a scenario or a sweep file checked as the commands
+// that use it would (core/src/pipeline/validation.cpp); the error printing
+// every command shares.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "recoil/pipeline/validation.hpp"
+#ifdef RECOIL_WITH_TORCH
+#include "recoil/learning/train_config.hpp"
+#endif
+
+namespace recoil::cli {
+
+void print_error(const std::string& command, const std::string& message) {
+  // One line per problem, as compilers do, so editors can jump to file:line.
+  size_t start = 0;
+  while (start < message.size()) {
+    const size_t end = std::min(message.find('\n', start), message.size());
+    std::fprintf(stderr, "recoil %s: error: %s\n", command.c_str(), message.substr(start, end - start).c_str());
+    start = end + 1;
+  }
+}
+
+void print_warnings(const std::string& command, const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "recoil %s: warning: %s\n", command.c_str(), w.c_str());
+}
+
+int validate(const ScenarioArgs& args) {
+  try {
+    pipeline::TrainSectionCheck check_train;
+#ifdef RECOIL_WITH_TORCH
+    // [train] is read as `recoil train` reads it: a key train would refuse fails here.
+    check_train = [](const Scenario& scenario) { learning::read_train_config(scenario); };
+#endif
+    const std::string ok = pipeline::validate_file(args.file, args.overrides, check_train,
+                                                   [](const auto& warnings) { print_warnings("validate", warnings); });
+    std::printf("%s: %s\n", args.file.c_str(), ok.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    print_error("validate", e.what());
+    return 1;
+  }
+}
+
+}  // namespace recoil::cli
