@@ -3,6 +3,7 @@
 #   scenario/     scenario and plugin-configuration errors, --set overrides
 #   host/         plugin loading and misbehaving plugins
 #   integration/  rollout determinism and the `recoil` command end to end
+#   pipeline/     typed evaluation configs, the aggregation, the sweep report, the figure choices
 #   fixtures/     test-only plugins (built into their own folder) and scenarios
 #   plugins/      the first-party plugins' own tests
 #   regression/   golden results of the shipped scenarios and policies (label `regression`)
@@ -32,6 +33,7 @@ add_subdirectory(host)
 add_subdirectory(integration)
 add_subdirectory(evaluation)
 add_subdirectory(sweep)
+add_subdirectory(pipeline)
 add_subdirectory(replay)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
   add_subdirectory(plugins)

@@ -98,6 +98,61 @@ TEST(Cli, ValidateChecksTheTrainSectionAsTrainDoes) {
 }
 #endif
 
+TEST(Cli, ValidateChecksTheEvalSectionAsRunDoes) {
+  ScratchDir dir("scenario");
+  const std::string file = dir / "bad_eval_key.toml";
+  recoil::test::write_file(file, "[eval]\nepisode = 2\n[[eval.policy]]\nname = \"hold\"\nfile = \"plugin:position_hold\"\n"
+                                 "sett = [\"observation.history_steps=2\"]\n");
+  const CliRun r = recoil_cli("validate " + quote(file));
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_CONTAINS(r.err, file + ":2: eval.episode: unknown key (did you mean 'episodes'?)");
+  EXPECT_CONTAINS(r.err, file + ":6: eval.policy[0].sett: unknown key (did you mean 'set'?)");
+  expect_one_line_errors(r, "validate");
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const std::string good = dir / "good_eval.toml";
+  recoil::test::write_file(good, "[eval]\nepisodes = 2\n[[eval.policy]]\nname = \"hold\"\nfile = \"plugin:position_hold\"\n");
+  EXPECT_EXIT_CODE(recoil_cli("validate " + quote(good)), 0);
+  EXPECT_EXIT_CODE(recoil_cli("validate " + quote(recoil::test::source_path("scenarios/paper.toml"))), 0);
+}
+
+TEST(Cli, ValidateChecksASweepFileWithFileLineAndKey) {
+  ScratchDir dir("sweep");
+  const std::string file = dir / "bad_sweep_key.toml";
+  const std::string head = "[sweep]\neval_scenario = " + quote(recoil::test::source_path("scenarios/hover_one_shot.toml")) +
+                           "\ntrain_scenario = " + quote(recoil::test::source_path("scenarios/train_it_policy.toml")) + "\n";
+  recoil::test::write_file(file, head + "paralel = 2\n[[sweep.axis]]\nkey = \"seed\"\nvalues = [1]\n");
+  const CliRun r = recoil_cli("validate " + quote(file));
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_CONTAINS(r.err, file + ":4: sweep.paralel: unknown key (did you mean 'parallel'?)");
+  expect_one_line_errors(r, "validate");
+  // An axis key the jobs' scenarios would refuse fails here, before any job runs.
+  recoil::test::write_file(file, head + "[[sweep.axis]]\nkey = \"observation.histroy_steps\"\nvalues = [1]\n");
+  const CliRun axis = recoil_cli("validate " + quote(file));
+  EXPECT_EXIT_CODE(axis, 1);
+  EXPECT_CONTAINS(axis.err, "observation.histroy_steps: unknown key (did you mean 'history_steps'?)");
+  EXPECT_CONTAINS(axis.err, "(job observation.histroy_steps=1 of " + file + ")");
+  expect_one_line_errors(axis, "validate");
+  for (const char* shipped : {"scenarios/sweeps/table2.toml", "scenarios/sweeps/table3.toml"}) {
+    const CliRun ok = recoil_cli("validate " + quote(recoil::test::source_path(shipped)));
+    EXPECT_EXIT_CODE(ok, 0);
+    EXPECT_CONTAINS(ok.out, "ok (sweep 'table");
+  }
+}
+
+#ifdef RECOIL_WITH_TORCH
+TEST(Cli, ValidateChecksTheTrainSectionOfASweepsJobs) {
+  ScratchDir dir("sweep");
+  const std::string file = dir / "bad_train_key.toml";
+  recoil::test::write_file(file, "[sweep]\neval_scenario = " + quote(recoil::test::source_path("scenarios/hover_one_shot.toml")) +
+                                     "\ntrain_scenario = " + quote(recoil::test::source_path("scenarios/train_it_policy.toml")) +
+                                     "\ntrain_overrides = [\"train.epoch=3\"]\n[[sweep.axis]]\nkey = \"seed\"\nvalues = [1, 2]\n");
+  const CliRun r = recoil_cli("validate " + quote(file));
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_CONTAINS(r.err, "--set: train.epoch: unknown key (did you mean 'epochs'?) (job seed1 of " + file + ")");
+  expect_one_line_errors(r, "validate");
+}
+#endif
+
 TEST(Cli, ValidateMalformedTomlExitsOne) {
   const std::string file = recoil::test::fixture_scenario("malformed.toml");
   const CliRun r = recoil_cli("validate " + quote(file));
