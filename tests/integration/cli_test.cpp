@@ -198,6 +198,18 @@ TEST(Cli, PluginsListsBrokenLibrariesAsSkippedWithoutCrashing) {
     EXPECT_TRUE(std::regex_search(r.out, std::regex("skipped [^\\n]*" + std::string(bad)))) << bad << "\n" << r.out;
 }
 
+TEST(Cli, PluginsSaysWhichPolicyReadsPrivilegedFacts) {
+  const CliRun r = recoil_cli("plugins --plugin-path " + quote(recoil::test::fixture_plugin_dir()));
+  EXPECT_EXIT_CODE(r, 0);
+  // The flagged probe says it; the same probe without the flag does not.
+  EXPECT_TRUE(std::regex_search(
+      r.out, std::regex("\\npolicy +privileged_probe +ABI 2[^\\n]*\\n[^\\n]*\\n  file: [^\\n]*\\n"
+                        "  privileged: reads the true shot time and force\\n")))
+      << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("\\npolicy +fact_probe +ABI 2[^\\n]*\\n[^\\n]*\\n  file: [^\\n]*\\n\\n")))
+      << r.out;
+}
+
 TEST(Cli, RolloutWritesTimeseriesWithTheIssueColumnsAndTheResolvedScenario) {
   ScratchDir dir("rollout");
   const std::string out = dir / "run";
