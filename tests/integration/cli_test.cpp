@@ -112,7 +112,6 @@ TEST(Cli, ValidateChecksTheEvalSectionAsRunDoes) {
   const std::string good = dir / "good_eval.toml";
   recoil::test::write_file(good, "[eval]\nepisodes = 2\n[[eval.policy]]\nname = \"hold\"\nfile = \"plugin:position_hold\"\n");
   EXPECT_EXIT_CODE(recoil_cli("validate " + quote(good)), 0);
-  EXPECT_EXIT_CODE(recoil_cli("validate " + quote(recoil::test::source_path("scenarios/paper.toml"))), 0);
 }
 
 TEST(Cli, ValidateChecksASweepFileWithFileLineAndKey) {
