@@ -1,6 +1,35 @@
 #include "recoil/core/thread_pool.hpp"
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace recoil {
+
+namespace {
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+// Spins until value != old (or the spin budget is spent), then sleeps on it.
+template <typename T>
+T wait_for_change(const std::atomic<T>& value, T old) {
+  for (uint32_t i = 0; i < ThreadPool::kSpinIterations; ++i) {
+    const T now = value.load(std::memory_order_acquire);
+    if (now != old) return now;
+    cpu_relax();
+  }
+  T now;
+  while ((now = value.load(std::memory_order_acquire)) == old) value.wait(old, std::memory_order_acquire);
+  return now;
+}
+
+}  // namespace
 
 uint32_t resolve_thread_count(uint32_t requested) {
   if (requested > 0) return requested;
@@ -13,54 +42,42 @@ ThreadPool::ThreadPool(uint32_t thread_count) : errors_(thread_count > 0 ? threa
 }
 
 ThreadPool::~ThreadPool() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  start_.notify_all();
+  stopping_.store(true, std::memory_order_relaxed);
+  generation_.fetch_add(1, std::memory_order_release);
+  generation_.notify_all();
   for (auto& worker : workers_) worker.join();
 }
 
 void ThreadPool::worker_loop(uint32_t index) {
-  uint64_t seen = 0;
+  uint32_t seen = 0;
   while (true) {
-    const std::function<void(uint32_t)>* task;
-    {
-      std::unique_lock lock(mutex_);
-      start_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
-      task = task_;
-    }
+    seen = wait_for_change(generation_, seen);
+    if (stopping_.load(std::memory_order_relaxed)) return;
     try {
-      (*task)(index);
+      (*task_)(index);
     } catch (...) {
       errors_[index] = std::current_exception();
     }
-    {
-      std::lock_guard lock(mutex_);
-      if (--pending_ == 0) done_.notify_one();
-    }
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
   }
 }
 
 void ThreadPool::run(const std::function<void(uint32_t)>& task) {
   for (auto& e : errors_) e = nullptr;
-  {
-    std::lock_guard lock(mutex_);
+  if (!workers_.empty()) {
     task_ = &task;
-    pending_ = static_cast<uint32_t>(workers_.size());
-    ++generation_;
+    pending_.store(static_cast<uint32_t>(workers_.size()), std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
   }
-  start_.notify_all();
   try {
     task(0);
   } catch (...) {
     errors_[0] = std::current_exception();
   }
-  {
-    std::unique_lock lock(mutex_);
-    done_.wait(lock, [&] { return pending_ == 0; });
+  if (!workers_.empty()) {
+    uint32_t left = pending_.load(std::memory_order_acquire);
+    while (left != 0) left = wait_for_change(pending_, left);
   }
   for (auto& e : errors_)
     if (e) std::rethrow_exception(e);
