@@ -8,6 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include <Eigen/Geometry>
 
 #include "commands.hpp"
@@ -22,16 +24,33 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Median over repetitions of the environment steps per second of `run`.
-double median_rate(uint64_t env_steps, const std::function<void()>& run, int repetitions = 3) {
-  std::vector<double> rates;
+// User + system CPU time of the whole process (every thread), s.
+double process_cpu_s() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// Wall-clock rate and CPU time per environment step, each the median over
+// repetitions: on a shared machine the CPU time is the steadier of the two.
+struct Rate {
+  double env_steps_per_s = 0;
+  double cpu_ns_per_env_step = 0;
+};
+
+Rate median_rate(uint64_t env_steps, const std::function<void()>& run, int repetitions = 3) {
+  std::vector<double> rates, cpu;
   for (int r = 0; r < repetitions; ++r) {
+    const double cpu_start = process_cpu_s();
     const auto start = Clock::now();
     run();
     rates.push_back(env_steps / std::chrono::duration<double>(Clock::now() - start).count());
+    cpu.push_back(1e9 * (process_cpu_s() - cpu_start) / env_steps);
   }
   std::sort(rates.begin(), rates.end());
-  return rates[rates.size() / 2];
+  std::sort(cpu.begin(), cpu.end());
+  return {rates[rates.size() / 2], cpu[cpu.size() / 2]};
 }
 
 struct Ranges {
@@ -100,14 +119,29 @@ int bench(const BenchArgs& args) {
                 args.steps, substeps, dt, threads);
 
     PluginRegistry registry(scenario.plugin_search_path);
-    VecEnv env(scenario, registry, true);
-    env.reset_all();
-    const double stack = median_rate(env_steps, [&] {
-      for (unsigned k = 0; k < args.steps; ++k) {
-        env.act();
-        env.step();
-      }
-    });
+    // The stack on `stack_threads` threads, from the same initial states.
+    auto stack_rate = [&](uint32_t stack_threads, std::unique_ptr<VecEnv>* keep) {
+      Scenario on_threads = scenario;
+      on_threads.threads = stack_threads;
+      auto env = std::make_unique<VecEnv>(on_threads, registry, true);
+      env->reset_all();
+      const Rate rate = median_rate(env_steps, [&] {
+        for (unsigned k = 0; k < args.steps; ++k) {
+          env->act();
+          env->step();
+        }
+      });
+      if (keep) *keep = std::move(env);
+      return rate;
+    };
+    std::unique_ptr<VecEnv> stack_env;
+    const Rate stack = stack_rate(threads, &stack_env);
+    const VecEnv& env = *stack_env;
+    // Two-thread scaling: the stack on two threads against one (whatever --threads says).
+    const uint32_t other_threads = threads == 1 ? 2 : 1;
+    const Rate other = n >= 2 ? stack_rate(other_threads, nullptr) : stack;
+    const Rate& one_thread = threads == 1 ? stack : other;
+    const Rate& two_threads = threads == 2 ? stack : other;
 
     ThreadPool pool(threads);
     const Ranges ranges(n, threads);
@@ -120,7 +154,7 @@ int bench(const BenchArgs& args) {
       for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), env_state(env, first + i));
     }
     const double weight_n = scenario.airframe.mass_kg * scenario.airframe.gravity_m_s2;
-    const double raw_bullet = median_rate(env_steps, [&] {
+    const Rate raw_bullet = median_rate(env_steps, [&] {
       for (unsigned k = 0; k < args.steps; ++k)
         pool.run([&](uint32_t t) {
           BulletWorld& world = *worlds[t];
@@ -137,7 +171,7 @@ int bench(const BenchArgs& args) {
       plain.q[i] = Eigen::Quaterniond(s.attitude_wxyz[0], s.attitude_wxyz[1], s.attitude_wxyz[2], s.attitude_wxyz[3]);
       plain.w[i] = Eigen::Vector3d(s.body_rate_rad_s[0], s.body_rate_rad_s[1], s.body_rate_rad_s[2]);
     }
-    const double plain_rate = median_rate(env_steps, [&] {
+    const Rate plain_rate = median_rate(env_steps, [&] {
       for (unsigned k = 0; k < args.steps; ++k)
         pool.run([&](uint32_t t) {
           for (uint32_t s = 0; s < substeps; ++s)
@@ -145,11 +179,22 @@ int bench(const BenchArgs& args) {
         });
     });
 
-    std::printf("\n%-44s %14s %12s\n", "", "env steps/s", "vs stack");
-    std::printf("%-44s %14.3e %12.2f\n", "whole stack (classical policy, plugins, Bullet)", stack, 1.0);
-    std::printf("%-44s %14.3e %12.2f\n", "raw Bullet stepping, same bodies", raw_bullet, raw_bullet / stack);
-    std::printf("%-44s %14.3e %12.2f\n", "plain Eigen rigid-body integrator", plain_rate, plain_rate / stack);
-    std::printf("\nstack cost relative to raw Bullet: %.2fx (median of 3 repetitions each)\n", raw_bullet / stack);
+    std::printf("\n%-48s %14s %12s %16s\n", "", "env steps/s", "vs stack", "CPU ns/env step");
+    auto row = [&](const char* name, const Rate& r) {
+      std::printf("%-48s %14.3e %12.2f %16.1f\n", name, r.env_steps_per_s, r.env_steps_per_s / stack.env_steps_per_s,
+                  r.cpu_ns_per_env_step);
+    };
+    row("whole stack (classical policy, plugins, Bullet)", stack);
+    row("raw Bullet stepping, same bodies", raw_bullet);
+    row("plain Eigen rigid-body integrator", plain_rate);
+    std::printf("\nstack cost relative to raw Bullet: %.2fx wall, %.2fx CPU time (median of 3 repetitions each)\n",
+                raw_bullet.env_steps_per_s / stack.env_steps_per_s,
+                stack.cpu_ns_per_env_step / raw_bullet.cpu_ns_per_env_step);
+    if (n >= 2)
+      std::printf("two-thread scaling of the whole stack: %.3e env steps/s on 2 threads = %.2fx the %.3e on 1 "
+                  "(CPU ns/env step %.1f on 2, %.1f on 1)\n",
+                  two_threads.env_steps_per_s, two_threads.env_steps_per_s / one_thread.env_steps_per_s,
+                  one_thread.env_steps_per_s, two_threads.cpu_ns_per_env_step, one_thread.cpu_ns_per_env_step);
     return 0;
   } catch (const std::exception& e) {
     print_error("bench", e.what());
