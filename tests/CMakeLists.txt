@@ -1,5 +1,6 @@
 # The test suite: CTest + GoogleTest. Physics is checked against closed forms.
 #   physics/      BulletWorld, VecEnv and the mixer against closed-form results
+#   allocation/   no heap allocation in a step that ends no episode (counting operator new)
 #   scenario/     scenario and plugin-configuration errors, --set overrides
 #   host/         plugin loading and misbehaving plugins
 #   integration/  rollout determinism and the `recoil` command end to end
@@ -27,6 +28,7 @@ endfunction()
 
 add_subdirectory(fixtures)
 add_subdirectory(physics)
+add_subdirectory(allocation)  # the allocation-free step (a counting operator new)
 add_subdirectory(scenario)
 add_subdirectory(host)
 add_subdirectory(integration)
