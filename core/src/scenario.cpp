@@ -1,5 +1,7 @@
 #include "recoil/core/scenario.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -198,6 +200,32 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     w.effort_weight = r.number("effort_weight", w.effort_weight, Range::non_negative());
     w.crash_penalty = r.number("crash_penalty", w.crash_penalty, Range::non_negative());
     w.max_error_m = r.number("max_error_m", w.max_error_m, Range::positive());
+    w.aim_weight = r.number("aim_weight", w.aim_weight, Range::non_negative());
+    w.aim_scale_rad = r.number("aim_scale_rad", w.aim_scale_rad, {0.0, M_PI, true});
+    w.aim_window_s = r.number("aim_window_s", w.aim_window_s, Range::non_negative());
+    r.finish();
+  }
+  {
+    TableReader r = root.child("aim");
+    AimParams& a = s.aim;
+    std::array<double, 3> d = r.vec3("direction", a.direction);
+    // Scaled by the largest component first, so that 1e300 does not overflow the norm.
+    const bool finite = std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2]);
+    const double largest = finite ? std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) : NAN;
+    if (finite && largest > 0)
+      for (double& v : d) v /= largest;
+    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    const double horizontal = std::sqrt(d[0] * d[0] + d[1] * d[1]);
+    if (!finite) {
+      // out of range: vec3 said so
+    } else if (!(largest > 0)) {
+      diagnostics.error(r.location("direction") + ": a zero vector has no direction");
+    } else if (!(horizontal > 1e-9 * norm)) {  // the azimuth of the aim error is taken about world z
+      diagnostics.error(r.location("direction") + ": must not be vertical (the azimuth of the aim error is taken about world z)");
+    } else {
+      for (int k = 0; k < 3; ++k) a.direction[k] = d[k] / norm;
+    }
+    a.target_distance_m = r.number("target_distance_m", a.target_distance_m, Range::positive());
     r.finish();
   }
   s.disturbance = read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics);

@@ -33,6 +33,21 @@ Eigen::Quaterniond quaternion(const double* wxyz) { return Eigen::Quaterniond(wx
 
 }  // namespace
 
+std::array<double, 3> body_x_in_world(const double* q_wxyz) {
+  const double w = q_wxyz[0], x = q_wxyz[1], y = q_wxyz[2], z = q_wxyz[3];
+  return {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};  // first column of R
+}
+
+double aim_reward(const RewardParams& reward, const AimParams& aim, const double* q_wxyz, double time_from_shot_s,
+                  double policy_dt_s) {
+  if (!(std::abs(time_from_shot_s) <= std::max(reward.aim_window_s, 0.5 * policy_dt_s))) return 0;  // also no shot (inf)
+  const std::array<double, 3> b = body_x_in_world(q_wxyz);
+  const double norm = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  const double cosine = (b[0] * aim.direction[0] + b[1] * aim.direction[1] + b[2] * aim.direction[2]) / norm;
+  const double angle_rad = std::acos(std::clamp(cosine, -1.0, 1.0));
+  return reward.aim_weight * std::max(0.0, 1.0 - angle_rad / reward.aim_scale_rad);
+}
+
 const char* episode_end_name(EpisodeEnd end) {
   switch (end) {
     case EpisodeEnd::running: return "running";
@@ -460,6 +475,8 @@ void VecEnv::step_chunk(Chunk& chunk) {
       const float* a = &b.action[RECOIL_ACTION_SIZE * e];
       const double effort = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
       r = r_e - reward.effort_weight * effort;
+      if (reward.aim_weight > 0) r += aim_reward(reward, scenario_.aim, &b.attitude_wxyz[4 * e],
+                                                 b.time_s[e] - b.shot_time_s[e], timing.policy_dt_s);
     }
     b.reward[e] = static_cast<float>(r);
     b.episode_return[e] += r;

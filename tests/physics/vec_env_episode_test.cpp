@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "recoil/core/vec_env.hpp"
 #include "test_support.hpp"
@@ -86,6 +87,56 @@ TEST(VecEnvEpisode, EffortTermIsKuTimesSquaredNormOfTheAction) {
   env.step();
   // At the set point with no offset r_e = 1 (to float precision of the position after one step).
   EXPECT_NEAR(b.reward[0], 1.0 - 0.3 * (0.25 + 0.04 + 1.0), 1e-6);
+}
+
+// The aim term of docs/model.md §4 by hand: the airframe hovers level with
+// yaw 0 (hover_hold, no torque), so body x is world x and θ is the angle of
+// aim.direction from world x; the shot lands at t = 0.01 s, the end of step 1.
+std::string aim_scenario(const std::string& direction, const std::string& window_s = "0.0") {
+  return "[controller]\nplugin = \"hover_hold\"\n[shot]\nfire_time_min_s = 0.0\nfire_time_max_s = 0.0\n"
+         "lead_time_s = 0.01\njitter_s = 0.0\n[reward]\neffort_weight = 0.0\nmax_error_m = 100.0\naim_weight = 2.0\n"
+         "aim_scale_rad = 0.25\naim_window_s = " + window_s + "\n[aim]\ndirection = " + direction + "\n";
+}
+
+std::vector<float> rewards_of_steps(const std::string& extra, int steps) {
+  auto registry = recoil::test::registry();
+  VecEnv env(scenario(extra), registry);
+  env.reset_all();
+  std::vector<float> rewards;
+  for (int k = 0; k < steps; ++k) {
+    env.step();  // the zero policy's action: no effort
+    rewards.push_back(env.buffers().reward[0]);
+  }
+  return rewards;
+}
+
+TEST(VecEnvEpisode, AimTermIsWeightTimesOneMinusAngleOverScaleOnTheStepOfTheShot) {
+  // θ = atan(0.1) = 0.0996687 rad: 2 · (1 − 0.0996687 / 0.25) = 1.2026505.
+  const auto above = rewards_of_steps(aim_scenario("[1.0, 0.0, 0.1]"), 3);
+  EXPECT_NEAR(above[0], 1.0 + 2.0 * (1.0 - std::atan(0.1) / 0.25), 1e-5);
+  EXPECT_NEAR(above[1], 1.0, 1e-5);  // the step ending at 0.02 s: 0.01 s from the shot, beyond Δt/2
+  EXPECT_NEAR(above[2], 1.0, 1e-5);
+  // 0.2 rad to the side: 2 · (1 − 0.8) = 0.4.
+  EXPECT_NEAR(rewards_of_steps(aim_scenario("[0.9800665778, 0.1986693308, 0.0]"), 1)[0], 1.4, 1e-5);
+  // Beyond the scale, and pointing away: nothing (not negative).
+  EXPECT_NEAR(rewards_of_steps(aim_scenario("[1.0, 0.0, 1.0]"), 1)[0], 1.0, 1e-5);
+  EXPECT_NEAR(rewards_of_steps(aim_scenario("[-1.0, 0.0, 0.0]"), 1)[0], 1.0, 1e-5);
+}
+
+TEST(VecEnvEpisode, AimWindowPaysTheStepsEndingWithinItOfTheShot) {
+  // Window 0.015 s: the steps ending at 0.01 s and 0.02 s pay, 0.03 s does not.
+  const auto r = rewards_of_steps(aim_scenario("[1.0, 0.0, 0.0]", "0.015"), 3);
+  EXPECT_NEAR(r[0], 3.0, 1e-5);
+  EXPECT_NEAR(r[1], 3.0, 1e-5);
+  EXPECT_NEAR(r[2], 1.0, 1e-5);
+}
+
+TEST(VecEnvEpisode, AimTermIsOffByDefault) {
+  const auto r = rewards_of_steps(
+      "[controller]\nplugin = \"hover_hold\"\n[shot]\nfire_time_min_s = 0.0\nfire_time_max_s = 0.0\n"
+      "lead_time_s = 0.01\njitter_s = 0.0\n[reward]\neffort_weight = 0.0\nmax_error_m = 100.0\n",
+      1);
+  EXPECT_NEAR(r[0], 1.0, 1e-5);
 }
 
 TEST(VecEnvEpisode, LeavingTheErrorBallEndsTheEpisodeWithTheCrashPenaltyAndResets) {

@@ -2,6 +2,8 @@
 // "file:line: key: what is wrong", checked by substring.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "recoil/core/scenario.hpp"
 #include "test_support.hpp"
 
@@ -144,6 +146,36 @@ TEST(ScenarioErrors, InconsistentShotTimingIsRefused) {
   EXPECT_SOME_MESSAGE(parse_errors("[shot]\nfire_time_min_s = 5.0\nfire_time_max_s = 4.0\n"),
                       "t.toml:3: shot.fire_time_max_s:", "fire_time_min_s");
   EXPECT_SOME_MESSAGE(parse_errors("[shot]\nlead_time_s = 0.1\njitter_s = 0.2\n"), "t.toml:3: shot.jitter_s:");
+}
+
+TEST(ScenarioErrors, AnAimDirectionThatIsZeroOrVerticalIsRefused) {
+  EXPECT_SOME_MESSAGE(parse_errors("[aim]\ndirection = [0.0, 0.0, 0.0]\n"), "t.toml:2: aim.direction:", "zero vector");
+  EXPECT_SOME_MESSAGE(parse_errors("[aim]\ndirection = [0.0, 0.0, -2.0]\n"), "t.toml:2: aim.direction:", "vertical");
+  EXPECT_SOME_MESSAGE(parse_errors("[aim]\ndirection = [1.0, nan, 0.0]\n"), "t.toml:2: aim.direction:", "got nan");
+  EXPECT_SOME_MESSAGE(parse_errors("[aim]\ndirection = [1.0, 0.0]\n"), "t.toml:2: aim.direction:", "3 numbers");
+}
+
+TEST(ScenarioErrors, ANonPositiveAimTargetDistanceIsRefused) {
+  for (const char* value : {"0.0", "-10.0", "inf"})
+    EXPECT_SOME_MESSAGE(parse_errors(std::string("\n[aim]\ntarget_distance_m = ") + value + "\n"),
+                        "t.toml:3: aim.target_distance_m:", "got");
+}
+
+TEST(ScenarioErrors, BadAimRewardValuesAreRefused) {
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_weight = -1.0\n"), "t.toml:2: reward.aim_weight:", "got -1");
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_scale_rad = 0.0\n"), "t.toml:2: reward.aim_scale_rad:", "got 0");
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_scale_rad = 4.0\n"), "t.toml:2: reward.aim_scale_rad:", "got 4");
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_window_s = -0.01\n"), "t.toml:2: reward.aim_window_s:", "got -0.01");
+}
+
+TEST(ScenarioErrors, TheAimDirectionIsNormalisedAndDefaultsToWorldX) {
+  const recoil::Scenario defaults = recoil::parse_scenario("", "t.toml");
+  EXPECT_EQ(defaults.aim.direction, (std::array<double, 3>{1, 0, 0}));
+  EXPECT_EQ(defaults.aim.target_distance_m, 10.0);
+  EXPECT_EQ(defaults.reward.aim_weight, 0.0);
+  const recoil::Scenario s = recoil::parse_scenario("[aim]\ndirection = [3.0, 0.0, 4.0]\n", "t.toml");
+  EXPECT_DOUBLE_EQ(s.aim.direction[0], 0.6);
+  EXPECT_DOUBLE_EQ(s.aim.direction[2], 0.8);
 }
 
 TEST(ScenarioErrors, MissingPluginNameIsRefused) {

@@ -55,6 +55,19 @@ struct RewardParams {
   double effort_weight = 0.05;  // k_u (ours)
   double crash_penalty = 50.0;  // c (ours)
   double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
+  // The aim term (docs/model.md §4), off by default: aim_weight · max(0, 1 − θ/aim_scale_rad),
+  // θ the angle between body x and aim.direction, paid on the steps that end
+  // within max(aim_window_s, policy_dt/2) of the shot.
+  double aim_weight = 0.0;
+  double aim_scale_rad = 0.25;
+  double aim_window_s = 0.0;
+};
+
+// Where the cannon should point when the shot lands (world frame): the
+// target is at the set point + target_distance_m · direction.
+struct AimParams {
+  std::array<double, 3> direction = {1, 0, 0};  // unit vector; the file's value normalised
+  double target_distance_m = 10.0;
 };
 
 // A plugin slot: which plugin, and its own configuration table.
@@ -80,6 +93,7 @@ struct Scenario {
   InitialStateParams initial;
   ShotParams shot;
   RewardParams reward;
+  AimParams aim;
 
   PluginChoice disturbance, trigger, controller, policy;
   std::vector<std::string> plugin_search_path;  // absolute

@@ -10,6 +10,7 @@
 // range of environments; results do not depend on the thread count.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -51,6 +52,14 @@ struct EnvBuffers {
   std::vector<float> final_observation;        // [observation_size] the last observation of an ended episode
   std::vector<double> episode_return;          // running sum of rewards of the current episode
 };
+
+// Body x (the cannon's axis) in the world frame, from a body → world quaternion.
+std::array<double, 3> body_x_in_world(const double* q_wxyz);
+// The reward's aim term (docs/model.md §4): reward.aim_weight · max(0, 1 − θ / reward.aim_scale_rad),
+// θ the angle between body x and aim.direction, on a step that ends within
+// max(reward.aim_window_s, policy_dt_s / 2) of the shot (time_from_shot_s = t − t_shot); else 0.
+double aim_reward(const RewardParams& reward, const AimParams& aim, const double* q_wxyz, double time_from_shot_s,
+                  double policy_dt_s);
 
 struct EpisodeSummary {
   uint32_t env, episode, steps;
