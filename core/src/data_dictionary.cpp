@@ -72,6 +72,16 @@ Columns metrics_columns() {
   c.push_back({"lost", "", "episodes that left the reward.max_error_m sphere (3 m in the training scenarios, 20 m in "
                            "scenarios/paper.toml; see the resolved scenario.*.toml), scored over the steps they flew"});
   c.push_back({"not_settled", "", "episodes that never settled after the shot (left out of recovery_s)"});
+  const std::string over_shots = "; mean over the episodes with a shot (aim_episodes: an episode without one, or lost "
+                                 "before it, has NaN and is left out; nan: no episode had one)";
+  const Columns aim = with_spread({
+      {"aim_error_deg", "deg", "angle between body x (the cannon's axis) and `aim.direction` (world frame) at the instant the shot lands: attitude slerped between the states at the start and the end of the policy step containing shot_time_s (that step's start if the episode ended in it)" + over_shots},
+      {"aim_elevation_deg", "deg", "its vertical part: elevation of body x above the world horizontal minus that of `aim.direction`; > 0 the cannon points above the aim (a nose-down pitch gives < 0)" + over_shots},
+      {"aim_azimuth_deg", "deg", "its horizontal part: heading of body x about world z minus that of `aim.direction`, in (−180, 180]; > 0 counter-clockwise seen from above (towards +y for an aim along +x)" + over_shots},
+      {"miss_m", "m", "miss of a straight jet: where the ray along body x from the airframe's position at the shot crosses the plane perpendicular to `aim.direction` through the target (set point + `aim.target_distance_m` · `aim.direction`), its distance from the target; D tan(aim_error) for an airframe at the set point; inf if the ray never reaches that plane" + over_shots},
+  });
+  c.insert(c.end(), aim.begin(), aim.end());
+  c.push_back({"aim_episodes", "", "episodes with a shot, over which the aim columns are averaged"});
   return c;
 }
 
@@ -92,6 +102,10 @@ Columns episodes_columns() {
       {"impulse_body_x_n_s", "N s", "Σ fd_x dt: the recoil as delivered (0 if the episode ended before the shot)"},
       {"steps", "", "policy steps flown"},
       {"lost", "", "1 if the episode left the reward.max_error_m sphere (its value: the resolved scenario.*.toml)"},
+      {"aim_error_deg", "deg", "angle between body x (the cannon's axis) and `aim.direction` (world frame) at the instant the shot lands: attitude slerped between the states at the start and the end of the policy step containing shot_time_s (that step's start if the episode ended in it); nan: no shot landed in the episode (none, or lost before it)"},
+      {"aim_elevation_deg", "deg", "its vertical part: elevation of body x above the world horizontal minus that of `aim.direction`; > 0 the cannon points above the aim (a nose-down pitch gives < 0); nan: no shot"},
+      {"aim_azimuth_deg", "deg", "its horizontal part: heading of body x about world z minus that of `aim.direction`, in (−180, 180]; > 0 counter-clockwise seen from above (towards +y for an aim along +x); nan: no shot"},
+      {"miss_m", "m", "miss of a straight jet: where the ray along body x from the airframe's position at the shot crosses the plane perpendicular to `aim.direction` through the target (set point + `aim.target_distance_m` · `aim.direction`), its distance from the target; D tan(aim_error) for an airframe at the set point; inf if the ray never reaches that plane; nan: no shot"},
   };
 }
 

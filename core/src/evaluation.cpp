@@ -61,7 +61,79 @@ EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
   }
   if (shot_step < n && shot_step < trace.pitch_rad.size())
     m.pitch_at_shot_deg = trace.pitch_rad[shot_step] * 180.0 / M_PI;
+  // The state when the shot lands, between the start of its step and the next.
+  if (shot_step < n && trace.attitude_wxyz.size() == n) {
+    // The episode's last step has no next state: its start stands for the shot.
+    const size_t next = std::min(shot_step + 1, n - 1);
+    const auto& q0 = trace.attitude_wxyz[shot_step];
+    const auto& q1 = trace.attitude_wxyz[next];
+    const auto& p0 = trace.position_m[shot_step];
+    const auto& p1 = trace.position_m[next];
+    const double f =
+        next == shot_step ? 0.0 : std::clamp(trace.shot_time_s / trace.dt_s - static_cast<double>(shot_step), 0.0, 1.0);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(q0[0], q0[1], q0[2], q0[3])
+                                     .slerp(f, Eigen::Quaterniond(q1[0], q1[1], q1[2], q1[3]))
+                                     .normalized();
+    std::array<double, 3> p;
+    for (int j = 0; j < 3; ++j) p[j] = p0[j] + f * (p1[j] - p0[j]);
+    const AimAtShot aim = aim_at_shot({q.w(), q.x(), q.y(), q.z()}, p, trace.aim_direction, trace.aim_target_distance_m);
+    m.aim_error_deg = aim.error_deg;
+    m.aim_elevation_deg = aim.elevation_deg;
+    m.aim_azimuth_deg = aim.azimuth_deg;
+    m.miss_m = aim.miss_m;
+  }
   return m;
+}
+
+AimAtShot aim_at_shot(const std::array<double, 4>& q_wxyz, const std::array<double, 3>& position_m,
+                      const std::array<double, 3>& d, double target_distance_m) {
+  const Eigen::Quaterniond q(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]);
+  const Eigen::Vector3d b = (q.normalized() * Eigen::Vector3d::UnitX()).normalized();
+  const Eigen::Vector3d aim = Eigen::Vector3d(d[0], d[1], d[2]).normalized();
+  const Eigen::Vector3d p(position_m[0], position_m[1], position_m[2]);
+  constexpr double kDeg = 180.0 / M_PI;
+  AimAtShot a;
+  // atan2 of the cross and dot products: accurate at small angles, where acos is not.
+  a.error_deg = std::atan2(b.cross(aim).norm(), b.dot(aim)) * kDeg;
+  const auto elevation = [](const Eigen::Vector3d& v) { return std::atan2(v.z(), std::hypot(v.x(), v.y())); };
+  a.elevation_deg = (elevation(b) - elevation(aim)) * kDeg;
+  double azimuth = std::atan2(b.y(), b.x()) - std::atan2(aim.y(), aim.x());
+  while (azimuth > M_PI) azimuth -= 2 * M_PI;
+  while (azimuth <= -M_PI) azimuth += 2 * M_PI;
+  a.azimuth_deg = azimuth * kDeg;
+  // The jet p + s b meets the plane (x − T)·aim = 0, T = D aim, at s = (D − p·aim) / (b·aim).
+  const Eigen::Vector3d target = target_distance_m * aim;
+  const double along = b.dot(aim);
+  const double s = along > 0 ? (target_distance_m - p.dot(aim)) / along : -1;
+  a.miss_m = s > 0 ? (p + s * b - target).norm() : std::numeric_limits<double>::infinity();
+  return a;
+}
+
+AimWindowCurve aim_error_around_shot(const std::vector<EpisodeTrace>& traces, double before_s, double after_s) {
+  AimWindowCurve curve;
+  if (traces.empty()) return curve;
+  const double dt = traces[0].dt_s;
+  const long first = -static_cast<long>(std::floor(before_s / dt + 1e-9)), last = static_cast<long>(std::floor(after_s / dt + 1e-9));
+  std::vector<std::vector<double>> samples(static_cast<size_t>(last - first + 1));
+  for (const EpisodeTrace& t : traces) {
+    if (!std::isfinite(t.shot_time_s)) continue;
+    for (size_t k = 0; k < t.attitude_wxyz.size(); ++k) {
+      const long j = std::lround((k * t.dt_s - t.shot_time_s) / dt);
+      if (j < first || j > last) continue;
+      samples[static_cast<size_t>(j - first)].push_back(
+          aim_at_shot(t.attitude_wxyz[k], t.position_m[k], t.aim_direction, t.aim_target_distance_m).error_deg);
+    }
+  }
+  for (long j = first; j <= last; ++j) {
+    const auto& values = samples[static_cast<size_t>(j - first)];
+    if (values.empty()) continue;
+    const Spread s = spread(values);
+    curve.time_from_shot_s.push_back(j * dt);
+    curve.mean_deg.push_back(s.mean);
+    curve.std_deg.push_back(s.std);
+    curve.episodes.push_back(static_cast<uint32_t>(values.size()));
+  }
+  return curve;
 }
 
 Spread spread(const std::vector<double>& values) {
@@ -81,6 +153,16 @@ Spread finite_spread(const std::vector<double>& values) {
   for (double v : values)
     if (std::isfinite(v)) finite.push_back(v);
   return finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
+}
+
+Spread spread_without_nan(const std::vector<double>& values) {
+  std::vector<double> kept;
+  for (double v : values)
+    if (!std::isnan(v)) kept.push_back(v);
+  if (kept.empty()) return {NAN, NAN};
+  for (double v : kept)  // inf − inf would make the std NaN
+    if (std::isinf(v)) return {spread(kept).mean, NAN};
+  return spread(kept);
 }
 
 PolicySpec parse_policy_spec(const std::string& text) {
@@ -122,7 +204,7 @@ void add_policy_override(PolicySpec& spec, const std::string& key_value) {
   const std::string key = key_value.substr(0, eq);
   // What the policy flies with may differ; what decides the episodes and the
   // airframe may not, or the policies would not meet the same episodes.
-  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe."})
+  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe.", "aim."})
     if (key.rfind(shared, 0) == 0)
       throw std::invalid_argument(spec.name + ": policy override '" + key_value + "': " + shared +
                                   "* decides the shared episodes; set it for every policy (--set) instead");
@@ -243,7 +325,11 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
   keep_rows = std::min(keep_rows, episodes);
   result.rows.resize(keep_rows);
   std::vector<TimeseriesRow> typed;
-  for (uint32_t e = 0; e < episodes; ++e) result.traces[e].dt_s = scenario.timing.policy_dt_s;
+  for (uint32_t e = 0; e < episodes; ++e) {
+    result.traces[e].dt_s = scenario.timing.policy_dt_s;
+    result.traces[e].aim_direction = scenario.aim.direction;
+    result.traces[e].aim_target_distance_m = scenario.aim.target_distance_m;
+  }
   TimeseriesRecorder recorder(env);
   std::string rows;
   env.reset_all();
@@ -268,6 +354,7 @@ PolicyEvaluation evaluate_policy(const std::string& scenario_file, const std::ve
       // Pitch of a ZYX (yaw-pitch-roll) decomposition: asin(−R₂₀).
       const double r20 = 2.0 * (q[1] * q[3] - q[0] * q[2]);
       t.pitch_rad.push_back(std::asin(std::clamp(-r20, -1.0, 1.0)));
+      t.attitude_wxyz.push_back({q[0], q[1], q[2], q[3]});
       t.trigger.push_back(b.trigger[e]);
     }
     env.step();

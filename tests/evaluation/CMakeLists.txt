@@ -1,4 +1,5 @@
 recoil_add_gtest(recoil_evaluation_tests SOURCES
+  aim_flight_test.cpp
   episode_metrics_test.cpp
   shared_episodes_test.cpp)
 add_test(NAME EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly

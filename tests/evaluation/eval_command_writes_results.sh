@@ -11,7 +11,13 @@ test "$(wc -l < "$out/eval/metrics.csv")" -eq 3
 test "$(wc -l < "$out/eval/episodes.csv")" -eq 7
 head -1 "$out/eval/timeseries.csv" | grep -q '^policy,env,episode,step,t,px'
 grep -q '^| stiff |' "$out/eval/report.md"
-for png in position_error actions snapshots; do
+# The aim columns: over the episodes with a shot (every one here), in the table too.
+head -1 "$out/eval/metrics.csv" | grep -q ',aim_error_deg,aim_error_deg_std,aim_elevation_deg,aim_elevation_deg_std,aim_azimuth_deg,aim_azimuth_deg_std,miss_m,miss_m_std,aim_episodes$'
+grep -q ',3$' <(grep '^stiff,' "$out/eval/metrics.csv")
+head -1 "$out/eval/episodes.csv" | grep -q ',lost,aim_error_deg,aim_elevation_deg,aim_azimuth_deg,miss_m$'
+grep -q '| aim (deg) | miss at 10 m (m) |' "$out/eval/report.md"
+grep -q '`aim_error_deg`' "$out/eval/columns.md"
+for png in position_error actions snapshots aim_window; do
   test -s "$out/eval/$png.png"
   # a real PNG, not an empty canvas: well over the few hundred bytes of a blank image
   test "$(head -c 8 "$out/eval/$png.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a

@@ -43,8 +43,9 @@ const std::map<std::string, PaperRow> kPaperTable2 = {
 const char* const kTableLegend =
     "p_x, p_y, p_z: RMSE of the position error per axis (m); ‖p‖: their norm (m); Σ_u: Σ_k ‖u(k)‖ of the\n"
     "normalised action; peak: max ‖e_p‖ after the shot (m); recovery: from the shot until ‖e_p‖ stays within\n"
-    "0.1 m (s), over the episodes that settled; pitch at shot: > 0 nose down (deg); lost: episodes that left\n"
-    "the reward.max_error_m sphere. mean ± sample standard deviation (n − 1) over episodes. Every CSV column: columns.md.";
+    "0.1 m (s), over the episodes that settled; pitch at shot: > 0 nose down (deg); aim: angle between body x and\n"
+    "aim.direction when the shot lands (deg); miss: of a straight jet at aim.target_distance_m (m); both over the\n"
+    "episodes with a shot; lost: episodes that left the reward.max_error_m sphere. mean ± sample standard deviation (n − 1) over episodes. Every CSV column: columns.md.";
 
 std::string fmt(double v, int precision = 3) {
   if (std::isinf(v)) return "inf";
@@ -53,13 +54,24 @@ std::string fmt(double v, int precision = 3) {
   return buffer;
 }
 
-std::string pm(const Spread& s, int precision = 3) { return fmt(s.mean, precision) + " ± " + fmt(s.std, precision); }
+std::string pm(const Spread& s, int precision = 3) {
+  if (std::isnan(s.mean)) return "—";  // no episode had a value (aim metrics without a shot)
+  return fmt(s.mean, precision) + (std::isnan(s.std) ? "" : " ± " + fmt(s.std, precision));
+}
 
 template <class F>
 Spread over(const PolicyEvaluation& run, F field) {
   std::vector<double> values;
   for (const auto& m : run.episodes) values.push_back(field(m));
   return spread(values);
+}
+
+// An aim metric over the episodes with a shot (NaN for the others).
+template <class F>
+Spread over_shots(const PolicyEvaluation& run, F field) {
+  std::vector<double> values;
+  for (const auto& m : run.episodes) values.push_back(field(m));
+  return spread_without_nan(values);
 }
 
 // Recovery time over the episodes that settled; the others are counted apart.
@@ -166,39 +178,54 @@ int eval(const EvalArgs& args) {
     // Every double to 17 significant digits: it reads back as the same value.
     metrics.stream().precision(17);
     metrics.stream() << "policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std,"
-                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,lost,not_settled\n";
+                        "peak_m,peak_m_std,recovery_s,recovery_s_std,pitch_at_shot_deg,pitch_at_shot_deg_std,lost,not_settled,"
+                        "aim_error_deg,aim_error_deg_std,aim_elevation_deg,aim_elevation_deg_std,aim_azimuth_deg,"
+                        "aim_azimuth_deg_std,miss_m,miss_m_std,aim_episodes\n";
     OutputFile episodes(out_dir + "/episodes.csv");
     episodes.stream().precision(17);
     episodes.stream() << "policy,episode,p_x,p_y,p_z,p_norm,effort,peak_m,recovery_s,pitch_at_shot_deg,fire_time_s,"
-                         "shot_time_s,impulse_body_x_n_s,steps,lost\n";
+                         "shot_time_s,impulse_body_x_n_s,steps,lost,aim_error_deg,aim_elevation_deg,aim_azimuth_deg,miss_m\n";
     OutputFile timeseries(out_dir + "/timeseries.csv");
     timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
 
     std::ostringstream table;
-    table << "| policy | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) | lost |\n"
-          << "|---|---|---|---|---|---|---|---|---|---|\n";
+    char miss_heading[64];
+    std::snprintf(miss_heading, sizeof miss_heading, "miss at %g m (m)", scenario.aim.target_distance_m);
+    table << "| policy | p_x (m) | p_y (m) | p_z (m) | ‖p‖ (m) | Σ_u | peak (m) | recovery (s) | pitch at shot (deg) | "
+             "aim (deg) | " << miss_heading << " | lost |\n"
+          << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& run : runs) {
       const Spread px = over(run, [](auto& m) { return m.p_x; }), py = over(run, [](auto& m) { return m.p_y; }),
                    pz = over(run, [](auto& m) { return m.p_z; }), pn = over(run, [](auto& m) { return m.p_norm; }),
                    effort = over(run, [](auto& m) { return m.effort; }), peak = over(run, [](auto& m) { return m.peak_m; }),
                    recovery = settled_recovery(run),
-                   pitch = over(run, [](auto& m) { return m.pitch_at_shot_deg; });
+                   pitch = over(run, [](auto& m) { return m.pitch_at_shot_deg; }),
+                   aim = over_shots(run, [](auto& m) { return m.aim_error_deg; }),
+                   elevation = over_shots(run, [](auto& m) { return m.aim_elevation_deg; }),
+                   azimuth = over_shots(run, [](auto& m) { return m.aim_azimuth_deg; }),
+                   miss = over_shots(run, [](auto& m) { return m.miss_m; });
+      int aim_episodes = 0;
+      for (const auto& m : run.episodes) aim_episodes += !std::isnan(m.aim_error_deg);
       int crashed = 0;
       for (const auto& m : run.episodes) crashed += m.crashed;
       metrics.stream() << run.name << ',' << run.episodes.size();
       for (const Spread& s : {px, py, pz, pn, effort, peak, recovery, pitch}) metrics.stream() << ',' << s.mean << ',' << s.std;
-      metrics.stream() << ',' << crashed << ',' << not_settled(run) << '\n';
+      metrics.stream() << ',' << crashed << ',' << not_settled(run);
+      for (const Spread& s : {aim, elevation, azimuth, miss}) metrics.stream() << ',' << s.mean << ',' << s.std;
+      metrics.stream() << ',' << aim_episodes << '\n';
       table << "| " << run.name << " | " << pm(px) << " | " << pm(py) << " | " << pm(pz) << " | " << pm(pn) << " | "
             << pm(effort, 0) << " | " << pm(peak, 2) << " | " << pm(recovery, 2)
             << (not_settled(run) ? " (" + std::to_string(not_settled(run)) + " not settled)" : std::string()) << " | "
-            << pm(pitch, 1) << " | " << crashed << " of " << run.episodes.size() << " |\n";
+            << pm(pitch, 1) << " | " << pm(aim, 1) << " | " << pm(miss, 2) << " | " << crashed << " of "
+            << run.episodes.size() << " |\n";
       for (size_t e = 0; e < run.episodes.size(); ++e) {
         const auto& m = run.episodes[e];
         const auto& t = run.traces[e];
         episodes.stream() << run.name << ',' << e << ',' << m.p_x << ',' << m.p_y << ',' << m.p_z << ',' << m.p_norm << ','
                           << m.effort << ',' << m.peak_m << ',' << m.recovery_s << ',' << m.pitch_at_shot_deg << ','
                           << t.fire_time_s << ',' << t.shot_time_s << ',' << t.impulse_body_x_n_s << ',' << m.steps << ','
-                          << (m.crashed ? 1 : 0) << '\n';
+                          << (m.crashed ? 1 : 0) << ',' << m.aim_error_deg << ',' << m.aim_elevation_deg << ','
+                          << m.aim_azimuth_deg << ',' << m.miss_m << '\n';
       }
       timeseries.stream() << run.timeseries_csv;
     }
@@ -233,7 +260,11 @@ int eval(const EvalArgs& args) {
       << "seed " << scenario.seed << "). Mean ± sample standard deviation (n − 1) over episodes. p_j is the true RMSE "
       << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
       << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
-      << "against the recoil; lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
+      << "against the recoil; aim: the angle between body x (the cannon) and the aim direction ("
+      << "[" << scenario.aim.direction[0] << ", " << scenario.aim.direction[1] << ", " << scenario.aim.direction[2]
+      << "], world) at the instant the shot lands, miss: where a straight jet along body x crosses the plane "
+      << "perpendicular to the aim at the target " << scenario.aim.target_distance_m << " m away, its distance "
+      << "from the target (both over the episodes with a shot; elevation and azimuth in metrics.csv); lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
       << table.str() << "\n";
     bool any_own = false;
     for (const auto& run : runs) any_own |= !run.own_overrides.empty();

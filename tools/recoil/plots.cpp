@@ -230,7 +230,37 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   }
   g << "unset multiplot\n";
 
-  std::vector<std::string> made = {position_png, actions_png, snapshots_png};
+  // Aim error around the shot, every episode with a shot: from before the
+  // earliest warning start to 0.3 s after the shot.
+  const std::string aim_png = (dir / "aim_window.png").string();
+  {
+    const double before_s = scenario.shot.lead_time_s + scenario.shot.jitter_s + 0.1, after_s = 0.3;
+    g << "reset\nset terminal pngcairo size 1000,550 font 'Sans,11' linewidth 1.5\nset output " << quoted(aim_png) << "\n"
+      << "set grid lc rgb '#dddddd'\nset key top left box opaque\nset xrange [" << -before_s << ":" << after_s << "]\n"
+      << "set xlabel 'time from the shot (s)'\nset ylabel 'aim error: body x against aim.direction (deg)'\n"
+      << "set yrange [0:*]\nset style fill transparent solid 0.2 noborder\n"
+      << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#c0392b' dt 2 lw 1.5\n"
+      << "set arrow 2 from " << -scenario.shot.lead_time_s << ", graph 0 to " << -scenario.shot.lead_time_s
+      << ", graph 1 nohead lc rgb '#777777' dt 3 lw 1.5\n"
+      << "set title \"Aim error around the shot: mean ± std over the episodes with a shot, per policy\\n"
+         "red dashed: the shot lands; grey dotted: the warning comes on (on average, T_t before)\"\nplot ";
+    for (size_t i = 0; i < runs.size(); ++i) {
+      const AimWindowCurve curve = aim_error_around_shot(runs[i].traces, before_s, after_s);
+      const fs::path file = data_dir / (runs[i].name + "_aim.dat");
+      std::ofstream out(file);
+      out << "# time_from_shot_s aim_error_mean_deg aim_error_std_deg episodes\n";
+      for (size_t k = 0; k < curve.time_from_shot_s.size(); ++k)
+        out << curve.time_from_shot_s[k] << ' ' << curve.mean_deg[k] << ' ' << curve.std_deg[k] << ' '
+            << curve.episodes[k] << '\n';
+      if (curve.time_from_shot_s.empty()) out << "nan nan nan 0\n";  // no shot: an empty line, not a gnuplot error
+      g << (i ? ", " : "") << quoted(file.string()) << " using 1:($2-$3):($2+$3) with filledcurves lc rgb '"
+        << colour(i) << "' notitle, " << quoted(file.string()) << " using 1:2 with lines lw 2 lc rgb '" << colour(i)
+        << "' title " << quoted(runs[i].name) << " noenhanced";
+    }
+    g << "\nunset arrow\n";
+  }
+
+  std::vector<std::string> made = {position_png, actions_png, snapshots_png, aim_png};
   if (!curves.empty()) {
     const std::string curves_png = (dir / "training_curves.png").string();
     g << "reset\nset terminal pngcairo size 1000,600 font 'Sans,11' linewidth 1.5\nset output " << quoted(curves_png)

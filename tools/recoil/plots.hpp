@@ -15,8 +15,9 @@ struct TrainingCurve {
   std::string conditions;     // what it was trained with, for the legend ("" = unknown)
 };
 
-// Writes DIR/position_error.png, actions.png, snapshots.png and, if curves
-// are given, training_curves.png. Returns the files made; throws if gnuplot fails.
+// Writes DIR/position_error.png, actions.png, snapshots.png, aim_window.png
+// (aim error against time from the shot, mean ± std over every episode with a
+// shot, one band per policy) and, if curves are given, training_curves.png. Returns the files made; throws if gnuplot fails.
 // `episode` selects which of the shared episodes the time plots show.
 std::vector<std::string> write_evaluation_plots(const std::string& out_dir, const std::vector<PolicyEvaluation>& runs,
                                                 const Scenario& scenario, const std::vector<TrainingCurve>& curves,

@@ -14,9 +14,25 @@
 //                whether before or after the shot; 0 if no shot landed in it
 //   pitch_at_shot_deg = pitch just before the shot lands (positive: nose down,
 //                thrust tilted towards +x, against the recoil along −x)
+//   aim_error_deg = angle between body x (the cannon) and aim.direction at the
+//                instant the shot lands: attitude slerped (position lerped)
+//                between the states at the start and the end of the policy
+//                step containing shot_time_s (that step's start if the
+//                episode ended in it); NaN if no shot landed in the
+//                episode (no shot, or lost before it)
+//   aim_elevation_deg, aim_azimuth_deg = its split: elevation of body x above
+//                the world horizontal minus that of the aim (> 0: cannon above
+//                the aim); azimuth about world z minus that of the aim
+//                (> 0: counter-clockwise seen from above), in (−180, 180]
+//   miss_m     = where a straight jet along body x from the airframe's position
+//                at the shot crosses the plane perpendicular to the aim at the
+//                target (set point + target_distance_m · aim), its distance
+//                from the target; D tan(aim error) at the set point; +inf if
+//                the jet never reaches that plane
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -34,6 +50,9 @@ struct EpisodeTrace {
   std::vector<std::array<double, 3>> position_m;  // e_p at the start of each step
   std::vector<std::array<double, 3>> action;      // normalised action of each step
   std::vector<double> pitch_rad;                  // at the start of each step
+  std::vector<std::array<double, 4>> attitude_wxyz;  // body → world, at the start of each step
+  std::array<double, 3> aim_direction{1, 0, 0};   // unit, world frame (aim.direction)
+  double aim_target_distance_m = 10;              // aim.target_distance_m
   std::vector<double> trigger;                    // o_t the policy saw at each step
   double fire_time_s = 0, shot_time_s = 0;        // +inf: no shot
   double impulse_body_x_n_s = 0;                  // Σ fd_x dt: the shot as delivered
@@ -49,12 +68,34 @@ struct EpisodeMetrics {
   double peak_m = 0;
   double recovery_s = 0;  // +inf if it never settled
   double pitch_at_shot_deg = 0;
+  // At the instant the shot lands; NaN if no shot landed in the episode.
+  double aim_error_deg = NAN, aim_elevation_deg = NAN, aim_azimuth_deg = NAN, miss_m = NAN;
   uint32_t steps = 0;
   bool crashed = false;
   bool diverged = false;
 };
 
 EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double recovery_band_m = 0.1);
+
+// The aim of the cannon (body x of the attitude q, body → world) at position
+// e_p (relative to the set point) against a target at the set point +
+// distance · direction (unit): the aim metrics of EpisodeMetrics, from one state.
+struct AimAtShot {
+  double error_deg = NAN, elevation_deg = NAN, azimuth_deg = NAN, miss_m = NAN;
+};
+AimAtShot aim_at_shot(const std::array<double, 4>& q_wxyz, const std::array<double, 3>& position_m,
+                      const std::array<double, 3>& direction, double target_distance_m);
+
+// The aim error (deg) of a policy's episodes against time from the shot, on
+// the policy-step grid: sample k of an episode is at k·dt − shot_time_s,
+// rounded to the nearest multiple of dt. Per grid time in [−before_s, after_s]:
+// mean and sample standard deviation over the episodes that have a sample
+// there (episodes without a shot, and steps after a loss, have none).
+struct AimWindowCurve {
+  std::vector<double> time_from_shot_s, mean_deg, std_deg;
+  std::vector<uint32_t> episodes;
+};
+AimWindowCurve aim_error_around_shot(const std::vector<EpisodeTrace>& traces, double before_s, double after_s);
 
 struct Spread {
   double mean = 0, std = 0;  // std: sample standard deviation (n − 1); 0 for one value
@@ -63,6 +104,9 @@ Spread spread(const std::vector<double>& values);
 // The spread of the finite values only (recovery times: inf = never settled);
 // {inf, 0} when there are none.
 Spread finite_spread(const std::vector<double>& values);
+// The spread of the values that are not NaN (aim metrics: NaN = no shot landed);
+// {NaN, NaN} when there are none. An inf (a miss that never reaches the target plane) is kept.
+Spread spread_without_nan(const std::vector<double>& values);
 
 // A policy to evaluate: a name for tables and how to load it.
 struct PolicySpec {
