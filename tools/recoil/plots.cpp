@@ -282,6 +282,33 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   return made;
 }
 
+std::string write_pareto_plot(const std::string& out_dir, const std::string& title, const std::vector<ParetoPoint>& points) {
+  const fs::path dir(out_dir);
+  const fs::path data_dir = dir / "plot_data";
+  fs::create_directories(data_dir);
+  const std::string png = (dir / "aim_pareto.png").string();
+  std::vector<std::string> names;
+  for (const auto& p : points)
+    if (std::find(names.begin(), names.end(), p.series) == names.end()) names.push_back(p.series);
+  std::ostringstream g;
+  g << "set terminal pngcairo size 900,600 font 'Sans,11' linewidth 1.5\nset output " << quoted(png) << "\n"
+    << "set grid lc rgb '#dddddd'\nset key top right box opaque\nset title " << quoted(title) << " noenhanced\n"
+    << "set xlabel 'aim error at the shot (deg), mean over episodes'\nset ylabel 'p_x (m), mean over episodes' noenhanced\n"
+    << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\nplot ";
+  for (size_t i = 0; i < names.size(); ++i) {
+    const fs::path file = data_dir / ("aim_pareto_" + std::to_string(i) + ".dat");
+    std::ofstream out(file);
+    out << "# aim_error_deg p_x_m\n";
+    for (const auto& p : points)
+      if (p.series == names[i]) out << p.aim_error_deg << ' ' << p.p_x_m << '\n';
+    g << (i ? ", " : "") << quoted(file.string()) << " using 1:2 with points pt 7 ps 1.5 lc rgb '" << colour(i)
+      << "' title " << quoted(names[i].empty() ? "jobs" : names[i]) << " noenhanced";
+  }
+  g << "\n";
+  run_gnuplot(data_dir / "aim_pareto.gp", g.str(), {png});
+  return png;
+}
+
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series) {
   const fs::path dir(out_dir);

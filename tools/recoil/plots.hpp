@@ -38,6 +38,15 @@ struct SweepSeries {
 // entropy, time split. Returns the file.
 std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor);
 
+// One point of the aim Pareto figure: a job's p_x and aim error at the shot.
+struct ParetoPoint {
+  std::string series;  // the job's labels but the seed ("aim_weight=10")
+  double p_x_m = 0, aim_error_deg = 0;
+};
+// Writes DIR/aim_pareto.png: p_x against the aim error at the shot, one point
+// per job, a colour per series. Returns the file; throws if gnuplot fails.
+std::string write_pareto_plot(const std::string& out_dir, const std::string& title, const std::vector<ParetoPoint>& points);
+
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series);
 

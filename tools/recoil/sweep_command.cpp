@@ -4,6 +4,7 @@
 // shard i/N. `recoil report DIR` collects a finished sweep into tables of
 // mean ± standard deviation over seeds.
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -341,6 +342,45 @@ int report(const std::string& sweep_dir, const std::string& out_option, bool req
         report.stream() << "![‖p‖ against " << group_keys.back() << "](p_norm.png)\n";
       } catch (const std::exception& e) {
         std::fprintf(stderr, "report: no figure: %s\n", e.what());
+      }
+    }
+    // Jobs evaluated with the aim metrics (metrics.csv's aim_error_deg):
+    // p_x against the aim error, one point per job.
+    std::vector<ParetoPoint> pareto;
+    for (const FinishedJob& job : results.finished) {
+      const auto aim = job.metrics.find("aim_error_deg"), p_x = job.metrics.find("p_x");
+      if (aim == job.metrics.end() || p_x == job.metrics.end() || !std::isfinite(aim->second)) continue;
+      std::string series;
+      for (const auto& [key, label] : job.labels)
+        if (key != "seed") series += (series.empty() ? "" : ", ") + key + " = " + label;
+      pareto.push_back({series, p_x->second, aim->second});
+    }
+    if (!pareto.empty()) {
+      // The aim at the shot per group, over seeds (jobs evaluated without a shot are left out).
+      report.stream() << "\nAim at the shot, mean ± std over seeds of each seed's mean over the episodes with a shot:\n\n| group | seeds | aim error (deg) | miss (m) |\n|---|---|---|---|\n";
+      std::vector<std::string> groups;
+      for (const auto& p : pareto)
+        if (std::find(groups.begin(), groups.end(), p.series) == groups.end()) groups.push_back(p.series);
+      for (const auto& group : groups) {
+        std::vector<double> aim, miss;
+        for (const FinishedJob& job : results.finished) {
+          std::string series;
+          for (const auto& [key, label] : job.labels)
+            if (key != "seed") series += (series.empty() ? "" : ", ") + key + " = " + label;
+          const auto a = job.metrics.find("aim_error_deg"), m = job.metrics.find("miss_m");
+          if (series != group || a == job.metrics.end() || !std::isfinite(a->second)) continue;
+          aim.push_back(a->second);
+          if (m != job.metrics.end()) miss.push_back(m->second);
+        }
+        report.stream() << "| " << (group.empty() ? "all" : group) << " | " << aim.size() << " | " << cell(spread(aim), 2)
+                        << " | " << cell(spread(miss), 3) << " |\n";
+      }
+      try {
+        const std::string png = write_pareto_plot(out_dir, "Sweep " + sweep_name + ": p_x against the aim error at the shot, one point per job", pareto);
+        report.stream() << "\n![p_x against the aim error at the shot, one point per job](aim_pareto.png)\n";
+        figure += (figure.empty() ? "" : ", ") + png;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "report: no aim figure: %s\n", e.what());
       }
     }
     summary.commit();
