@@ -32,7 +32,7 @@ cmp "$out/eval/timeseries.csv" "$out/again/timeseries.csv"
 # taken back) is named as lost, and the others' curves set the ranges.
 "$recoil" eval "$scenario" --policy stiff=plugin:position_hold \
   --policy lost=plugin:position_hold,attitude_gain_per_s=0 --episodes 1 --out "$out/lost" >/dev/null
-grep -q ',1$' <(grep '^lost,' "$out/lost/episodes.csv")
+test "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "lost") c = i } $1 == "lost" { print $c }' "$out/lost/episodes.csv")" = 1
 grep -q 'title "lost (lost at t = ' "$out/lost/plot_data/plots.gp"
 # Snapshots: one row per policy, so that no airframe hides another; a lost
 # airframe's panels say where it went instead of staying empty.
