@@ -83,10 +83,10 @@ TEST(EvaluationSummary, MetricsCsvAndTheTableShowTheHandComputedCells) {
   EXPECT_EQ(cells[1], "3");
   EXPECT_NEAR(std::stod(cells[2]), 0.3, 1e-15);  // 17 digits: the value reads back as written
   EXPECT_NEAR(std::stod(cells[3]), std::sqrt(0.07), 1e-15);
-  EXPECT_NE(row.find(",1,1\n"), std::string::npos) << row;  // lost, not settled
-  const std::string table = pipeline::summary_table({s});
+  EXPECT_NE(row.find(",1,1,nan,nan,"), std::string::npos) << row;  // lost, not settled, then the aim (no shot: NaN)
+  const std::string table = pipeline::summary_table({s}, 10.0);
   EXPECT_NE(table.find("| A | 0.300 ± 0.265 | 0.500 ± 0.000 |"), std::string::npos) << table;
-  EXPECT_NE(table.find("| 150 ± 50 | 2.00 ± 1.00 | 1.50 ± 0.71 (1 not settled) | -3.0 ± 3.0 | 1 of 3 |"),
+  EXPECT_NE(table.find("| 150 ± 50 | 2.00 ± 1.00 | 1.50 ± 0.71 (1 not settled) | -3.0 ± 3.0 | — | — | 1 of 3 |"),
             std::string::npos)
       << table;
 }

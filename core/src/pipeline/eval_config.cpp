@@ -107,7 +107,7 @@ void add_policy_setting(PolicyChoice& policy, const std::string& key_value) {
   const std::string key = key_value.substr(0, eq);
   // What the policy flies with may differ; what decides the episodes and the
   // airframe may not, or the policies would not meet the same episodes.
-  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe."})
+  for (const char* shared : {"scenario.", "initial.", "shot.", "disturbance.", "timing.", "reward.", "airframe.", "aim."})
     if (key.rfind(shared, 0) == 0)
       throw std::invalid_argument(policy.name + ": policy override '" + key_value + "': " + shared +
                                   "* decides the shared episodes; set it for every policy (--set) instead");

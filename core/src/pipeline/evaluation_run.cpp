@@ -146,7 +146,7 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
   for (const auto& run : runs) timeseries.stream() << run.timeseries_csv;
   EvalOutcome outcome;
-  outcome.table = summary_table(summaries);
+  outcome.table = summary_table(summaries, scenario.aim.target_distance_m);
 
   std::vector<std::string> plots;
   try {
@@ -177,7 +177,11 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     << "seed " << scenario.seed << "). Mean ± sample standard deviation (n − 1) over episodes. p_j is the true RMSE "
     << "sqrt(mean_k e_j²) (the paper prints a sum of square roots: a typo); Σ_u = Σ_k ‖u(k)‖ on the normalised "
     << "action; recovery: from the shot until ‖e_p‖ stays within 0.1 m, over the episodes that settled; pitch > 0 tilts the thrust towards +x, "
-    << "against the recoil; lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
+    << "against the recoil; aim: the angle between body x (the cannon) and the aim direction ("
+    << "[" << scenario.aim.direction[0] << ", " << scenario.aim.direction[1] << ", " << scenario.aim.direction[2]
+    << "], world) at the instant the shot lands, miss: where a straight jet along body x crosses the plane "
+    << "perpendicular to the aim at the target " << scenario.aim.target_distance_m << " m away, its distance "
+    << "from the target (both over the episodes with a shot; elevation and azimuth in metrics.csv); lost: episodes that left the reward.max_error_m sphere, scored over the steps they flew.\n\n"
     << outcome.table << "\n";
   bool any_own = false;
   for (const auto& run : runs) any_own |= !run.own_overrides.empty();

@@ -1,6 +1,7 @@
 #include "recoil/pipeline/sweep_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -152,6 +153,14 @@ SweepAbout read_sweep_about(const std::string& sweep_dir) {
   return about;
 }
 
+// "1.23 ± 0.45", "—" when there is nothing to average.
+std::string spread_cell(const Spread& s, int precision) {
+  if (std::isnan(s.mean)) return "—";
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "%.*f ± %.*f", precision, s.mean, precision, s.std);
+  return buffer;
+}
+
 }  // namespace
 
 SweepReport write_sweep_report(const std::string& sweep_dir, const std::string& out_option,
@@ -213,6 +222,47 @@ SweepReport write_sweep_report(const std::string& sweep_dir, const std::string& 
       r << "![‖p‖ against " << table.axes.back() << "](p_norm.png)\n";
     } catch (const std::exception& e) {
       if (note) note(std::string("report: no figure: ") + e.what());
+    }
+  }
+  // Jobs evaluated with the aim metrics (metrics.csv's aim_error_deg):
+  // p_x against the aim error, one point per job.
+  const auto series_of = [](const FinishedJob& job) {
+    std::string series;
+    for (const auto& [key, label] : job.labels)
+      if (key != "seed") series += (series.empty() ? "" : ", ") + key + " = " + label;
+    return series;
+  };
+  std::vector<ParetoPoint> pareto;
+  for (const FinishedJob& job : results.finished) {
+    const auto aim = job.metrics.find("aim_error_deg"), p_x = job.metrics.find("p_x");
+    if (aim == job.metrics.end() || p_x == job.metrics.end() || !std::isfinite(aim->second)) continue;
+    pareto.push_back({series_of(job), p_x->second, aim->second});
+  }
+  if (!pareto.empty()) {
+    // The aim at the shot per group, over seeds (jobs evaluated without a shot are left out).
+    r << "\nAim at the shot, mean ± std over seeds of each seed's mean over the episodes with a shot:\n\n"
+         "| group | seeds | aim error (deg) | miss (m) |\n|---|---|---|---|\n";
+    std::vector<std::string> groups;
+    for (const auto& p : pareto)
+      if (std::find(groups.begin(), groups.end(), p.series) == groups.end()) groups.push_back(p.series);
+    for (const auto& group : groups) {
+      std::vector<double> aim, miss;
+      for (const FinishedJob& job : results.finished) {
+        const auto a = job.metrics.find("aim_error_deg"), m = job.metrics.find("miss_m");
+        if (series_of(job) != group || a == job.metrics.end() || !std::isfinite(a->second)) continue;
+        aim.push_back(a->second);
+        if (m != job.metrics.end()) miss.push_back(m->second);
+      }
+      r << "| " << (group.empty() ? "all" : group) << " | " << aim.size() << " | " << spread_cell(spread(aim), 2) << " | "
+        << spread_cell(spread(miss), 3) << " |\n";
+    }
+    try {
+      const std::string png =
+          write_pareto_plot(out_dir, "Sweep " + about.name + ": p_x against the aim error at the shot, one point per job", pareto);
+      r << "\n![p_x against the aim error at the shot, one point per job](aim_pareto.png)\n";
+      outcome.figure += (outcome.figure.empty() ? "" : ", ") + png;
+    } catch (const std::exception& e) {
+      if (note) note(std::string("report: no aim figure: ") + e.what());
     }
   }
   summary.commit();

@@ -18,6 +18,9 @@ struct PolicySummary {
   Spread p_x, p_y, p_z, p_norm, effort, peak_m;
   Spread recovery_s;  // over the episodes that settled; {inf, 0} if none did
   Spread pitch_at_shot_deg;
+  // Aim at the shot, over the episodes with a shot ({NaN, NaN} if none).
+  Spread aim_error_deg, aim_elevation_deg, aim_azimuth_deg, miss_m;
+  int aim_episodes = 0;  // episodes with a shot that landed
   int lost = 0;         // episodes that left the reward.max_error_m sphere
   int not_settled = 0;  // episodes whose recovery_s is inf
 };
@@ -30,7 +33,8 @@ void write_metrics_csv(std::ostream& out, const std::vector<PolicySummary>& summ
 // episodes.csv: one row per policy and episode.
 void write_episodes_csv(std::ostream& out, const std::vector<PolicyEvaluation>& runs);
 // The markdown table of report.md and of the terminal.
-std::string summary_table(const std::vector<PolicySummary>& summaries);
+// `aim_target_distance_m` names the miss column.
+std::string summary_table(const std::vector<PolicySummary>& summaries, double aim_target_distance_m);
 // What each column of summary_table is (printed under it).
 extern const char* const kSummaryTableLegend;
 // "## Beside the paper's Table II" for the policies named as in the paper

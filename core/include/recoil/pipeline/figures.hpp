@@ -32,8 +32,9 @@ std::vector<bool> traces_that_set_ranges(const std::vector<const EpisodeTrace*>&
 // traces (the earliest of equal ones); first_step when none is longer.
 size_t largest_deviation_step(const std::vector<const EpisodeTrace*>& traces, size_t first_step);
 
-// Writes DIR/position_error.png, actions.png, snapshots.png and, if curves
-// are given, training_curves.png. Returns the files made; throws if gnuplot fails.
+// Writes DIR/position_error.png, actions.png, snapshots.png, aim_window.png
+// (aim error against time from the shot, mean ± std over every episode with a
+// shot, one band per policy) and, if curves are given, training_curves.png. Returns the files made; throws if gnuplot fails.
 // `episode` selects which of the shared episodes the time plots show.
 std::vector<std::string> write_evaluation_plots(const std::string& out_dir, const std::vector<PolicyEvaluation>& runs,
                                                 const Scenario& scenario, const std::vector<TrainingCurve>& curves,
@@ -53,6 +54,15 @@ struct SweepSeries {
 // length, losses, KL against the schedule's thresholds, learning rate,
 // entropy, time split. Returns the file.
 std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor);
+
+// One point of the aim Pareto figure: a job's p_x and aim error at the shot.
+struct ParetoPoint {
+  std::string series;  // the job's labels but the seed ("aim_weight=10")
+  double p_x_m = 0, aim_error_deg = 0;
+};
+// Writes DIR/aim_pareto.png: p_x against the aim error at the shot, one point
+// per job, a colour per series. Returns the file; throws if gnuplot fails.
+std::string write_pareto_plot(const std::string& out_dir, const std::string& title, const std::vector<ParetoPoint>& points);
 
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series);
