@@ -120,6 +120,8 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
   b.fire_time_s.assign(n, kInfinity);
   b.expected_shot_time_s.assign(n, kInfinity);
   b.shot_time_s.assign(n, kInfinity);
+  b.shot_impulse_body_n_s.assign(3 * n, 0);
+  b.shot_duration_s.assign(n, 0);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
   b.position_m.assign(3 * n, 0);
@@ -203,9 +205,19 @@ recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, Plu
   batch.observation_size = observation_size_;
   batch.dt_s = dt_s;
   batch.time_s = b.time_s.data() + first;
-  batch.fire_time_s = b.fire_time_s.data() + first;
-  batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
-  batch.shot_time_s = b.shot_time_s.data() + first;
+  const recoil_plugin_kind kind = slot.instance->descriptor().kind;
+  // The shot schedule is for the plugins that make it (disturbance, trigger) and
+  // for a policy that declares itself privileged (an oracle); not for the others.
+  const bool privileged = kind == RECOIL_KIND_POLICY && (slot.instance->descriptor().flags & RECOIL_FLAG_PRIVILEGED);
+  if (kind == RECOIL_KIND_TRIGGER || privileged) {
+    batch.fire_time_s = b.fire_time_s.data() + first;
+    batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
+  }
+  if (kind == RECOIL_KIND_DISTURBANCE || privileged) batch.shot_time_s = b.shot_time_s.data() + first;
+  if (kind == RECOIL_KIND_DISTURBANCE || privileged) {
+    batch.shot_impulse_body_n_s = b.shot_impulse_body_n_s.data() + 3 * first;
+    batch.shot_duration_s = b.shot_duration_s.data() + first;
+  }
   batch.position_m = b.position_m.data() + 3 * first;
   batch.velocity_m_s = b.velocity_m_s.data() + 3 * first;
   batch.attitude_wxyz = b.attitude_wxyz.data() + 4 * first;
@@ -215,7 +227,6 @@ recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, Plu
   batch.observation = b.observation.data() + static_cast<size_t>(observation_size_) * first;
   batch.state = slot.state.empty() ? nullptr : slot.state.data() + static_cast<size_t>(slot.state_size) * first;
   batch.rng = slot.rng.data() + first;
-  const recoil_plugin_kind kind = slot.instance->descriptor().kind;
   if (kind == RECOIL_KIND_DISTURBANCE) {
     batch.force_body_n = b.force_body_n.data() + 3 * first;
     batch.torque_body_nm = b.torque_body_nm.data() + 3 * first;
@@ -271,6 +282,8 @@ void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
     std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * env]);
     for (int r = 0; r < 4; ++r) b.rotor_speed_rad_s[4 * env + r] = b.rotor_speed_cmd_rad_s[4 * env + r] = hover_rad_s;
     b.time_s[env] = 0;
+    for (int k = 0; k < 3; ++k) b.shot_impulse_body_n_s[3 * env + k] = 0;
+    b.shot_duration_s[env] = 0;
     b.step_in_episode[env] = 0;
     b.episode_return[env] = 0;
   }

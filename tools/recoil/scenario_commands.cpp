@@ -107,6 +107,8 @@ int list_plugins(const std::vector<std::string>& extra_dirs) {
     ++found;
     std::printf("\n%-12s %-16s ABI %u  version %s\n  %s\n  file: %s\n", kind_name(d.kind), d.name, d.abi_version,
                 d.version ? d.version : "?", d.summary ? d.summary : "", listing.path.c_str());
+    if (d.kind == RECOIL_KIND_POLICY && (d.flags & RECOIL_FLAG_PRIVILEGED))
+      std::printf("  privileged: reads the true shot time and force\n");
     for (uint32_t i = 0; i < d.config_key_count; ++i) {
       const recoil_config_key& key = d.config_keys[i];
       std::printf("    %-22s = %-12s%s  %s\n", key.name, value_text(key).c_str(), range_text(key).c_str(),

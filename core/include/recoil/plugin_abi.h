@@ -155,6 +155,11 @@ typedef struct recoil_batch {
   double* trigger;                     /* [1] TRIGGER output */
   double* rotor_speed_cmd_rad_s;       /* [4] CONTROLLER output */
   float* action;                       /* [3] POLICY output */
+  /* Appended (the privileged episode facts; see RECOIL_FLAG_PRIVILEGED): */
+  double* shot_impulse_body_n_s;       /* [3] DISTURBANCE writes it in reset(): the impulse its shots will
+                                          deliver this episode (N s, body frame; 0 if none). For a POLICY
+                                          with RECOIL_FLAG_PRIVILEGED: the sum over the disturbances. */
+  double* shot_duration_s;             /* [1] same rules: the length of the (first) shot, s; 0 if none */
 } recoil_batch;
 
 typedef struct recoil_error {
@@ -188,6 +193,13 @@ typedef struct recoil_plugin {
  * disjoint ranges of environments (a per-environment controller). Without
  * it a policy gets one call with every environment, on one thread. */
 #define RECOIL_FLAG_PARALLEL_POLICY 1u
+
+/* "This policy reads privileged episode facts": an oracle, not a deployable
+ * policy. Only a POLICY with this flag gets shot_time_s, fire_time_s,
+ * expected_shot_time_s, shot_impulse_body_n_s and shot_duration_s; the others
+ * (and controllers) get NULL for them. Disturbances keep shot_time_s,
+ * triggers fire_time_s and expected_shot_time_s. */
+#define RECOIL_FLAG_PRIVILEGED 2u
 
 typedef uint32_t (*recoil_plugin_abi_version_fn)(void);
 typedef const recoil_plugin* (*recoil_plugin_entry_fn)(void);

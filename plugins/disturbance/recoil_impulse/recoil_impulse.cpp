@@ -25,7 +25,9 @@
 //                                       own peak and duration
 //
 // Per episode, reset() draws, for each shot k of the burst, the peak and then
-// the duration from the environment's stream. State (host-owned, fixed size
+// the duration from the environment's stream, and writes the privileged facts
+// (batch.shot_impulse_body_n_s: the burst's whole impulse along body x, N s;
+// batch.shot_duration_s: the first shot's length) when the host asks. State (host-owned, fixed size
 // for the largest burst): [peak_n[kMaxShots], duration_s[kMaxShots]].
 //
 // step() writes the force AVERAGED over [time_s, time_s + dt_s): the exact
@@ -182,6 +184,18 @@ class RecoilImpulse {
       for (uint32_t shot = 0; shot < shots_; ++shot) {
         peak_n[shot] = recoil_rng_range(rng, peak_min_n_, peak_max_n_);
         duration_s[shot] = duration_s_ * (1.0 + duration_jitter_ * recoil_rng_range(rng, -1.0, 1.0));
+      }
+      // The privileged facts an oracle policy may read: what this episode's shots will deliver.
+      if (batch.shot_impulse_body_n_s && batch.shot_duration_s) {
+        const bool shoots = batch.shot_time_s && std::isfinite(batch.shot_time_s[row]) && shots_ > 0;
+        double total_n_s = 0.0;
+        if (shoots)
+          for (uint32_t shot = 0; shot < shots_; ++shot)
+            total_n_s += shot_impulse(peak_n[shot], duration_s[shot], 0.0, duration_s[shot]);
+        double* impulse = batch.shot_impulse_body_n_s + 3 * static_cast<size_t>(row);
+        impulse[0] = total_n_s;
+        impulse[1] = impulse[2] = 0.0;
+        batch.shot_duration_s[row] = shoots ? duration_s[0] : 0.0;
       }
     }
   }

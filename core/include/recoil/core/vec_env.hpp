@@ -33,6 +33,8 @@ const char* episode_end_name(EpisodeEnd end);
 struct EnvBuffers {
   // Episode clock and the shot schedule (docs/model.md §3).
   std::vector<double> time_s, fire_time_s, expected_shot_time_s, shot_time_s;
+  // What the disturbance says, in reset(), its shots will deliver (privileged facts).
+  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1]
   std::vector<uint32_t> step_in_episode, episode_index;
   // Rigid-body state: position relative to the set point, world frame.
   std::vector<double> position_m, velocity_m_s, attitude_wxyz, body_rate_rad_s;

@@ -160,6 +160,8 @@ class PluginFixture {
     view.trigger = trigger.data() + e;
     view.rotor_speed_cmd_rad_s = rotor_speed_cmd_rad_s.data() + 4 * e;
     view.action = action.data() + setup_.action_size * e;
+    view.shot_impulse_body_n_s = shot_impulse_body_n_s.data() + 3 * e;
+    view.shot_duration_s = shot_duration_s.data() + e;
     return view;
   }
 
@@ -178,6 +180,7 @@ class PluginFixture {
 
   // --- host-owned buffers, one row per environment ---------------------------------
   std::vector<double> time_s, fire_time_s, expected_shot_time_s, shot_time_s;
+  std::vector<double> shot_impulse_body_n_s, shot_duration_s;  // [3], [1]: privileged facts
   std::vector<double> position_m, velocity_m_s, attitude_wxyz, body_rate_rad_s, rotor_speed_rad_s, command;
   std::vector<float> observation;
   std::vector<double> force_body_n, torque_body_nm, trigger, rotor_speed_cmd_rad_s;
@@ -253,6 +256,8 @@ class PluginFixture {
     fire_time_s.assign(n, never);
     expected_shot_time_s.assign(n, never);
     shot_time_s.assign(n, never);
+    shot_impulse_body_n_s.assign(3 * n, 0.0);
+    shot_duration_s.assign(n, 0.0);
     position_m.assign(3 * n, 0.0);
     velocity_m_s.assign(3 * n, 0.0);
     attitude_wxyz.assign(4 * n, 0.0);
