@@ -1,0 +1,2 @@
+recoil_add_plugin(anticipating_hold KIND policy SOURCES anticipating_hold.cpp)
+target_link_libraries(policy_anticipating_hold PRIVATE recoil_plugin_common)
