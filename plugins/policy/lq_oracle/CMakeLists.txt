@@ -1,0 +1,2 @@
+recoil_add_plugin(lq_oracle KIND policy SOURCES lq_oracle.cpp)
+target_link_libraries(policy_lq_oracle PRIVATE recoil_plugin_common)
