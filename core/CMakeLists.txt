@@ -15,6 +15,7 @@ add_library(recoil_core STATIC
   src/data_dictionary.cpp
   src/diagnostics.cpp
   src/evaluation.cpp
+  src/tuning.cpp
   src/input_file.cpp
   src/mcap_writer.cpp
   src/output_file.cpp

@@ -6,6 +6,7 @@ add_executable(recoil
   recoil/plots.cpp
   recoil/run_command.cpp
   recoil/sweep_command.cpp
+  recoil/tune_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)

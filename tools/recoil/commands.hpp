@@ -72,6 +72,20 @@ int sweep(const SweepArgs& args);
 // out_dir "": the tables and figure go into the sweep folder.
 int report(const std::string& sweep_dir, const std::string& out_dir = "", bool require_complete = false);
 
+struct TuneArgs {
+  ScenarioArgs scenario;
+  std::string plugin;                   // the policy plugin whose keys are tuned
+  std::vector<std::string> parameters;  // key=initial,step,min,max
+  std::vector<std::string> fixed;       // key=value, held fixed
+  std::string objective = "p_x";
+  unsigned episodes = 64;
+  int evaluations = 60;
+  double max_aim_error_deg = 0;         // 0: no aim constraint
+  std::string aim_constraint = "elevation";  // what it bounds: "elevation" (|elevation| of body x) or "error"
+  std::string log;                      // the search's log (CSV)
+};
+int tune(const TuneArgs& args);
+
 // Prints a one-line error per problem to stderr, "recoil <command>: ..." style.
 void print_error(const std::string& command, const std::string& message);
 // "recoil <command>: warning: ..." for each of a scenario's warnings.

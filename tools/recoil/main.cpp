@@ -20,6 +20,23 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("file", validate_args.file, "Scenario TOML file")->required();
   validate_cmd->add_option("--set", validate_args.overrides, "Override a key: dotted.key=value")->take_all();
 
+  TuneArgs tune_args;
+  auto* tune_cmd = app.add_subcommand("tune", "Nelder–Mead over a policy plugin's config keys, by the evaluation protocol");
+  tune_cmd->add_option("file", tune_args.scenario.file, "Scenario TOML file (its episodes and seed)")->required();
+  tune_cmd->add_option("--plugin", tune_args.plugin, "Policy plugin")->required();
+  tune_cmd->add_option("--param", tune_args.parameters, "A key to tune: key=initial,step,min,max")->required();
+  tune_cmd->add_option("--fix", tune_args.fixed, "A key held fixed: key=value");
+  tune_cmd->add_option("--objective", tune_args.objective, "p_x or p_norm (mean over episodes)")->capture_default_str();
+  tune_cmd->add_option("--episodes", tune_args.episodes, "Episodes per candidate")->capture_default_str();
+  tune_cmd->add_option("--evaluations", tune_args.evaluations, "At most this many candidates")->capture_default_str();
+  tune_cmd->add_option("--max-aim-error-deg", tune_args.max_aim_error_deg,
+                       "Aim constraint: at most this at the shot in every episode (0: none)");
+  tune_cmd->add_option("--aim-constraint", tune_args.aim_constraint,
+                       "What --max-aim-error-deg bounds: elevation (|elevation| of body x) or error (the full angle)")
+      ->capture_default_str();
+  tune_cmd->add_option("--log", tune_args.log, "The search's log (CSV)")->required();
+  tune_cmd->add_option("--set", tune_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
+
   std::vector<std::string> plugin_dirs;
   auto* plugins_cmd = app.add_subcommand("plugins", "List every plugin on the search path");
   plugins_cmd->add_option("--plugin-path", plugin_dirs, "Extra folders to search first");
@@ -125,11 +142,12 @@ int main(int argc, char** argv) {
   }
 
   // Commands without a clean stop of their own: Ctrl-C leaves no *.partial.* file behind.
-  if (*rollout_cmd || *eval_cmd || *run_cmd || *report_cmd) recoil::remove_partial_outputs_on_stop_signals();
+  if (*rollout_cmd || *eval_cmd || *run_cmd || *report_cmd || *tune_cmd) recoil::remove_partial_outputs_on_stop_signals();
   if (*validate_cmd) return validate(validate_args);
   if (*plugins_cmd) return list_plugins(plugin_dirs);
   if (*rollout_cmd) return rollout(rollout_args, rollout_out, rollout_mcap);
   if (*bench_cmd) return bench(bench_args);
+  if (*tune_cmd) return tune(tune_args);
   if (*eval_cmd) return eval(eval_args);
   if (*run_cmd) return run(run_args, run_out, run_mcap);
   if (*replay_cmd) return replay(replay_dir, replay_out, replay_mcap);

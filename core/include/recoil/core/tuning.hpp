@@ -1,0 +1,98 @@
+// Parameter search for policy plugins with recoil itself: Nelder–Mead over
+// some of a policy plugin's config keys, each candidate flown by the
+// evaluation protocol (evaluate_policy: the same episodes for every candidate)
+// on a scenario, scored by an objective from its episode metrics.
+//
+// Objective of a candidate (lower is better), over its episodes:
+//   mean p_x (objective "p_x") or mean ‖p‖ ("p_norm")
+//   + lost_penalty_m · (episodes lost) / episodes
+//   + aim_penalty_m_per_deg · max(0, max_e a_e − max_aim_error_deg)
+// with a_e, at the start of the step in which episode e's shot lands (the
+// attitude the rollout recorded there), either the aim error (the angle
+// between body x and the aim direction, world +x, level; aim_constraint
+// "error") or |elevation| of body x (aim_constraint "elevation", the default:
+// the part a policy controls; no policy steers yaw, ω_ref z comes from the
+// mission, so under a scenario that randomises the initial yaw, as the
+// training scenarios do by ±0.2 rad, the full error cannot be held to 3°). Nelder–Mead works on the parameters
+// scaled by their steps; a candidate outside a parameter's [min, max] is
+// clipped onto it before it is flown (the clipped value is what is logged).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace recoil {
+
+// Nelder–Mead (reflection 1, expansion 2, contraction 0.5, shrink 0.5) from x0
+// with initial simplex x0 + step_i e_i. Stops after max_evaluations or when
+// the simplex's values and points have converged (spread below f_tolerance and
+// every vertex within x_tolerance of the best, in units of step).
+struct NelderMeadResult {
+  std::vector<double> x;
+  double value = 0;
+  int evaluations = 0;
+};
+NelderMeadResult nelder_mead(const std::function<double(const std::vector<double>&)>& f, const std::vector<double>& x0,
+                             const std::vector<double>& step, int max_evaluations, double f_tolerance = 1e-6,
+                             double x_tolerance = 1e-3);
+
+// The angle (deg) between body x (attitude body→world, w x y z) and world +x;
+// elevation: positive when body x points above the horizon.
+struct AimAngles {
+  double error_deg = 0, elevation_deg = 0, azimuth_deg = 0;
+};
+AimAngles aim_angles(const std::array<double, 4>& attitude_wxyz);
+
+struct TuneParameter {
+  std::string key;  // a config key of the policy plugin
+  double initial = 0, step = 0, min = 0, max = 0;
+};
+// "key=initial,step,min,max"; throws std::invalid_argument naming the text.
+TuneParameter parse_tune_parameter(const std::string& text);
+
+struct TuneOptions {
+  std::string scenario_file;
+  std::vector<std::string> overrides;  // --set, on the scenario
+  std::string plugin;                  // policy plugin name
+  std::vector<std::string> fixed;      // "key=value" config keys held fixed
+  std::vector<TuneParameter> parameters;
+  std::string objective = "p_x";       // "p_x" or "p_norm"
+  uint32_t episodes = 64;
+  int max_evaluations = 60;
+  double max_aim_error_deg = std::numeric_limits<double>::infinity();
+  std::string aim_constraint = "elevation";  // or "error"
+  double aim_penalty_m_per_deg = 0.1;
+  double lost_penalty_m = 10.0;
+};
+// Throws std::invalid_argument on a bad option (naming it), before any work.
+void check_tune_options(const TuneOptions& options);
+
+struct TuneEvaluation {
+  int index = 0;
+  std::vector<double> values;  // the parameters flown, clipped
+  double objective = 0;
+  double p_x = 0, p_norm = 0;  // means over the episodes
+  double mean_aim_error_deg = 0, max_aim_error_deg = 0, mean_pitch_at_shot_deg = 0;
+  double max_abs_elevation_deg = 0;  // of body x at the shot
+  int lost = 0;
+  std::string refused;  // non-empty: the plugin refused this combination (objective kRefusedObjective)
+};
+// The objective of a candidate the plugin refuses (after the starting point,
+// which must fly): worse than any flight.
+inline constexpr double kRefusedObjective = 1e6;
+// The policy spec of a candidate: "plugin:<name>,k=v,...".
+std::string tune_policy_spec(const TuneOptions& options, const std::vector<double>& values);
+// Flies one candidate.
+TuneEvaluation evaluate_candidate(const TuneOptions& options, const std::vector<double>& values);
+
+struct TuneResult {
+  std::vector<TuneEvaluation> evaluations;
+  TuneEvaluation best;
+};
+// on_evaluation is called after every candidate (progress, the log).
+TuneResult tune(const TuneOptions& options, const std::function<void(const TuneEvaluation&)>& on_evaluation);
+
+}  // namespace recoil
