@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include <Eigen/Geometry>
+#include <toml++/toml.h>
 
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/rollout.hpp"
@@ -107,6 +108,35 @@ PolicySpec parse_policy_spec(const std::string& text) {
     while (std::getline(parts, part, ',')) spec.overrides.push_back("policy.config." + part);
   } else if (what.ends_with(".so")) {
     spec.overrides = {"policy.plugin=" + quoted(std::filesystem::absolute(what).string())};
+  } else if (what.ends_with(".toml")) {
+    // A policy plugin and its settings in a file of their own: [policy] plugin = ..., [policy.config] keys.
+    toml::table file;
+    try {
+      file = toml::parse_file(what);
+    } catch (const toml::parse_error& e) {
+      throw std::invalid_argument("--policy " + text + ": " + what + ":" +
+                                  std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    }
+    for (const auto& [key, node] : file)
+      if (key.str() != "policy")
+        throw std::invalid_argument("--policy " + text + ": " + what + ": only a [policy] table may be given, not '" +
+                                    std::string(key.str()) + "'");
+    const toml::table* policy = file["policy"].as_table();
+    const auto plugin = policy ? (*policy)["plugin"].value<std::string>() : std::nullopt;
+    if (!plugin) throw std::invalid_argument("--policy " + text + ": " + what + ": [policy] plugin = \"<name>\" is required");
+    spec.overrides = {"policy.plugin=" + quoted(*plugin)};
+    for (const auto& [key, node] : *policy) {
+      if (key.str() == "plugin") continue;
+      const toml::table* config = node.as_table();
+      if (key.str() != "config" || !config)
+        throw std::invalid_argument("--policy " + text + ": " + what + ": [policy] holds only plugin and [policy.config]");
+      for (const auto& [name, value] : *config) {
+        std::ostringstream v;
+        v << toml::toml_formatter(toml::table{{"v", value}});  // "v = <value>"
+        const std::string line = v.str();
+        spec.overrides.push_back("policy.config." + std::string(name.str()) + "=" + line.substr(line.find('=') + 2));
+      }
+    }
   } else {
     if (!std::filesystem::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
     spec.policy_file = std::filesystem::absolute(what).string();

@@ -78,7 +78,9 @@ struct PolicySpec {
 // policies would no longer meet the same episodes.
 void add_policy_override(PolicySpec& spec, const std::string& key_value);
 // "NAME=path/policy.pt" (mlp plugin), "NAME=plugin:position_hold[,key=value...]"
-// (a policy plugin by name, with config keys) or "NAME=path/policy_x.so".
+// (a policy plugin by name, with config keys), "NAME=path/policy_x.so" or
+// "NAME=path/policy.toml" (a file holding only [policy] plugin = "<name>" and
+// its [policy.config] keys: a tuned classical controller, scenarios/policies/).
 PolicySpec parse_policy_spec(const std::string& text);
 
 // A training curve for the figure: "NAME=path/train_log.csv".
