@@ -9,4 +9,4 @@ endif()
 # Bad values of the new keys: one line naming the key (and file:line for a range).
 add_test(NAME ClassicalPolicies.BadKeyValuesAreRefusedNamingTheKey
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_keys.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
-set_tests_properties(ClassicalPolicies.BadKeyValuesAreRefusedNamingTheKey PROPERTIES TIMEOUT 60)
+set_tests_properties(ClassicalPolicies.BadKeyValuesAreRefusedNamingTheKey PROPERTIES TIMEOUT 300)

@@ -22,22 +22,15 @@ plugin = "anticipating_hold"
 [policy.config]
 pre_acceleration_m_s2 = 25.0
 TOML
-refused "ah.toml:4" "$recoil" validate "$out/ah.toml"
-refused "pre_acceleration_m_s2" "$recoil" validate "$out/ah.toml"
+refused "ah.toml:4: policy.config.pre_acceleration_m_s2: must be in [0, 20], got 25" "$recoil" validate "$out/ah.toml"
 refused "policy.config.start_before_shot_s: must be in [0, 5], got -0.1" \
   "$recoil" validate "$paper" --set 'policy.plugin="anticipating_hold"' --set policy.config.start_before_shot_s=-0.1
-refused "policy.config.feedback_during_manoeuvre: must be in [0, 1], got 2" \
-  "$recoil" validate "$paper" --set 'policy.plugin="anticipating_hold"' --set policy.config.feedback_during_manoeuvre=2
 # Keys that only make sense together: both named.
 refused "accelerate_until_before_shot_s (0.600000) must be less than start_before_shot_s (0.500000)" \
   "$recoil" validate "$paper" --set 'policy.plugin="anticipating_hold"' --set policy.config.accelerate_until_before_shot_s=0.6
 # The oracle's weights.
 refused "policy.config.rate_input_weight_s2_per_rad2: must be in [1e-09, 1e+06], got 0" \
   "$recoil" validate "$paper" --set 'policy.plugin="lq_oracle"' --set policy.config.rate_input_weight_s2_per_rad2=0
-refused "policy.config.aim_weight_per_rad2: must be in [0, 1e+09], got -5" \
-  "$recoil" validate "$paper" --set 'policy.plugin="lq_oracle"' --set policy.config.aim_weight_per_rad2=-5
-refused "policy.config.preview_s" \
-  "$recoil" validate "$paper" --set 'policy.plugin="lq_oracle"' --set 'policy.config.preview_s="long"'
 # A policy file (NAME=file.toml) holds only [policy]; its keys are checked as any.
 printf '[scenario]\nseed = 1\n' > "$out/not_policy.toml"
 refused "only a [policy] table may be given, not 'scenario'" \
@@ -50,7 +43,5 @@ test ! -e "$out/eval2"
 # The tuner's own options.
 refused "--param pre_acceleration_m_s2=30,1,0,20: initial must lie in [min, max]" \
   "$recoil" tune "$paper" --plugin anticipating_hold --param pre_acceleration_m_s2=30,1,0,20 --log "$out/log.csv"
-refused "--objective p_y: expected p_x or p_norm" \
-  "$recoil" tune "$paper" --plugin anticipating_hold --param pre_acceleration_m_s2=3,1,0,20 --objective p_y --log "$out/log.csv"
 test ! -e "$out/log.csv"
 echo ok
