@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include <Eigen/Geometry>
+#include <toml++/toml.h>
 
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/rollout.hpp"

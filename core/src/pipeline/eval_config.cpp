@@ -76,7 +76,7 @@ void apply_setting(toml::table& document, const Setting& setting) {
 PolicyChoice parse_policy_choice(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw std::invalid_argument("--policy " + text + ": expected NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so");
+    throw std::invalid_argument("--policy " + text + ": expected NAME=path/policy.pt, NAME=plugin:<name>, NAME=path.so or NAME=path/policy.toml");
   PolicyChoice choice;
   choice.name = text.substr(0, eq);
   choice.given = text.substr(eq + 1);
@@ -92,6 +92,36 @@ PolicyChoice parse_policy_choice(const std::string& text) {
   } else if (what.ends_with(".so")) {
     choice.source = PolicySource::shared_object;
     choice.path = fs::absolute(what).string();
+  } else if (what.ends_with(".toml")) {
+    // A policy plugin and its settings in a file of their own: [policy] plugin = ..., [policy.config] keys.
+    const std::string where = "--policy " + text + ": " + what;
+    toml::table file;
+    try {
+      file = toml::parse_file(what);
+    } catch (const toml::parse_error& e) {
+      throw std::invalid_argument(where + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    }
+    for (const auto& [key, node] : file)
+      if (key.str() != "policy")
+        throw std::invalid_argument(where + ": only a [policy] table may be given, not '" + std::string(key.str()) + "'");
+    const toml::table* policy = file["policy"].as_table();
+    const auto plugin = policy ? (*policy)["plugin"].value<std::string>() : std::nullopt;
+    if (!plugin) throw std::invalid_argument(where + ": [policy] plugin = \"<name>\" is required");
+    choice.source = PolicySource::plugin;
+    choice.path = *plugin;
+    for (const auto& [key, node] : *policy) {
+      if (key.str() == "plugin") continue;
+      const toml::table* config = node.as_table();
+      if (key.str() != "config" || !config)
+        throw std::invalid_argument(where + ": [policy] holds only plugin and [policy.config]");
+      for (const auto& [name, value] : *config) {
+        std::ostringstream v;
+        v << toml::toml_formatter(toml::table{{"v", value}});  // "v = <value>"
+        const std::string line = v.str();
+        choice.plugin_config.push_back(
+            parse_setting("policy.config." + std::string(name.str()) + "=" + line.substr(line.find('=') + 2), where + ":"));
+      }
+    }
   } else {
     if (!fs::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
     choice.source = PolicySource::policy_file;

@@ -57,7 +57,9 @@ struct PolicyChoice {
   std::string policy_file() const { return source == PolicySource::policy_file ? path : ""; }
 };
 
-// "NAME=path/policy.pt", "NAME=plugin:<name>[,key=value...]" or "NAME=path.so".
+// "NAME=path/policy.pt", "NAME=plugin:<name>[,key=value...]", "NAME=path.so" or
+// "NAME=path/policy.toml" (a file holding only [policy] plugin = "<name>" and
+// its [policy.config] keys: a tuned classical controller, scenarios/policies/).
 PolicyChoice parse_policy_choice(const std::string& text);
 // Adds a setting of the policy's own. A key that decides the episodes
 // (scenario.*, initial.*, shot.*, disturbance.*, timing.*, reward.*,
