@@ -123,7 +123,12 @@ PluginChoice read_plugin_slot(TableReader& root, toml::table& document, const st
 // `[disturbance]` (a list of one) or `[[disturbance]]` entries, addressed as disturbance.<i>.
 std::vector<PluginChoice> read_disturbances(TableReader& root, toml::table& document, Diagnostics& diagnostics) {
   toml::array* entries = document["disturbance"].as_array();
-  if (!entries) return {read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics)};
+  if (!entries) {
+    // Moved in, not copied from an initializer list: a toml++ copy drops the config's source lines.
+    std::vector<PluginChoice> one;
+    one.push_back(read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics));
+    return one;
+  }
   root.take("disturbance");
   std::vector<PluginChoice> choices;
   if (entries->empty() || !entries->is_array_of_tables()) {
