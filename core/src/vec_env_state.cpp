@@ -69,12 +69,13 @@ void flatten(const toml::table& table, const std::string& prefix, std::vector<st
 // the initial random streams (the state carries the streams), results do not
 // depend on the thread count, episodes is a rollout's count, name a label.
 // The plugin slots (and where the plugins were found) are described from
-// their instances instead.
+// their instances instead; [train], [eval] and [sweep] belong to other commands.
 bool outside_the_model(const std::string& key) {
   return key == "scenario.seed" || key == "scenario.threads" || key == "scenario.episodes" || key == "scenario.name";
 }
-bool is_plugin_table(const std::string& key) {
-  return key == "disturbance" || key == "trigger" || key == "controller" || key == "policy" || key == "plugins";
+bool outside_the_model_table(const std::string& key) {
+  return key == "disturbance" || key == "trigger" || key == "controller" || key == "policy" || key == "plugins" ||
+         key == "train" || key == "eval" || key == "sweep";
 }
 
 std::string joined(const std::vector<std::string>& lines) {
@@ -200,7 +201,7 @@ std::vector<std::string> VecEnv::model_description() const {
   std::vector<std::string> scenario_lines;
   for (const auto& [key, node] : scenario_.resolved) {
     const std::string name(key.str());
-    if (is_plugin_table(name)) continue;
+    if (outside_the_model_table(name)) continue;
     if (const toml::table* table = node.as_table())
       flatten(*table, name + ".", scenario_lines);
     else

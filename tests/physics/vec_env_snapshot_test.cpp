@@ -169,6 +169,12 @@ TEST(VecEnvSnapshot, RestoreIntoAnotherScenarioIsRefusedNamingTheDifference) {
     expect_refused(other, saved, "belongs to another environment model");
     expect_refused(other, saved, c.phrase);
   }
+  // What does not change what a state means is not part of the model.
+  VecEnv same_model(scenario(stateful_scenario() + "[train]\nepochs = 89\n[eval]\nepisodes = 3\n",
+                             {"scenario.seed=99", "scenario.threads=1", "scenario.episodes=4", "scenario.name=\"other\""}),
+                    registry);
+  same_model.restore(saved);
+  EXPECT_EQ(same_model.snapshot(), saved);
   // Built without its policy (as training does) is another model too.
   VecEnv no_policy(scenario(stateful_scenario()), registry, /*load_policy=*/false);
   no_policy.reset_all();
