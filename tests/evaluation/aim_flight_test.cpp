@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -26,11 +28,17 @@ std::string write_scenario(const recoil::test::ScratchDir& dir, const std::strin
   return path;
 }
 
+// The test policy "zero" (no action) on `episodes` episodes of the scenario file.
+recoil::PolicyEvaluation fly(const std::string& file, uint32_t episodes, recoil::PluginRegistry& registry) {
+  const recoil::pipeline::ScenarioSource source(file, {});
+  const auto choice = recoil::pipeline::parse_policy_choice("zero=plugin:zero");
+  return recoil::evaluate_policy(source.for_policy(choice, episodes), choice.name, {}, &registry);
+}
+
 TEST(AimFlight, AHeldHeadingOf30DegreesIsThatAzimuthAndMissesBy10Tan30) {
   recoil::test::ScratchDir dir("aim");
   auto registry = recoil::test::registry();
-  const auto run = recoil::evaluate_policy(write_scenario(dir, ""), {}, recoil::parse_policy_spec("zero=plugin:zero"), 3,
-                                           &registry);
+  const auto run = fly(write_scenario(dir, ""), 3, registry);
   ASSERT_EQ(run.episodes.size(), 3u);
   for (const auto& m : run.episodes) {
     EXPECT_NEAR(m.aim_error_deg, 30.0, 1e-3);
@@ -44,9 +52,7 @@ TEST(AimFlight, AnAimAboveAndBesideTheHeadingCombinesBoth) {
   // Aim (1, 0, 0.1) over 25 m: cos θ = cos 30° / sqrt(1.01); elevation −atan 0.1.
   recoil::test::ScratchDir dir("aim");
   auto registry = recoil::test::registry();
-  const auto run = recoil::evaluate_policy(
-      write_scenario(dir, "[aim]\ndirection = [1.0, 0.0, 0.1]\ntarget_distance_m = 25.0\n"), {},
-      recoil::parse_policy_spec("zero=plugin:zero"), 2, &registry);
+  const auto run = fly(write_scenario(dir, "[aim]\ndirection = [1.0, 0.0, 0.1]\ntarget_distance_m = 25.0\n"), 2, registry);
   const double theta = std::acos(std::cos(30 / kDeg) / std::sqrt(1.01));
   // The jet (s cos30, s sin30, 0) meets the plane (x − 25 d)·d = 0 at s = 25 sqrt(1.01) / cos30.
   const double s = 25 * std::sqrt(1.01) / std::cos(30 / kDeg);
