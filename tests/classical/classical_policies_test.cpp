@@ -9,6 +9,8 @@
 
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/tuning.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -17,8 +19,9 @@ using recoil::PolicyEvaluation;
 
 PolicyEvaluation fly(const std::string& spec, uint32_t episodes, std::vector<std::string> overrides) {
   auto registry = recoil::test::registry();
-  return recoil::evaluate_policy(recoil::test::source_path("scenarios/paper.toml"), overrides,
-                                 recoil::parse_policy_spec(spec), episodes, &registry, episodes);
+  const recoil::pipeline::ScenarioSource source(recoil::test::source_path("scenarios/paper.toml"), overrides);
+  const auto choice = recoil::pipeline::parse_policy_choice(spec);
+  return recoil::evaluate_policy(source.for_policy(choice, episodes), choice.name, {}, &registry, episodes);
 }
 
 std::string shipped(const std::string& name) {
