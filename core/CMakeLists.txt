@@ -9,38 +9,44 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 
 # The simulation core: world, airframes, vector environment, plugin host, scenario.
 add_library(recoil_core STATIC
-  src/airframe.cpp
-  src/bullet_world.cpp
-  src/child_process.cpp
-  src/data_dictionary.cpp
-  src/diagnostics.cpp
-  src/evaluation.cpp
-  src/tuning.cpp
-  src/input_file.cpp
-  src/mcap_writer.cpp
-  src/output_file.cpp
-  src/plugin_instance.cpp
-  src/plugin_library.cpp
-  src/provenance.cpp
-  src/recording.cpp
-  src/replay.cpp
-  src/rollout.cpp
-  src/scenario.cpp
-  src/table_reader.cpp
-  src/thread_pool.cpp
-  src/vec_env.cpp
-  src/vec_env_state.cpp
-  src/state_snapshot.cpp
-  # The pipeline: evaluation and its report, sweeps and theirs, the figures.
+  # The simulation: the hot loop (vec_env.cpp), the task (reward, termination),
+  # snapshots, Bullet, airframes, threads.
+  src/simulation/airframe.cpp
+  src/simulation/bullet_world.cpp
+  src/simulation/state_snapshot.cpp
+  src/simulation/task.cpp
+  src/simulation/thread_pool.cpp
+  src/simulation/vec_env.cpp
+  src/simulation/vec_env_state.cpp
+  # The plugin host: loading, checking and calling plugins.
+  src/plugin_host/plugin_instance.cpp
+  src/plugin_host/plugin_library.cpp
+  # Configuration: the scenario reader and its diagnostics.
+  src/config/diagnostics.cpp
+  src/config/input_file.cpp
+  src/config/scenario.cpp
+  src/config/table_reader.cpp
+  # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning.
+  src/pipeline/child_process.cpp
   src/pipeline/eval_config.cpp
+  src/pipeline/evaluation.cpp
   src/pipeline/evaluation_run.cpp
   src/pipeline/evaluation_summary.cpp
   src/pipeline/figures.cpp
+  src/pipeline/recording.cpp
+  src/pipeline/rollout.cpp
   src/pipeline/sweep.cpp
   src/pipeline/sweep_report.cpp
   src/pipeline/sweep_results.cpp
   src/pipeline/sweep_run.cpp
+  src/pipeline/tuning.cpp
   src/pipeline/validation.cpp
+  # Outputs: files written atomically, provenance, data dictionary, replay, MCAP.
+  src/output/data_dictionary.cpp
+  src/output/mcap_writer.cpp
+  src/output/output_file.cpp
+  src/output/provenance.cpp
+  src/output/replay.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -1,4 +1,4 @@
-# The replay page and the recording (core/src/replay.cpp, recording.cpp,
+# The replay page and the recording (core/src/output/replay.cpp, core/src/pipeline/recording.cpp,
 # mcap_writer.cpp): unit tests, the page in Debian's headless chromium, the
 # recording read back by @mcap/core, and bad input. The node scripts use the
 # packages of tools/web/node_modules (tools/bootstrap.sh installs them and chromium).

@@ -22,6 +22,7 @@
 #include "recoil/core/bullet_world.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/core/task.hpp"
 #include "recoil/core/thread_pool.hpp"
 
 namespace recoil {
@@ -29,8 +30,6 @@ namespace recoil {
 // The largest |o_t| a trigger plugin may return (its values enter the observation).
 inline constexpr double kMaxTrigger = 1e6;
 
-enum class EpisodeEnd : uint8_t { running = 0, time_limit = 1, crashed = 2, diverged = 3 };
-const char* episode_end_name(EpisodeEnd end);
 
 // Per-environment arrays, row-major (index env * width + component).
 struct EnvBuffers {
@@ -91,13 +90,6 @@ constexpr void for_each_env_buffer(Buffers& b, F&& f) {
   f("episode_return", b.episode_return);
 }
 
-// Body x (the cannon's axis) in the world frame, from a body → world quaternion.
-std::array<double, 3> body_x_in_world(const double* q_wxyz);
-// The reward's aim term (docs/model.md §4): reward.aim_weight · max(0, 1 − θ / reward.aim_scale_rad),
-// θ the angle between body x and aim.direction, on a step that ends within
-// max(reward.aim_window_s, policy_dt_s / 2) of the shot (time_from_shot_s = t − t_shot); else 0.
-double aim_reward(const RewardParams& reward, const AimParams& aim, const double* q_wxyz, double time_from_shot_s,
-                  double policy_dt_s);
 
 struct EpisodeSummary {
   uint32_t env, episode, steps;

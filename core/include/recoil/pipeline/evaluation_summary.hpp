@@ -1,5 +1,5 @@
 // The aggregation of an evaluation: per policy, the mean ± sample standard
-// deviation over its episodes of each metric (core/src/evaluation.cpp computes
+// deviation over its episodes of each metric (core/src/pipeline/evaluation.cpp computes
 // them per episode), and the tables written from it: metrics.csv,
 // episodes.csv, the markdown table and the comparison with the paper's Table II.
 #pragma once

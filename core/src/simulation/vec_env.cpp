@@ -16,10 +16,6 @@ namespace recoil {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// Past these the integration has run away, whatever the controller meant.
-constexpr double kRunawayPosition_m = 1e4;
-constexpr double kRunawaySpeed_m_s = 1e3;
-constexpr double kRunawayRate_rad_s = 1e4;
 
 // Plugin slot k's stream is kPluginStreamBase + kind; the disturbances after
 // the first take kExtraDisturbanceStreamBase + index (the first keeps its
@@ -41,31 +37,6 @@ double gaussian(uint64_t* rng) {
 Eigen::Quaterniond quaternion(const double* wxyz) { return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]); }
 
 }  // namespace
-
-std::array<double, 3> body_x_in_world(const double* q_wxyz) {
-  const double w = q_wxyz[0], x = q_wxyz[1], y = q_wxyz[2], z = q_wxyz[3];
-  return {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};  // first column of R
-}
-
-double aim_reward(const RewardParams& reward, const AimParams& aim, const double* q_wxyz, double time_from_shot_s,
-                  double policy_dt_s) {
-  if (!(std::abs(time_from_shot_s) <= std::max(reward.aim_window_s, 0.5 * policy_dt_s))) return 0;  // also no shot (inf)
-  const std::array<double, 3> b = body_x_in_world(q_wxyz);
-  const double norm = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-  const double cosine = (b[0] * aim.direction[0] + b[1] * aim.direction[1] + b[2] * aim.direction[2]) / norm;
-  const double angle_rad = std::acos(std::clamp(cosine, -1.0, 1.0));
-  return reward.aim_weight * std::max(0.0, 1.0 - angle_rad / reward.aim_scale_rad);
-}
-
-const char* episode_end_name(EpisodeEnd end) {
-  switch (end) {
-    case EpisodeEnd::running: return "running";
-    case EpisodeEnd::time_limit: return "time_limit";
-    case EpisodeEnd::crashed: return "crashed";
-    case EpisodeEnd::diverged: return "diverged";
-  }
-  return "unknown";
-}
 
 uint64_t stream_seed(uint64_t seed, uint32_t slot, uint32_t env) {
   uint64_t s = seed * 0x9E3779B97F4A7C15ull;
@@ -521,7 +492,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
     }
   }
 
-  // Reward (docs/model.md §4), termination, divergence.
+  // Termination and reward: the task (task.cpp, docs/model.md §4).
   chunk.ended_local.clear();
   chunk.ended.clear();
   for (uint32_t local = 0; local < count; ++local) {
@@ -532,41 +503,16 @@ void VecEnv::step_chunk(Chunk& chunk) {
     const double* p = &b.position_m[3 * e];
     const double* v = &b.velocity_m_s[3 * e];
     const double* w = &b.body_rate_rad_s[3 * e];
-    const double error_m = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    const double rate = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    EpisodeEnd end = EpisodeEnd::running;
-    std::string detail;
-    if (!std::isfinite(error_m) || !std::isfinite(speed) || !std::isfinite(rate) || error_m > kRunawayPosition_m ||
-        speed > kRunawaySpeed_m_s || rate > kRunawayRate_rad_s) {
-      end = EpisodeEnd::diverged;
-      std::ostringstream m;
-      m << "|e_p| = " << error_m << " m, |v| = " << speed << " m/s, |w| = " << rate << " rad/s";
-      detail = m.str();
-    } else if (error_m >= reward.max_error_m) {
-      end = EpisodeEnd::crashed;
-    } else if (b.step_in_episode[e] >= scenario_.timing.episode_steps) {
-      end = EpisodeEnd::time_limit;
-    }
-    double r;
-    if (end == EpisodeEnd::crashed || end == EpisodeEnd::diverged) {
-      r = -reward.crash_penalty;
-    } else {
-      double r_e = 1.0;
-      for (int k = 0; k < 3; ++k) r_e *= std::max(0.0, 1.0 - reward.alpha_per_m * std::abs(p[k]));
-      r_e *= r_e;
-      const float* a = &b.action[RECOIL_ACTION_SIZE * e];
-      const double effort = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-      r = r_e - reward.effort_weight * effort;
-      if (reward.aim_weight > 0) r += aim_reward(reward, scenario_.aim, &b.attitude_wxyz[4 * e],
-                                                 b.time_s[e] - b.shot_time_s[e], timing.policy_dt_s);
-    }
+    const EpisodeEnd end = episode_end(p, v, w, b.step_in_episode[e], timing.episode_steps, reward);
+    const double r = step_reward(end, p, &b.action[RECOIL_ACTION_SIZE * e], &b.attitude_wxyz[4 * e],
+                                 b.time_s[e] - b.shot_time_s[e], timing.policy_dt_s, reward, scenario_.aim);
     b.reward[e] = static_cast<float>(r);
     b.episode_return[e] += r;
     b.ended[e] = end;
     if (end != EpisodeEnd::running) {
       chunk.ended_local.push_back(local);
-      chunk.ended.push_back({e, b.episode_index[e], b.step_in_episode[e], b.episode_return[e], end, b.time_s[e], detail});
+      chunk.ended.push_back({e, b.episode_index[e], b.step_in_episode[e], b.episode_return[e], end, b.time_s[e],
+                             end == EpisodeEnd::diverged ? divergence_detail(p, v, w) : std::string()});
     }
   }
 
