@@ -1,0 +1,65 @@
+// The task (core/src/simulation/task.cpp) against hand computations: when an
+// episode ends, and what a step earns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "recoil/core/task.hpp"
+
+namespace {
+
+using recoil::EpisodeEnd;
+
+const double kZero[3] = {0, 0, 0};
+constexpr double kIdentity[4] = {1, 0, 0, 0};
+
+TEST(Task, AnEpisodeEndsLostAtTheErrorSphereAndOnlyThere) {
+  recoil::RewardParams reward;  // e_m = 3 m
+  const double inside[3] = {1.0, 2.0, 2.0 - 1e-9};  // ‖e_p‖ just under 3
+  const double on[3] = {1.0, 2.0, 2.0};             // ‖e_p‖ = 3 exactly
+  EXPECT_EQ(recoil::episode_end(inside, kZero, kZero, 10, 1000, reward), EpisodeEnd::running);
+  EXPECT_EQ(recoil::episode_end(on, kZero, kZero, 10, 1000, reward), EpisodeEnd::crashed);
+  // Lost beats the time limit on the last step.
+  EXPECT_EQ(recoil::episode_end(on, kZero, kZero, 1000, 1000, reward), EpisodeEnd::crashed);
+  EXPECT_EQ(recoil::episode_end(inside, kZero, kZero, 1000, 1000, reward), EpisodeEnd::time_limit);
+}
+
+TEST(Task, ARunawayOrNonFiniteStateIsDivergedWithItsReport) {
+  recoil::RewardParams reward;
+  const double fast[3] = {0, 0, 1001.0};  // > 1e3 m/s
+  const double nan[3] = {std::numeric_limits<double>::quiet_NaN(), 0, 0};
+  EXPECT_EQ(recoil::episode_end(kZero, fast, kZero, 1, 1000, reward), EpisodeEnd::diverged);
+  EXPECT_EQ(recoil::episode_end(nan, kZero, kZero, 1, 1000, reward), EpisodeEnd::diverged);
+  EXPECT_EQ(recoil::divergence_detail(kZero, fast, kZero), "|e_p| = 0 m, |v| = 1001 m/s, |w| = 0 rad/s");
+}
+
+TEST(Task, TheStepRewardIsTheProductOfAxisTermsSquaredMinusTheEffort) {
+  recoil::RewardParams reward;  // α = 0.5 /m, k_u = 0.05, c = 50
+  recoil::AimParams aim;
+  const double p[3] = {0.2, -0.4, 1.0};
+  const float a[3] = {0.5f, -0.5f, 0.0f};
+  // r_e = (0.9 · 0.8 · 0.5)² = 0.1296; effort 0.5; r = 0.1296 − 0.025.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, p, a, kIdentity, inf, 0.01, reward, aim), 0.1046, 1e-12);
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::time_limit, p, a, kIdentity, inf, 0.01, reward, aim), 0.1046, 1e-12);
+  EXPECT_EQ(recoil::step_reward(EpisodeEnd::crashed, p, a, kIdentity, inf, 0.01, reward, aim), -50.0);
+  EXPECT_EQ(recoil::step_reward(EpisodeEnd::diverged, p, a, kIdentity, inf, 0.01, reward, aim), -50.0);
+  // An axis beyond 1/α earns nothing at all.
+  const double far[3] = {2.5, 0, 0};
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, far, a, kIdentity, inf, 0.01, reward, aim), -0.025, 1e-12);
+}
+
+TEST(Task, TheAimTermIsPaidOnlyNearTheShot) {
+  recoil::RewardParams reward;
+  reward.aim_weight = 2.0;  // θ_a = 0.25 rad
+  recoil::AimParams aim;
+  const double level[3] = {0, 0, 0};
+  const float none[3] = {0, 0, 0};
+  // Pitched by 0.1 rad about y: body x is 0.1 rad off world +x: 2 · (1 − 0.1/0.25) = 1.2.
+  const double q[4] = {std::cos(0.05), 0, std::sin(0.05), 0};
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, level, none, q, 0.004, 0.01, reward, aim), 1.0 + 1.2, 1e-12);
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, level, none, q, 0.006, 0.01, reward, aim), 1.0, 1e-12);
+}
+
+}  // namespace
