@@ -6,5 +6,6 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   stacked_disturbances_test.cpp
   airframe_layouts_test.cpp
   vec_env_snapshot_test.cpp
+  episode_variation_test.cpp
   task_test.cpp
   LIBRARIES Eigen3::Eigen)

@@ -207,7 +207,9 @@ TEST(VecEnvSnapshot, TruncatedCorruptOrForeignSnapshotsAreRefused) {
   std::vector<uint8_t> version = saved;
   const uint32_t next_version = recoil::kSnapshotFormatVersion + 1;
   std::memcpy(version.data() + 8, &next_version, 4);
-  expect_refused(target, version, "format version 2, this build reads version 1");
+  expect_refused(target, version,
+                 "format version " + std::to_string(next_version) + ", this build reads version " +
+                     std::to_string(recoil::kSnapshotFormatVersion));
   std::vector<uint8_t> swapped = saved;
   std::swap(swapped[12], swapped[15]);
   expect_refused(target, swapped, "another byte order");

@@ -137,7 +137,25 @@ TEST(Disturbances, OverridesAddressTheOnlyEntryOrOneByIndex) {
   EXPECT_SOME_MESSAGE(parse_errors(kTwo, "t.toml", {"disturbance.config.duration_s=0.03"}),
                       "--set disturbance.config.duration_s: 'disturbance' has 2 entries; name one by index",
                       "disturbance.<0..1>.config.duration_s");
-  EXPECT_SOME_MESSAGE(parse_errors(kTwo, "t.toml", {"disturbance.2.plugin=none"}), "'disturbance' has 2 entries (0 to 1)");
+  EXPECT_SOME_MESSAGE(parse_errors(kTwo, "t.toml", {"disturbance.3.plugin=none"}),
+                      "'disturbance' has 2 entries (0 to 1; 2 adds one)");
+}
+
+TEST(Disturbances, AnOverrideOnePastTheLastEntryAddsOne) {
+  // To a list, and to a single [disturbance] table, which becomes a list of two.
+  const recoil::Scenario three = parse_scenario(kTwo, "t.toml", {"disturbance.2.plugin=constant_force",
+                                                                 "disturbance.2.config.force_z_n=1.5"});
+  ASSERT_EQ(three.disturbances.size(), 3u);
+  EXPECT_EQ(three.disturbance_names(), "constant_force+recoil_impulse+constant_force");
+  EXPECT_DOUBLE_EQ(three.disturbances[2].config["force_z_n"].value_or(0.0), 1.5);
+  const recoil::Scenario two = parse_scenario("[disturbance]\nplugin = \"recoil_impulse\"\n[disturbance.config]\nduration_s = 0.02\n",
+                                              "t.toml", {"disturbance.1.plugin=none"});
+  ASSERT_EQ(two.disturbances.size(), 2u);
+  EXPECT_EQ(two.disturbance_names(), "recoil_impulse+none");
+  EXPECT_DOUBLE_EQ(two.disturbances[0].config["duration_s"].value_or(0.0), 0.02);
+  // Only as the next entry: a gap is an error.
+  EXPECT_SOME_MESSAGE(parse_errors("[disturbance]\nplugin = \"none\"\n", "t.toml", {"disturbance.2.plugin=none"}),
+                      "'disturbance' has 1 entries (0 to 0; 1 adds one)");
 }
 
 }  // namespace

@@ -30,70 +30,13 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
     diagnostics.error("--set " + path + ": the value has a line break; --set sets one key to a one-line value");
     return;
   }
-  toml::table* table = &document;
-  size_t start = 0;
-  while (true) {
-    auto dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (key.empty()) {
-      diagnostics.error("--set " + assignment + ": empty key in '" + path + "'");
-      return;
-    }
-    if (dot == std::string::npos) {
-      toml::table holder;
-      try {
-        holder = toml::parse("v = " + text, std::string_view("--set"));
-      } catch (const toml::parse_error&) {
-        holder.insert_or_assign("v", text);  // bare words are strings
-      }
-      const toml::node& value = *holder.get("v");
-      bool holds_table = value.is_table();
-      if (const toml::array* array = value.as_array())
-        for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
-      if (holds_table) {
-        diagnostics.error("--set " + path + ": the value is a table; --set sets one key: " + path + ".<key>=value");
-        return;
-      }
-      if (const toml::node* existing = table->get(key); existing && existing->is_table()) {
-        diagnostics.error("--set " + path + ": '" + path + "' is a table; --set sets one of its keys: " + path +
-                          ".<key>=value");
-        return;
-      }
-      table->insert_or_assign(key, value);
-      return;
-    }
-    toml::node* next = table->get(key);
-    if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
-    if (toml::array* entries = next->as_array(); entries && entries->is_array_of_tables() && !entries->empty()) {
-      // [[disturbance]]: entry <i> by index (disturbance.1.config.x), or the only one without.
-      const auto after = path.find('.', dot + 1);
-      const std::string index = path.substr(dot + 1, after == std::string::npos ? std::string::npos : after - dot - 1);
-      const bool numeric = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
-      if (numeric && after != std::string::npos) {
-        const size_t i = std::stoul(index);
-        if (i >= entries->size()) {
-          diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
-                            " entries (0 to " + std::to_string(entries->size() - 1) + ")");
-          return;
-        }
-        next = entries->get(i);
-        dot = after;
-      } else if (entries->size() == 1) {
-        next = entries->get(0);
-      } else {
-        diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
-                          " entries; name one by index: " + key + ".<0.." + std::to_string(entries->size() - 1) +
-                          ">." + path.substr(dot + 1));
-        return;
-      }
-    }
-    if (!next->is_table()) {
-      diagnostics.error("--set " + assignment + ": '" + key + "' is not a table");
-      return;
-    }
-    table = next->as_table();
-    start = dot + 1;
+  toml::table holder;
+  try {
+    holder = toml::parse("v = " + text, std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    holder.insert_or_assign("v", text);  // bare words are strings
   }
+  set_document_key(document, path, *holder.get("v"), diagnostics);
 }
 
 // One plugin slot from its table. `source` is the same table in the document,
@@ -296,6 +239,15 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     a.max_collective_thrust_n = r.number("max_collective_thrust_n", a.max_collective_thrust_n, Range::positive());
     a.max_body_rate_rad_s = r.number("max_body_rate_rad_s", a.max_body_rate_rad_s, {0.0, 100.0, true});
     a.yaw_rate_rad_s = r.number("yaw_rate_rad_s", a.yaw_rate_rad_s, Range::between(-100, 100));
+    const auto latency = r.range("latency_steps", {0, 0}, Range::between(0, 1000));
+    if (latency[0] != std::floor(latency[0]) || latency[1] != std::floor(latency[1]))
+      diagnostics.error(r.location("latency_steps") + ": expected whole policy steps");
+    else if (latency[1] >= s.timing.episode_steps)
+      diagnostics.error(r.location("latency_steps") + ": a latency of " + std::to_string(int64_t(latency[1])) +
+                        " steps is not shorter than the episode (timing.episode_steps = " +
+                        std::to_string(s.timing.episode_steps) + ")");
+    a.latency_min_steps = static_cast<uint32_t>(latency[0]);
+    a.latency_max_steps = static_cast<uint32_t>(latency[1]);
     r.finish();
   }
   {
@@ -325,6 +277,16 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     sh.fire_time_max_s = r.number("fire_time_max_s", sh.fire_time_max_s, Range::non_negative());
     sh.lead_time_s = r.number("lead_time_s", sh.lead_time_s, Range::positive());
     sh.jitter_s = r.number("jitter_s", sh.jitter_s, Range::non_negative());
+    sh.false_alarm_probability = r.number("false_alarm_probability", 0, Range::between(0, 1));
+    sh.unannounced_probability = r.number("unannounced_probability", 0, Range::between(0, 1));
+    const auto lead_error = r.range("lead_error_s", {0, 0}, Range::between(-100, 100));
+    sh.lead_error_s = {lead_error[0], lead_error[1]};
+    if (sh.false_alarm_probability + sh.unannounced_probability > 1)
+      diagnostics.error(r.location("unannounced_probability") +
+                        ": false_alarm_probability + unannounced_probability must not exceed 1 (they exclude each other)");
+    if (sh.lead_time_s - sh.jitter_s + sh.lead_error_s.min <= 0)
+      diagnostics.error(r.location("lead_error_s") + ": a lead error of " + std::to_string(sh.lead_error_s.min) +
+                        " s lands the shot before the warning starts (lead_time_s - jitter_s + min must be > 0)");
     if (sh.fire_time_max_s < sh.fire_time_min_s)
       diagnostics.error(r.location("fire_time_max_s") + ": must be >= fire_time_min_s");
     if (sh.jitter_s >= sh.lead_time_s)
@@ -332,8 +294,8 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     // A shot that lands after the episode's end never happens. Legitimate for a
     // short check of the physics, so a warning, not an error.
     const double episode_s = s.timing.episode_steps * s.timing.policy_dt_s;
-    const double earliest_s = sh.fire_time_min_s + sh.lead_time_s - sh.jitter_s;
-    const double latest_s = sh.fire_time_max_s + sh.lead_time_s + sh.jitter_s;
+    const double earliest_s = sh.fire_time_min_s + sh.lead_time_s - sh.jitter_s + sh.lead_error_s.min;
+    const double latest_s = sh.fire_time_max_s + sh.lead_time_s + sh.jitter_s + sh.lead_error_s.max;
     std::ostringstream w;
     if (sh.enabled && earliest_s >= episode_s)
       w << r.location("fire_time_min_s") << ": the earliest shot lands at " << earliest_s << " s, after the episode ends at "
@@ -342,6 +304,30 @@ Scenario read_document(toml::table document, const std::string& file, const std:
       w << r.location("fire_time_max_s") << ": shots can land up to " << latest_s << " s, after the episode ends at "
         << episode_s << " s (timing.episode_steps): some episodes have no shot";
     if (!w.str().empty()) s.warnings.push_back(w.str());
+    r.finish();
+  }
+  {
+    TableReader r = root.child("variation");
+    VariationParams& v = s.variation;
+    auto scale = [&](const char* key) {
+      const auto range = r.range(key, {1, 1}, {0.0, 10.0, true});
+      return DrawRange{range[0], range[1]};
+    };
+    v.mass_scale = scale("mass_scale");
+    v.inertia_scale = scale("inertia_scale");
+    v.thrust_coefficient_scale = scale("thrust_coefficient_scale");
+    const auto lag = r.range("extra_rotor_time_constant_s", {0, 0}, Range::between(0, 1));
+    v.extra_rotor_time_constant_s = {lag[0], lag[1]};
+    // The weakest airframe drawn must still lift the heaviest.
+    const AirframeParams& a = s.airframe;
+    const double max_thrust_n = a.rotor_count() * a.max_rotor_thrust_n() * v.thrust_coefficient_scale.min;
+    const double weight_n = a.mass_kg * v.mass_scale.max * a.gravity_m_s2;
+    if (diagnostics.empty() && max_thrust_n <= weight_n) {
+      std::ostringstream m;
+      m << r.location("thrust_coefficient_scale") << ": the weakest rotors drawn cannot lift the heaviest airframe drawn (max thrust "
+        << max_thrust_n << " N <= weight " << weight_n << " N)";
+      diagnostics.error(m.str());
+    }
     r.finish();
   }
   {
@@ -410,6 +396,76 @@ std::string parse_error_message(const toml::parse_error& e, const std::string& f
 }
 
 }  // namespace
+
+void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics) {
+  bool holds_table = value.is_table();
+  if (const toml::array* array = value.as_array())
+    for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
+  if (holds_table) {
+    diagnostics.error("--set " + path + ": the value is a table; --set sets one key: " + path + ".<key>=value");
+    return;
+  }
+  toml::table* table = &document;
+  size_t start = 0;
+  while (true) {
+    auto dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (key.empty()) {
+      diagnostics.error("--set " + path + ": empty key in '" + path + "'");
+      return;
+    }
+    if (dot == std::string::npos) {
+      if (const toml::node* existing = table->get(key); existing && existing->is_table()) {
+        diagnostics.error("--set " + path + ": '" + path + "' is a table; --set sets one of its keys: " + path +
+                          ".<key>=value");
+        return;
+      }
+      table->insert_or_assign(key, value);
+      return;
+    }
+    toml::node* next = table->get(key);
+    if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
+    const auto after = path.find('.', dot + 1);
+    const std::string index = path.substr(dot + 1, after == std::string::npos ? std::string::npos : after - dot - 1);
+    const bool numeric = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
+    // The one list of tables a scenario has: a single [disturbance] table
+    // becomes a list when an override names an entry by index.
+    if (table == &document && key == "disturbance" && numeric && after != std::string::npos && next->is_table()) {
+      toml::array list;
+      list.push_back(std::move(*next->as_table()));
+      next = &table->insert_or_assign(key, std::move(list)).first->second;
+    }
+    if (toml::array* entries = next->as_array(); entries && entries->is_array_of_tables() && !entries->empty()) {
+      // [[disturbance]]: entry <i> by index (disturbance.1.config.x), one past the
+      // last adds an entry (disturbance.1.plugin=wind), or the only one without.
+      if (numeric && after != std::string::npos) {
+        const size_t i = std::stoul(index);
+        if (i > entries->size()) {
+          diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
+                            " entries (0 to " + std::to_string(entries->size() - 1) + "; " +
+                            std::to_string(entries->size()) + " adds one)");
+          return;
+        }
+        if (i == entries->size()) entries->push_back(toml::table{});
+        next = entries->get(i);
+        dot = after;
+      } else if (entries->size() == 1) {
+        next = entries->get(0);
+      } else {
+        diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
+                          " entries; name one by index: " + key + ".<0.." + std::to_string(entries->size() - 1) +
+                          ">." + path.substr(dot + 1));
+        return;
+      }
+    }
+    if (!next->is_table()) {
+      diagnostics.error("--set " + path + ": '" + key + "' is not a table");
+      return;
+    }
+    table = next->as_table();
+    start = dot + 1;
+  }
+}
 
 std::string Scenario::disturbance_names() const {
   std::string names;

@@ -150,6 +150,25 @@ std::array<double, 3> TableReader::vec3(std::string_view key, std::array<double,
   return value;
 }
 
+std::array<double, 2> TableReader::range(std::string_view key, std::array<double, 2> default_value, Range range) {
+  std::array<double, 2> value = default_value;
+  if (const toml::node* node = lookup(key)) {
+    const toml::array* array = node->as_array();
+    bool ok = array && array->size() == 2;
+    for (size_t i = 0; ok && i < 2; ++i) ok = (*array)[i].is_number();
+    if (!ok) {
+      diagnostics_.error(location(key) + ": expected a range [min, max] of 2 numbers");
+    } else {
+      for (size_t i = 0; i < 2; ++i) value[i] = *(*array)[i].value<double>();
+      if (check_range(key, value[0], range) && check_range(key, value[1], range) && value[0] > value[1])
+        diagnostics_.error(location(key) + ": reversed range: min " + std::to_string(value[0]) + " > max " +
+                           std::to_string(value[1]));
+    }
+  }
+  resolved_.insert_or_assign(key, toml::array{value[0], value[1]});
+  return value;
+}
+
 std::vector<std::string> TableReader::text_list(std::string_view key) {
   std::vector<std::string> values;
   if (const toml::node* node = lookup(key)) {

@@ -53,24 +53,11 @@ Setting parse_setting(const std::string& assignment, const std::string& what) {
 }
 
 void apply_setting(toml::table& document, const Setting& setting) {
-  toml::table* table = &document;
-  const std::string& path = setting.key;
-  for (size_t start = 0;;) {
-    const auto dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (dot == std::string::npos) {
-      if (const toml::node* existing = table->get(key); existing && existing->is_table())
-        throw std::invalid_argument("--set " + path + ": '" + path + "' is a table; --set sets one of its keys: " + path +
-                                    ".<key>=value");
-      std::visit([&](const auto& v) { table->insert_or_assign(key, v); }, setting.value);
-      return;
-    }
-    toml::node* next = table->get(key);
-    if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
-    if (!next->is_table()) throw std::invalid_argument("--set " + setting.given + ": '" + key + "' is not a table");
-    table = next->as_table();
-    start = dot + 1;
-  }
+  toml::table holder;
+  std::visit([&](const auto& v) { holder.insert_or_assign("v", v); }, setting.value);
+  Diagnostics diagnostics;
+  set_document_key(document, setting.key, *holder.get("v"), diagnostics);
+  if (!diagnostics.empty()) throw std::invalid_argument(diagnostics.messages().front());
 }
 
 PolicyChoice parse_policy_choice(const std::string& text) {
@@ -281,6 +268,14 @@ EvalConfig read_eval_config(const Scenario& scenario, bool require_policies) {
   TableReader reader(section, "eval", scenario.file, diagnostics, resolved);
   EvalConfig config;
   config.episodes = static_cast<uint32_t>(reader.integer("episodes", 8, Range::between(1, 10000)));
+  const std::string suite = reader.text("robustness_suite", "");
+  if (!suite.empty()) {
+    config.robustness_suite =
+        fs::path(suite).is_relative() ? (fs::path(scenario.base_dir) / suite).lexically_normal().string() : suite;
+    std::error_code ec;
+    if (!fs::is_regular_file(config.robustness_suite, ec))
+      diagnostics.error(reader.location("robustness_suite") + ": no file " + config.robustness_suite);
+  }
   reader.accept("policy");
   reader.finish();
   const toml::array* entries = nullptr;

@@ -65,6 +65,12 @@ void BulletWorld::set_state(int i, const RigidBodyState& s) {
   body.clearForcesAndTorques();
 }
 
+void BulletWorld::set_mass_properties(int i, double mass_kg, const double* inertia) {
+  btMultiBody& body = *impl_->bodies[i];
+  body.setBaseMass(mass_kg);
+  body.setBaseInertia(btVector3(inertia[0], inertia[1], inertia[2]));
+}
+
 RigidBodyState BulletWorld::state(int i) const {
   const btMultiBody& body = *impl_->bodies[i];
   RigidBodyState s;
@@ -93,9 +99,10 @@ void BulletWorld::step(double dt_s) { impl_->world->stepSimulation(dt_s, 0); }
 // 12 values for n = 0 dofs (angular then linear velocity, world frame, then
 // the position-correction vector). The rest is cleared at the end of every
 // step (forces and torques, constraint forces, m_deltaV, m_splitV),
-// recomputed from the constant airframe before it is read (m_matrixBuf,
-// m_vectorBuf, the cached inertia), or fixed in the constructor (mass,
-// inertia, damping, sleeping off, gyro term). The world keeps nothing across
+// recomputed from the airframe before it is read (m_matrixBuf,
+// m_vectorBuf, the cached inertia), set per episode by set_mass_properties
+// (mass, inertia: the environment keeps and restores them), or fixed in the
+// constructor (damping, sleeping off, gyro term). The world keeps nothing across
 // steps either: stepSimulation(dt, 0) takes one variable step, no
 // interpolation clock.
 namespace {

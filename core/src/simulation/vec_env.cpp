@@ -24,7 +24,8 @@ enum StreamSlot : uint32_t {
   kInitialStream = 0,
   kNoiseStream = 1,
   kPluginStreamBase = 2,
-  kExtraDisturbanceStreamBase = 64
+  kExtraDisturbanceStreamBase = 64,
+  kEpisodeVariationStream = 1024  // faults, the real airframe, the latency: docs/scenarios.md
 };
 
 double gaussian(uint64_t* rng) {
@@ -127,6 +128,13 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
   b.shot_duration_s.assign(n, 0);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
+  b.mass_kg.assign(n, scenario.airframe.mass_kg);
+  b.inertia_kg_m2.resize(3 * n);
+  for (uint32_t i = 0; i < n; ++i) std::copy_n(scenario.airframe.inertia_kg_m2.begin(), 3, &b.inertia_kg_m2[3 * i]);
+  b.thrust_coefficient.assign(n, scenario.airframe.thrust_coefficient);
+  b.rotor_lag_keep.assign(n, 0);
+  b.action_latency_steps.assign(n, 0);
+  b.action_queue.assign(static_cast<size_t>(action_queue_rows()) * RECOIL_ACTION_SIZE * n, 0.f);
   b.position_m.assign(3 * n, 0);
   b.velocity_m_s.assign(3 * n, 0);
   b.attitude_wxyz.assign(4 * n, 0);
@@ -149,9 +157,11 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
 
   initial_rng_.resize(n);
   noise_rng_.resize(n);
+  episode_variation_rng_.resize(n);
   for (uint32_t i = 0; i < n; ++i) {
     initial_rng_[i] = stream_seed(scenario.seed, kInitialStream, i);
     noise_rng_[i] = stream_seed(scenario.seed, kNoiseStream, i);
+    episode_variation_rng_[i] = stream_seed(scenario.seed, kEpisodeVariationStream, i);
   }
   for (uint32_t r = 0; r < rotors; ++r) hover_rotor_speed_rad_s_.push_back(scenario_.airframe.hover_rotor_speed_rad_s(r));
 
@@ -276,15 +286,41 @@ void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
 
   EnvBuffers& b = buffers_;
   const ShotParams& shot = scenario_.shot;
+  // The faults and the real airframe come from a stream of their own, the
+  // same number of draws every episode, so that turning one on changes
+  // neither the initial states nor the other draws.
+  uint64_t* variation_rng = &episode_variation_rng_[env];
+  const double fault = recoil_rng_uniform(variation_rng);
+  const double lead_error_s = recoil_rng_range(variation_rng, shot.lead_error_s.min, shot.lead_error_s.max);
   if (shot.enabled) {
     const double fire = recoil_rng_range(rng, shot.fire_time_min_s, shot.fire_time_max_s);
     const double delta = recoil_rng_range(rng, -shot.jitter_s, shot.jitter_s);
-    b.fire_time_s[env] = fire;
-    b.expected_shot_time_s[env] = fire + shot.lead_time_s;
-    b.shot_time_s[env] = fire + shot.lead_time_s - delta;
+    const bool false_alarm = fault < shot.false_alarm_probability;
+    const bool unannounced = !false_alarm && fault < shot.false_alarm_probability + shot.unannounced_probability;
+    b.fire_time_s[env] = unannounced ? kInfinity : fire;
+    b.expected_shot_time_s[env] = unannounced ? kInfinity : fire + shot.lead_time_s;
+    b.shot_time_s[env] = false_alarm ? kInfinity : fire + shot.lead_time_s - delta + lead_error_s;
   } else {
     b.fire_time_s[env] = b.expected_shot_time_s[env] = b.shot_time_s[env] = kInfinity;
   }
+
+  const VariationParams& var = scenario_.variation;
+  const AirframeParams& air = scenario_.airframe;
+  auto draw = [&](const DrawRange& range) { return recoil_rng_range(variation_rng, range.min, range.max); };
+  const double mass_scale = draw(var.mass_scale), inertia_scale = draw(var.inertia_scale);
+  const double thrust_scale = draw(var.thrust_coefficient_scale);
+  const double rotor_time_constant_s = air.rotor_time_constant_s + draw(var.extra_rotor_time_constant_s);
+  const ActionParams& act = scenario_.action;
+  const double latency = recoil_rng_range(variation_rng, act.latency_min_steps, act.latency_max_steps + 1.0);
+  // A factor of exactly 1 keeps the nominal value bit for bit.
+  b.mass_kg[env] = mass_scale == 1.0 ? air.mass_kg : air.mass_kg * mass_scale;
+  for (int k = 0; k < 3; ++k)
+    b.inertia_kg_m2[3 * env + k] = inertia_scale == 1.0 ? air.inertia_kg_m2[k] : air.inertia_kg_m2[k] * inertia_scale;
+  b.thrust_coefficient[env] = thrust_scale == 1.0 ? air.thrust_coefficient : air.thrust_coefficient * thrust_scale;
+  b.rotor_lag_keep[env] = rotor_time_constant_s > 0 ? std::exp(-scenario_.timing.physics_dt_s() / rotor_time_constant_s) : 0.0;
+  b.action_latency_steps[env] = std::min(act.latency_max_steps, static_cast<uint32_t>(latency));
+  std::fill_n(&b.action_queue[static_cast<size_t>(action_queue_rows()) * RECOIL_ACTION_SIZE * env],
+              action_queue_rows() * RECOIL_ACTION_SIZE, 0.f);
 }
 
 void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
@@ -295,6 +331,7 @@ void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
     const uint32_t env = chunk.first + local;
     RigidBodyState s;
     sample_initial_state(env, s);
+    chunk.world->set_mass_properties(static_cast<int>(local), b.mass_kg[env], &b.inertia_kg_m2[3 * env]);
     chunk.world->set_state(static_cast<int>(local), s);
     std::copy(s.position_m.begin(), s.position_m.end(), &b.position_m[3 * env]);
     std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * env]);
@@ -415,6 +452,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
   const RewardParams& reward = scenario_.reward;
   const uint32_t first = chunk.first, count = chunk.count;
 
+  const uint32_t queue_rows = action_queue_rows();
   for (uint32_t e = first; e < first + count; ++e) {
     float* a = &b.action[RECOIL_ACTION_SIZE * e];
     for (uint32_t k = 0; k < RECOIL_ACTION_SIZE; ++k) {
@@ -423,6 +461,12 @@ void VecEnv::step_chunk(Chunk& chunk) {
                           std::to_string(b.step_in_episode[e]));
       a[k] = std::clamp(a[k], -1.f, 1.f);
     }
+    if (queue_rows > 1) {  // action latency: the controller gets the action of k steps ago
+      float* queue = &b.action_queue[static_cast<size_t>(queue_rows) * RECOIL_ACTION_SIZE * e];
+      const uint32_t step = b.step_in_episode[e], k = b.action_latency_steps[e];
+      std::copy_n(a, RECOIL_ACTION_SIZE, queue + RECOIL_ACTION_SIZE * (step % queue_rows));
+      a = step >= k ? queue + RECOIL_ACTION_SIZE * ((step - k) % queue_rows) : zero_action_.data();
+    }
     b.command[4 * e + 0] = a[0] * act.max_collective_thrust_n;
     b.command[4 * e + 1] = a[1] * act.max_body_rate_rad_s;
     b.command[4 * e + 2] = a[2] * act.max_body_rate_rad_s;
@@ -430,8 +474,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
     for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] = 0;
   }
 
-  // First-order rotor lag, exact for a command held over the sub-step.
-  const double lag_keep = air.rotor_time_constant_s > 0 ? std::exp(-dt_s / air.rotor_time_constant_s) : 0.0;
+  // First-order rotor lag (rotor_lag_keep), exact for a command held over the sub-step.
   const double max_speed = air.max_rotor_speed_rad_s;
   const uint32_t rotors = rotor_count_;
   for (uint32_t sub = 0; sub < timing.physics_substeps; ++sub) {
@@ -451,8 +494,8 @@ void VecEnv::step_chunk(Chunk& chunk) {
                             std::to_string(e));
         const double target = std::clamp(cmd, 0.0, max_speed);
         double& speed = b.rotor_speed_rad_s[rotors * e + r];
-        speed = target + (speed - target) * lag_keep;
-        thrust_n[r] = air.thrust_coefficient * speed * speed;
+        speed = target + (speed - target) * b.rotor_lag_keep[e];
+        thrust_n[r] = b.thrust_coefficient[e] * speed * speed;
       }
       double* fd = &b.force_body_n[3 * e];
       double* td = &b.torque_body_nm[3 * e];

@@ -187,6 +187,7 @@ void VecEnv::for_each_state_array(Env& env, F&& f) {
   }
   f("initial_rng", env.initial_rng_);
   f("noise_rng", env.noise_rng_);
+  f("episode_variation_rng", env.episode_variation_rng_);
 }
 
 // "trigger", or "disturbance.1" for a second slot of one kind.
@@ -277,6 +278,8 @@ void VecEnv::restore(std::span<const uint8_t> bytes) {
       const size_t offset = static_cast<size_t>(chunk->first + local) * BulletWorld::kBodyStateDoubles * sizeof(double);
       std::memcpy(body.data(), bodies.data() + offset, body.size() * sizeof(double));
       chunk->world->load_body(static_cast<int>(local), body.data());
+      const uint32_t e = chunk->first + local;
+      chunk->world->set_mass_properties(static_cast<int>(local), buffers_.mass_kg[e], &buffers_.inertia_kg_m2[3 * e]);
     }
   ended_ = std::move(ended);
 }

@@ -31,6 +31,9 @@ class BulletWorld {
 
   int body_count() const;
   void set_state(int body, const RigidBodyState& state);
+  // The body's mass (kg) and principal inertia (kg m², body frame): the real
+  // airframe of an episode. Gravity follows the mass.
+  void set_mass_properties(int body, double mass_kg, const double* inertia_kg_m2);
   RigidBodyState state(int body) const;
   // Force and torque in the WORLD frame at the centre of mass, for the next step only.
   void apply(int body, const std::array<double, 3>& force_world_n, const std::array<double, 3>& torque_world_nm);

@@ -15,6 +15,12 @@
 
 namespace recoil {
 
+// A closed interval [min, max] a value is drawn from, uniformly, per episode.
+struct DrawRange {
+  double min = 0, max = 0;
+  bool fixed() const { return min == max; }
+};
+
 struct TimingParams {
   double policy_dt_s = 0.01;       // policy acts at 100 Hz
   uint32_t physics_substeps = 1;   // physics and rate controller run substeps × faster
@@ -26,6 +32,10 @@ struct ActionParams {
   double max_collective_thrust_n = 30.0;  // action[0] = ±1 → ±30 N around hover (ours)
   double max_body_rate_rad_s = 3.0;       // action[1..2] = ±1 → ±3 rad/s (ours)
   double yaw_rate_rad_s = 0.0;            // the mission planner's yaw-rate reference
+  // The policy's action reaches the controller k policy steps late, k drawn
+  // per episode uniformly from the integers latency_min_steps … latency_max_steps;
+  // before step k of an episode the controller gets the zero action (hover).
+  uint32_t latency_min_steps = 0, latency_max_steps = 0;
 };
 
 struct ObservationParams {
@@ -48,6 +58,22 @@ struct ShotParams {
   double fire_time_max_s = 6.0;
   double lead_time_s = 0.5;       // T_t
   double jitter_s = 0.05;         // δ ~ U(−jitter, jitter); the shot lands at fire + T_t − δ
+  // Faults, drawn per episode (off by default). With one uniform u: u < false_alarm_probability:
+  // the warning runs and no shot lands; then, for the next unannounced_probability of u:
+  // a shot lands with no warning. The real lead differs from the announced T_t by
+  // lead_error_s ~ U(min, max), beyond δ: the shot lands at fire + T_t − δ + lead_error.
+  double false_alarm_probability = 0;
+  double unannounced_probability = 0;
+  DrawRange lead_error_s{0, 0};
+};
+
+// The real airframe of each episode, drawn per episode around [airframe]:
+// mass, inertia (all three axes by one factor) and thrust coefficient scaled,
+// and a rotor lag added to airframe.rotor_time_constant_s. The controller and
+// the policy keep the nominal airframe: a model error they must live with.
+struct VariationParams {
+  DrawRange mass_scale{1, 1}, inertia_scale{1, 1}, thrust_coefficient_scale{1, 1};
+  DrawRange extra_rotor_time_constant_s{0, 0};
 };
 
 struct RewardParams {
@@ -92,6 +118,7 @@ struct Scenario {
   ObservationParams observation;
   InitialStateParams initial;
   ShotParams shot;
+  VariationParams variation;
   RewardParams reward;
   AimParams aim;
 
@@ -123,5 +150,11 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 // resolves several variants of it); `file` names it in messages.
 Scenario read_scenario_document(toml::table document, const std::string& file,
                                 const std::vector<std::string>& overrides = {});
+
+// Sets one dotted key of a scenario document to `value` (an override),
+// creating tables on the way; `disturbance.<i>.…` names an entry of the
+// disturbance list, one past the last adds an entry. Problems go to `diagnostics`.
+class Diagnostics;
+void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics);
 
 }  // namespace recoil

@@ -38,6 +38,8 @@ class TableReader {
   bool boolean(std::string_view key, bool default_value);
   std::string text(std::string_view key, std::string default_value, const std::vector<std::string>& allowed = {});
   std::array<double, 3> vec3(std::string_view key, std::array<double, 3> default_value, Range range = {});
+  // [min, max]: two numbers, each in `range`, min <= max (a reversed range is an error).
+  std::array<double, 2> range(std::string_view key, std::array<double, 2> default_value, Range range = {});
   std::vector<std::string> text_list(std::string_view key);
   // A sub-table read by its own reader; absent → empty.
   TableReader child(std::string_view key);

@@ -39,6 +39,14 @@ struct EnvBuffers {
   std::vector<double> shot_impulse_body_n_s;   // [3] N s, body frame
   std::vector<double> shot_duration_s;         // [1] s, the longest first shot; 0 if none
   std::vector<uint32_t> step_in_episode, episode_index;
+  // The real airframe of the episode (scenario [variation]; the nominal one by default).
+  std::vector<double> mass_kg, inertia_kg_m2;  // [1], [3] principal, body frame
+  std::vector<double> thrust_coefficient;      // [1] c_f, N / (rad/s)²
+  std::vector<double> rotor_lag_keep;          // [1] exp(−dt / τ) of the rotor lag per physics sub-step; 0: no lag
+  // Action latency (action.latency_steps): this episode's k, and the last
+  // k_max + 1 actions, the one of step s at row s mod (k_max + 1).
+  std::vector<uint32_t> action_latency_steps;  // [1]
+  std::vector<float> action_queue;             // [(k_max + 1) · 3]
   // Rigid-body state: position relative to the set point, world frame.
   std::vector<double> position_m, velocity_m_s, attitude_wxyz, body_rate_rad_s;
   std::vector<double> rotor_speed_rad_s, rotor_speed_cmd_rad_s;  // [rotor_count]
@@ -70,6 +78,12 @@ constexpr void for_each_env_buffer(Buffers& b, F&& f) {
   f("shot_duration_s", b.shot_duration_s);
   f("step_in_episode", b.step_in_episode);
   f("episode_index", b.episode_index);
+  f("mass_kg", b.mass_kg);
+  f("inertia_kg_m2", b.inertia_kg_m2);
+  f("thrust_coefficient", b.thrust_coefficient);
+  f("rotor_lag_keep", b.rotor_lag_keep);
+  f("action_latency_steps", b.action_latency_steps);
+  f("action_queue", b.action_queue);
   f("position_m", b.position_m);
   f("velocity_m_s", b.velocity_m_s);
   f("attitude_wxyz", b.attitude_wxyz);
@@ -180,7 +194,10 @@ class VecEnv {
   PluginSlot* trigger_ = nullptr;
   PluginSlot* controller_ = nullptr;
   PluginSlot* policy_ = nullptr;
-  std::vector<uint64_t> initial_rng_, noise_rng_;
+  std::vector<uint64_t> initial_rng_, noise_rng_, episode_variation_rng_;
+  // Rows of each environment's action_queue: k_max + 1, 1 without latency.
+  uint32_t action_queue_rows() const { return scenario_.action.latency_max_steps + 1; }
+  std::array<float, RECOIL_ACTION_SIZE> zero_action_{};
   std::vector<double> hover_rotor_speed_rad_s_;  // [rotor_count]
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::unique_ptr<ThreadPool> pool_;
