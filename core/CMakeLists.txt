@@ -34,6 +34,7 @@ add_library(recoil_core STATIC
   src/pipeline/evaluation_summary.cpp
   src/pipeline/figures.cpp
   src/pipeline/recording.cpp
+  src/pipeline/robustness.cpp
   src/pipeline/rollout.cpp
   src/pipeline/sweep.cpp
   src/pipeline/sweep_report.cpp

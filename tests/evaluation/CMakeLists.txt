@@ -1,7 +1,8 @@
 recoil_add_gtest(recoil_evaluation_tests SOURCES
   aim_flight_test.cpp
   episode_metrics_test.cpp
-  shared_episodes_test.cpp)
+  shared_episodes_test.cpp
+  robustness_suite_test.cpp)
 add_test(NAME EvalCommand.WritesTablesReportAndNonEmptyFiguresAndRepeatsExactly
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_command_writes_results.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)

@@ -52,6 +52,7 @@ struct EvalArgs {
   std::string out_dir;                  // empty: runs/eval-<time>
   bool no_plots = false;                // no figures and no replay.html
   bool mcap = false;                    // episodes.mcap
+  std::string suite;                    // "" or a robustness suite file
 };
 int eval(const EvalArgs& args);
 

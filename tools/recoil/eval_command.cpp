@@ -26,6 +26,8 @@ int evaluate(const char* command, const pipeline::ScenarioSource& source, pipeli
   const pipeline::EvalOutcome outcome = pipeline::run_evaluation(source, request);
   if (!outcome.replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", outcome.replay_note.c_str());
   std::printf("%s\n%s\n", outcome.table.c_str(), pipeline::kSummaryTableLegend);
+  if (!outcome.robustness_table.empty())
+    std::printf("\nRobustness, ‖p‖ (m) per condition (robustness.md):\n%s", outcome.robustness_table.c_str());
   std::printf("results in %s\n", request.out_dir.c_str());
   for (const auto& line : outcome.diverged) std::fprintf(stderr, "recoil eval: %s\n", line.c_str());
   if (outcome.diverged.empty()) return 0;
@@ -42,6 +44,7 @@ int eval(const EvalArgs& args) {
     request.config.episodes = args.episodes;
     request.figures = !args.no_plots;
     request.mcap = args.mcap;
+    request.config.robustness_suite = args.suite;
     for (const auto& text : args.policies) request.config.policies.push_back(pipeline::parse_policy_choice(text));
     for (const auto& text : args.policy_sets) pipeline::add_policy_setting(request.config.policies, text);
     for (const auto& text : args.train_logs) pipeline::add_train_log(request.config.policies, text);
@@ -51,6 +54,7 @@ int eval(const EvalArgs& args) {
     for (const auto& p : args.policies) request.command += " --policy " + p;
     for (const auto& p : args.policy_sets) request.command += " --policy-set " + p;
     request.command += " --episodes " + std::to_string(args.episodes);
+    if (!args.suite.empty()) request.command += " --suite " + args.suite;
     return evaluate("eval", pipeline::ScenarioSource(args.scenario.file, args.scenario.overrides), std::move(request));
   } catch (const std::exception& e) {
     print_error("eval", e.what());

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--train-log", eval_args.train_logs, "NAME=train_log.csv for the training-curve figure");
   eval_cmd->add_flag("--no-plots", eval_args.no_plots, "Skip the figures and replay.html");
   eval_cmd->add_flag("--mcap", eval_args.mcap, "Also write episodes.mcap (Foxglove)");
+  eval_cmd->add_option("--suite", eval_args.suite, "Also fly a robustness suite (e.g. scenarios/robustness.toml)");
   eval_cmd->add_option("--set", eval_args.scenario.overrides, "Override a key: dotted.key=value")->take_all();
 
   ScenarioArgs run_args{"scenarios/paper.toml", {}};

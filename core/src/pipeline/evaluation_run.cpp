@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -15,6 +16,7 @@
 #include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/evaluation_summary.hpp"
 #include "recoil/pipeline/figures.hpp"
+#include "recoil/pipeline/robustness.hpp"
 
 namespace recoil::pipeline {
 
@@ -40,10 +42,17 @@ std::string read_scenario_text(const std::string& file) {
 }  // namespace
 
 ScenarioSource::ScenarioSource(std::string file, std::vector<std::string> overrides)
-    : file_(std::move(file)), text_(read_scenario_text(file_)), override_text_(std::move(overrides)),
+    : ScenarioSource(file, read_scenario_text(file), std::move(overrides)) {}
+
+ScenarioSource::ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides)
+    : file_(std::move(file)), text_(std::move(text)), override_text_(std::move(overrides)),
       shared_(parse_scenario(text_, file_, override_text_)) {
   // The overrides passed the scenario's own checks above: typed once here.
   for (const auto& o : override_text_) overrides_.push_back(parse_setting(o, "--set"));
+}
+
+ScenarioSource ScenarioSource::with_overrides(std::vector<std::string> overrides) const {
+  return ScenarioSource(file_, text_, std::move(overrides));
 }
 
 Scenario ScenarioSource::for_policy(const PolicyChoice& policy, uint32_t episodes) const {
@@ -75,7 +84,9 @@ std::string eval_command_line(const ScenarioSource& scenario, const EvalConfig& 
   for (const auto& p : config.policies) command += " --policy " + p.name + "=" + p.given;
   for (const auto& p : config.policies)
     for (const auto& s : p.settings) command += " --policy-set " + p.name + ":" + s.given;
-  return command + " --episodes " + std::to_string(config.episodes);
+  command += " --episodes " + std::to_string(config.episodes);
+  if (!config.robustness_suite.empty()) command += " --suite " + config.robustness_suite;
+  return command;
 }
 
 std::string default_run_folder(const std::string& prefix) {
@@ -106,6 +117,15 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   // Before minutes of work, not when the disk is full.
   check_timeseries_fits(out_dir, static_cast<uint64_t>(config.policies.size()) * config.episodes * scenario.timing.episode_steps,
                         "policies × episodes × episode_steps");
+  // The suite is read and every condition checked before the work, too.
+  std::optional<RobustnessSuite> suite;
+  if (!config.robustness_suite.empty()) {
+    suite = load_robustness_suite(config.robustness_suite);
+    check_robustness_suite(source, *suite);
+    std::vector<PolicyChoice> all = config.policies;
+    all.insert(all.end(), suite->policies.begin(), suite->policies.end());
+    check_eval_config(EvalConfig{suite->episodes, all, ""});
+  }
   PluginRegistry registry(scenario.plugin_search_path);
   const bool replay_page = request.figures;
   if (replay_page) check_replay_assets();  // before the work, not after
@@ -131,6 +151,18 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     }
     char line[256];
     std::snprintf(line, sizeof line, "eval: %s, %u episodes, %.1f s", policy.name.c_str(), config.episodes,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (request.progress) request.progress(line);
+  }
+  std::optional<RobustnessResult> robustness;
+  if (suite) {
+    const auto start = std::chrono::steady_clock::now();
+    if (request.progress)
+      request.progress("robustness suite " + suite->name + ": " + std::to_string(suite->conditions.size()) +
+                       " conditions, " + std::to_string(suite->episodes) + " episodes each");
+    robustness = run_robustness(source, config.policies, *suite, request.progress);
+    char line[128];
+    std::snprintf(line, sizeof line, "robustness suite: %.1f s",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     if (request.progress) request.progress(line);
   }
@@ -200,6 +232,19 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   if (replay.page)
     r << "The 3D replay of the episodes: [replay.html](replay.html)"
       << (outcome.replay_note.empty() ? "" : " (" + outcome.replay_note + ")") << ".\n\n";
+  if (robustness) {
+    try {
+      write_robustness(out_dir, *robustness, *suite, request.command + " (robustness suite " + suite->file + ")");
+    } catch (const std::exception& e) {  // the heat map, most likely: the tables are written first
+      warn(std::string("robustness figure: ") + e.what());
+    }
+    r << "## Robustness\n\n‖p‖ (m) over " << suite->episodes << " episodes per condition (seed " << suite->seed
+      << "), every policy on the same episodes; **lost k/n**: episodes that left the " << scenario.reward.max_error_m
+      << " m sphere. Settings of each condition, p_x, peak and recovery: [robustness.md](robustness.md), "
+      << "[robustness.csv](robustness.csv).\n\n"
+      << robustness_table(*robustness) << "\n![robustness](robustness.png)\n\n";
+    outcome.robustness_table = robustness_table(*robustness);
+  }
   if (!plots.empty()) {
     r << "## Figures\n\n";
     for (const auto& p : plots) r << "![" << fs::path(p).stem().string() << "](" << fs::path(p).filename().string() << ")\n\n";

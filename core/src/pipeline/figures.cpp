@@ -361,6 +361,44 @@ std::string write_sweep_plot(const std::string& out_dir, const std::string& titl
   return png;
 }
 
+std::string write_heatmap_plot(const std::string& out_dir, const std::string& name, const std::string& title,
+                               const std::vector<std::string>& rows, const std::vector<std::string>& columns,
+                               const std::vector<std::vector<double>>& values, const std::vector<std::vector<int>>& marked) {
+  const fs::path dir(out_dir);
+  const fs::path data_dir = dir / "plot_data";
+  fs::create_directories(data_dir);
+  const std::string png = (dir / (name + ".png")).string();
+  const fs::path data = data_dir / (name + ".dat");
+  {
+    std::ofstream out(data);
+    out << "# column row value label\n";
+    for (size_t r = 0; r < rows.size(); ++r)
+      for (size_t c = 0; c < columns.size(); ++c) {
+        const double v = values[r][c];
+        std::ostringstream label;
+        label.precision(v < 0.995 ? 2 : 3);
+        label << v;
+        if (marked[r][c]) label << "\\n✗ " << marked[r][c];
+        // The colour scale is logarithmic: a value at or below its floor is drawn at the floor.
+        out << c << ' ' << r << ' ' << (std::isfinite(v) ? std::max(v, 0.01) : 100.0) << " \"" << label.str() << "\"\n";
+      }
+  }
+  std::ostringstream g;
+  const size_t width = 260 + 110 * columns.size(), height = 140 + 34 * rows.size();
+  g << "set terminal pngcairo size " << width << "," << height << " font 'Sans,10'\nset output " << quoted(png) << "\n"
+    << "set title " << quoted(title) << " noenhanced\nset logscale cb\nset cbrange [0.01:10]\n"
+    << "set palette defined (0 '#1a9850', 1 '#fee08b', 2 '#d73027')\nset cblabel '‖p‖ (m)'\n"
+    << "set xrange [-0.5:" << columns.size() - 0.5 << "]\nset yrange [" << rows.size() - 0.5 << ":-0.5]\n"
+    << "set xtics rotate by -30 left noenhanced (";
+  for (size_t c = 0; c < columns.size(); ++c) g << (c ? ", " : "") << quoted(columns[c]) << ' ' << c;
+  g << ")\nset ytics noenhanced (";
+  for (size_t r = 0; r < rows.size(); ++r) g << (r ? ", " : "") << quoted(rows[r]) << ' ' << r;
+  g << ")\nset tics scale 0\nunset key\nset lmargin at screen " << 220.0 / width << "\n"
+    << "plot " << quoted(data.string()) << " using 1:2:3 with image, '' using 1:2:4 with labels font 'Sans,9' noenhanced\n";
+  run_gnuplot(data_dir / (name + ".gp"), g.str(), {png});
+  return png;
+}
+
 }  // namespace recoil::pipeline
 
 namespace recoil::pipeline {

@@ -10,6 +10,7 @@
 //   file = "policies/nominal.pt"        # relative to the scenario, or "plugin:<name>[,key=value]" or a .so
 //   train_log = "policies/nominal.csv"  # optional: a train_log.csv for the training-curve figure
 //   set = ["observation.history_steps=10"]  # optional: this policy's own settings
+//   robustness_suite = "robustness.toml"    # optional, in [eval]: the suite flown after the evaluation
 #pragma once
 
 #include <cstdint>
@@ -73,6 +74,9 @@ void add_train_log(std::vector<PolicyChoice>& policies, const std::string& name_
 struct EvalConfig {
   uint32_t episodes = 8;
   std::vector<PolicyChoice> policies;
+  // "" or a robustness suite file (eval.robustness_suite, `recoil eval --suite`):
+  // every policy also flies each of its conditions (pipeline/robustness.hpp).
+  std::string robustness_suite;
 };
 
 // The [eval] section of a scenario (paths relative to the scenario's folder);

@@ -25,11 +25,14 @@ class ScenarioSource {
   const Scenario& shared() const { return shared_; }
   const std::string& file() const { return file_; }
   const std::vector<std::string>& overrides() const { return override_text_; }
+  // The same file, not read again, with other overrides (ScenarioError, as the constructor).
+  ScenarioSource with_overrides(std::vector<std::string> overrides) const;
   // What `policy` flies: the shared scenario with the policy slot and the
   // policy's own settings applied, one environment per episode.
   Scenario for_policy(const PolicyChoice& policy, uint32_t episodes) const;
 
  private:
+  ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides);
   std::string file_, text_;
   std::vector<std::string> override_text_;
   std::vector<Setting> overrides_;
@@ -61,6 +64,7 @@ struct EvalOutcome {
   std::string table;                  // the markdown table of report.md
   std::string replay_note;            // why the replay is shortened or absent; ""
   std::vector<std::string> diverged;  // one line per diverged episode (exit 3)
+  std::string robustness_table;       // "" without a robustness suite
 };
 
 // Checks the inputs before any work (names, train logs, free space, replay

@@ -67,4 +67,11 @@ std::string write_pareto_plot(const std::string& out_dir, const std::string& tit
 std::string write_sweep_plot(const std::string& out_dir, const std::string& title, const std::string& x_label,
                              const std::vector<SweepSeries>& series);
 
+// Writes DIR/NAME.png: a heat map of values[row][column] on a log colour
+// scale (0.01 … 10), each cell labelled with its value and, where marked[row][column]
+// is not 0, "✗ k". Returns the file; throws if gnuplot fails.
+std::string write_heatmap_plot(const std::string& out_dir, const std::string& name, const std::string& title,
+                               const std::vector<std::string>& rows, const std::vector<std::string>& columns,
+                               const std::vector<std::vector<double>>& values, const std::vector<std::vector<int>>& marked);
+
 }  // namespace recoil::pipeline

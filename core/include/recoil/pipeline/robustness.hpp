@@ -1,0 +1,82 @@
+// The robustness suite: every policy flies every named condition (a set of
+// scenario overrides: a false alarm, a longer shot, a heavier airframe, wind)
+// on the same episodes, and the results are one table and one heat map.
+//
+//   [suite]
+//   name = "robustness"
+//   episodes = 32          # per condition and policy
+//   seed = 777             # scenario.seed of every condition: not a training seed
+//   [[suite.policy]]       # flown besides the scenario's [eval] policies (optional)
+//   name = "position_hold"
+//   file = "plugin:position_hold"   # as eval.policy.file; paths relative to this file
+//   [[condition]]
+//   name = "false alarm"
+//   set = ["shot.false_alarm_probability=1"]   # scenario keys, as --set
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
+#include "recoil/pipeline/evaluation_summary.hpp"
+
+namespace recoil::pipeline {
+
+struct RobustnessCondition {
+  std::string name;
+  std::vector<std::string> settings;  // "key=value", as --set
+  std::string location;               // "file:line" of the entry, for messages
+};
+
+struct RobustnessSuite {
+  std::string file, name = "robustness";
+  uint32_t episodes = 32;
+  uint64_t seed = 777;
+  std::vector<PolicyChoice> policies;  // [[suite.policy]]
+  std::vector<RobustnessCondition> conditions;
+};
+
+// Reads a suite file; ScenarioError with every problem, each "file:line: key: ...".
+RobustnessSuite load_robustness_suite(const std::string& file);
+RobustnessSuite parse_robustness_suite(const std::string& text, const std::string& file);
+
+// The scenario of one condition: the source's file and overrides, then
+// scenario.seed = suite.seed, then the condition's settings. A bad setting is
+// a ScenarioError at the condition's file:line.
+ScenarioSource condition_source(const ScenarioSource& base, const RobustnessSuite& suite,
+                                const RobustnessCondition& condition);
+// Every condition resolved against the scenario, before any work: all
+// problems in one ScenarioError.
+void check_robustness_suite(const ScenarioSource& base, const RobustnessSuite& suite);
+
+struct RobustnessCell {
+  std::string policy, condition;
+  PolicySummary summary;
+};
+
+struct RobustnessResult {
+  std::vector<std::string> policies, conditions;  // in order: the table's columns and rows
+  std::vector<RobustnessCell> cells;              // condition-major
+  double max_error_m = 20;                        // "lost": left this sphere (reward.max_error_m)
+  const RobustnessCell& cell(size_t condition, size_t policy) const { return cells[condition * policies.size() + policy]; }
+};
+
+// Flies `policies` (then the suite's own) on every condition. `progress` gets
+// one line per condition. Plugins from `registry`, or the scenario's search path.
+RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<PolicyChoice>& policies,
+                                const RobustnessSuite& suite, const std::function<void(const std::string&)>& progress,
+                                PluginRegistry* registry = nullptr);
+
+// OUT/robustness.csv (one row per policy and condition), OUT/robustness.md
+// (‖p‖ per condition and policy, lost episodes marked, the conditions'
+// settings) and OUT/robustness.png (the heat map). Returns the files.
+std::vector<std::string> write_robustness(const std::string& out_dir, const RobustnessResult& result,
+                                          const RobustnessSuite& suite, const std::string& command);
+
+// The markdown table of robustness.md: a row per condition, a column per policy.
+std::string robustness_table(const RobustnessResult& result);
+
+}  // namespace recoil::pipeline

@@ -1,0 +1,249 @@
+#include "recoil/pipeline/robustness.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/input_file.hpp"
+#include "recoil/core/atomic_write.hpp"
+#include "recoil/core/table_reader.hpp"
+#include "recoil/pipeline/figures.hpp"
+
+namespace recoil::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void read_suite_policy(const toml::table* entry, const std::string& where, const std::string& file,
+                       Diagnostics& diagnostics, RobustnessSuite& suite) {
+  toml::table resolved;
+  TableReader reader(entry, where, file, diagnostics, resolved);
+  const std::string name = reader.text("name", "");
+  std::string path = reader.text("file", "");
+  reader.finish();
+  if (name.empty() || path.empty()) {
+    diagnostics.error(reader.location("name") + ": every [[suite.policy]] needs a name and a file");
+    return;
+  }
+  if (path.rfind("plugin:", 0) != 0 && fs::path(path).is_relative())
+    path = (fs::absolute(file).parent_path() / path).lexically_normal().string();
+  try {
+    suite.policies.push_back(parse_policy_choice(name + "=" + path));
+  } catch (const std::invalid_argument& e) {
+    diagnostics.error(reader.location("file") + ": " + e.what());
+  }
+}
+
+// A condition's problem at the condition: the scenario reader names "--set".
+std::vector<std::string> at_condition(const RobustnessCondition& condition, const std::vector<std::string>& messages) {
+  std::vector<std::string> out;
+  for (std::string m : messages) {
+    if (m.rfind("--set", 0) == 0) m = m.substr(m.find_first_not_of(": ", 5));
+    out.push_back(condition.location + ": condition '" + condition.name + "': " + m);
+  }
+  return out;
+}
+
+std::string csv_number(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+RobustnessSuite parse_robustness_suite(const std::string& text, const std::string& file) {
+  toml::table document;
+  try {
+    document = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
+                         std::string(e.description())});
+  }
+  Diagnostics diagnostics;
+  toml::table resolved;
+  RobustnessSuite suite;
+  suite.file = file;
+  TableReader root(&document, "", file, diagnostics, resolved);
+  {
+    TableReader r = root.child("suite");
+    suite.name = r.text("name", suite.name);
+    suite.episodes = static_cast<uint32_t>(r.integer("episodes", suite.episodes, Range::between(1, 100000)));
+    suite.seed = static_cast<uint64_t>(r.integer("seed", static_cast<int64_t>(suite.seed), Range::non_negative()));
+    r.accept("policy");
+    r.finish();
+  }
+  root.accept("condition");
+  root.finish();
+  const toml::table* section = document["suite"].as_table();
+  if (const toml::node* policies = section ? section->get("policy") : nullptr) {
+    const toml::array* entries = policies->as_array();
+    if (!entries || !entries->is_array_of_tables())
+      diagnostics.error(node_location(file, *policies) + ": suite.policy: expected [[suite.policy]] tables");
+    for (size_t i = 0; entries && entries->is_array_of_tables() && i < entries->size(); ++i)
+      read_suite_policy((*entries)[i].as_table(), "suite.policy[" + std::to_string(i) + "]", file, diagnostics, suite);
+  }
+  const toml::node* conditions = document.get("condition");
+  const toml::array* entries = conditions ? conditions->as_array() : nullptr;
+  if (conditions && (!entries || !entries->is_array_of_tables()))
+    diagnostics.error(node_location(file, *conditions) + ": condition: expected [[condition]] tables");
+  else if (!entries || entries->empty())
+    diagnostics.error(file + ": names no [[condition]]");
+  for (size_t i = 0; entries && entries->is_array_of_tables() && i < entries->size(); ++i) {
+    toml::table condition_resolved;
+    const toml::table* entry = (*entries)[i].as_table();
+    TableReader r(entry, "condition[" + std::to_string(i) + "]", file, diagnostics, condition_resolved);
+    RobustnessCondition condition;
+    condition.location = node_location(file, *entry);
+    condition.name = r.text("name", "");
+    condition.settings = r.text_list("set");
+    r.finish();
+    if (condition.name.empty()) diagnostics.error(condition.location + ": every [[condition]] needs a name");
+    for (const auto& other : suite.conditions)
+      if (other.name == condition.name)
+        diagnostics.error(condition.location + ": a second condition named '" + condition.name + "'");
+    suite.conditions.push_back(std::move(condition));
+  }
+  diagnostics.throw_if_any();
+  return suite;
+}
+
+RobustnessSuite load_robustness_suite(const std::string& file) {
+  std::string text;
+  try {
+    text = read_input_file(file, "robustness suite");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError({e.what()});
+  }
+  return parse_robustness_suite(text, file);
+}
+
+ScenarioSource condition_source(const ScenarioSource& base, const RobustnessSuite& suite,
+                                const RobustnessCondition& condition) {
+  std::vector<std::string> overrides = base.overrides();
+  overrides.push_back("scenario.seed=" + std::to_string(suite.seed));
+  overrides.insert(overrides.end(), condition.settings.begin(), condition.settings.end());
+  try {
+    return base.with_overrides(std::move(overrides));
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(at_condition(condition, e.messages()));
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(at_condition(condition, {e.what()}));
+  }
+}
+
+void check_robustness_suite(const ScenarioSource& base, const RobustnessSuite& suite) {
+  std::vector<std::string> problems;
+  for (const auto& condition : suite.conditions) {
+    try {
+      condition_source(base, suite, condition);
+    } catch (const ScenarioError& e) {
+      problems.insert(problems.end(), e.messages().begin(), e.messages().end());
+    }
+  }
+  if (!problems.empty()) throw ScenarioError(problems);
+}
+
+RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<PolicyChoice>& policies,
+                                const RobustnessSuite& suite, const std::function<void(const std::string&)>& progress,
+                                PluginRegistry* registry) {
+  std::vector<PolicyChoice> all = policies;
+  all.insert(all.end(), suite.policies.begin(), suite.policies.end());
+  EvalConfig names{suite.episodes, all, ""};
+  check_eval_config(names);  // unique names, before the work
+  check_robustness_suite(base, suite);
+  RobustnessResult result;
+  for (const auto& p : all) result.policies.push_back(p.name);
+  PluginRegistry own_registry(base.shared().plugin_search_path);
+  PluginRegistry& plugins = registry ? *registry : own_registry;
+  for (size_t c = 0; c < suite.conditions.size(); ++c) {
+    const RobustnessCondition& condition = suite.conditions[c];
+    const ScenarioSource source = condition_source(base, suite, condition);
+    result.conditions.push_back(condition.name);
+    result.max_error_m = source.shared().reward.max_error_m;
+    std::string line = "  [" + std::to_string(c + 1) + "/" + std::to_string(suite.conditions.size()) + "] " +
+                       condition.name + ":";
+    for (const auto& policy : all) {
+      const PolicyEvaluation run =
+          evaluate_policy(source.for_policy(policy, suite.episodes), policy.name, {}, &plugins, 0);
+      RobustnessCell cell{policy.name, condition.name, summarize(run)};
+      line += " " + policy.name + " " + format_number(cell.summary.p_norm.mean) +
+              (cell.summary.lost ? " (" + std::to_string(cell.summary.lost) + " lost)" : "");
+      result.cells.push_back(std::move(cell));
+    }
+    if (progress) progress(line);
+  }
+  return result;
+}
+
+std::string robustness_table(const RobustnessResult& result) {
+  std::ostringstream out;
+  out << "| condition |";
+  for (const auto& p : result.policies) out << " " << p << " |";
+  out << "\n|---|";
+  for (size_t p = 0; p < result.policies.size(); ++p) out << "---|";
+  out << "\n";
+  for (size_t c = 0; c < result.conditions.size(); ++c) {
+    out << "| " << result.conditions[c] << " |";
+    for (size_t p = 0; p < result.policies.size(); ++p) {
+      const PolicySummary& s = result.cell(c, p).summary;
+      out << " " << format_number(s.p_norm.mean);
+      if (s.lost) out << " **lost " << s.lost << "/" << s.episodes << "**";
+      out << " |";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::vector<std::string> write_robustness(const std::string& out_dir, const RobustnessResult& result,
+                                          const RobustnessSuite& suite, const std::string& command) {
+  fs::create_directories(out_dir);
+  const std::string csv_path = (fs::path(out_dir) / "robustness.csv").string();
+  {
+    std::ostringstream csv;
+    csv << "policy,condition,episodes,p_x_m,p_y_m,p_z_m,p_norm_m,p_norm_std_m,peak_m,recovery_s,pitch_at_shot_deg,"
+           "aim_error_deg,lost_episodes,not_settled\n";
+    for (const auto& cell : result.cells) {
+      const PolicySummary& s = cell.summary;
+      csv << cell.policy << "," << cell.condition << "," << s.episodes << "," << csv_number(s.p_x.mean) << ","
+          << csv_number(s.p_y.mean) << "," << csv_number(s.p_z.mean) << "," << csv_number(s.p_norm.mean) << ","
+          << csv_number(s.p_norm.std) << "," << csv_number(s.peak_m.mean) << "," << csv_number(s.recovery_s.mean)
+          << "," << csv_number(s.pitch_at_shot_deg.mean) << "," << csv_number(s.aim_error_deg.mean) << "," << s.lost
+          << "," << s.not_settled << "\n";
+    }
+    write_file_atomically(csv_path, csv.str());
+  }
+  const std::string md_path = (fs::path(out_dir) / "robustness.md").string();
+  {
+    std::ostringstream md;
+    md << "# Robustness suite: " << suite.name << "\n\n"
+       << "`" << command << "`\n\n"
+       << "‖p‖ (m), the mean over " << suite.episodes << " episodes per cell (scenario.seed = " << suite.seed
+       << ", the same episodes for every policy); **lost k/n**: k episodes left the " << format_number(result.max_error_m, 0)
+       << " m sphere. Per-cell p_x, peak, recovery and aim: robustness.csv.\n\n"
+       << robustness_table(result) << "\n## The conditions\n\n| condition | settings |\n|---|---|\n";
+    for (const auto& condition : suite.conditions) {
+      std::string settings;
+      for (const auto& s : condition.settings) settings += (settings.empty() ? "`" : ", `") + s + "`";
+      md << "| " << condition.name << " | " << (settings.empty() ? "(the scenario as it is)" : settings) << " |\n";
+    }
+    write_file_atomically(md_path, md.str());
+  }
+  std::vector<std::vector<double>> p_norm(result.conditions.size());
+  std::vector<std::vector<int>> lost(result.conditions.size());
+  for (size_t c = 0; c < result.conditions.size(); ++c)
+    for (size_t p = 0; p < result.policies.size(); ++p) {
+      p_norm[c].push_back(result.cell(c, p).summary.p_norm.mean);
+      lost[c].push_back(result.cell(c, p).summary.lost);
+    }
+  const std::string png = write_heatmap_plot(out_dir, "robustness", "‖p‖ (m) by condition and policy; ✗ lost episodes",
+                                             result.conditions, result.policies, p_norm, lost);
+  return {csv_path, md_path, png};
+}
+
+}  // namespace recoil::pipeline

@@ -1,0 +1,101 @@
+// The robustness suite: conditions read from a file and applied as
+// overrides, every policy flown on the same episodes of each condition, a
+// lost cell counted and marked, the three outputs (CSV, markdown, heat map),
+// and bad suites refused at their file:line before anything is written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/pipeline/robustness.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace recoil::pipeline;
+
+std::string write_scenario(const recoil::test::ScratchDir& dir) {
+  const std::string path = (dir.path() / "eval.toml").string();
+  std::ofstream(path) << "[scenario]\nseed = 11\n[shot]\nfire_time_min_s = 1.0\nfire_time_max_s = 1.5\n"
+                         "[timing]\nepisode_steps = 300\n[reward]\nmax_error_m = 5.0\n"
+                         "[disturbance]\nplugin = \"recoil_impulse\"\n";
+  return path;
+}
+
+const char* kSuite =
+    "[suite]\nname = \"small\"\nepisodes = 3\nseed = 5\n"
+    "[[suite.policy]]\nname = \"soft\"\nfile = \"plugin:position_hold,position_gain_per_s2=0.5\"\n"
+    "[[condition]]\nname = \"as is\"\nset = []\n"
+    "[[condition]]\nname = \"no shot\"\nset = [\"shot.false_alarm_probability=1.0\"]\n"
+    "[[condition]]\nname = \"huge shot\"\nset = [\"disturbance.config.peak_force_min_n=-20000.0\", "
+    "\"disturbance.config.peak_force_max_n=-20000.0\", \"disturbance.config.duration_s=0.05\"]\n";
+
+TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
+  recoil::test::ScratchDir dir("robustness");
+  const ScenarioSource source(write_scenario(dir), {});
+  const RobustnessSuite suite = parse_robustness_suite(kSuite, (dir.path() / "suite.toml").string());
+  ASSERT_EQ(suite.conditions.size(), 3u);
+  EXPECT_EQ(suite.conditions[2].location, (dir.path() / "suite.toml").string() + ":14");
+  auto registry = recoil::test::registry();
+  const RobustnessResult result =
+      run_robustness(source, {parse_policy_choice("stiff=plugin:position_hold")}, suite, {}, &registry);
+  ASSERT_EQ(result.policies, (std::vector<std::string>{"stiff", "soft"}));
+  ASSERT_EQ(result.cells.size(), 6u);
+  for (const auto& cell : result.cells) EXPECT_EQ(cell.summary.episodes, 3u);
+  // Without a shot position_hold holds the hover exactly; a 1000 N s kick on
+  // 3.1 kg (323 m/s) leaves the 5 m sphere in every episode.
+  EXPECT_LT(result.cell(1, 0).summary.p_norm.mean, 1e-9);
+  EXPECT_GT(result.cell(0, 0).summary.p_norm.mean, 0.05);
+  EXPECT_EQ(result.cell(0, 0).summary.lost, 0);
+  EXPECT_EQ(result.cell(2, 0).summary.lost, 3);
+  EXPECT_EQ(result.cell(2, 1).summary.lost, 3);
+  // The same episodes for every policy: the seed is the suite's.
+  EXPECT_NE(result.cell(0, 0).summary.p_norm.mean, result.cell(0, 1).summary.p_norm.mean);
+
+  const auto files = write_robustness((dir.path() / "out").string(), result, suite, "recoil eval test");
+  ASSERT_EQ(files.size(), 3u);
+  const std::string csv = recoil::test::read_file(files[0]);
+  EXPECT_NE(csv.find("policy,condition,episodes,p_x_m"), std::string::npos);
+  EXPECT_NE(csv.find("stiff,huge shot,3,"), std::string::npos);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  const std::string md = recoil::test::read_file(files[1]);
+  EXPECT_NE(md.find("| huge shot |"), std::string::npos);
+  EXPECT_NE(md.find("**lost 3/3**"), std::string::npos);
+  EXPECT_NE(md.find("`shot.false_alarm_probability=1.0`"), std::string::npos);
+  const std::string png = recoil::test::read_file(files[2]);
+  ASSERT_GT(png.size(), 2000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+TEST(RobustnessSuite, BadConditionsAreErrorsAtTheirLineBeforeAnyWork) {
+  recoil::test::ScratchDir dir("robustness_bad");
+  const ScenarioSource source(write_scenario(dir), {});
+  const std::string file = (dir.path() / "suite.toml").string();
+  const RobustnessSuite suite = parse_robustness_suite(
+      "[suite]\nepisodes = 2\n[[condition]]\nname = \"ok\"\nset = []\n"
+      "[[condition]]\nname = \"typo\"\nset = [\"shot.false_alarm_probabilty=1.0\"]\n"
+      "[[condition]]\nname = \"too likely\"\nset = [\"shot.false_alarm_probability=1.5\"]\n",
+      file);
+  const auto errors = recoil::test::scenario_errors([&] { check_robustness_suite(source, suite); });
+  EXPECT_TRUE(recoil::test::any_contains(errors, {file + ":6", "condition 'typo'", "false_alarm_probability"}))
+      << recoil::test::joined(errors);
+  EXPECT_TRUE(recoil::test::any_contains(errors, {file + ":9", "condition 'too likely'"})) << recoil::test::joined(errors);
+  // run_robustness checks first: nothing flown, nothing written.
+  auto registry = recoil::test::registry();
+  EXPECT_THROW(run_robustness(source, {parse_policy_choice("p=plugin:position_hold")}, suite, {}, &registry),
+               recoil::ScenarioError);
+
+  for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"[suite]\nepisodes = 0\n[[condition]]\nname = \"a\"\n", ":2"},
+           {"[suite]\nepisodes = 2\n", "names no [[condition]]"},
+           {"[[condition]]\nname = \"a\"\n[[condition]]\nname = \"a\"\n", "a second condition named 'a'"},
+           {"[[condition]]\nname = \"a\"\nsett = []\n", ":3"},
+           {"[[condition]]\nset = []\n", "needs a name"}}) {
+    const auto messages = recoil::test::scenario_errors([&] { parse_robustness_suite(text, file); });
+    EXPECT_TRUE(recoil::test::any_contains(messages, {expected})) << text << "\n" << recoil::test::joined(messages);
+  }
+}
+
+}  // namespace
