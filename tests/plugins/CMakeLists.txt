@@ -15,6 +15,7 @@ add_executable(plugin_tests
   rate_pid_test.cpp
   recoil_impulse_test.cpp
   trigger_test.cpp
+  wind_test.cpp
 )
 target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk ${CMAKE_DL_LIBS})
 target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -22,7 +23,7 @@ target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUG
 set_target_properties(plugin_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # The tests dlopen these: build them first.
 add_dependencies(plugin_tests
-  disturbance_none disturbance_recoil_impulse
+  disturbance_none disturbance_recoil_impulse disturbance_wind
   trigger_none trigger_pulse trigger_countdown trigger_countup
   controller_rate_pid policy_position_hold)
 gtest_discover_tests(plugin_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
