@@ -13,6 +13,7 @@ add_executable(plugin_tests
   plugin_fixture_test.cpp
   position_hold_test.cpp
   rate_pid_test.cpp
+  recoil_impulse_draws_test.cpp
   recoil_impulse_test.cpp
   trigger_test.cpp
   wind_test.cpp

@@ -7,6 +7,9 @@
 //   duration_s                          nominal length of one shot (s)
 //   duration_jitter                     relative spread: duration = duration_s *
 //                                       (1 + duration_jitter * U(-1, 1)), in [0, 0.5]
+//   duration_max_s                      0 (default): every shot's nominal duration is
+//                                       duration_s; else it is drawn uniformly in
+//                                       [duration_s, duration_max_s] per shot, before the jitter
 //   profile                             "rectangular" (default): F = peak on the window;
 //                                       "half_sine": F = peak sin(pi (t - t_shot) / duration).
 //                                       A half-sine with the same peak carries only
@@ -14,6 +17,9 @@
 //                                       peak * duration: raise the peak by pi/2 to match.
 //                                       "tabulated": a force curve from `curve_file`,
 //                                       linear between its points (see below).
+//                                       A comma-separated set ("rectangular,half_sine") draws
+//                                       one of its members uniformly per shot ("tabulated"
+//                                       only alone).
 //   curve_file                          with profile "tabulated": a CSV file (relative to
 //                                       the scenario) of `time_s,force_n` rows, time from 0
 //                                       strictly increasing; '#' lines are comments. The
@@ -22,14 +28,32 @@
 //                                       duration jitter; duration_s is then the curve's own.
 //   shots, shot_interval_s              a burst: shot k (0-based) lands at
 //                                       shot_time_s + k * shot_interval_s, each with its
-//                                       own peak and duration
+//                                       own peak and duration. shots = 0: no shot (a
+//                                       warning with nothing behind it)
+//   shots_max                           0 (default): `shots` shots per episode; else the
+//                                       count is drawn uniformly in [shots, shots_max]
+//                                       (integers) per episode
+//   shot_interval_max_s                 0 (default): fixed spacing; else each gap between
+//                                       consecutive shot starts is drawn uniformly in
+//                                       [shot_interval_s, shot_interval_max_s]
 //
-// Per episode, reset() draws, for each shot k of the burst, the peak and then
-// the duration from the environment's stream. State (host-owned, fixed size
-// for the largest burst): [peak_n[kMaxShots], duration_s[kMaxShots]].
-// reset() also writes the privileged facts: the burst's whole impulse along
-// body x (the exact integral of every shot's profile) and the first shot's
-// duration; both 0 when the episode has no shot (shot_time_s not finite).
+// Shots never overlap: shot_interval_s (the shortest gap) must be at least the
+// longest shot, max(duration_s, duration_max_s) * (1 + duration_jitter), when
+// an episode can have two shots or more.
+//
+// Per episode, reset() draws from the environment's stream, in this order:
+// the shot count (only with shots_max > shots), then for each shot k its peak,
+// its nominal duration (only with duration_max_s > duration_s), its duration
+// jitter, its profile (only with a set of several) and, for k >= 1, the gap
+// since shot k-1 (only with shot_interval_max_s > shot_interval_s). A key left
+// at its default draws nothing, so the numbers of a configuration without the
+// range keys are those it always had. State (host-owned, fixed size for the
+// largest burst): [peak_n[kMaxShots], duration_s[kMaxShots],
+// start_offset_s[kMaxShots] (from shot_time_s), profile[kMaxShots] (index into
+// the set), shot_count]. reset() also writes the privileged facts: the burst's
+// whole impulse along body x (the exact integral of every drawn shot's
+// profile) and the first shot's duration; both 0 when the episode has no shot
+// (shot_time_s not finite, or a drawn count of 0).
 //
 // step() writes the force AVERAGED over [time_s, time_s + dt_s): the exact
 // integral of the profile over the overlap of that interval with each shot
@@ -52,7 +76,9 @@
 namespace {
 
 constexpr uint32_t kMaxShots = 20;
-constexpr uint32_t kStateDoubles = 2 * kMaxShots;  // peaks, then durations
+// peaks, durations, start offsets, profile indices, then the shot count
+constexpr uint32_t kStateDoubles = 4 * kMaxShots + 1;
+constexpr uint32_t kOffsetSlot = 2 * kMaxShots, kProfileSlot = 3 * kMaxShots, kCountSlot = 4 * kMaxShots;
 
 const recoil_config_key kKeys[] = {
     {"peak_force_min_n", RECOIL_VALUE_NUMBER, -1050.0, "", -1.0e5, 1.0e5,
@@ -63,22 +89,53 @@ const recoil_config_key kKeys[] = {
     {"duration_jitter", RECOIL_VALUE_NUMBER, 0.05, "", 0.0, 0.5,
      "relative duration spread: duration_s * (1 + jitter * U(-1,1))"},
     {"profile", RECOIL_VALUE_STRING, 0.0, "rectangular", 0.0, 0.0,
-     "force shape over a shot: \"rectangular\", \"half_sine\" (impulse 2/pi of rectangular) or \"tabulated\""},
+     "force shape over a shot: \"rectangular\", \"half_sine\" (impulse 2/pi of rectangular) or \"tabulated\"; "
+     "a comma-separated set draws one per shot"},
     {"curve_file", RECOIL_VALUE_STRING, 0.0, "", 0.0, 0.0,
      "profile \"tabulated\": CSV of time_s,force_n (relative to the scenario), scaled to the drawn peak"},
-    {"shots", RECOIL_VALUE_INTEGER, 1.0, "", 1.0, static_cast<double>(kMaxShots), "shots per burst"},
+    {"shots", RECOIL_VALUE_INTEGER, 1.0, "", 0.0, static_cast<double>(kMaxShots),
+     "shots per episode (the fewest, with shots_max; 0: no shot)"},
     {"shot_interval_s", RECOIL_VALUE_NUMBER, 0.2, "", 1.0e-4, 10.0,
-     "time between the starts of consecutive shots of a burst (s)"},
+     "time between the starts of consecutive shots of a burst (s); the shortest, with shot_interval_max_s"},
+    {"shots_max", RECOIL_VALUE_INTEGER, 0.0, "", 0.0, static_cast<double>(kMaxShots),
+     "most shots per episode, the count drawn uniformly in [shots, shots_max]; 0: always `shots`"},
+    {"shot_interval_max_s", RECOIL_VALUE_NUMBER, 0.0, "", 0.0, 10.0,
+     "longest gap between shot starts, each drawn uniformly in [shot_interval_s, this] (s); 0: fixed"},
+    {"duration_max_s", RECOIL_VALUE_NUMBER, 0.0, "", 0.0, 1.0,
+     "longest nominal duration, drawn uniformly in [duration_s, this] per shot before the jitter (s); 0: fixed"},
 };
 
 enum class Profile { rectangular, half_sine, tabulated };
 
-Profile parse_profile(const std::string& text) {
+Profile parse_profile(const std::string& text, const std::string& whole) {
   if (text == "rectangular") return Profile::rectangular;
   if (text == "half_sine") return Profile::half_sine;
   if (text == "tabulated") return Profile::tabulated;
-  throw std::invalid_argument("config key 'profile' = \"" + text +
+  throw std::invalid_argument("config key 'profile' = \"" + whole + "\": \"" + text +
                               "\" is not one of the allowed values \"rectangular\", \"half_sine\", \"tabulated\"");
+}
+
+// "rectangular" or a comma-separated set "rectangular,half_sine" (spaces
+// around the names allowed), each name once; "tabulated" only alone.
+std::vector<Profile> parse_profiles(const std::string& text) {
+  std::vector<Profile> profiles;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = text.find(',', begin);
+    std::string name = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    const size_t first = name.find_first_not_of(' '), last = name.find_last_not_of(' ');
+    name = first == std::string::npos ? "" : name.substr(first, last - first + 1);
+    const Profile profile = parse_profile(name, text);
+    if (std::find(profiles.begin(), profiles.end(), profile) != profiles.end())
+      throw std::invalid_argument("config key 'profile' = \"" + text + "\" names \"" + name + "\" twice");
+    profiles.push_back(profile);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  if (profiles.size() > 1 && std::find(profiles.begin(), profiles.end(), Profile::tabulated) != profiles.end())
+    throw std::invalid_argument("config key 'profile' = \"" + text +
+                                "\": \"tabulated\" cannot be drawn with other profiles (it has its own duration)");
+  return profiles;
 }
 
 // A force curve, linear between its points and 0 outside them, divided by its
@@ -156,10 +213,13 @@ class RecoilImpulse {
         peak_max_n_(recoil::plugins::checked_number(config, kKeys, "peak_force_max_n")),
         duration_s_(recoil::plugins::checked_number(config, kKeys, "duration_s")),
         duration_jitter_(recoil::plugins::checked_number(config, kKeys, "duration_jitter")),
-        profile_(parse_profile(config.text("profile"))),
+        profiles_(parse_profiles(config.text("profile"))),
         shots_(static_cast<uint32_t>(recoil::plugins::checked_integer(config, kKeys, "shots"))),
-        shot_interval_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_s")) {
-    if (profile_ == Profile::tabulated) {
+        shots_max_(static_cast<uint32_t>(recoil::plugins::checked_integer(config, kKeys, "shots_max"))),
+        shot_interval_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_s")),
+        shot_interval_max_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_max_s")),
+        duration_max_s_(recoil::plugins::checked_number(config, kKeys, "duration_max_s")) {
+    if (profiles_.front() == Profile::tabulated) {
       curve_ = read_force_curve(config.text("curve_file"), config.base_dir());
       duration_s_ = curve_.duration_s();
     } else if (!config.text("curve_file").empty()) {
@@ -167,12 +227,26 @@ class RecoilImpulse {
     }
     if (peak_min_n_ > peak_max_n_)
       throw std::invalid_argument("config key 'peak_force_max_n' must be >= 'peak_force_min_n'");
+    using recoil::plugins::number_text;
+    if (shots_max_ != 0 && shots_max_ < shots_)
+      throw std::invalid_argument("config key 'shots_max' = " + std::to_string(shots_max_) + " must be >= 'shots' = " +
+                                  std::to_string(shots_) + " (or 0: always 'shots')");
+    if (shot_interval_max_s_ != 0.0 && shot_interval_max_s_ < shot_interval_s_)
+      throw std::invalid_argument("config key 'shot_interval_max_s' = " + number_text(shot_interval_max_s_) +
+                                  " must be >= 'shot_interval_s' = " + number_text(shot_interval_s_) +
+                                  " (or 0: fixed spacing)");
+    if (duration_max_s_ != 0.0 && duration_max_s_ < duration_s_)
+      throw std::invalid_argument("config key 'duration_max_s' = " + number_text(duration_max_s_) +
+                                  " must be >= the nominal duration " + number_text(duration_s_) +
+                                  (profiles_.front() == Profile::tabulated ? " (the curve's length)" : " ('duration_s')") +
+                                  " (or 0: fixed duration)");
     // Shots of a burst must not overlap: a cannon fires one after the other.
-    const double longest_shot_s = duration_s_ * (1.0 + duration_jitter_);
-    if (shots_ > 1 && shot_interval_s_ < longest_shot_s)
-      throw std::invalid_argument("config key 'shot_interval_s' = " + recoil::plugins::number_text(shot_interval_s_) +
-                                  " is shorter than the longest shot duration_s * (1 + duration_jitter) = " +
-                                  recoil::plugins::number_text(longest_shot_s));
+    const double longest_shot_s = std::max(duration_s_, duration_max_s_) * (1.0 + duration_jitter_);
+    if (std::max(shots_, shots_max_) > 1 && shot_interval_s_ < longest_shot_s)
+      throw std::invalid_argument("config key 'shot_interval_s' = " + number_text(shot_interval_s_) +
+                                  " is shorter than the longest shot max(duration_s, duration_max_s) * (1 + "
+                                  "duration_jitter) = " +
+                                  number_text(longest_shot_s));
   }
 
   void reset(const recoil_batch& batch, const uint32_t* env_index, uint32_t n) {
@@ -181,16 +255,34 @@ class RecoilImpulse {
       uint64_t* rng = batch.rng + row;
       double* peak_n = batch.state + static_cast<size_t>(row) * kStateDoubles;
       double* duration_s = peak_n + kMaxShots;
+      double* offset_s = peak_n + kOffsetSlot;
+      double* profile = peak_n + kProfileSlot;
       std::fill(peak_n, peak_n + kStateDoubles, 0.0);
-      for (uint32_t shot = 0; shot < shots_; ++shot) {
+      // Extra numbers are drawn only for a range or set that is on (the order: header comment).
+      uint32_t count = shots_;
+      if (shots_max_ > shots_)
+        count = std::min(shots_max_, shots_ + static_cast<uint32_t>(recoil_rng_uniform(rng) * (shots_max_ - shots_ + 1)));
+      peak_n[kCountSlot] = count;
+      for (uint32_t shot = 0; shot < count; ++shot) {
         peak_n[shot] = recoil_rng_range(rng, peak_min_n_, peak_max_n_);
-        duration_s[shot] = duration_s_ * (1.0 + duration_jitter_ * recoil_rng_range(rng, -1.0, 1.0));
+        const double nominal_s =
+            duration_max_s_ > duration_s_ ? recoil_rng_range(rng, duration_s_, duration_max_s_) : duration_s_;
+        duration_s[shot] = nominal_s * (1.0 + duration_jitter_ * recoil_rng_range(rng, -1.0, 1.0));
+        if (profiles_.size() > 1)
+          profile[shot] = std::min<double>(profiles_.size() - 1,
+                                           std::floor(recoil_rng_uniform(rng) * static_cast<double>(profiles_.size())));
+        if (shot == 0)
+          offset_s[shot] = 0.0;
+        else if (shot_interval_max_s_ > shot_interval_s_)
+          offset_s[shot] = offset_s[shot - 1] + recoil_rng_range(rng, shot_interval_s_, shot_interval_max_s_);
+        else
+          offset_s[shot] = shot * shot_interval_s_;  // as the fixed burst always computed it
       }
-      const bool shoots = batch.shot_time_s && std::isfinite(batch.shot_time_s[row]);
+      const bool shoots = batch.shot_time_s && std::isfinite(batch.shot_time_s[row]) && count > 0;
       if (batch.shot_impulse_body_n_s) {
         double impulse_n_s = 0.0;
-        for (uint32_t shot = 0; shoots && shot < shots_; ++shot)
-          impulse_n_s += shot_impulse(peak_n[shot], duration_s[shot], 0.0, duration_s[shot]);
+        for (uint32_t shot = 0; shoots && shot < count; ++shot)
+          impulse_n_s += shot_impulse(profile_of(profile[shot]), peak_n[shot], duration_s[shot], 0.0, duration_s[shot]);
         double* impulse = batch.shot_impulse_body_n_s + 3 * static_cast<size_t>(row);
         impulse[0] = impulse_n_s;
         impulse[1] = impulse[2] = 0.0;
@@ -219,21 +311,30 @@ class RecoilImpulse {
   double impulse_in_interval(double begin_s, double end_s, double first_shot_s, const double* peak_n,
                              const double* duration_s) const {
     if (!std::isfinite(first_shot_s)) return 0.0;
+    const double* offset_s = peak_n + kOffsetSlot;
+    const double* profile = peak_n + kProfileSlot;
+    const uint32_t count = static_cast<uint32_t>(peak_n[kCountSlot]);
     double impulse_n_s = 0.0;
-    for (uint32_t shot = 0; shot < shots_; ++shot) {
-      const double shot_start_s = first_shot_s + shot * shot_interval_s_;
+    for (uint32_t shot = 0; shot < count && shot < kMaxShots; ++shot) {
+      const double shot_start_s = first_shot_s + offset_s[shot];
       const double overlap_begin_s = std::max(begin_s, shot_start_s);
       const double overlap_end_s = std::min(end_s, shot_start_s + duration_s[shot]);
       if (overlap_end_s > overlap_begin_s)
-        impulse_n_s +=
-            shot_impulse(peak_n[shot], duration_s[shot], overlap_begin_s - shot_start_s, overlap_end_s - shot_start_s);
+        impulse_n_s += shot_impulse(profile_of(profile[shot]), peak_n[shot], duration_s[shot],
+                                    overlap_begin_s - shot_start_s, overlap_end_s - shot_start_s);
     }
     return impulse_n_s;
   }
 
+  // The profile a shot drew (index into the set, stored as a double in the state).
+  Profile profile_of(double index) const {
+    const size_t i = static_cast<size_t>(index);
+    return profiles_[i < profiles_.size() ? i : 0];
+  }
+
   // Integral of one shot's profile from `from_s` to `to_s` after its start.
-  double shot_impulse(double peak_n, double duration_s, double from_s, double to_s) const {
-    switch (profile_) {
+  double shot_impulse(Profile shape, double peak_n, double duration_s, double from_s, double to_s) const {
+    switch (shape) {
       case Profile::rectangular:
         return peak_n * (to_s - from_s);
       case Profile::half_sine: {
@@ -253,10 +354,13 @@ class RecoilImpulse {
   double peak_max_n_;
   double duration_s_;
   double duration_jitter_;
-  Profile profile_;
-  ForceCurve curve_;  // profile "tabulated" only
-  uint32_t shots_;
-  double shot_interval_s_;
+  std::vector<Profile> profiles_;  // one, or the set drawn from per shot
+  ForceCurve curve_;               // profile "tabulated" only
+  uint32_t shots_;                 // per episode, the fewest
+  uint32_t shots_max_;             // 0: always shots_
+  double shot_interval_s_;         // the shortest gap between shot starts
+  double shot_interval_max_s_;     // 0: fixed gap
+  double duration_max_s_;          // 0: fixed nominal duration
 };
 
 }  // namespace
