@@ -12,3 +12,7 @@ if(RECOIL_WITH_TORCH)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/per_policy_settings.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
   set_tests_properties(EvalCommand.PoliciesOfDifferentHistoryAndTriggerShareOneEvaluation PROPERTIES TIMEOUT 180)
 endif()
+add_test(NAME EvalCommand.SuiteWritesTheRobustnessTableAndHeatMapAndRefusesABadConditionBeforeAnyWork
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_suite_command.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
+set_tests_properties(EvalCommand.SuiteWritesTheRobustnessTableAndHeatMapAndRefusesABadConditionBeforeAnyWork PROPERTIES TIMEOUT 120)

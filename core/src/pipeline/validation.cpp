@@ -9,6 +9,8 @@
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
+#include "recoil/pipeline/robustness.hpp"
 #include "recoil/pipeline/sweep.hpp"
 
 namespace recoil::pipeline {
@@ -39,6 +41,16 @@ bool is_sweep_document(const std::string& text, const std::string& file) {
     return document.contains("sweep") && !document.contains("scenario");
   } catch (const toml::parse_error&) {
     return false;  // the scenario reader says what is wrong with it
+  }
+}
+
+// A robustness suite file: [[condition]] tables and no [scenario].
+bool is_suite_document(const std::string& text, const std::string& file) {
+  try {
+    const toml::table document = toml::parse(text, file);
+    return document.contains("condition") && !document.contains("scenario");
+  } catch (const toml::parse_error&) {
+    return false;
   }
 }
 
@@ -84,11 +96,22 @@ std::string validate_file(const std::string& file, const std::vector<std::string
     return "ok (sweep '" + sweep.name + "', " + std::to_string(expand_sweep(sweep).size()) + " jobs, evaluated on " +
            sweep.eval_scenario + ")";
   }
+  if (overrides.empty() && is_suite_document(text, file)) {
+    const RobustnessSuite suite = parse_robustness_suite(text, file);
+    return "ok (robustness suite '" + suite.name + "', " + std::to_string(suite.conditions.size()) + " conditions, " +
+           std::to_string(suite.episodes) + " episodes each; its settings are checked against a scenario by "
+           "`recoil validate` of a scenario naming it in eval.robustness_suite, and by `recoil eval --suite`)";
+  }
   const Scenario scenario = parse_scenario(text, file, overrides);
   if (warn) warn(scenario.warnings);
   check_scenario_plugins(scenario);
-  // [eval] and [train] are read as `recoil run` and `recoil train` read them.
-  if (scenario.document.contains("eval")) read_eval_config(scenario);
+  // [eval] and [train] are read as `recoil run` and `recoil train` read them,
+  // with the robustness suite [eval] names checked against this scenario.
+  if (scenario.document.contains("eval")) {
+    const EvalConfig config = read_eval_config(scenario);
+    if (!config.robustness_suite.empty())
+      check_robustness_suite(ScenarioSource(file, overrides), load_robustness_suite(config.robustness_suite));
+  }
   if (check_train && scenario.document.contains("train")) check_train(scenario);
   return "ok (scenario '" + scenario.name + "', " + std::to_string(scenario.num_envs) + " environments, disturbance '" +
          scenario.disturbance_names() + "', trigger '" + scenario.trigger.name_or_path + "', controller '" +

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# `recoil eval --suite` end to end: the evaluation plus the suite's CSV, table,
+# heat map and report section; a suite with a bad condition fails before any
+# work with the condition's file:line, and leaves no folder behind.
+set -euo pipefail
+recoil=$1 scenario=$2
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+cat > "$out/suite.toml" <<'TOML'
+[suite]
+name = "small"
+episodes = 2
+seed = 9
+[[condition]]
+name = "as is"
+set = []
+[[condition]]
+name = "false alarm"
+set = ["shot.false_alarm_probability=1.0"]
+[[condition]]
+name = "wind 5 m/s"
+set = ["disturbance.1.plugin=wind", "disturbance.1.config.speed_min_m_s=5.0", "disturbance.1.config.speed_max_m_s=5.0"]
+TOML
+"$recoil" eval "$scenario" --policy hold=plugin:position_hold --episodes 2 --no-plots --suite "$out/suite.toml" \
+  --out "$out/eval" > "$out/stdout.txt"
+test "$(wc -l < "$out/eval/robustness.csv")" -eq 4
+grep -q '^hold,false alarm,2,' "$out/eval/robustness.csv"
+grep -q '^| wind 5 m/s |' "$out/eval/robustness.md"
+grep -q '^## Robustness' "$out/eval/report.md"
+grep -q 'Robustness, ‖p‖ (m) per condition' "$out/stdout.txt"
+test "$(head -c 8 "$out/eval/robustness.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+# Without the shot position_hold strays less than with it; the wind moves it otherwise than no wind.
+awk -F, '$2 == "as is" { a = $7 } $2 == "false alarm" { f = $7 } $2 == "wind 5 m/s" { w = $7 }
+         END { if (!(f < a) || w == a) exit 1 }' "$out/eval/robustness.csv"
+
+printf '[[condition]]\nname = "typo"\nset = ["shot.false_alarm_probabilty=1.0"]\n' > "$out/bad.toml"
+if "$recoil" eval "$scenario" --policy hold=plugin:position_hold --suite "$out/bad.toml" --out "$out/bad" 2> "$out/err.txt"; then
+  echo "a suite with a misspelt key was accepted"; exit 1
+fi
+grep -q "bad.toml:1: condition 'typo'" "$out/err.txt"
+test ! -e "$out/bad"
+echo ok
