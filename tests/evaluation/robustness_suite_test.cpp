@@ -28,7 +28,7 @@ const char* kSuite =
     "[suite]\nname = \"small\"\nepisodes = 3\nseed = 5\n"
     "[[suite.policy]]\nname = \"soft\"\nfile = \"plugin:position_hold,position_gain_per_s2=0.5\"\n"
     "[[condition]]\nname = \"as is\"\nset = []\n"
-    "[[condition]]\nname = \"no shot\"\nset = [\"shot.false_alarm_probability=1.0\"]\n"
+    "[[condition]]\nname = \"no shot (100 %)\"\nset = [\"shot.false_alarm_probability=1.0\"]\n"
     "[[condition]]\nname = \"huge shot\"\nset = [\"disturbance.config.peak_force_min_n=-20000.0\", "
     "\"disturbance.config.peak_force_max_n=-20000.0\", \"disturbance.config.duration_s=0.05\"]\n";
 
@@ -64,6 +64,7 @@ TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
   EXPECT_NE(md.find("| huge shot |"), std::string::npos);
   EXPECT_NE(md.find("**lost 3/3**"), std::string::npos);
   EXPECT_NE(md.find("`shot.false_alarm_probability=1.0`"), std::string::npos);
+  EXPECT_NE(md.find("| no shot (100 %) |"), std::string::npos);
   const std::string png = recoil::test::read_file(files[2]);
   ASSERT_GT(png.size(), 2000u);
   EXPECT_EQ(png.substr(1, 3), "PNG");

@@ -390,9 +390,15 @@ std::string write_heatmap_plot(const std::string& out_dir, const std::string& na
     << "set palette defined (0 '#1a9850', 1 '#fee08b', 2 '#d73027')\nset cblabel '‖p‖ (m)'\n"
     << "set xrange [-0.5:" << columns.size() - 0.5 << "]\nset yrange [" << rows.size() - 0.5 << ":-0.5]\n"
     << "set xtics rotate by -30 left noenhanced (";
-  for (size_t c = 0; c < columns.size(); ++c) g << (c ? ", " : "") << quoted(columns[c]) << ' ' << c;
+  // A tic label is a format: '%' must be doubled ("peak force +30 %").
+  const auto tic = [](const std::string& label) {
+    std::string out;
+    for (char ch : label) out += ch == '%' ? std::string("%%") : ch == '\'' ? std::string("''") : std::string(1, ch);
+    return "'" + out + "'";
+  };
+  for (size_t c = 0; c < columns.size(); ++c) g << (c ? ", " : "") << tic(columns[c]) << ' ' << c;
   g << ")\nset ytics noenhanced (";
-  for (size_t r = 0; r < rows.size(); ++r) g << (r ? ", " : "") << quoted(rows[r]) << ' ' << r;
+  for (size_t r = 0; r < rows.size(); ++r) g << (r ? ", " : "") << tic(rows[r]) << ' ' << r;
   g << ")\nset tics scale 0\nunset key\nset lmargin at screen " << 220.0 / width << "\n"
     << "plot " << quoted(data.string()) << " using 1:2:3 with image, '' using 1:2:4 with labels font 'Sans,9' noenhanced\n";
   run_gnuplot(data_dir / (name + ".gp"), g.str(), {png});
