@@ -26,7 +26,8 @@ add_library(recoil_core STATIC
   src/config/input_file.cpp
   src/config/scenario.cpp
   src/config/table_reader.cpp
-  # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning.
+  # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning, bench.
+  src/pipeline/bench.cpp
   src/pipeline/child_process.cpp
   src/pipeline/eval_config.cpp
   src/pipeline/evaluation.cpp

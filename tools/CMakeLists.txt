@@ -3,9 +3,12 @@ add_executable(recoil
   recoil/validate_command.cpp
   recoil/plugins_command.cpp
   recoil/rollout_command.cpp
+  recoil/replay_command.cpp
   recoil/bench_command.cpp
   recoil/eval_command.cpp
+  recoil/run_command.cpp
   recoil/sweep_command.cpp
+  recoil/report_command.cpp
   recoil/tune_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)

@@ -31,6 +31,13 @@ grep -q "position_gain_per_s2 = 0.8" "$out/eval/scenario.soft_one.toml"
 test -s "$out/eval/scenario.stiff.toml"
 if grep -q "position_gain_per_s2 = 0.8" "$out/eval/scenario.stiff.toml"; then echo "stiff got soft's gain"; exit 1; fi
 
+# recoil tune: beside its log, with the plugin files of the candidates.
+mkdir "$out/tune"
+"$recoil" tune "$hover" --plugin position_hold --param position_gain_per_s2=2,0.5,1,3 --episodes 1 --evaluations 2 \
+  --set scenario.envs=1 --set timing.episode_steps=100 --log "$out/tune/log.csv" >/dev/null 2>&1
+test -s "$out/tune/log.csv"
+expect_provenance "$out/tune" "tune $hover --plugin position_hold" position_hold rate_pid
+
 if [ "$with_torch" = 1 ]; then
   "$recoil" train "$source/scenarios/train_it_policy.toml" --out "$out/train" --set scenario.envs=16 \
     --set train.epochs=1 --set train.minibatch_size=512 --set scenario.threads=1 >/dev/null 2>&1

@@ -1,205 +1,57 @@
-// `recoil bench`: environment steps per second of the whole stack (classical
-// policy, all plugins, Bullet), beside raw Bullet stepping of the same bodies
-// and a plain Eigen rigid-body integrator, on the same threads, in one run.
-#include <algorithm>
-#include <chrono>
+// `recoil bench`: the rates measured by core/src/pipeline/bench.cpp, printed
+// as a table against the whole stack.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
-#include <functional>
 #include <memory>
-#include <vector>
-
-#include <sys/resource.h>
-
-#include <Eigen/Geometry>
 
 #include "commands.hpp"
-#include "recoil/core/bullet_world.hpp"
-#include "recoil/core/scenario.hpp"
-#include "recoil/core/thread_pool.hpp"
-#include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/bench.hpp"
 
 namespace recoil::cli {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-// User + system CPU time of the whole process (every thread), s.
-double process_cpu_s() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
-// Wall-clock rate and CPU time per environment step, each the median over
-// repetitions: on a shared machine the CPU time is the steadier of the two.
-struct Rate {
-  double env_steps_per_s = 0;
-  double cpu_ns_per_env_step = 0;
-};
-
-Rate median_rate(uint64_t env_steps, const std::function<void()>& run, int repetitions = 3) {
-  std::vector<double> rates, cpu;
-  for (int r = 0; r < repetitions; ++r) {
-    const double cpu_start = process_cpu_s();
-    const auto start = Clock::now();
-    run();
-    rates.push_back(env_steps / std::chrono::duration<double>(Clock::now() - start).count());
-    cpu.push_back(1e9 * (process_cpu_s() - cpu_start) / env_steps);
-  }
-  std::sort(rates.begin(), rates.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {rates[rates.size() / 2], cpu[cpu.size() / 2]};
-}
-
-struct Ranges {
-  std::vector<std::pair<uint32_t, uint32_t>> chunks;  // first, count
-  Ranges(uint32_t n, uint32_t threads) {
-    for (uint32_t t = 0; t < threads; ++t) {
-      const uint32_t first = static_cast<uint32_t>(uint64_t(n) * t / threads);
-      chunks.emplace_back(first, static_cast<uint32_t>(uint64_t(n) * (t + 1) / threads) - first);
-    }
-  }
-};
-
-// The reference the stack is measured against: Newton–Euler with
-// semi-implicit Euler, as Bullet integrates a floating base.
-struct PlainIntegrator {
-  std::vector<Eigen::Vector3d> p, v, w;
-  std::vector<Eigen::Quaterniond> q;
-  explicit PlainIntegrator(uint32_t n) : p(n, Eigen::Vector3d::Zero()), v(n, Eigen::Vector3d::Zero()), w(n, Eigen::Vector3d::Zero()), q(n, Eigen::Quaterniond::Identity()) {}
-  void step(uint32_t first, uint32_t count, const AirframeParams& a, double dt) {
-    const Eigen::Vector3d J(a.inertia_kg_m2[0], a.inertia_kg_m2[1], a.inertia_kg_m2[2]);
-    const Eigen::Vector3d g(0, 0, -a.gravity_m_s2);
-    for (uint32_t i = first; i < first + count; ++i) {
-      const Eigen::Vector3d thrust = q[i] * Eigen::Vector3d(0, 0, a.mass_kg * a.gravity_m_s2);
-      v[i] += (thrust / a.mass_kg + g) * dt;
-      p[i] += v[i] * dt;
-      const Eigen::Vector3d torque = Eigen::Vector3d::Zero() - w[i].cross(J.cwiseProduct(w[i]));
-      w[i] += torque.cwiseQuotient(J) * dt;
-      const Eigen::Quaterniond dq(0, w[i].x() * dt * 0.5, w[i].y() * dt * 0.5, w[i].z() * dt * 0.5);
-      q[i].coeffs() += (q[i] * dq).coeffs();
-      q[i].normalize();
-    }
-  }
-};
-
-RigidBodyState env_state(const VecEnv& env, uint32_t e) {
-  const EnvBuffers& b = env.buffers();
-  RigidBodyState s;
-  for (int k = 0; k < 3; ++k) s.position_m[k] = b.position_m[3 * e + k];
-  for (int k = 0; k < 3; ++k) s.velocity_m_s[k] = b.velocity_m_s[3 * e + k];
-  for (int k = 0; k < 4; ++k) s.attitude_wxyz[k] = b.attitude_wxyz[4 * e + k];
-  for (int k = 0; k < 3; ++k) s.body_rate_rad_s[k] = b.body_rate_rad_s[3 * e + k];
-  return s;
-}
-
-}  // namespace
-
-int bench(const BenchArgs& args) {
+int bench(const pipeline::BenchOptions& options) {
   try {
-    // Without a file: the defaults with training-like initial states, so the
-    // airframes tilt and turn as they do in training, not just hang level.
-    std::vector<std::string> overrides;
-    if (args.scenario.file.empty())
-      overrides = {"initial.position_m=[0.5, 0.5, 0.5]", "initial.velocity_m_s=[0.5, 0.5, 0.5]",
-                   "initial.attitude_rad=[0.3, 0.3, 0.3]", "initial.body_rate_rad_s=[0.5, 0.5, 0.5]"};
-    overrides.insert(overrides.end(), args.scenario.overrides.begin(), args.scenario.overrides.end());
-    overrides.push_back("scenario.envs=" + std::to_string(args.envs));
-    overrides.push_back("scenario.threads=" + std::to_string(args.threads));
-    const Scenario scenario = args.scenario.file.empty() ? parse_scenario("", "<defaults>", overrides)
-                                                         : load_scenario(args.scenario.file, overrides);
-    const uint32_t n = scenario.num_envs;
-    const uint32_t threads = std::min(resolve_thread_count(scenario.threads), n);
-    const uint64_t env_steps = uint64_t(n) * args.steps;
-    const double dt = scenario.timing.physics_dt_s();
-    const uint32_t substeps = scenario.timing.physics_substeps;
-    std::printf("recoil bench: %u environments, %u policy steps, %u physics sub-steps of %g s, %u threads\n", n,
-                args.steps, substeps, dt, threads);
-
-    PluginRegistry registry(scenario.plugin_search_path);
-    // The stack on `stack_threads` threads, from the same initial states.
-    auto stack_rate = [&](uint32_t stack_threads, std::unique_ptr<VecEnv>* keep) {
-      Scenario on_threads = scenario;
-      on_threads.threads = stack_threads;
-      auto env = std::make_unique<VecEnv>(on_threads, registry, true);
-      env->reset_all();
-      const Rate rate = median_rate(env_steps, [&] {
-        for (unsigned k = 0; k < args.steps; ++k) {
-          env->act();
-          env->step();
-        }
-      });
-      if (keep) *keep = std::move(env);
-      return rate;
-    };
-    std::unique_ptr<VecEnv> stack_env;
-    const Rate stack = stack_rate(threads, &stack_env);
-    const VecEnv& env = *stack_env;
-    // Two-thread scaling: the stack on two threads against one (whatever --threads says).
-    const uint32_t other_threads = threads == 1 ? 2 : 1;
-    const Rate other = n >= 2 ? stack_rate(other_threads, nullptr) : stack;
-    const Rate& one_thread = threads == 1 ? stack : other;
-    const Rate& two_threads = threads == 2 ? stack : other;
-
-    ThreadPool pool(threads);
-    const Ranges ranges(n, threads);
-    std::vector<std::unique_ptr<BulletWorld>> worlds;
-    for (auto [first, count] : ranges.chunks) {
-      worlds.push_back(std::make_unique<BulletWorld>(count, scenario.airframe.mass_kg, scenario.airframe.inertia_kg_m2,
-                                                     scenario.airframe.gravity_m_s2));
-      // The same bodies in the same states as the stack's (tilted, turning),
-      // so Bullet takes the same integration paths in both measurements.
-      for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), env_state(env, first + i));
-    }
-    const double weight_n = scenario.airframe.mass_kg * scenario.airframe.gravity_m_s2;
-    const Rate raw_bullet = median_rate(env_steps, [&] {
-      for (unsigned k = 0; k < args.steps; ++k)
-        pool.run([&](uint32_t t) {
-          BulletWorld& world = *worlds[t];
-          for (uint32_t s = 0; s < substeps; ++s) {
-            for (int i = 0; i < world.body_count(); ++i) world.apply(i, {0, 0, weight_n}, {0, 0, 0});
-            world.step(dt);
-          }
-        });
+    const pipeline::BenchResult r = pipeline::run_bench(options, [](const pipeline::BenchPlan& p) {
+      std::printf("recoil bench: %u environments, %u policy steps, %u physics sub-steps of %g s, %u threads\n", p.envs,
+                  p.steps, p.physics_substeps, p.physics_dt_s, p.threads);
     });
-
-    PlainIntegrator plain(n);
-    for (uint32_t i = 0; i < n; ++i) {
-      const RigidBodyState s = env_state(env, i);
-      plain.q[i] = Eigen::Quaterniond(s.attitude_wxyz[0], s.attitude_wxyz[1], s.attitude_wxyz[2], s.attitude_wxyz[3]);
-      plain.w[i] = Eigen::Vector3d(s.body_rate_rad_s[0], s.body_rate_rad_s[1], s.body_rate_rad_s[2]);
-    }
-    const Rate plain_rate = median_rate(env_steps, [&] {
-      for (unsigned k = 0; k < args.steps; ++k)
-        pool.run([&](uint32_t t) {
-          for (uint32_t s = 0; s < substeps; ++s)
-            plain.step(ranges.chunks[t].first, ranges.chunks[t].second, scenario.airframe, dt);
-        });
-    });
-
     std::printf("\n%-48s %14s %12s %16s\n", "", "env steps/s", "vs stack", "CPU ns/env step");
-    auto row = [&](const char* name, const Rate& r) {
-      std::printf("%-48s %14.3e %12.2f %16.1f\n", name, r.env_steps_per_s, r.env_steps_per_s / stack.env_steps_per_s,
-                  r.cpu_ns_per_env_step);
+    auto row = [&](const char* name, const pipeline::BenchRate& rate) {
+      std::printf("%-48s %14.3e %12.2f %16.1f\n", name, rate.env_steps_per_s,
+                  rate.env_steps_per_s / r.stack.env_steps_per_s, rate.cpu_ns_per_env_step);
     };
-    row("whole stack (classical policy, plugins, Bullet)", stack);
-    row("raw Bullet stepping, same bodies", raw_bullet);
-    row("plain Eigen rigid-body integrator", plain_rate);
-    std::printf("\nstack cost relative to raw Bullet: %.2fx wall, %.2fx CPU time (median of 3 repetitions each)\n",
-                raw_bullet.env_steps_per_s / stack.env_steps_per_s,
-                stack.cpu_ns_per_env_step / raw_bullet.cpu_ns_per_env_step);
-    if (n >= 2)
+    row("whole stack (classical policy, plugins, Bullet)", r.stack);
+    row("raw Bullet stepping, same bodies", r.raw_bullet);
+    row("plain Eigen rigid-body integrator", r.plain);
+    std::printf("\nstack cost relative to raw Bullet: %.2fx wall, %.2fx CPU time (median of %d repetitions each)\n",
+                r.raw_bullet.env_steps_per_s / r.stack.env_steps_per_s,
+                r.stack.cpu_ns_per_env_step / r.raw_bullet.cpu_ns_per_env_step, options.repetitions);
+    if (r.has_scaling)
       std::printf("two-thread scaling of the whole stack: %.3e env steps/s on 2 threads = %.2fx the %.3e on 1 "
                   "(CPU ns/env step %.1f on 2, %.1f on 1)\n",
-                  two_threads.env_steps_per_s, two_threads.env_steps_per_s / one_thread.env_steps_per_s,
-                  one_thread.env_steps_per_s, two_threads.cpu_ns_per_env_step, one_thread.cpu_ns_per_env_step);
+                  r.two_threads.env_steps_per_s, r.two_threads.env_steps_per_s / r.one_thread.env_steps_per_s,
+                  r.one_thread.env_steps_per_s, r.two_threads.cpu_ns_per_env_step, r.one_thread.cpu_ns_per_env_step);
     return 0;
   } catch (const std::exception& e) {
     print_error("bench", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+Command register_bench(CLI::App& app) {
+  auto options = std::make_shared<pipeline::BenchOptions>();
+  auto* cmd = app.add_subcommand("bench", "Environment steps per second: whole stack vs raw Bullet vs a plain integrator");
+  cmd->add_option("file", options->scenario_file, "Scenario (default: built-in defaults)");
+  cmd->add_option("--envs", options->envs, "Environments")->capture_default_str();
+  cmd->add_option("--steps", options->steps, "Policy steps to time")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads (0 = all cores)")->capture_default_str();
+  add_set_option(*cmd, options->overrides);
+  return {cmd, [options] { return bench(*options); }, false};
 }
 
 }  // namespace recoil::cli

@@ -1,40 +1,26 @@
-// `recoil eval` and `recoil run`: the arguments into an EvalConfig, the
-// evaluation (core/src/pipeline/evaluation_run.cpp), the table printed.
+// `recoil eval`: the arguments into an EvalConfig, the evaluation
+// (core/src/pipeline/evaluation_run.cpp) and its table by evaluate() (run_command.cpp).
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <memory>
 
 #include "commands.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
-#include "recoil/pipeline/evaluation_summary.hpp"
-#ifdef RECOIL_WITH_TORCH
-#include "recoil/learning/policy_trigger.hpp"
-#endif
 
 namespace recoil::cli {
 
 namespace {
 
-int evaluate(const char* command, const pipeline::ScenarioSource& source, pipeline::EvalRequest request) {
-  print_warnings(command, source.shared().warnings);
-#ifdef RECOIL_WITH_TORCH
-  request.facts.trigger_mismatch = [](const std::string& file, const PolicyEvaluation& run) {
-    return learning::policy_trigger_mismatch(file, run.trigger_plugin, run.trigger_config_toml);
-  };
-  request.facts.training_conditions = learning::policy_training_conditions;
-#endif
-  request.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  request.warning = [](const std::string& line) { std::fprintf(stderr, "recoil eval: warning: %s\n", line.c_str()); };
-  const pipeline::EvalOutcome outcome = pipeline::run_evaluation(source, request);
-  if (!outcome.replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", outcome.replay_note.c_str());
-  std::printf("%s\n%s\n", outcome.table.c_str(), pipeline::kSummaryTableLegend);
-  std::printf("results in %s\n", request.out_dir.c_str());
-  for (const auto& line : outcome.diverged) std::fprintf(stderr, "recoil eval: %s\n", line.c_str());
-  if (outcome.diverged.empty()) return 0;
-  std::fprintf(stderr, "recoil eval: %zu episodes diverged; the results and trajectories are kept for inspection\n",
-               outcome.diverged.size());
-  return 3;
-}
-
-}  // namespace
+struct EvalArgs {
+  ScenarioArgs scenario;
+  std::vector<std::string> policies;     // NAME=path/policy.pt | NAME=plugin:<name> | NAME=path.so
+  std::vector<std::string> train_logs;   // NAME=path/train_log.csv, for the training-curve figure
+  std::vector<std::string> policy_sets;  // NAME:key=value, an override of that policy's scenario only
+  unsigned episodes = 8;
+  std::string out_dir;  // empty: runs/eval-<time>
+  bool no_plots = false, mcap = false;
+};
 
 int eval(const EvalArgs& args) {
   try {
@@ -58,23 +44,22 @@ int eval(const EvalArgs& args) {
   }
 }
 
-int run(const ScenarioArgs& args, const std::string& out_dir, bool mcap) {
-  try {
-    const pipeline::ScenarioSource source(args.file, args.overrides);  // the one read of the scenario
-    pipeline::EvalRequest request;
-    request.config = pipeline::read_eval_config(source.shared());
-    request.mcap = mcap;
-    request.out_dir = out_dir;
-    // A fresh folder per run, named for the scenario and the time.
-    if (request.out_dir.empty()) request.out_dir = pipeline::default_run_folder(source.shared().name);
-    request.command = pipeline::eval_command_line(source, request.config);
-    request.invoked_as = "recoil run " + args.file;
-    for (const auto& o : args.overrides) request.invoked_as += " --set " + o;
-    return evaluate("run", source, std::move(request));
-  } catch (const std::exception& e) {
-    print_error("run", e.what());
-    return 1;
-  }
+}  // namespace
+
+Command register_eval(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand("eval", "The paper's evaluation protocol: every policy on the same episodes");
+  cmd->add_option("file", args->scenario.file, "Scenario TOML file")->required();
+  cmd->add_option("--policy", args->policies, "NAME=path/policy.pt, NAME=plugin:<name> or NAME=path.so")->required();
+  cmd->add_option("--episodes", args->episodes, "Episodes per policy")->capture_default_str()->check(CLI::Range(1u, 10000u));
+  cmd->add_option("--out", args->out_dir, "Output folder (default runs/eval-<time>)");
+  cmd->add_option("--policy-set", args->policy_sets,
+                  "NAME:key=value, a setting of that policy only (observation.history_steps, trigger.*, ...)");
+  cmd->add_option("--train-log", args->train_logs, "NAME=train_log.csv for the training-curve figure");
+  cmd->add_flag("--no-plots", args->no_plots, "Skip the figures and replay.html");
+  cmd->add_flag("--mcap", args->mcap, "Also write episodes.mcap (Foxglove)");
+  add_set_option(*cmd, args->scenario.overrides);
+  return {cmd, [args] { return eval(*args); }, true};
 }
 
 }  // namespace recoil::cli

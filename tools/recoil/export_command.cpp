@@ -1,11 +1,23 @@
 // export: a trained policy as C99 and ONNX (core/deploy).
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <memory>
 
 #include "commands.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/deploy/export.hpp"
 
 namespace recoil::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::string policy_file;
+  std::string out_dir;
+  std::vector<std::string> formats;  // "c", "onnx"; none: both
+  std::string plugin_name;           // empty: from the policy file's name
+};
 
 int export_policy(const ExportArgs& args) {
   try {
@@ -34,6 +46,19 @@ int export_policy(const ExportArgs& args) {
     print_error("export", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+Command register_export(CLI::App& app) {
+  auto args = std::make_shared<ExportArgs>();
+  auto* cmd = app.add_subcommand(
+      "export", "Export a policy.pt as C99 (recoil_policy.h/.c, plugin, CMakeLists.txt) and as ONNX (policy.onnx)");
+  cmd->add_option("policy", args->policy_file, "Policy file written by recoil train")->required();
+  cmd->add_option("--out", args->out_dir, "Output folder")->required();
+  cmd->add_option("--format", args->formats, "c or onnx, repeatable (default: both)");
+  cmd->add_option("--name", args->plugin_name, "Plugin name (default: the policy file's stem)");
+  return {cmd, [args] { return export_policy(*args); }, false};
 }
 
 }  // namespace recoil::cli

@@ -1,5 +1,8 @@
 // `recoil plugins`: every plugin on the search path, with its configuration keys.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <memory>
 
 #include "commands.hpp"
 #include "recoil/core/plugin_library.hpp"
@@ -24,8 +27,6 @@ std::string range_text(const recoil_config_key& key) {
   std::snprintf(buffer, sizeof buffer, " in [%g, %g]", key.min_value, key.max_value);
   return buffer;
 }
-
-}  // namespace
 
 int list_plugins(const std::vector<std::string>& extra_dirs) {
   PluginRegistry registry(extra_dirs);
@@ -52,6 +53,15 @@ int list_plugins(const std::vector<std::string>& extra_dirs) {
     if (!listing.library) std::printf("\nskipped %s\n", listing.problem.c_str());
   std::printf("\n%d plugins\n", found);
   return found > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+Command register_plugins(CLI::App& app) {
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto* cmd = app.add_subcommand("plugins", "List every plugin on the search path");
+  cmd->add_option("--plugin-path", *dirs, "Extra folders to search first");
+  return {cmd, [dirs] { return list_plugins(*dirs); }};
 }
 
 }  // namespace recoil::cli

@@ -1,16 +1,27 @@
 // `recoil sweep` runs a sweep's jobs (train, then evaluate under the paper's
 // protocol) as parallel local processes, skipping finished jobs; --shard I/N
 // runs one share; --emit-slurm writes a job-array script whose task i runs
-// shard i/N. `recoil report DIR` collects a finished sweep into tables of
-// mean ± standard deviation over seeds. The work: core/src/pipeline/sweep*.cpp.
+// shard i/N. The work: core/src/pipeline/sweep_run.cpp.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "commands.hpp"
-#include "recoil/pipeline/sweep_report.hpp"
 #include "recoil/pipeline/sweep_run.hpp"
 
 namespace recoil::cli {
+
+namespace {
+
+struct SweepArgs {
+  std::string file;
+  std::string out_dir;    // empty: runs/<sweep name>
+  std::string shard;      // "I/N"
+  unsigned parallel = 0;  // 0: the sweep file's value
+  bool emit_slurm = false, dry_run = false;
+};
 
 int sweep(const SweepArgs& args) {
   try {
@@ -46,25 +57,18 @@ int sweep(const SweepArgs& args) {
   }
 }
 
-int report(const std::string& sweep_dir, const std::string& out_option, bool require_complete) {
-  try {
-    const pipeline::SweepReport r = pipeline::write_sweep_report(
-        sweep_dir, out_option,
-        [](const std::string& line) { std::fprintf(stderr, "recoil report: warning: %s\n", line.c_str()); },
-        [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
-    const std::string out_dir = out_option.empty() ? sweep_dir : out_option;
-    std::printf("%s\n%s; %zu not finished, %zu unreadable left out -> %s/report.md%s%s\n", r.table.c_str(),
-                r.coverage.c_str(), r.missing, r.unreadable, out_dir.c_str(), r.figure.empty() ? "" : ", ",
-                r.figure.c_str());
-    if (require_complete && !r.complete) {
-      print_error("report", sweep_dir + ": incomplete: " + r.coverage + " finished and readable (--require-complete)");
-      return 1;
-    }
-    return 0;
-  } catch (const std::exception& e) {
-    print_error("report", e.what());
-    return 1;
-  }
+}  // namespace
+
+Command register_sweep(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  auto* cmd = app.add_subcommand("sweep", "Train and evaluate a grid of jobs (kind × seed, H × T_t × seed)");
+  cmd->add_option("file", args->file, "Sweep TOML file")->required();
+  cmd->add_option("--out", args->out_dir, "Sweep folder (default runs/<name>)");
+  cmd->add_option("--shard", args->shard, "Run share I of N (I/N): job index % N == I");
+  cmd->add_option("--parallel", args->parallel, "Processes at once (default: the sweep file's)");
+  cmd->add_flag("--emit-slurm", args->emit_slurm, "Write DIR/sweep.sbatch, one array task per job");
+  cmd->add_flag("--dry-run", args->dry_run, "List the commands of the jobs still to run");
+  return {cmd, [args] { return sweep(*args); }, false};
 }
 
 }  // namespace recoil::cli

@@ -1,19 +1,15 @@
-// train: PPO in libtorch (core/learning), with a clean stop on SIGINT/SIGTERM.
-#include <atomic>
+// `recoil train`: PPO in libtorch (core/learning), with a clean stop on SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
+
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <cstring>
-#include <unistd.h>
+#include <memory>
 
 #include "commands.hpp"
 #include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
-#include "recoil/pipeline/figures.hpp"
-#include "recoil/core/output_file.hpp"
-#include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 
@@ -21,27 +17,12 @@ namespace recoil::cli {
 
 namespace {
 
-std::atomic<bool> stop_requested{false};
-
-// Async-signal-safe: an atomic store and write(2). SA_RESETHAND makes a second
-// Ctrl-C abort at once.
-extern "C" void request_stop(int) {
-  stop_requested.store(true);
-  static const char message[] =
-      "\nrecoil train: stopping after this epoch and writing a checkpoint (press Ctrl-C again to abort)\n";
-  [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, message, sizeof(message) - 1);
-}
-
-void install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = request_stop;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
-
-}  // namespace
+struct TrainArgs {
+  ScenarioArgs scenario;
+  std::string out_dir;
+  std::vector<uint64_t> seed;  // at most one: --seed N overrides [scenario] seed
+  bool resume = false;
+};
 
 int train(const TrainArgs& args) {
   try {
@@ -50,12 +31,11 @@ int train(const TrainArgs& args) {
     const Scenario scenario = load_scenario(args.scenario.file, overrides);
     print_warnings("train", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
-
-    install_stop_handlers();
     learning::TrainOptions options;
     options.out_dir = args.out_dir;
     options.resume = args.resume;
-    options.stop_requested = &stop_requested;
+    options.stop_requested = &stop_at_next_checkpoint_on_signals(
+        "\nrecoil train: stopping after this epoch and writing a checkpoint (press Ctrl-C again to abort)\n");
     const learning::TrainSummary summary = learning::train(scenario, registry, options);
 
     if (summary.stopped) {
@@ -66,17 +46,9 @@ int train(const TrainArgs& args) {
                    summary.epochs_completed, args.out_dir.c_str(), args.scenario.file.c_str(), args.out_dir.c_str());
       return kExitInterrupted;
     } else if (!summary.epochs.empty()) {
-      // The whole log (a resumed run included), by the documented definitions.
-      const double kl_threshold = learning::read_train_config(scenario).kl_threshold;
-      const learning::TrainingDigest digest = learning::digest_train_log(args.out_dir + "/train_log.csv", kl_threshold);
-      OutputFile summary_md(args.out_dir + "/summary.md");
-      summary_md.stream() << learning::training_summary_markdown(digest);
-      summary_md.commit();
-      try {
-        pipeline::write_training_plot(args.out_dir, kl_threshold, learning::kKlSpikeFactor);
-      } catch (const std::exception& e) {  // a figure that cannot be drawn costs no result
-        std::fprintf(stderr, "recoil train: warning: no training.png: %s\n", e.what());
-      }
+      const learning::TrainingDigest digest = learning::write_training_summary(scenario, args.out_dir, [](const auto& w) {
+        std::fprintf(stderr, "recoil train: warning: %s\n", w.c_str());
+      });
       std::printf("%s: %u epochs, %llu samples in %.0f s, final return %.2f (mean of the last %u epochs; last epoch "
                   "%.2f)%s -> %s/policy.pt; summary.md, training.png\n",
                   args.scenario.file.c_str(), digest.epochs, static_cast<unsigned long long>(digest.samples),
@@ -95,6 +67,20 @@ int train(const TrainArgs& args) {
     print_error("train", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+Command register_train(CLI::App& app) {
+  auto args = std::make_shared<TrainArgs>();
+  auto* cmd = app.add_subcommand(
+      "train", "Train a PPO policy: DIR/train_log.csv, checkpoint.pt, policy.pt (for the mlp plugin), scenario.toml");
+  cmd->add_option("file", args->scenario.file, "Training scenario TOML file")->required();
+  cmd->add_option("--out", args->out_dir, "Output folder")->required();
+  cmd->add_option("--seed", args->seed, "Seed (overrides [scenario] seed)")->expected(1);
+  cmd->add_flag("--resume", args->resume, "Continue from DIR/checkpoint.pt");
+  add_set_option(*cmd, args->scenario.overrides);
+  return {cmd, [args] { return train(*args); }, false};
 }
 
 }  // namespace recoil::cli

@@ -1,36 +1,33 @@
 // `recoil tune`: Nelder–Mead over a policy plugin's config keys, every
 // candidate flown by the evaluation protocol (recoil/core/tuning.hpp); prints
-// one line per candidate and writes the search's log and the best candidate.
+// one line per candidate; the search's log, provenance.toml beside it.
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <memory>
 
 #include "commands.hpp"
-#include "recoil/core/output_file.hpp"
 #include "recoil/core/tuning.hpp"
 
 namespace recoil::cli {
 
-int tune(const TuneArgs& args) {
+namespace {
+
+struct TuneArgs {
+  TuneOptions options;
+  std::vector<std::string> parameters;  // key=initial,step,min,max
+  double max_aim_error_deg = 0;         // 0: no aim constraint
+  std::string log;                      // the search's log (CSV)
+};
+
+int tune(TuneArgs& args) {
   try {
-    TuneOptions options;
-    options.scenario_file = args.scenario.file;
-    options.overrides = args.scenario.overrides;
-    options.plugin = args.plugin;
-    options.fixed = args.fixed;
+    TuneOptions& options = args.options;
     for (const auto& p : args.parameters) options.parameters.push_back(parse_tune_parameter(p));
-    options.objective = args.objective;
-    options.episodes = args.episodes;
-    options.max_evaluations = args.evaluations;
     if (args.max_aim_error_deg > 0) options.max_aim_error_deg = args.max_aim_error_deg;
-    options.aim_constraint = args.aim_constraint;
     check_tune_options(options);
     if (args.log.empty()) throw std::invalid_argument("--log: a file for the search's log is required");
-
-    OutputFile log(args.log);
-    log.stream() << "evaluation";
-    for (const auto& p : options.parameters) log.stream() << ',' << p.key;
-    log.stream() << ",objective,p_x_m,p_norm_m,mean_aim_error_deg,max_aim_error_deg,max_abs_elevation_deg,mean_pitch_at_shot_deg,lost,refused\n";
     std::fprintf(stderr, "recoil tune: %s on %s, %u episodes, objective %s%s, at most %d evaluations\n",
                  options.plugin.c_str(), options.scenario_file.c_str(), options.episodes, options.objective.c_str(),
                  std::isfinite(options.max_aim_error_deg)
@@ -38,27 +35,7 @@ int tune(const TuneArgs& args) {
                         " deg at the shot in every episode").c_str()
                      : "",
                  options.max_evaluations);
-    const TuneResult result = tune(options, [&](const TuneEvaluation& e) {
-      std::string row = std::to_string(e.index);
-      for (double v : e.values) {
-        row += ',';
-        append_number(row, v);
-      }
-      for (double v : {e.objective, e.p_x, e.p_norm, e.mean_aim_error_deg, e.max_aim_error_deg, e.max_abs_elevation_deg,
-                       e.mean_pitch_at_shot_deg}) {
-        row += ',';
-        append_number(row, v);
-      }
-      row += ',';
-      row += std::to_string(e.lost);
-      row += ',';
-      if (!e.refused.empty()) {
-        row += '"';
-        row += e.refused;
-        row += '"';
-      }
-      row += '\n';
-      log.stream() << row;
+    const TuneResult result = tune_with_log(options, args.log, [&](const TuneEvaluation& e) {
       if (!e.refused.empty()) {
         std::fprintf(stderr, "  %3d  refused: %s\n", e.index, e.refused.c_str());
         return;
@@ -67,7 +44,6 @@ int tune(const TuneArgs& args) {
                    e.index, e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg, e.lost,
                    tune_policy_spec(options, e.values).c_str());
     });
-    log.commit();
     const TuneEvaluation& best = result.best;
     std::printf("best of %zu: objective %.4f, p_x %.4f m, ‖p‖ %.4f m, aim error mean %.2f max %.2f deg, lost %d\n",
                 result.evaluations.size(), best.objective, best.p_x, best.p_norm, best.mean_aim_error_deg,
@@ -78,6 +54,29 @@ int tune(const TuneArgs& args) {
     print_error("tune", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+Command register_tune(CLI::App& app) {
+  auto args = std::make_shared<TuneArgs>();
+  TuneOptions& o = args->options;
+  auto* cmd = app.add_subcommand("tune", "Nelder–Mead over a policy plugin's config keys, by the evaluation protocol");
+  cmd->add_option("file", o.scenario_file, "Scenario TOML file (its episodes and seed)")->required();
+  cmd->add_option("--plugin", o.plugin, "Policy plugin")->required();
+  cmd->add_option("--param", args->parameters, "A key to tune: key=initial,step,min,max")->required();
+  cmd->add_option("--fix", o.fixed, "A key held fixed: key=value");
+  cmd->add_option("--objective", o.objective, "p_x or p_norm (mean over episodes)")->capture_default_str();
+  cmd->add_option("--episodes", o.episodes, "Episodes per candidate")->capture_default_str();
+  cmd->add_option("--evaluations", o.max_evaluations, "At most this many candidates")->capture_default_str();
+  cmd->add_option("--max-aim-error-deg", args->max_aim_error_deg,
+                  "Aim constraint: at most this at the shot in every episode (0: none)");
+  cmd->add_option("--aim-constraint", o.aim_constraint,
+                  "What --max-aim-error-deg bounds: elevation (|elevation| of body x) or error (the full angle)")
+      ->capture_default_str();
+  cmd->add_option("--log", args->log, "The search's log (CSV)")->required();
+  add_set_option(*cmd, o.overrides);
+  return {cmd, [args] { return tune(*args); }, true};
 }
 
 }  // namespace recoil::cli

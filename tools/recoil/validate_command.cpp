@@ -1,7 +1,10 @@
 // `recoil validate FILE`: a scenario or a sweep file checked as the commands
 // that use it would (core/src/pipeline/validation.cpp); the error printing
 // every command shares.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <memory>
 
 #include "commands.hpp"
 #include "recoil/pipeline/validation.hpp"
@@ -25,6 +28,12 @@ void print_warnings(const std::string& command, const std::vector<std::string>& 
   for (const auto& w : warnings) std::fprintf(stderr, "recoil %s: warning: %s\n", command.c_str(), w.c_str());
 }
 
+void add_set_option(CLI::App& subcommand, std::vector<std::string>& overrides) {
+  subcommand.add_option("--set", overrides, "Override a key: dotted.key=value")->take_all();
+}
+
+namespace {
+
 int validate(const ScenarioArgs& args) {
   try {
     pipeline::TrainSectionCheck check_train;
@@ -40,6 +49,16 @@ int validate(const ScenarioArgs& args) {
     print_error("validate", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+Command register_validate(CLI::App& app) {
+  auto args = std::make_shared<ScenarioArgs>();
+  auto* cmd = app.add_subcommand("validate", "Check a scenario and every plugin it names");
+  cmd->add_option("file", args->file, "Scenario TOML file")->required();
+  add_set_option(*cmd, args->overrides);
+  return {cmd, [args] { return validate(*args); }};
 }
 
 }  // namespace recoil::cli

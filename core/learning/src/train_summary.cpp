@@ -9,6 +9,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "recoil/core/output_file.hpp"
+#include "recoil/learning/train_config.hpp"
+#include "recoil/pipeline/figures.hpp"
+
 namespace recoil::learning {
 
 namespace {
@@ -132,6 +136,21 @@ std::string training_summary_markdown(const TrainingDigest& d) {
         << number(s.return_after, 1) << " |\n";
   }
   return m.str();
+}
+
+TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
+                                      const std::function<void(const std::string&)>& warning) {
+  const double kl_threshold = read_train_config(scenario).kl_threshold;
+  const TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold);
+  OutputFile summary_md(out_dir + "/summary.md");
+  summary_md.stream() << training_summary_markdown(digest);
+  summary_md.commit();
+  try {
+    pipeline::write_training_plot(out_dir, kl_threshold, kKlSpikeFactor);
+  } catch (const std::exception& e) {
+    if (warning) warning(std::string("no training.png: ") + e.what());
+  }
+  return digest;
 }
 
 }  // namespace recoil::learning

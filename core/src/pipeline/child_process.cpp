@@ -30,6 +30,16 @@ extern "C" void on_stop_signal(int signal) {
     if (const pid_t g = group.load(); g > 0) ::kill(-g, signal);
 }
 
+std::atomic<bool> checkpoint_stop_flag{false};
+const char* checkpoint_stop_message = "";
+
+// Async-signal-safe: an atomic store and write(2).
+extern "C" void on_checkpoint_stop_signal(int) {
+  checkpoint_stop_flag.store(true);
+  [[maybe_unused]] const ssize_t n =
+      ::write(STDERR_FILENO, checkpoint_stop_message, std::strlen(checkpoint_stop_message));
+}
+
 int claim_slot(pid_t group) {
   for (int i = 0; i < kMaxChildren; ++i) {
     pid_t expected = 0;
@@ -86,6 +96,17 @@ void forward_stop_signals_to_children(const char* message) {
 }
 
 bool stop_requested() { return stop_flag.load(); }
+
+const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message) {
+  checkpoint_stop_message = message;
+  struct sigaction action {};
+  action.sa_handler = on_checkpoint_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  return checkpoint_stop_flag;
+}
 
 ChildResult run_child(const std::vector<std::string>& argv, const std::string& log_path, int inherit_fd) {
   if (argv.empty()) throw std::invalid_argument("run_child: no command");

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/core/output_file.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
@@ -177,6 +179,7 @@ TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double
   const pipeline::PolicyChoice choice = pipeline::parse_policy_choice("candidate=" + tune_policy_spec(o, e.values));
   const pipeline::ScenarioSource source(o.scenario_file, o.overrides);
   const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, o.episodes), choice.name, {}, nullptr, o.episodes);
+  e.plugins = run.plugins;
   const size_t n = run.episodes.size();
   for (size_t k = 0; k < n; ++k) {
     const EpisodeMetrics& m = run.episodes[k];
@@ -242,6 +245,51 @@ TuneResult tune(const TuneOptions& o, const std::function<void(const TuneEvaluat
     return e.objective;
   };
   nelder_mead(f, x0, unit, o.max_evaluations, 1e-5, 0.02);
+  return result;
+}
+
+std::string tune_log_header(const TuneOptions& o) {
+  std::string header = "evaluation";
+  for (const auto& p : o.parameters) header += "," + p.key;
+  return header + ",objective,p_x_m,p_norm_m,mean_aim_error_deg,max_aim_error_deg,max_abs_elevation_deg,"
+                  "mean_pitch_at_shot_deg,lost,refused\n";
+}
+
+std::string tune_log_row(const TuneEvaluation& e) {
+  std::string row = std::to_string(e.index);
+  for (double v : e.values) {
+    row += ',';
+    append_number(row, v);
+  }
+  for (double v : {e.objective, e.p_x, e.p_norm, e.mean_aim_error_deg, e.max_aim_error_deg, e.max_abs_elevation_deg,
+                   e.mean_pitch_at_shot_deg}) {
+    row += ',';
+    append_number(row, v);
+  }
+  row += ',';
+  row += std::to_string(e.lost);
+  row += ',';
+  if (!e.refused.empty()) {
+    row += '"';
+    row += e.refused;
+    row += '"';
+  }
+  return row + '\n';
+}
+
+TuneResult tune_with_log(const TuneOptions& o, const std::string& log_file,
+                         const std::function<void(const TuneEvaluation&)>& on_evaluation) {
+  check_tune_options(o);
+  if (log_file.empty()) throw std::invalid_argument("--log: a file for the search's log is required");
+  OutputFile log(log_file);
+  log.stream() << tune_log_header(o);
+  const TuneResult result = tune(o, [&](const TuneEvaluation& e) {
+    log.stream() << tune_log_row(e);
+    if (on_evaluation) on_evaluation(e);
+  });
+  log.commit();
+  const std::filesystem::path folder = std::filesystem::path(log_file).parent_path();
+  write_provenance(folder.empty() ? "." : folder.string(), {{"", result.evaluations.front().plugins}});
   return result;
 }
 

@@ -50,6 +50,12 @@ struct ChildResult {
 void forward_stop_signals_to_children(const char* message);
 bool stop_requested();
 
+// For a command that stops cleanly itself (a training, after its epoch):
+// installs SIGINT/SIGTERM handlers whose first signal sets the returned flag
+// and writes `message` (a static string) to stderr; the handlers reset
+// (SA_RESETHAND), so a second signal ends the process at once.
+const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message);
+
 // Runs argv[0] with argv in its own process group, stdin from /dev/null and
 // stdout and stderr appended to `log_path`; `inherit_fd` (if >= 0, e.g. a
 // FolderLock) stays open in the child. Waits for it. Throws std::runtime_error

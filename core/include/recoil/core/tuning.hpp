@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "recoil/core/provenance.hpp"
+
 namespace recoil {
 
 // Nelder–Mead (reflection 1, expansion 2, contraction 0.5, shrink 0.5) from x0
@@ -79,6 +81,7 @@ struct TuneEvaluation {
   double max_abs_elevation_deg = 0;  // of body x at the shot
   int lost = 0;
   std::string refused;  // non-empty: the plugin refused this combination (objective kRefusedObjective)
+  std::vector<PluginUse> plugins;  // the plugin files it flew with (none when refused)
 };
 // The objective of a candidate the plugin refuses (after the starting point,
 // which must fly): worse than any flight.
@@ -94,5 +97,14 @@ struct TuneResult {
 };
 // on_evaluation is called after every candidate (progress, the log).
 TuneResult tune(const TuneOptions& options, const std::function<void(const TuneEvaluation&)>& on_evaluation);
+
+// The search's log (CSV): the header, and one row per candidate.
+std::string tune_log_header(const TuneOptions& options);
+std::string tune_log_row(const TuneEvaluation& evaluation);
+// tune() writing its log to log_file (in place only when the search ends)
+// and provenance.toml beside it (the build, the command line, the plugin
+// files of the starting point).
+TuneResult tune_with_log(const TuneOptions& options, const std::string& log_file,
+                         const std::function<void(const TuneEvaluation&)>& on_evaluation);
 
 }  // namespace recoil

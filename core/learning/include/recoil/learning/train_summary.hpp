@@ -3,8 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "recoil/core/scenario.hpp"
 
 namespace recoil::learning {
 
@@ -34,5 +37,12 @@ TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_thre
 
 // The summary as Markdown: the definitions, the numbers, the spikes.
 std::string training_summary_markdown(const TrainingDigest& d);
+
+// After a training that ran epochs: OUT/train_log.csv (a resumed run's
+// whole log) digested with the scenario's train.kl_threshold, written as
+// OUT/summary.md, and OUT/training.png drawn. A figure that cannot be drawn
+// costs no result: `warning` gets why.
+TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
+                                      const std::function<void(const std::string&)>& warning);
 
 }  // namespace recoil::learning
