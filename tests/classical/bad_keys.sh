@@ -40,6 +40,17 @@ printf '[policy]\nplugin = "anticipating_hold"\n[policy.config]\nlevel_until_aft
 refused "policy.config.level_until_after_shot_s: must be in [-5, 1], got 3" \
   "$recoil" eval "$paper" --policy X="$out/p.toml" --episodes 1 --no-plots --out "$out/eval2"
 test ! -e "$out/eval2"
+# A bad value given with --policy is reported against --policy, not --set.
+not_against_set() { if grep -qF -- "--set" "$out/stderr"; then echo "blames --set:"; cat "$out/stderr"; exit 1; fi; }
+refused "--policy X=plugin:position_hold,position_gain_per_s2: policy.config.position_gain_per_s2: expected key=value" \
+  "$recoil" eval "$paper" --policy X=plugin:position_hold,position_gain_per_s2 --episodes 1 --no-plots --out "$out/eval3"
+not_against_set
+test ! -e "$out/eval3"
+printf '[policy]\nplugin = "position_hold"\n[policy.config]\nposition_gain_per_s2 = { x = 1.0 }\n' > "$out/table.toml"
+refused "--policy X=$out/table.toml: $out/table.toml: policy.config.position_gain_per_s2: the value is a table" \
+  "$recoil" eval "$paper" --policy X="$out/table.toml" --episodes 1 --no-plots --out "$out/eval4"
+not_against_set
+test ! -e "$out/eval4"
 # The tuner's own options.
 refused "--param pre_acceleration_m_s2=30,1,0,20: initial must lie in [min, max]" \
   "$recoil" tune "$paper" --plugin anticipating_hold --param pre_acceleration_m_s2=30,1,0,20 --log "$out/log.csv"

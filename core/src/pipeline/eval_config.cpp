@@ -19,10 +19,12 @@ Setting parse_setting(const std::string& assignment, const std::string& what) {
   if (eq == std::string::npos || eq == 0) throw std::invalid_argument(what + " " + assignment + ": expected key=value");
   Setting setting{assignment.substr(0, eq), false, assignment};
   const std::string text = assignment.substr(eq + 1);
+  // The hints name the option only when it is --set: a --policy's keys come from its text or its file.
+  const bool from_set = what == "--set";
   if (text.find_first_of("\r\n") != std::string::npos)
     // TOML would read the next line as another key and drop it from view.
-    throw std::invalid_argument(what + " " + setting.key +
-                                ": the value has a line break; --set sets one key to a one-line value");
+    throw std::invalid_argument(what + " " + setting.key + ": the value has a line break; " +
+                                (from_set ? "--set sets one key to a one-line value" : "a key takes a one-line value"));
   for (size_t start = 0;;) {
     const auto dot = setting.key.find('.', start);
     if (setting.key.compare(start, dot == std::string::npos ? std::string::npos : dot - start, "") == 0)
@@ -41,8 +43,9 @@ Setting parse_setting(const std::string& assignment, const std::string& what) {
   if (const toml::array* array = value.as_array())
     for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
   if (holds_table)
-    throw std::invalid_argument(what + " " + setting.key + ": the value is a table; --set sets one key: " + setting.key +
-                                ".<key>=value");
+    throw std::invalid_argument(what + " " + setting.key + ": the value is a table; " +
+                                (from_set ? "--set sets one key: " + setting.key + ".<key>=value"
+                                          : std::string("a plugin's config key takes one value, not a table")));
   if (const auto* s = value.as_string()) setting.value = s->get();
   else if (const auto* i = value.as_integer()) setting.value = i->get();
   else if (const auto* f = value.as_floating_point()) setting.value = f->get();
@@ -88,7 +91,7 @@ PolicyChoice parse_policy_choice(const std::string& text) {
     std::getline(parts, part, ',');
     choice.source = PolicySource::plugin;
     choice.path = part;
-    while (std::getline(parts, part, ',')) choice.plugin_config.push_back(parse_setting("policy.config." + part, "--set"));
+    while (std::getline(parts, part, ',')) choice.plugin_config.push_back(parse_setting("policy.config." + part, "--policy " + text + ":"));
   } else if (what.ends_with(".so")) {
     choice.source = PolicySource::shared_object;
     choice.path = fs::absolute(what).string();
