@@ -8,3 +8,15 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   vec_env_snapshot_test.cpp
   task_test.cpp
   LIBRARIES Eigen3::Eigen)
+
+# One part of `recoil bench` alone in its process, for an instruction counter
+# (valgrind cannot run the libtorch-linked recoil binary).
+add_executable(hot_loop_bench hot_loop_bench.cpp)
+target_link_libraries(hot_loop_bench PRIVATE recoil_core)
+target_compile_definitions(hot_loop_bench PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}")
+set_target_properties(hot_loop_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_dependencies(hot_loop_bench recoil_plugins)
+add_test(NAME HotLoopBench.TimesTheStackAlone COMMAND hot_loop_bench stack 8 5)
+set_tests_properties(HotLoopBench.TimesTheStackAlone PROPERTIES PASS_REGULAR_EXPRESSION "^stack: 8 environments, 5 steps, ")
+add_test(NAME HotLoopBench.TimesRawBulletAlone COMMAND hot_loop_bench raw 8 5)
+set_tests_properties(HotLoopBench.TimesRawBulletAlone PROPERTIES PASS_REGULAR_EXPRESSION "^raw: 8 environments, 5 steps, ")

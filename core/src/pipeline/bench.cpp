@@ -110,6 +110,10 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
   const uint32_t substeps = scenario.timing.physics_substeps;
   BenchResult result;
   result.plan = {n, args.steps, substeps, threads, dt};
+  result.only = args.only;
+  const bool all = args.only == BenchPart::all;
+  const int repetitions = all ? args.repetitions : 1;
+  const uint32_t stack_steps = all || args.only == BenchPart::stack ? args.steps : 0;
   if (on_plan) on_plan(result.plan);
 
   PluginRegistry registry(scenario.plugin_search_path);
@@ -120,11 +124,11 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
     auto env = std::make_unique<VecEnv>(on_threads, registry, true);
     env->reset_all();
     const Rate rate = median_rate(env_steps, [&] {
-      for (unsigned k = 0; k < args.steps; ++k) {
+      for (unsigned k = 0; k < stack_steps; ++k) {
         env->act();
         env->step();
       }
-    }, args.repetitions);
+    }, repetitions);
     if (keep) *keep = std::move(env);
     return rate;
   };
@@ -133,9 +137,14 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
   const VecEnv& env = *stack_env;
   // Two-thread scaling: the stack on two threads against one (whatever --threads says).
   const uint32_t other_threads = threads == 1 ? 2 : 1;
-  const Rate other = n >= 2 ? stack_rate(other_threads, nullptr) : stack;
-  result.stack = stack;
-  result.has_scaling = n >= 2;
+  if (args.only == BenchPart::stack) {
+    result.stack = stack;
+    return result;
+  }
+  // --only raw: the stack was built and reset, not stepped; Bullet starts from its initial states.
+  const Rate other = all && n >= 2 ? stack_rate(other_threads, nullptr) : stack;
+  if (all) result.stack = stack;
+  result.has_scaling = all && n >= 2;
   result.one_thread = threads == 1 ? stack : other;
   result.two_threads = threads == 2 ? stack : other;
 
@@ -159,7 +168,8 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
           world.step(dt);
         }
       });
-  }, args.repetitions);
+  }, repetitions);
+  if (!all) return result;
 
   PlainIntegrator plain(n);
   for (uint32_t i = 0; i < n; ++i) {

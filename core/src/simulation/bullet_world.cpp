@@ -65,18 +65,33 @@ void BulletWorld::set_state(int i, const RigidBodyState& s) {
   body.clearForcesAndTorques();
 }
 
-RigidBodyState BulletWorld::state(int i) const {
-  const btMultiBody& body = *impl_->bodies[i];
-  RigidBodyState s;
+namespace {
+// One body's state as RigidBodyState holds it; state() and read_states() share it.
+inline void read_body(const btMultiBody& body, double* p_out, double* v_out, double* q_out, double* w_out) {
   const btVector3& p = body.getBasePos();
   const btVector3 v = body.getBaseVel();
   const btQuaternion body_to_world = body.getWorldToBaseRot().inverse();
   const btVector3 omega_body = quatRotate(body.getWorldToBaseRot(), body.getBaseOmega());
-  s.position_m = {p.x(), p.y(), p.z()};
-  s.velocity_m_s = {v.x(), v.y(), v.z()};
-  s.attitude_wxyz = {body_to_world.w(), body_to_world.x(), body_to_world.y(), body_to_world.z()};
-  s.body_rate_rad_s = {omega_body.x(), omega_body.y(), omega_body.z()};
+  p_out[0] = p.x(), p_out[1] = p.y(), p_out[2] = p.z();
+  v_out[0] = v.x(), v_out[1] = v.y(), v_out[2] = v.z();
+  q_out[0] = body_to_world.w(), q_out[1] = body_to_world.x(), q_out[2] = body_to_world.y(), q_out[3] = body_to_world.z();
+  w_out[0] = omega_body.x(), w_out[1] = omega_body.y(), w_out[2] = omega_body.z();
+}
+}  // namespace
+
+RigidBodyState BulletWorld::state(int i) const {
+  RigidBodyState s;
+  read_body(*impl_->bodies[i], s.position_m.data(), s.velocity_m_s.data(), s.attitude_wxyz.data(),
+            s.body_rate_rad_s.data());
   return s;
+}
+
+void BulletWorld::read_states(int first, int count, double* position_m, double* velocity_m_s, double* attitude_wxyz,
+                              double* body_rate_rad_s) const {
+  const auto& bodies = impl_->bodies;
+  for (int i = 0; i < count; ++i)
+    read_body(*bodies[first + i], position_m + 3 * i, velocity_m_s + 3 * i, attitude_wxyz + 4 * i,
+              body_rate_rad_s + 3 * i);
 }
 
 void BulletWorld::apply(int i, const std::array<double, 3>& f, const std::array<double, 3>& t) {

@@ -343,13 +343,20 @@ void VecEnv::write_observation(uint32_t env, bool fill_history) {
     std::memmove(obs + frame, obs, sizeof(float) * (observation_size_ - frame));
   const ObservationParams& noise = scenario_.observation;
   uint64_t* rng = &noise_rng_[env];
-  auto noisy = [&](double value, double sigma) { return static_cast<float>(sigma > 0 ? value + sigma * gaussian(rng) : value); };
-  for (int k = 0; k < 3; ++k) obs[k] = noisy(b.position_m[3 * env + k], noise.position_noise_m);
-  for (int k = 0; k < 3; ++k) obs[3 + k] = noisy(b.velocity_m_s[3 * env + k], noise.velocity_noise_m_s);
-  const Eigen::Matrix3d R = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) obs[6 + 3 * r + c] = noisy(R(r, c), noise.attitude_noise);
-  for (int k = 0; k < 3; ++k) obs[15 + k] = noisy(b.body_rate_rad_s[3 * env + k], noise.body_rate_noise_rad_s);
+  // n values into out, each with Gaussian noise of sigma when sigma > 0 (the
+  // test once per group: without noise the values are only narrowed to float).
+  auto put = [&](float* out, const double* values, int n, double sigma) {
+    if (sigma > 0)
+      for (int k = 0; k < n; ++k) out[k] = static_cast<float>(values[k] + sigma * gaussian(rng));
+    else
+      for (int k = 0; k < n; ++k) out[k] = static_cast<float>(values[k]);
+  };
+  put(obs, &b.position_m[3 * env], 3, noise.position_noise_m);
+  put(obs + 3, &b.velocity_m_s[3 * env], 3, noise.velocity_noise_m_s);
+  // Row-major R, body to world (Eigen's matrices are column-major: the transpose's data).
+  const Eigen::Matrix3d R_transposed = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix().transpose();
+  put(obs + 6, R_transposed.data(), 9, noise.attitude_noise);
+  put(obs + 15, &b.body_rate_rad_s[3 * env], 3, noise.body_rate_noise_rad_s);
   obs[18] = static_cast<float>(b.trigger[env]);
   if (fill_history)
     for (uint32_t f = frame; f < observation_size_; f += frame) std::memcpy(obs + f, obs, sizeof(float) * frame);
@@ -480,16 +487,11 @@ void VecEnv::step_chunk(Chunk& chunk) {
       for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] += fd[k] / timing.physics_substeps;
     }
     chunk.world->step(dt_s);
-    for (uint32_t local = 0; local < count; ++local) {
-      const uint32_t e = first + local;
-      const RigidBodyState s = chunk.world->state(static_cast<int>(local));
-      std::copy(s.position_m.begin(), s.position_m.end(), &b.position_m[3 * e]);
-      std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * e]);
-      std::copy(s.attitude_wxyz.begin(), s.attitude_wxyz.end(), &b.attitude_wxyz[4 * e]);
-      std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * e]);
-      // From the step count, not by summing dt, so t stays on the grid.
+    chunk.world->read_states(0, static_cast<int>(count), &b.position_m[3 * first], &b.velocity_m_s[3 * first],
+                             &b.attitude_wxyz[4 * first], &b.body_rate_rad_s[3 * first]);
+    // From the step count, not by summing dt, so t stays on the grid.
+    for (uint32_t e = first; e < first + count; ++e)
       b.time_s[e] = timing.policy_dt_s * (b.step_in_episode[e] + double(sub + 1) / timing.physics_substeps);
-    }
   }
 
   // Termination and reward: the task (task.cpp, docs/model.md §4).

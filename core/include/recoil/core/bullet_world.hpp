@@ -32,6 +32,11 @@ class BulletWorld {
   int body_count() const;
   void set_state(int body, const RigidBodyState& state);
   RigidBodyState state(int body) const;
+  // The states of bodies [first, first + count) written straight into
+  // structure-of-arrays buffers (3, 3, 4 w x y z and 3 doubles per body), the
+  // same numbers as state(): the hot loop's copy without a struct per body.
+  void read_states(int first, int count, double* position_m, double* velocity_m_s, double* attitude_wxyz,
+                   double* body_rate_rad_s) const;
   // Force and torque in the WORLD frame at the centre of mass, for the next step only.
   void apply(int body, const std::array<double, 3>& force_world_n, const std::array<double, 3>& torque_world_nm);
   void step(double dt_s);

@@ -11,6 +11,11 @@
 
 namespace recoil::pipeline {
 
+// What to time: everything, or one part once (no repetitions, no two-thread
+// run), so that an instruction counter sees that part alone
+// (tests/physics/hot_loop_bench.cpp).
+enum class BenchPart { all, stack, raw_bullet };
+
 struct BenchOptions {
   std::string scenario_file;           // empty: the built-in defaults with training-like initial states
   std::vector<std::string> overrides;  // --set
@@ -18,6 +23,7 @@ struct BenchOptions {
   uint32_t steps = 2000;    // policy steps timed per repetition
   uint32_t threads = 0;     // 0: all cores
   int repetitions = 3;      // each rate is the median over this many
+  BenchPart only = BenchPart::all;
 };
 
 // What is measured, known before the timing starts.
@@ -36,6 +42,7 @@ struct BenchRate {
 
 struct BenchResult {
   BenchPlan plan;
+  BenchPart only = BenchPart::all;  // the rates not timed are 0
   BenchRate stack;       // on plan.threads
   BenchRate raw_bullet;  // the same bodies in the same states, the hover force, plan.threads
   BenchRate plain;       // Newton–Euler with semi-implicit Euler, plan.threads
