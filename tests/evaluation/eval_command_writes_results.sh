@@ -17,6 +17,8 @@ grep -q ',3$' <(grep '^stiff,' "$out/eval/metrics.csv")
 head -1 "$out/eval/episodes.csv" | grep -q ',lost,aim_error_deg,aim_elevation_deg,aim_azimuth_deg,miss_m$'
 grep -q '| aim (deg) | miss at 10 m (m) |' "$out/eval/report.md"
 grep -q '`aim_error_deg`' "$out/eval/columns.md"
+# Legends print policy names as given: an underscore is not a subscript.
+grep -q 'title "stiff" noenhanced' "$out/eval/plot_data/plots.gp"
 for png in position_error actions snapshots aim_window; do
   test -s "$out/eval/$png.png"
   # a real PNG, not an empty canvas: well over the few hundred bytes of a blank image

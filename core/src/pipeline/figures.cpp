@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -160,7 +161,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
       << event_marks(fire_s, expected_s, shot_s) << "plot ";
     for (size_t i = 0; i < runs.size(); ++i)
       g << (i ? ", " : "") << quoted(data_files[i]) << " using 1:" << column << " with lines lw 2 lc rgb '"
-        << colour(i) << "' title " << quoted(titles[i]);
+        << colour(i) << "' title " << quoted(titles[i]) << " noenhanced";  // "it_aim", not it with subscript a
     g << "\n";
   };
 
@@ -376,8 +377,7 @@ std::string write_heatmap_plot(const std::string& out_dir, const std::string& na
       for (size_t c = 0; c < columns.size(); ++c) {
         const double v = values[r][c];
         std::ostringstream label;
-        label.precision(v < 0.995 ? 2 : 3);
-        label << v;
+        label << std::fixed << std::setprecision(v < 0.9995 ? 3 : 2) << v;  // 0.042, 1.31; never 3.4e-16
         if (marked[r][c]) label << "\\n✗ " << marked[r][c];
         // The colour scale is logarithmic: a value at or below its floor is drawn at the floor.
         out << c << ' ' << r << ' ' << (std::isfinite(v) ? std::max(v, 0.01) : 100.0) << " \"" << label.str() << "\"\n";
