@@ -21,7 +21,7 @@ set = ["shot.false_alarm_probability=1.0"]
 name = "wind 5 m/s"
 set = ["disturbance.1.plugin=wind", "disturbance.1.config.speed_min_m_s=5.0", "disturbance.1.config.speed_max_m_s=5.0"]
 TOML
-"$recoil" eval "$scenario" --policy hold=plugin:position_hold --episodes 2 --no-plots --suite "$out/suite.toml" \
+"$recoil" eval "$scenario" --policy hold=plugin:position_hold --episodes 2 --suite "$out/suite.toml" \
   --out "$out/eval" > "$out/stdout.txt"
 test "$(wc -l < "$out/eval/robustness.csv")" -eq 4
 grep -q '^hold,false alarm,2,' "$out/eval/robustness.csv"
@@ -29,6 +29,12 @@ grep -q '^| wind 5 m/s |' "$out/eval/robustness.md"
 grep -q '^## Robustness' "$out/eval/report.md"
 grep -q 'Robustness, ‖p‖ (m) per condition' "$out/stdout.txt"
 test "$(head -c 8 "$out/eval/robustness.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+grep -q '^## robustness.csv$' "$out/eval/columns.md"
+# --no-plots: the tables, no heat map.
+"$recoil" eval "$scenario" --policy hold=plugin:position_hold --episodes 2 --no-plots --suite "$out/suite.toml" \
+  --out "$out/tables" > /dev/null
+test -s "$out/tables/robustness.csv"
+test ! -e "$out/tables/robustness.png"
 # Without the shot position_hold strays less than with it; the wind moves it otherwise than no wind.
 awk -F, '$2 == "as is" { a = $7 } $2 == "false alarm" { f = $7 } $2 == "wind 5 m/s" { w = $7 }
          END { if (!(f < a) || w == a) exit 1 }' "$out/eval/robustness.csv"

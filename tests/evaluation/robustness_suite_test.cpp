@@ -29,7 +29,7 @@ const char* kSuite =
     "[[suite.policy]]\nname = \"soft\"\nfile = \"plugin:position_hold,position_gain_per_s2=0.5\"\n"
     "[[condition]]\nname = \"as is\"\nset = []\n"
     "[[condition]]\nname = \"no shot (100 %)\"\nset = [\"shot.false_alarm_probability=1.0\"]\n"
-    "[[condition]]\nname = \"huge shot\"\nset = [\"disturbance.config.peak_force_min_n=-20000.0\", "
+    "[[condition]]\nname = \"huge shot, 50 ms\"\nset = [\"disturbance.config.peak_force_min_n=-20000.0\", "
     "\"disturbance.config.peak_force_max_n=-20000.0\", \"disturbance.config.duration_s=0.05\"]\n";
 
 TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
@@ -58,10 +58,10 @@ TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
   ASSERT_EQ(files.size(), 3u);
   const std::string csv = recoil::test::read_file(files[0]);
   EXPECT_NE(csv.find("policy,condition,episodes,p_x_m"), std::string::npos);
-  EXPECT_NE(csv.find("stiff,huge shot,3,"), std::string::npos);
+  EXPECT_NE(csv.find("stiff,\"huge shot, 50 ms\",3,"), std::string::npos) << "a name with a comma is quoted";
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
   const std::string md = recoil::test::read_file(files[1]);
-  EXPECT_NE(md.find("| huge shot |"), std::string::npos);
+  EXPECT_NE(md.find("| huge shot, 50 ms |"), std::string::npos);
   EXPECT_NE(md.find("**lost 3/3**"), std::string::npos);
   EXPECT_NE(md.find("`shot.false_alarm_probability=1.0`"), std::string::npos);
   EXPECT_NE(md.find("| no shot (100 %) |"), std::string::npos);
@@ -91,12 +91,27 @@ TEST(RobustnessSuite, BadConditionsAreErrorsAtTheirLineBeforeAnyWork) {
   for (const auto& [text, expected] : std::vector<std::pair<std::string, std::string>>{
            {"[suite]\nepisodes = 0\n[[condition]]\nname = \"a\"\n", ":2"},
            {"[suite]\nepisodes = 2\n", "names no [[condition]]"},
-           {"[[condition]]\nname = \"a\"\n[[condition]]\nname = \"a\"\n", "a second condition named 'a'"},
+           {"[[condition]]\nname = \"a\"\n[[condition]]\nname = \"a\"\n", "a second condition named 'a' (the first at"},
            {"[[condition]]\nname = \"a\"\nsett = []\n", ":3"},
            {"[[condition]]\nset = []\n", "needs a name"}}) {
     const auto messages = recoil::test::scenario_errors([&] { parse_robustness_suite(text, file); });
     EXPECT_TRUE(recoil::test::any_contains(messages, {expected})) << text << "\n" << recoil::test::joined(messages);
   }
+}
+
+TEST(RobustnessSuite, AThirdConditionOfTheSameNameIsReportedOnceAndKeysAreCheckedWithoutAScenario) {
+  const std::string file = "suite.toml";
+  const auto messages = recoil::test::scenario_errors([&] {
+    parse_robustness_suite("[[condition]]\nname = \"c\"\n[[condition]]\nname = \"c\"\n[[condition]]\nname = \"c\"\n", file);
+  });
+  EXPECT_EQ(messages.size(), 2u) << recoil::test::joined(messages);
+  const RobustnessSuite typo = parse_robustness_suite(
+      "[[condition]]\nname = \"ok\"\nset = [\"shot.false_alarm_probability=0.5\"]\n"
+      "[[condition]]\nname = \"typo\"\nset = [\"variation.mass_scal=[1.0, 1.1]\"]\n",
+      file);
+  const auto errors = recoil::test::scenario_errors([&] { check_robustness_suite_keys(typo); });
+  ASSERT_EQ(errors.size(), 1u) << recoil::test::joined(errors);
+  EXPECT_TRUE(recoil::test::any_contains(errors, {"suite.toml:4", "condition 'typo'", "mass_scale"}));
 }
 
 }  // namespace

@@ -209,6 +209,9 @@ TEST(EpisodeVariation, BadValuesAreFileLineErrors) {
   EXPECT_TRUE(any_contains(parse_errors("[variation]\nmass_scale = [1.0, 3.0]\nthrust_coefficient_scale = [0.5, 1.0]\n"),
                            {"t.toml:3", "cannot lift"}));
   EXPECT_TRUE(any_contains(parse_errors("[variation]\nmass_scal = [1.0, 1.1]\n"), {"t.toml:2", "mass_scale"}));
+  // One mistake, one message: an out-of-range value is not also reported by the checks built on it.
+  EXPECT_EQ(parse_errors("[shot]\nfalse_alarm_probability = 1.5\n").size(), 1u);
+  EXPECT_EQ(parse_errors("[action]\nlatency_steps = [0, 5000]\n").size(), 1u);
 }
 
 }  // namespace

@@ -242,7 +242,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     const auto latency = r.range("latency_steps", {0, 0}, Range::between(0, 1000));
     if (latency[0] != std::floor(latency[0]) || latency[1] != std::floor(latency[1]))
       diagnostics.error(r.location("latency_steps") + ": expected whole policy steps");
-    else if (latency[1] >= s.timing.episode_steps)
+    else if (latency[1] <= 1000 && latency[1] >= s.timing.episode_steps)
       diagnostics.error(r.location("latency_steps") + ": a latency of " + std::to_string(int64_t(latency[1])) +
                         " steps is not shorter than the episode (timing.episode_steps = " +
                         std::to_string(s.timing.episode_steps) + ")");
@@ -281,7 +281,9 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     sh.unannounced_probability = r.number("unannounced_probability", 0, Range::between(0, 1));
     const auto lead_error = r.range("lead_error_s", {0, 0}, Range::between(-100, 100));
     sh.lead_error_s = {lead_error[0], lead_error[1]};
-    if (sh.false_alarm_probability + sh.unannounced_probability > 1)
+    const bool probabilities_in_range = sh.false_alarm_probability >= 0 && sh.false_alarm_probability <= 1 &&
+                                        sh.unannounced_probability >= 0 && sh.unannounced_probability <= 1;
+    if (probabilities_in_range && sh.false_alarm_probability + sh.unannounced_probability > 1)
       diagnostics.error(r.location("unannounced_probability") +
                         ": false_alarm_probability + unannounced_probability must not exceed 1 (they exclude each other)");
     if (sh.lead_time_s - sh.jitter_s + sh.lead_error_s.min <= 0)

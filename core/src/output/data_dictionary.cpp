@@ -140,6 +140,25 @@ Columns summary_columns() {
   };
 }
 
+Columns robustness_columns() {
+  return {
+      {"policy", "", "the policy's name"},
+      {"condition", "", "the condition's name in the suite file (quoted when it holds a comma)"},
+      {"episodes", "", "episodes flown in this condition (the suite's episodes)"},
+      {"p_x_m", "m", "mean over episodes of the RMSE of e_x (as p_x in metrics.csv)"},
+      {"p_y_m", "m", "the same for e_y"},
+      {"p_z_m", "m", "the same for e_z"},
+      {"p_norm_m", "m", "mean over episodes of ‖(p_x, p_y, p_z)‖"},
+      {"p_norm_std_m", "m", "its sample standard deviation (n − 1) over episodes"},
+      {"peak_m", "m", "mean of the largest ‖e_p‖ after the shot (0 in an episode without one)"},
+      {"recovery_s", "s", "mean time back within 0.1 m for good, over the episodes that settled (inf: none did)"},
+      {"pitch_at_shot_deg", "deg", "mean pitch just before the shot (0 in an episode without one)"},
+      {"aim_error_deg", "deg", "mean aim error at the shot, over the episodes with a shot (nan: none)"},
+      {"lost_episodes", "", "episodes that left the reward.max_error_m sphere"},
+      {"not_settled", "", "episodes whose recovery_s is inf"},
+  };
+}
+
 }  // namespace
 
 const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name) {
@@ -147,7 +166,8 @@ const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name) {
                                                      {"metrics.csv", metrics_columns()},
                                                      {"episodes.csv", episodes_columns()},
                                                      {"train_log.csv", train_log_columns()},
-                                                     {"summary.csv", summary_columns()}};
+                                                     {"summary.csv", summary_columns()},
+                                                     {"robustness.csv", robustness_columns()}};
   const auto it = all.find(file_name);
   if (it == all.end()) throw std::invalid_argument("no data dictionary for " + file_name);
   return it->second;

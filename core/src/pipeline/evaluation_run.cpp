@@ -234,7 +234,8 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
       << (outcome.replay_note.empty() ? "" : " (" + outcome.replay_note + ")") << ".\n\n";
   if (robustness) {
     try {
-      write_robustness(out_dir, *robustness, *suite, request.command + " (robustness suite " + suite->file + ")");
+      write_robustness(out_dir, *robustness, *suite, request.command + " (robustness suite " + suite->file + ")",
+                       request.figures);
     } catch (const std::exception& e) {  // the heat map, most likely: the tables are written first
       warn(std::string("robustness figure: ") + e.what());
     }
@@ -242,7 +243,7 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
       << "), every policy on the same episodes; **lost k/n**: episodes that left the " << scenario.reward.max_error_m
       << " m sphere. Settings of each condition, p_x, peak and recovery: [robustness.md](robustness.md), "
       << "[robustness.csv](robustness.csv).\n\n"
-      << robustness_table(*robustness) << "\n![robustness](robustness.png)\n\n";
+      << robustness_table(*robustness) << (request.figures ? "\n![robustness](robustness.png)\n\n" : "\n");
     outcome.robustness_table = robustness_table(*robustness);
   }
   if (!plots.empty()) {
@@ -267,7 +268,10 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   replay.commit();
   for (auto& file : resolved) file->commit();
   write_provenance(out_dir, groups);
-  write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv"});
+  if (robustness)
+    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv", "robustness.csv"});
+  else
+    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv"});
   outcome.diverged = diverged_episodes(runs);
   return outcome;
 }

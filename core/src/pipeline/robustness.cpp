@@ -47,6 +47,14 @@ std::vector<std::string> at_condition(const RobustnessCondition& condition, cons
   return out;
 }
 
+// A CSV field: quoted (quotes doubled) when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 std::string csv_number(double value) {
   std::ostringstream out;
   out.precision(17);
@@ -104,8 +112,11 @@ RobustnessSuite parse_robustness_suite(const std::string& text, const std::strin
     r.finish();
     if (condition.name.empty()) diagnostics.error(condition.location + ": every [[condition]] needs a name");
     for (const auto& other : suite.conditions)
-      if (other.name == condition.name)
-        diagnostics.error(condition.location + ": a second condition named '" + condition.name + "'");
+      if (other.name == condition.name) {
+        diagnostics.error(condition.location + ": a second condition named '" + condition.name + "' (the first at " +
+                          other.location + ")");
+        break;
+      }
     suite.conditions.push_back(std::move(condition));
   }
   diagnostics.throw_if_any();
@@ -134,6 +145,19 @@ ScenarioSource condition_source(const ScenarioSource& base, const RobustnessSuit
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(at_condition(condition, {e.what()}));
   }
+}
+
+void check_robustness_suite_keys(const RobustnessSuite& suite) {
+  std::vector<std::string> problems;
+  for (const auto& condition : suite.conditions) {
+    try {
+      parse_scenario("", "(the built-in defaults)", condition.settings);
+    } catch (const ScenarioError& e) {
+      const auto messages = at_condition(condition, e.messages());
+      problems.insert(problems.end(), messages.begin(), messages.end());
+    }
+  }
+  if (!problems.empty()) throw ScenarioError(problems);
 }
 
 void check_robustness_suite(const ScenarioSource& base, const RobustnessSuite& suite) {
@@ -201,7 +225,7 @@ std::string robustness_table(const RobustnessResult& result) {
 }
 
 std::vector<std::string> write_robustness(const std::string& out_dir, const RobustnessResult& result,
-                                          const RobustnessSuite& suite, const std::string& command) {
+                                          const RobustnessSuite& suite, const std::string& command, bool figure) {
   fs::create_directories(out_dir);
   const std::string csv_path = (fs::path(out_dir) / "robustness.csv").string();
   {
@@ -210,7 +234,7 @@ std::vector<std::string> write_robustness(const std::string& out_dir, const Robu
            "aim_error_deg,lost_episodes,not_settled\n";
     for (const auto& cell : result.cells) {
       const PolicySummary& s = cell.summary;
-      csv << cell.policy << "," << cell.condition << "," << s.episodes << "," << csv_number(s.p_x.mean) << ","
+      csv << csv_field(cell.policy) << "," << csv_field(cell.condition) << "," << s.episodes << "," << csv_number(s.p_x.mean) << ","
           << csv_number(s.p_y.mean) << "," << csv_number(s.p_z.mean) << "," << csv_number(s.p_norm.mean) << ","
           << csv_number(s.p_norm.std) << "," << csv_number(s.peak_m.mean) << "," << csv_number(s.recovery_s.mean)
           << "," << csv_number(s.pitch_at_shot_deg.mean) << "," << csv_number(s.aim_error_deg.mean) << "," << s.lost
@@ -234,6 +258,7 @@ std::vector<std::string> write_robustness(const std::string& out_dir, const Robu
     }
     write_file_atomically(md_path, md.str());
   }
+  if (!figure) return {csv_path, md_path};
   std::vector<std::vector<double>> p_norm(result.conditions.size());
   std::vector<std::vector<int>> lost(result.conditions.size());
   for (size_t c = 0; c < result.conditions.size(); ++c)

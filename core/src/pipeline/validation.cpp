@@ -98,24 +98,31 @@ std::string validate_file(const std::string& file, const std::vector<std::string
   }
   if (overrides.empty() && is_suite_document(text, file)) {
     const RobustnessSuite suite = parse_robustness_suite(text, file);
-    return "ok (robustness suite '" + suite.name + "', " + std::to_string(suite.conditions.size()) + " conditions, " +
-           std::to_string(suite.episodes) + " episodes each; its settings are checked against a scenario by "
-           "`recoil validate` of a scenario naming it in eval.robustness_suite, and by `recoil eval --suite`)";
+    check_robustness_suite_keys(suite);
+    const size_t n = suite.conditions.size();
+    return "ok (robustness suite '" + suite.name + "', " + std::to_string(n) + (n == 1 ? " condition, " : " conditions, ") +
+           std::to_string(suite.episodes) + " episodes each; settings checked against the built-in defaults, and "
+           "against a scenario when one names the suite in eval.robustness_suite)";
   }
   const Scenario scenario = parse_scenario(text, file, overrides);
   if (warn) warn(scenario.warnings);
   check_scenario_plugins(scenario);
   // [eval] and [train] are read as `recoil run` and `recoil train` read them,
   // with the robustness suite [eval] names checked against this scenario.
+  std::string suite_note;
   if (scenario.document.contains("eval")) {
     const EvalConfig config = read_eval_config(scenario);
-    if (!config.robustness_suite.empty())
-      check_robustness_suite(ScenarioSource(file, overrides), load_robustness_suite(config.robustness_suite));
+    if (!config.robustness_suite.empty()) {
+      const RobustnessSuite suite = load_robustness_suite(config.robustness_suite);
+      check_robustness_suite(ScenarioSource(file, overrides), suite);
+      suite_note = ", " + std::to_string(config.policies.size()) + " [[eval.policy]], robustness suite '" + suite.name +
+                   "' (" + std::to_string(suite.conditions.size()) + " conditions) checked against it";
+    }
   }
   if (check_train && scenario.document.contains("train")) check_train(scenario);
   return "ok (scenario '" + scenario.name + "', " + std::to_string(scenario.num_envs) + " environments, disturbance '" +
          scenario.disturbance_names() + "', trigger '" + scenario.trigger.name_or_path + "', controller '" +
-         scenario.controller.name_or_path + "', policy '" + scenario.policy.name_or_path + "')";
+         scenario.controller.name_or_path + "', policy '" + scenario.policy.name_or_path + "'" + suite_note + ")";
 }
 
 }  // namespace recoil::pipeline

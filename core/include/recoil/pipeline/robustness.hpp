@@ -48,6 +48,9 @@ RobustnessSuite parse_robustness_suite(const std::string& text, const std::strin
 // a ScenarioError at the condition's file:line.
 ScenarioSource condition_source(const ScenarioSource& base, const RobustnessSuite& suite,
                                 const RobustnessCondition& condition);
+// Every condition's settings against the built-in defaults (a suite checked
+// on its own, by `recoil validate`): misspelt keys, values out of range.
+void check_robustness_suite_keys(const RobustnessSuite& suite);
 // Every condition resolved against the scenario, before any work: all
 // problems in one ScenarioError.
 void check_robustness_suite(const ScenarioSource& base, const RobustnessSuite& suite);
@@ -72,9 +75,9 @@ RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<Po
 
 // OUT/robustness.csv (one row per policy and condition), OUT/robustness.md
 // (‖p‖ per condition and policy, lost episodes marked, the conditions'
-// settings) and OUT/robustness.png (the heat map). Returns the files.
+// settings) and, with `figure`, OUT/robustness.png (the heat map). Returns the files.
 std::vector<std::string> write_robustness(const std::string& out_dir, const RobustnessResult& result,
-                                          const RobustnessSuite& suite, const std::string& command);
+                                          const RobustnessSuite& suite, const std::string& command, bool figure = true);
 
 // The markdown table of robustness.md: a row per condition, a column per policy.
 std::string robustness_table(const RobustnessResult& result);
