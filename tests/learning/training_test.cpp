@@ -11,6 +11,7 @@
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/networks.hpp"
 #include "recoil/learning/policy_file.hpp"
+#include "recoil/learning/train_config.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::learning {
@@ -100,6 +101,90 @@ TEST(Training, SameSeedGivesTheSameNumbers) {
       losses[run].insert(losses[run].end(), {r.policy_loss, r.value_loss, r.kl, r.learning_rate});
   }
   EXPECT_EQ(losses[0], losses[1]);
+}
+
+// train.initial_policy + critic_warmup_epochs: during the warm-up the actor
+// is the initial policy's, weight for weight, and its observation statistics
+// are the file's; after it, the actor trains.
+TEST(FineTuning, WarmupKeepsTheInitialActorThenTrainsIt) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
+                                         "train.checkpoint_every=1000"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), base.begin(), base.end());
+    return more;
+  };
+  const std::string first = test::scratch_folder("first");
+  TrainOptions options;
+  options.progress = false;
+  options.out_dir = first;
+  train(test::learning_scenario(text, with({"train.epochs=2"}), first), registry, options);
+  const PolicyFile initial = load_policy_file(first + "/policy.pt");
+
+  // Two warm-up epochs of three: the policy written after epoch 2 is the initial one.
+  const std::string tuned = test::scratch_folder("tuned");
+  options.out_dir = tuned;
+  options.stop_after_epoch = 2;
+  const std::vector<std::string> fine = with({"train.epochs=3", "train.critic_warmup_epochs=2",
+                                              "train.initial_policy=" + first + "/policy.pt"});
+  const TrainSummary warm = train(test::learning_scenario(text, fine, tuned), registry, options);
+  ASSERT_TRUE(warm.stopped);
+  for (const EpochReport& r : warm.epochs) {
+    EXPECT_EQ(r.kl, 0.0) << "epoch " << r.epoch;  // the actor did not move within the update either
+    EXPECT_EQ(r.learning_rate, 1e-4) << "epoch " << r.epoch;  // the adaptive rule waits too
+  }
+  const PolicyFile after_warmup = load_policy_file(tuned + "/policy_unfinished.pt");
+  const auto a = initial.actor->parameters(), b = after_warmup.actor->parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "actor tensor " << i;
+  // The statistics count as 1e6 rows: two epochs of 16 × 128 rows move the mean by < 1 % of the gap.
+  for (size_t i = 0; i < initial.observation_mean.size(); ++i)
+    EXPECT_NEAR(after_warmup.observation_mean[i], initial.observation_mean[i],
+                0.01 * std::sqrt(initial.observation_variance[i]) + 1e-9)
+        << "observation " << i;
+
+  options.stop_after_epoch = 0;
+  options.resume = true;
+  train(test::learning_scenario(text, fine, tuned), registry, options);
+  const PolicyFile trained = load_policy_file(tuned + "/policy.pt");
+  bool moved = false;
+  const auto c = trained.actor->parameters();
+  for (size_t i = 0; i < a.size(); ++i) moved = moved || !torch::equal(a[i], c[i]);
+  EXPECT_TRUE(moved) << "the third epoch should train the actor";
+}
+
+TEST(FineTuning, RefusesAPolicyOfAnotherNetworkOrAMissingFile) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::string first = test::scratch_folder("first");
+  TrainOptions options;
+  options.progress = false;
+  options.out_dir = first;
+  train(test::learning_scenario(text, {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.epochs=1"}, first),
+        registry, options);
+
+  const std::string other = test::scratch_folder("other");
+  options.out_dir = other;
+  try {
+    train(test::learning_scenario(text,
+                                  {"train.hidden_sizes=[32]", "train.minibatch_size=128", "train.epochs=2",
+                                   "train.initial_policy=" + first + "/policy.pt"},
+                                  other),
+          registry, options);
+    FAIL() << "a 1 × 16 policy cannot start a 1 × 32 training";
+  } catch (const TrainError& e) {
+    EXPECT_NE(std::string(e.what()).find("another network"), std::string::npos) << e.what();
+  }
+  try {
+    const Scenario s = test::learning_scenario(text, {"train.initial_policy=no_such.pt"}, other);
+    read_train_config(s);
+    FAIL() << "a missing initial policy must be an error";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.messages().front();
+    EXPECT_NE(m.find("train.initial_policy"), std::string::npos) << m;
+    EXPECT_NE(m.find("no such file"), std::string::npos) << m;
+  }
 }
 
 TEST(MlpPlugin, RefusesAPolicyForAnotherObservationSize) {

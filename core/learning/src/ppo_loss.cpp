@@ -50,6 +50,7 @@ PpoLoss ppo_loss(const torch::Tensor& mean, const torch::Tensor& log_std, const 
   PpoLoss loss;
   loss.total = policy + 0.5 * c.critic_coefficient * value_loss - c.entropy_coefficient * entropy +
                c.bounds_loss_coefficient * bounds;
+  loss.critic_total = 0.5 * c.critic_coefficient * value_loss;
   loss.policy = policy.detach();
   loss.value = value_loss.detach();
   loss.entropy = entropy.detach();

@@ -1,5 +1,6 @@
 #include "recoil/learning/train_config.hpp"
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -102,7 +103,20 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.threads = static_cast<uint32_t>(r.integer("threads", c.threads, Range::between(0, 256)));
   c.eval_every = static_cast<uint32_t>(r.integer("eval_every", c.eval_every, Range::between(0, 1e7)));
   c.eval_episodes = static_cast<uint32_t>(r.integer("eval_episodes", c.eval_episodes, Range::between(1, 4096)));
+  c.initial_policy = r.text("initial_policy", "");
+  if (!c.initial_policy.empty()) {
+    const std::filesystem::path path(c.initial_policy);
+    c.initial_policy_path = (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(c.initial_policy_path))
+      diagnostics.error(r.location("initial_policy") + ": no such file: " + c.initial_policy_path);
+  }
+  c.critic_warmup_epochs =
+      static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
   r.finish();
+
+  if (diagnostics.empty() && c.critic_warmup_epochs >= c.epochs)
+    diagnostics.error(r.location("critic_warmup_epochs") + ": must be below train.epochs = " + std::to_string(c.epochs) +
+                      ", else the actor never trains");
 
   const uint64_t batch = static_cast<uint64_t>(c.num_envs) * c.horizon_steps;
   if (diagnostics.empty() && (c.minibatch_size > batch || batch % c.minibatch_size != 0))

@@ -141,7 +141,9 @@ class Trainer {
         throw TrainError(checkpoint_path + " exists: pass --resume to continue that training, or choose another --out");
       rebuild_environments(0);
       identity_ = training_identity(resolved_document());
-      if (config_.normalize_observation) {
+      if (!config_.initial_policy_path.empty()) {
+        start_from_policy(config_.initial_policy_path);
+      } else if (config_.normalize_observation) {
         // Start from the statistics of the first observations rather than from N(0, 1).
         observation_stats_.update(env_->buffers().observation.data(), num_envs_);
         refresh_normalization();
@@ -434,6 +436,7 @@ class Trainer {
     const std::vector<torch::Tensor> parameters = networks_->parameters();
     const int64_t minibatch = config_.minibatch_size;
     const int64_t minibatches = samples / minibatch;
+    const bool warmup = critic_warming_up();
     double policy_sum = 0, value_sum = 0, entropy_sum = 0, kl_sum = 0;
     for (uint32_t mini_epoch = 0; mini_epoch < config_.mini_epochs; ++mini_epoch) {
       const torch::Tensor order = torch::randperm(samples, generator_, torch::kLong);
@@ -454,7 +457,10 @@ class Trainer {
         const torch::Tensor value = networks_->critic->forward(observation).select(1, 0);
         const PpoLoss loss = ppo_loss(mean, networks_->log_std, value, s, coefficients);
         optimizer_->zero_grad();
-        loss.total.backward();
+        if (warmup)
+          loss.critic_total.backward();
+        else
+          loss.total.backward();
         torch::nn::utils::clip_grad_norm_(parameters, config_.max_grad_norm);
         optimizer_->step();
 
@@ -465,7 +471,7 @@ class Trainer {
       }
       epoch_kl /= static_cast<double>(minibatches);
       kl_sum += epoch_kl;
-      if (config_.schedule == LearningRateSchedule::adaptive) {
+      if (config_.schedule == LearningRateSchedule::adaptive && !warmup) {
         progress_.learning_rate = schedule_.next(progress_.learning_rate, epoch_kl);
         optimizer_lr(progress_.learning_rate);
       }
@@ -484,6 +490,50 @@ class Trainer {
   }
 
   // ---- helpers -------------------------------------------------------------
+
+  // train.initial_policy: the actor's weights and the observation statistics
+  // from a policy file. The statistics count as kInitialPolicyObservationRows
+  // rows, so the new scenario's observations move them over tens of epochs
+  // rather than at once (the actor reads them through the normaliser).
+  void start_from_policy(const std::string& path) {
+    constexpr double kInitialPolicyObservationRows = 1e6;
+    const PolicyFile policy = load_policy_file(path);
+    const PolicyDescription& d = policy.description;
+    const PolicyDescription here = policy_description();
+    std::vector<std::string> problems;
+    if (d.observation_size != here.observation_size || d.history_steps != here.history_steps)
+      problems.push_back("observation size " + std::to_string(d.observation_size) + " (history " +
+                         std::to_string(d.history_steps) + "), this scenario's is " +
+                         std::to_string(here.observation_size) + " (history " + std::to_string(here.history_steps) + ")");
+    if (d.hidden_sizes != here.hidden_sizes || d.activation != here.activation)
+      problems.push_back("another network than train.hidden_sizes / train.activation");
+    if (d.normalize_observation != here.normalize_observation)
+      problems.push_back("normalize_observation differs from train.normalize_observation");
+    if (d.observes_trigger != here.observes_trigger)
+      problems.push_back(std::string(d.observes_trigger ? "observes" : "never observed") +
+                         " a trigger, this scenario " + (here.observes_trigger ? "has one" : "has none"));
+    if (d.max_collective_thrust_n != here.max_collective_thrust_n || d.max_body_rate_rad_s != here.max_body_rate_rad_s ||
+        d.policy_dt_s != here.policy_dt_s)
+      problems.push_back("another action scaling or policy rate than this scenario's [action] / [timing]");
+    if (!problems.empty()) {
+      std::string message = scenario_.file + ": train.initial_policy: " + path + " cannot start this training:";
+      for (const auto& p : problems) message += "\n  " + p;
+      throw TrainError(message);
+    }
+    {
+      torch::NoGradGuard no_grad;
+      const std::vector<torch::Tensor> from = policy.actor->parameters(), to = networks_->actor->parameters();
+      for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+    }
+    if (config_.normalize_observation) {
+      std::vector<double> squared_deviations(policy.observation_variance);
+      for (double& v : squared_deviations) v *= kInitialPolicyObservationRows;
+      observation_stats_.restore(kInitialPolicyObservationRows, policy.observation_mean, std::move(squared_deviations));
+      refresh_normalization();
+    }
+  }
+
+  bool critic_warming_up() const { return progress_.epoch < config_.critic_warmup_epochs; }
 
   std::pair<float, float> value_scale() const {
     if (!config_.normalize_value) return {0.0f, 1.0f};

@@ -43,6 +43,7 @@ struct PpoSamples {
 
 struct PpoLoss {
   torch::Tensor total;                            // differentiable
+  torch::Tensor critic_total;                     // differentiable: 0.5 c_v · value loss alone (critic warm-up)
   torch::Tensor policy, value, entropy, bounds;   // detached scalars
   torch::Tensor kl;                               // detached scalar
 };

@@ -74,6 +74,19 @@ struct TrainConfig {
   uint32_t eval_every = 0;
   uint32_t eval_episodes = 16;
 
+  // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario
+  // file; "" = none) whose actor weights and observation statistics the
+  // training starts from, instead of from random weights; its network must be
+  // this [train]'s (hidden_sizes, activation) and its observation this
+  // scenario's. The critic starts fresh, so critic_warmup_epochs first train
+  // the critic alone (the actor, its log std and the learning rate stay
+  // put): advantages from an untrained critic would otherwise push a good
+  // actor around with noise. Set initial_log_std near the policy's final one
+  // (train_log.csv: entropy = 3 (log_std + 1.419)) to keep its exploration.
+  std::string initial_policy;       // as written in the file
+  std::string initial_policy_path;  // resolved against the scenario's folder
+  uint32_t critic_warmup_epochs = 0;
+
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included
 };
