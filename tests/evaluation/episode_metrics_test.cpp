@@ -243,4 +243,18 @@ TEST(AimMetrics, TheWindowCurveIsOnTheGridOfTimeFromTheShot) {
   }
 }
 
+// A false alarm (or shots = 0): nothing happened after a shot, so peak,
+// recovery and pitch at the shot are NaN, not 0 m / 0 s / 0° (which read as a
+// perfect recovery and a level airframe in the robustness tables).
+TEST(EpisodeMetrics, AnEpisodeWithoutAShotHasNoPeakRecoveryOrPitchAtTheShot) {
+  auto t = constant_trace(40, {0.3, 0, 0}, {0, 0, 0});
+  t.pitch_rad.assign(40, 0.2);
+  const auto m = recoil::episode_metrics(t);
+  EXPECT_DOUBLE_EQ(m.p_x, 0.3);
+  EXPECT_TRUE(std::isnan(m.peak_m));
+  EXPECT_TRUE(std::isnan(m.recovery_s));
+  EXPECT_TRUE(std::isnan(m.pitch_at_shot_deg));
+  EXPECT_TRUE(std::isnan(m.aim_error_deg));
+}
+
 }  // namespace

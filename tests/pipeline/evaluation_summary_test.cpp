@@ -98,4 +98,22 @@ TEST(EvaluationSummary, ThePaperTableSectionOnlyForThePapersPolicyNames) {
   EXPECT_NE(section.find("| IT-Policy (recoil) | 0.300 | 0.500 | 0.000 |"), std::string::npos) << section;
 }
 
+TEST(EvaluationSummary, EpisodesWithoutAShotLeavePeakRecoveryAndPitchOutAndAreNotUnsettled) {
+  std::vector<recoil::EpisodeMetrics> e = three_episodes();
+  e[0].peak_m = e[0].recovery_s = e[0].pitch_at_shot_deg = NAN;  // a false alarm
+  const pipeline::PolicySummary s = pipeline::summarize("A", e);
+  EXPECT_DOUBLE_EQ(s.peak_m.mean, 2.5);              // (2 + 3) / 2
+  EXPECT_DOUBLE_EQ(s.pitch_at_shot_deg.mean, -4.5);  // (−3 − 6) / 2
+  EXPECT_DOUBLE_EQ(s.recovery_s.mean, 2.0);          // episode 1 never settled, episode 0 had nothing to settle from
+  EXPECT_EQ(s.not_settled, 1);
+  for (auto& m : e) m.peak_m = m.recovery_s = m.pitch_at_shot_deg = NAN;  // no shot anywhere
+  const pipeline::PolicySummary none = pipeline::summarize("B", e);
+  EXPECT_TRUE(std::isnan(none.peak_m.mean));
+  EXPECT_TRUE(std::isnan(none.recovery_s.mean));
+  EXPECT_TRUE(std::isnan(none.pitch_at_shot_deg.mean));
+  EXPECT_EQ(none.not_settled, 0);
+  EXPECT_NE(pipeline::summary_table({none}, 10.0).find("| — | — | — | — | — |"), std::string::npos)
+      << pipeline::summary_table({none}, 10.0);
+}
+
 }  // namespace

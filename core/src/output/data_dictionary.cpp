@@ -64,9 +64,9 @@ Columns metrics_columns() {
       {"p_z", "m", "the same for z"},
       {"p_norm", "m", "‖(p_x, p_y, p_z)‖ per episode; mean over episodes"},
       {"effort", "", "Σ_u = Σ_k ‖u(k)‖, u the normalised action in [−1, 1]³; mean over episodes"},
-      {"peak_m", "m", "max_k ‖e_p(k)‖ after the shot; mean over episodes"},
-      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; mean over the episodes that settled (inf, std 0: none did)"},
-      {"pitch_at_shot_deg", "deg", "pitch at the start of the policy step in which the shot lands, > 0 nose down (thrust tilted towards +x); mean over episodes"},
+      {"peak_m", "m", "max_k ‖e_p(k)‖ after the shot; mean over the episodes with a shot (nan: none had one)"},
+      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; mean over the episodes that settled (inf, std 0: none did; nan: no episode had a shot)"},
+      {"pitch_at_shot_deg", "deg", "pitch at the start of the policy step in which the shot lands, > 0 nose down (thrust tilted towards +x); mean over the episodes with a shot (nan: none had one)"},
   });
   c.insert(c.end(), means.begin(), means.end());
   c.push_back({"lost", "", "episodes that left the reward.max_error_m sphere (3 m in the training scenarios, 20 m in "
@@ -94,9 +94,9 @@ Columns episodes_columns() {
       {"p_z", "m", "the same for z"},
       {"p_norm", "m", "‖(p_x, p_y, p_z)‖"},
       {"effort", "", "Σ_u = Σ_k ‖u(k)‖ of the normalised action"},
-      {"peak_m", "m", "max ‖e_p‖ after the shot"},
-      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; inf: never settled"},
-      {"pitch_at_shot_deg", "deg", "pitch just before the shot lands, > 0 nose down"},
+      {"peak_m", "m", "max ‖e_p‖ after the shot; nan: no shot landed"},
+      {"recovery_s", "s", "from the shot until ‖e_p‖ stays within 0.1 m; inf: never settled; nan: no shot landed"},
+      {"pitch_at_shot_deg", "deg", "pitch just before the shot lands, > 0 nose down; nan: no shot landed"},
       {"fire_time_s", "s", "when the operator pressed fire (the warning opens)"},
       {"shot_time_s", "s", "when the shot landed; inf: no shot"},
       {"impulse_body_x_n_s", "N s", "Σ fd_x dt: the recoil as delivered (0 if the episode ended before the shot)"},

@@ -40,6 +40,7 @@ EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
                                : n;
   size_t last_outside = shot_step;  // none yet
   bool any_outside = false;
+  if (shot_step < n) m.peak_m = 0;
   for (size_t k = shot_step; k < n; ++k) {
     const auto& e = trace.position_m[k];
     const double distance = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
@@ -52,7 +53,7 @@ EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double band_m) {
   if (trace.crashed) {
     m.recovery_s = std::numeric_limits<double>::infinity();  // lost, before or after the shot: never recovered
   } else if (shot_step >= n) {
-    m.recovery_s = 0;  // no shot landed in this episode
+    m.recovery_s = NAN;  // no shot landed in this episode: nothing to recover from
   } else if (!any_outside) {
     m.recovery_s = 0;
   } else if (last_outside + 1 >= n) {
@@ -151,9 +152,14 @@ Spread spread(const std::vector<double>& values) {
 
 Spread finite_spread(const std::vector<double>& values) {
   std::vector<double> finite;
+  bool any_infinite = false;
   for (double v : values)
-    if (std::isfinite(v)) finite.push_back(v);
-  return finite.empty() ? Spread{std::numeric_limits<double>::infinity(), 0.0} : spread(finite);
+    if (std::isfinite(v))
+      finite.push_back(v);
+    else
+      any_infinite = any_infinite || std::isinf(v);
+  if (!finite.empty()) return spread(finite);
+  return any_infinite ? Spread{std::numeric_limits<double>::infinity(), 0.0} : Spread{NAN, NAN};
 }
 
 Spread spread_without_nan(const std::vector<double>& values) {

@@ -64,12 +64,12 @@ PolicySummary summarize(const std::string& name, const std::vector<EpisodeMetric
   s.p_z = over(episodes, [](auto& m) { return m.p_z; });
   s.p_norm = over(episodes, [](auto& m) { return m.p_norm; });
   s.effort = over(episodes, [](auto& m) { return m.effort; });
-  s.peak_m = over(episodes, [](auto& m) { return m.peak_m; });
+  s.peak_m = over_shots(episodes, [](auto& m) { return m.peak_m; });
   // Recovery time over the episodes that settled; the others are counted apart.
   std::vector<double> recovery;
   for (const auto& m : episodes) recovery.push_back(m.recovery_s);
   s.recovery_s = finite_spread(recovery);
-  s.pitch_at_shot_deg = over(episodes, [](auto& m) { return m.pitch_at_shot_deg; });
+  s.pitch_at_shot_deg = over_shots(episodes, [](auto& m) { return m.pitch_at_shot_deg; });
   s.aim_error_deg = over_shots(episodes, [](auto& m) { return m.aim_error_deg; });
   s.aim_elevation_deg = over_shots(episodes, [](auto& m) { return m.aim_elevation_deg; });
   s.aim_azimuth_deg = over_shots(episodes, [](auto& m) { return m.aim_azimuth_deg; });
@@ -77,7 +77,7 @@ PolicySummary summarize(const std::string& name, const std::vector<EpisodeMetric
   for (const auto& m : episodes) s.aim_episodes += !std::isnan(m.aim_error_deg);
   for (const auto& m : episodes) {
     s.lost += m.crashed;
-    s.not_settled += !std::isfinite(m.recovery_s);
+    s.not_settled += std::isinf(m.recovery_s);
   }
   return s;
 }

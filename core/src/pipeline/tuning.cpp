@@ -181,11 +181,15 @@ TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double
   const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, o.episodes), choice.name, {}, nullptr, o.episodes);
   e.plugins = run.plugins;
   const size_t n = run.episodes.size();
+  size_t with_shot = 0;
   for (size_t k = 0; k < n; ++k) {
     const EpisodeMetrics& m = run.episodes[k];
     e.p_x += m.p_x / n;
     e.p_norm += m.p_norm / n;
-    e.mean_pitch_at_shot_deg += m.pitch_at_shot_deg / n;
+    if (!std::isnan(m.pitch_at_shot_deg)) {
+      e.mean_pitch_at_shot_deg += m.pitch_at_shot_deg;  // divided below: over the episodes with a shot
+      ++with_shot;
+    }
     e.lost += m.crashed;
     const EpisodeTrace& trace = run.traces[k];
     double aim = 0, elevation = 0;
@@ -205,6 +209,7 @@ TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double
     e.max_aim_error_deg = std::max(e.max_aim_error_deg, aim);
     e.max_abs_elevation_deg = std::max(e.max_abs_elevation_deg, elevation);
   }
+  e.mean_pitch_at_shot_deg = with_shot > 0 ? e.mean_pitch_at_shot_deg / with_shot : NAN;
   const double base = o.objective == "p_x" ? e.p_x : e.p_norm;
   e.objective = base + o.lost_penalty_m * e.lost / std::max<size_t>(n, 1);
   if (std::isfinite(o.max_aim_error_deg))

@@ -65,10 +65,12 @@ struct EpisodeTrace {
 struct EpisodeMetrics {
   double p_x = 0, p_y = 0, p_z = 0, p_norm = 0;
   double effort = 0;
-  double peak_m = 0;
-  double recovery_s = 0;  // +inf if it never settled
-  double pitch_at_shot_deg = 0;
-  // At the instant the shot lands; NaN if no shot landed in the episode.
+  // After the shot / at the instant it lands; NaN if no shot landed in the
+  // episode (a false alarm, shots = 0), recovery +inf if it never settled
+  // (lost, before or after the shot, included).
+  double peak_m = NAN;
+  double recovery_s = NAN;
+  double pitch_at_shot_deg = NAN;
   double aim_error_deg = NAN, aim_elevation_deg = NAN, aim_azimuth_deg = NAN, miss_m = NAN;
   uint32_t steps = 0;
   bool crashed = false;
@@ -101,8 +103,8 @@ struct Spread {
   double mean = 0, std = 0;  // std: sample standard deviation (n − 1); 0 for one value
 };
 Spread spread(const std::vector<double>& values);
-// The spread of the finite values only (recovery times: inf = never settled);
-// {inf, 0} when there are none.
+// The spread of the finite values only (recovery times: inf = never settled,
+// NaN = no shot); {inf, 0} when none is finite and one is inf, {NaN, NaN} when all are NaN.
 Spread finite_spread(const std::vector<double>& values);
 // The spread of the values that are not NaN (aim metrics: NaN = no shot landed);
 // {NaN, NaN} when there are none. An inf (a miss that never reaches the target plane) is kept.
