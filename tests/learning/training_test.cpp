@@ -187,6 +187,42 @@ TEST(FineTuning, RefusesAPolicyOfAnotherNetworkOrAMissingFile) {
   }
 }
 
+TEST(FineTuning, FrozenObservationStatisticsStayTheInitialPolicys) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  const std::string first = test::scratch_folder("first");
+  TrainOptions options;
+  options.progress = false;
+  options.out_dir = first;
+  std::vector<std::string> one = base;
+  one.push_back("train.epochs=1");
+  train(test::learning_scenario(text, one, first), registry, options);
+  const PolicyFile initial = load_policy_file(first + "/policy.pt");
+
+  // Another scenario (wider initial velocities): updated statistics would move.
+  for (const bool update : {false, true}) {
+    const std::string tuned = test::scratch_folder(update ? "updated" : "frozen");
+    options.out_dir = tuned;
+    std::vector<std::string> fine = base;
+    fine.insert(fine.end(), {"train.epochs=2", "initial.velocity_m_s=[2, 2, 2]",
+                             "train.initial_policy=" + first + "/policy.pt",
+                             std::string("train.update_observation_statistics=") + (update ? "true" : "false")});
+    train(test::learning_scenario(text, fine, tuned), registry, options);
+    const PolicyFile after = load_policy_file(tuned + "/policy.pt");
+    if (update)
+      EXPECT_NE(after.observation_variance, initial.observation_variance);
+    else {
+      EXPECT_EQ(after.observation_mean, initial.observation_mean);
+      ASSERT_EQ(after.observation_variance.size(), initial.observation_variance.size());
+      for (size_t i = 0; i < initial.observation_variance.size(); ++i)  // restored as count · variance: rounding only
+        EXPECT_NEAR(after.observation_variance[i], initial.observation_variance[i],
+                    1e-12 * initial.observation_variance[i])
+            << "observation " << i;
+    }
+  }
+}
+
 TEST(MlpPlugin, RefusesAPolicyForAnotherObservationSize) {
   const std::string dir = test::scratch_folder("mlp");
   auto generator = at::make_generator<at::CPUGeneratorImpl>(1);

@@ -110,6 +110,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
     if (!std::filesystem::is_regular_file(c.initial_policy_path))
       diagnostics.error(r.location("initial_policy") + ": no such file: " + c.initial_policy_path);
   }
+  c.update_observation_statistics = r.boolean("update_observation_statistics", c.update_observation_statistics);
   c.critic_warmup_epochs =
       static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
   r.finish();

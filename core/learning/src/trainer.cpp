@@ -483,7 +483,7 @@ class Trainer {
     report.kl = kl_sum / config_.mini_epochs;
 
     // After the update, so the update saw the statistics the rollout used.
-    if (config_.normalize_observation) {
+    if (config_.normalize_observation && config_.update_observation_statistics) {
       observation_stats_.update(buffer_.observation.data(), buffer_.samples());
       refresh_normalization();
     }

@@ -86,6 +86,11 @@ struct TrainConfig {
   std::string initial_policy;       // as written in the file
   std::string initial_policy_path;  // resolved against the scenario's folder
   uint32_t critic_warmup_epochs = 0;
+  // false: the observation statistics stay as they start (the initial
+  // policy's, or the first observations'). A fine-tuned actor then keeps
+  // reading its inputs on the scale it learned them, while a new scenario's
+  // observations (wind, noise) would otherwise shift that scale under it.
+  bool update_observation_statistics = true;
 
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included
