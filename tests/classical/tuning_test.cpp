@@ -1,8 +1,11 @@
 // The search of `recoil tune` (recoil/core/tuning.hpp): Nelder–Mead on
-// functions whose minimum is known, the aim angles by hand, bad input.
+// functions whose minimum is known, the grid start and the restarts on
+// functions flown without the simulation, the aim angles by hand, bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "recoil/core/tuning.hpp"
 
@@ -83,6 +86,122 @@ TEST(TuneOptions, RefusesAnUnknownObjectiveAndATooSmallBudget) {
   EXPECT_THROW(recoil::check_tune_options(o), std::invalid_argument);
   o.max_evaluations = 3;
   EXPECT_NO_THROW(recoil::check_tune_options(o));
+}
+
+// Options over keys a, b in [-10, 10] with steps 1, flown by f (no simulation).
+recoil::TuneOptions synthetic_options() {
+  recoil::TuneOptions o;
+  o.plugin = "synthetic";
+  o.parameters = {recoil::parse_tune_parameter("a=-3,0.5,-10,10"), recoil::parse_tune_parameter("b=0,0.5,-10,10")};
+  o.max_evaluations = 300;
+  return o;
+}
+recoil::TuneFlight flight(double (*f)(double, double)) {
+  return [f](const std::vector<double>& v) {
+    recoil::TuneEvaluation e;
+    e.objective = f(v[0], v[1]);
+    return e;
+  };
+}
+// Two basins in a: a shallow one at a = -3 (value 1) and the deep one at a = 4 (value 0).
+double two_basins(double a, double b) { return std::min((a + 3) * (a + 3) + 1, (a - 4) * (a - 4)) + b * b; }
+
+TEST(TuneGrid, FliesEveryCombinationFirstAxisSlowestThenStartsNelderMeadAtTheBest) {
+  auto o = synthetic_options();
+  o.grid = {recoil::parse_tune_grid_axis("a=-4,0,4"), recoil::parse_tune_grid_axis("b=-1,1")};
+  EXPECT_EQ(recoil::tune_grid_size(o), 6u);
+  const auto r = recoil::tune(o, flight(two_basins), nullptr);
+  ASSERT_GT(r.evaluations.size(), 7u);
+  const std::vector<std::vector<double>> expected = {{-4, -1}, {-4, 1}, {0, -1}, {0, 1}, {4, -1}, {4, 1}};
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(r.evaluations[k].values, expected[k]) << k;
+    EXPECT_EQ(r.evaluations[k].phase, "grid");
+  }
+  // (4, -1) is the first of the two best grid points (value 1): Nelder–Mead's first vertex.
+  EXPECT_EQ(r.evaluations[6].values, (std::vector<double>{4, -1}));
+  EXPECT_EQ(r.evaluations[6].phase, "search");
+  // From there it finds the deep basin, which Nelder–Mead from the initial point alone does not.
+  EXPECT_NEAR(r.best.values[0], 4.0, 0.05);
+  EXPECT_NEAR(r.best.values[1], 0.0, 0.05);
+  EXPECT_LT(r.best.objective, 0.01);
+  const auto alone = recoil::tune(synthetic_options(), flight(two_basins), nullptr);
+  EXPECT_NEAR(alone.best.values[0], -3.0, 0.05);
+  EXPECT_GT(alone.best.objective, 0.99);
+  EXPECT_LE(static_cast<int>(r.evaluations.size()), o.max_evaluations);
+}
+
+TEST(TuneRestarts, RestartFromTheBestWithAFreshSimplexAndStayWithinTheBudget) {
+  auto o = synthetic_options();
+  o.restarts = 2;
+  o.max_evaluations = 250;
+  const auto r = recoil::tune(o, flight(two_basins), nullptr);
+  EXPECT_LE(static_cast<int>(r.evaluations.size()), o.max_evaluations);
+  for (const std::string phase : {"restart 1", "restart 2"}) {
+    size_t first = 0;
+    while (first < r.evaluations.size() && r.evaluations[first].phase != phase) ++first;
+    ASSERT_LT(first, r.evaluations.size()) << phase << " never ran";
+    // Its first vertex is the best point of everything before it, its next ones one step (0.5) away.
+    double best = 1e300;
+    std::vector<double> best_values;
+    for (size_t k = 0; k < first; ++k)
+      if (r.evaluations[k].objective < best) {
+        best = r.evaluations[k].objective;
+        best_values = r.evaluations[k].values;
+      }
+    EXPECT_EQ(r.evaluations[first].values, best_values) << phase;
+    EXPECT_NEAR(r.evaluations[first + 1].values[0], best_values[0] + 0.5, 1e-5) << phase;
+    EXPECT_NEAR(r.evaluations[first + 1].values[1], best_values[1], 1e-5) << phase;
+  }
+  // No restart when the budget does not hold another simplex: the same search as without restarts.
+  auto tight = synthetic_options();
+  tight.max_evaluations = 20;
+  tight.restarts = 5;
+  const auto t = recoil::tune(tight, flight(two_basins), nullptr);
+  for (const auto& e : t.evaluations) EXPECT_EQ(e.phase, "search");
+  EXPECT_LE(t.evaluations.size(), 20u);
+}
+
+TEST(TuneGrid, RefusesBadAxesNamingThem) {
+  for (const char* bad : {"a", "a=", "=1,2", "a=1,x"}) {
+    try {
+      recoil::parse_tune_grid_axis(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("--grid ") + bad), std::string::npos) << e.what();
+    }
+  }
+  auto refused = [](const recoil::TuneOptions& o, const std::string& text) {
+    try {
+      recoil::check_tune_options(o);
+      ADD_FAILURE() << "accepted; expected: " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  auto o = synthetic_options();
+  o.grid = {recoil::parse_tune_grid_axis("c=1,2")};
+  refused(o, "--grid c: not a --param key");
+  o.grid = {recoil::parse_tune_grid_axis("a=1,20")};
+  refused(o, "--grid a: 20 is outside its --param range [-10, 10]");
+  o.grid = {recoil::parse_tune_grid_axis("a=1,2"), recoil::parse_tune_grid_axis("a=3")};
+  refused(o, "--grid a given twice");
+  o.grid = {recoil::parse_tune_grid_axis("a=1,2,3"), recoil::parse_tune_grid_axis("b=1,2,3")};
+  o.max_evaluations = 11;  // 9 + 2 + 1 = 12 needed
+  refused(o, "--evaluations 11 must hold the grid's 9 candidates");
+  o.max_evaluations = 12;
+  EXPECT_NO_THROW(recoil::check_tune_options(o));
+  o.restarts = -1;
+  refused(o, "--restarts must be >= 0");
+}
+
+TEST(TuneLog, EveryRowEndsWithItsPhase) {
+  auto o = synthetic_options();
+  EXPECT_EQ(recoil::tune_log_header(o).substr(recoil::tune_log_header(o).size() - 15), ",refused,phase\n");
+  recoil::TuneEvaluation e;
+  e.values = {1, 2};
+  e.phase = "restart 1";
+  const std::string row = recoil::tune_log_row(e);
+  EXPECT_EQ(row.substr(row.size() - 12), ",,restart 1\n");
 }
 
 }  // namespace

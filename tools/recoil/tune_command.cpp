@@ -17,6 +17,7 @@ namespace {
 struct TuneArgs {
   TuneOptions options;
   std::vector<std::string> parameters;  // key=initial,step,min,max
+  std::vector<std::string> grid;        // key=v1,v2,...
   double max_aim_error_deg = 0;         // 0: no aim constraint
   std::string log;                      // the search's log (CSV)
 };
@@ -25,6 +26,7 @@ int tune(TuneArgs& args) {
   try {
     TuneOptions& options = args.options;
     for (const auto& p : args.parameters) options.parameters.push_back(parse_tune_parameter(p));
+    for (const auto& g : args.grid) options.grid.push_back(parse_tune_grid_axis(g));
     if (args.max_aim_error_deg > 0) options.max_aim_error_deg = args.max_aim_error_deg;
     check_tune_options(options);
     if (args.log.empty()) throw std::invalid_argument("--log: a file for the search's log is required");
@@ -35,13 +37,16 @@ int tune(TuneArgs& args) {
                         " deg at the shot in every episode").c_str()
                      : "",
                  options.max_evaluations);
+    if (!options.grid.empty() || options.restarts > 0)
+      std::fprintf(stderr, "recoil tune: a grid of %zu candidates first, then Nelder–Mead and up to %d restarts\n",
+                   tune_grid_size(options), options.restarts);
     const TuneResult result = tune_with_log(options, args.log, [&](const TuneEvaluation& e) {
       if (!e.refused.empty()) {
         std::fprintf(stderr, "  %3d  refused: %s\n", e.index, e.refused.c_str());
         return;
       }
-      std::fprintf(stderr, "  %3d  objective %.4f  p_x %.4f  ‖p‖ %.4f  aim error max %.2f, |elevation| max %.2f deg  lost %d  %s\n",
-                   e.index, e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg, e.lost,
+      std::fprintf(stderr, "  %3d  %-9s objective %.4f  p_x %.4f  ‖p‖ %.4f  aim error max %.2f, |elevation| max %.2f deg  lost %d  %s\n",
+                   e.index, e.phase.c_str(), e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg, e.lost,
                    tune_policy_spec(options, e.values).c_str());
     });
     const TuneEvaluation& best = result.best;
@@ -65,6 +70,12 @@ Command register_tune(CLI::App& app) {
   cmd->add_option("file", o.scenario_file, "Scenario TOML file (its episodes and seed)")->required();
   cmd->add_option("--plugin", o.plugin, "Policy plugin")->required();
   cmd->add_option("--param", args->parameters, "A key to tune: key=initial,step,min,max")->required();
+  cmd->add_option("--grid", args->grid,
+                  "A coarse grid start: key=v1,v2,... (a --param key); every combination is flown first, the best starts "
+                  "Nelder–Mead");
+  cmd->add_option("--restarts", o.restarts,
+                  "Nelder–Mead runs again from the best point with a fresh simplex, after a run converges")
+      ->capture_default_str();
   cmd->add_option("--fix", o.fixed, "A key held fixed: key=value");
   cmd->add_option("--objective", o.objective, "p_x or p_norm (mean over episodes)")->capture_default_str();
   cmd->add_option("--episodes", o.episodes, "Episodes per candidate")->capture_default_str();

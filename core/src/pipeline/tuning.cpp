@@ -133,6 +133,38 @@ TuneParameter parse_tune_parameter(const std::string& text) {
   return p;
 }
 
+namespace {
+std::string number_text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+}  // namespace
+
+TuneGridAxis parse_tune_grid_axis(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("--grid " + text + ": expected key=v1,v2,...");
+  TuneGridAxis axis;
+  axis.key = text.substr(0, eq);
+  std::stringstream parts(text.substr(eq + 1));
+  std::string part;
+  while (std::getline(parts, part, ',')) {
+    double v = 0;
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || end != part.data() + part.size() || !std::isfinite(v))
+      throw std::invalid_argument("--grid " + text + ": '" + part + "' is not a number");
+    axis.values.push_back(v);
+  }
+  return axis;
+}
+
+size_t tune_grid_size(const TuneOptions& o) {
+  size_t size = 1;
+  for (const auto& axis : o.grid) size *= axis.values.size();
+  return size;
+}
+
 void check_tune_options(const TuneOptions& o) {
   if (o.plugin.empty()) throw std::invalid_argument("--plugin: a policy plugin name is required");
   if (o.parameters.empty()) throw std::invalid_argument("--param: at least one parameter to tune is required");
@@ -148,6 +180,27 @@ void check_tune_options(const TuneOptions& o) {
     for (size_t j = i + 1; j < o.parameters.size(); ++j)
       if (o.parameters[i].key == o.parameters[j].key)
         throw std::invalid_argument("--param " + o.parameters[i].key + " given twice");
+  if (o.restarts < 0) throw std::invalid_argument("--restarts must be >= 0");
+  for (size_t a = 0; a < o.grid.size(); ++a) {
+    const TuneGridAxis& axis = o.grid[a];
+    const auto p = std::find_if(o.parameters.begin(), o.parameters.end(),
+                                [&](const TuneParameter& q) { return q.key == axis.key; });
+    if (p == o.parameters.end()) throw std::invalid_argument("--grid " + axis.key + ": not a --param key");
+    for (size_t b = a + 1; b < o.grid.size(); ++b)
+      if (o.grid[b].key == axis.key) throw std::invalid_argument("--grid " + axis.key + " given twice");
+    if (axis.values.empty()) throw std::invalid_argument("--grid " + axis.key + ": no values");
+    for (double v : axis.values)
+      if (!(p->min <= v && v <= p->max))
+        throw std::invalid_argument("--grid " + axis.key + ": " + number_text(v) + " is outside its --param range [" +
+                                    number_text(p->min) + ", " + number_text(p->max) + "]");
+  }
+  // The grid's candidates, then a simplex whose first vertex flies the best of them again.
+  const size_t grid = o.grid.empty() ? 0 : tune_grid_size(o);
+  if (grid > 100000 || static_cast<double>(grid) + static_cast<double>(o.parameters.size()) + 1 >
+                           static_cast<double>(o.max_evaluations))
+    throw std::invalid_argument("--evaluations " + std::to_string(o.max_evaluations) + " must hold the grid's " +
+                                std::to_string(grid) + " candidates and the first simplex's " +
+                                std::to_string(o.parameters.size() + 1));
 }
 
 namespace {
@@ -155,12 +208,6 @@ std::vector<double> clipped(const TuneOptions& o, const std::vector<double>& val
   std::vector<double> out(values.size());
   for (size_t i = 0; i < values.size(); ++i) out[i] = std::clamp(values[i], o.parameters[i].min, o.parameters[i].max);
   return out;
-}
-
-std::string number_text(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
 }
 }  // namespace
 
@@ -215,36 +262,77 @@ TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double
 }
 
 TuneResult tune(const TuneOptions& o, const std::function<void(const TuneEvaluation&)>& on_evaluation) {
+  return tune(o, [&](const std::vector<double>& values) { return evaluate_candidate(o, values); }, on_evaluation);
+}
+
+TuneResult tune(const TuneOptions& o, const TuneFlight& fly,
+                const std::function<void(const TuneEvaluation&)>& on_evaluation) {
   check_tune_options(o);
   TuneResult result;
-  // Nelder–Mead on the parameters in units of their steps.
-  std::vector<double> x0(o.parameters.size()), unit(o.parameters.size(), 1.0);
-  for (size_t i = 0; i < x0.size(); ++i) x0[i] = o.parameters[i].initial / o.parameters[i].step;
-  auto f = [&](const std::vector<double>& scaled) {
-    std::vector<double> values(scaled.size());
-    for (size_t i = 0; i < values.size(); ++i) values[i] = scaled[i] * o.parameters[i].step;
+  const size_t n = o.parameters.size();
+  std::string phase = "grid";
+  auto flown = [&](const std::vector<double>& values) {
     TuneEvaluation e;
+    std::vector<double> rounded = clipped(o, values);
+    for (double& v : rounded) v = std::stod(number_text(v));
     if (result.evaluations.empty()) {
-      e = evaluate_candidate(o, values);  // the starting point must fly: a bad key stops the search here
+      e = fly(rounded);  // the starting point must fly: a bad key stops the search here
     } else {
       try {
-        e = evaluate_candidate(o, values);
+        e = fly(rounded);
       } catch (const std::exception& error) {
         // A combination the plugin refuses (e.g. a push that ends before it starts): worse than any flight.
-        e.values = clipped(o, values);
+        e = TuneEvaluation{};
         e.objective = kRefusedObjective;
         e.refused = error.what();
         std::replace(e.refused.begin(), e.refused.end(), '"', '\'');
         std::replace(e.refused.begin(), e.refused.end(), '\n', ' ');
       }
     }
+    e.values = rounded;
     e.index = static_cast<int>(result.evaluations.size());
+    e.phase = phase;
     result.evaluations.push_back(e);
     if (result.evaluations.size() == 1 || e.objective < result.best.objective) result.best = e;
     if (on_evaluation) on_evaluation(e);
     return e.objective;
   };
-  nelder_mead(f, x0, unit, o.max_evaluations, 1e-5, 0.02);
+
+  // Grid: every combination (the first axis slowest), the other keys at their initial values.
+  std::vector<double> start(n);
+  for (size_t i = 0; i < n; ++i) start[i] = o.parameters[i].initial;
+  if (!o.grid.empty()) {
+    std::vector<size_t> level(o.grid.size(), 0);
+    for (size_t k = 0; k < tune_grid_size(o); ++k) {
+      std::vector<double> values = start;
+      for (size_t a = 0; a < o.grid.size(); ++a)
+        for (size_t i = 0; i < n; ++i)
+          if (o.parameters[i].key == o.grid[a].key) values[i] = o.grid[a].values[level[a]];
+      flown(values);
+      for (size_t a = o.grid.size(); a-- > 0;) {
+        if (++level[a] < o.grid[a].values.size()) break;
+        level[a] = 0;
+      }
+    }
+    start = result.best.values;
+  }
+
+  // Nelder–Mead on the parameters in units of their steps, then the restarts from the best so far.
+  auto f = [&](const std::vector<double>& scaled) {
+    std::vector<double> values(n);
+    for (size_t i = 0; i < n; ++i) values[i] = scaled[i] * o.parameters[i].step;
+    return flown(values);
+  };
+  const std::vector<double> unit(n, 1.0);
+  for (int run = 0; run <= o.restarts; ++run) {
+    const int left = o.max_evaluations - static_cast<int>(result.evaluations.size());
+    if (left < static_cast<int>(n) + 1) break;  // not even a simplex
+    phase = run == 0 ? "search" : "restart " + std::to_string(run);
+    const std::vector<double>& from = run == 0 ? start : result.best.values;
+    std::vector<double> x0(n);
+    for (size_t i = 0; i < n; ++i) x0[i] = from[i] / o.parameters[i].step;
+    nelder_mead(f, x0, unit, left, 1e-5, 0.02);
+  }
   return result;
 }
 
@@ -252,7 +340,7 @@ std::string tune_log_header(const TuneOptions& o) {
   std::string header = "evaluation";
   for (const auto& p : o.parameters) header += "," + p.key;
   return header + ",objective,p_x_m,p_norm_m,mean_aim_error_deg,max_aim_error_deg,max_abs_elevation_deg,"
-                  "mean_pitch_at_shot_deg,lost,refused\n";
+                  "mean_pitch_at_shot_deg,lost,refused,phase\n";
 }
 
 std::string tune_log_row(const TuneEvaluation& e) {
@@ -274,6 +362,8 @@ std::string tune_log_row(const TuneEvaluation& e) {
     row += e.refused;
     row += '"';
   }
+  row += ',';
+  row += e.phase;
   return row + '\n';
 }
 

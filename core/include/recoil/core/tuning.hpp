@@ -16,6 +16,17 @@
 // training scenarios do by ±0.2 rad, the full error cannot be held to 3°). Nelder–Mead works on the parameters
 // scaled by their steps; a candidate outside a parameter's [min, max] is
 // clipped onto it before it is flown (the clipped value is what is logged).
+//
+// The search, in up to three phases, all within max_evaluations:
+//   grid      (optional, `grid`): every combination of the listed values of
+//             some parameters, the others at their initial values; the best
+//             combination is the start of the next phase (a coarse look over
+//             the space, so that Nelder–Mead does not begin in a poor basin)
+//   search    Nelder–Mead from the start (the initial point without a grid)
+//   restarts  (optional, `restarts`): Nelder–Mead again from the best point
+//             so far with a fresh simplex of the initial steps, after a run
+//             that converged (a collapsed simplex, e.g. against a parameter
+//             bound or the aim penalty's edge, stops looking elsewhere)
 #pragma once
 
 #include <array>
@@ -55,6 +66,14 @@ struct TuneParameter {
 // "key=initial,step,min,max"; throws std::invalid_argument naming the text.
 TuneParameter parse_tune_parameter(const std::string& text);
 
+// A coarse grid start: these values of one --param key.
+struct TuneGridAxis {
+  std::string key;
+  std::vector<double> values;
+};
+// "key=v1,v2,..."; throws std::invalid_argument naming the text.
+TuneGridAxis parse_tune_grid_axis(const std::string& text);
+
 struct TuneOptions {
   std::string scenario_file;
   std::vector<std::string> overrides;  // --set, on the scenario
@@ -68,7 +87,11 @@ struct TuneOptions {
   std::string aim_constraint = "elevation";  // or "error"
   double aim_penalty_m_per_deg = 0.1;
   double lost_penalty_m = 10.0;
+  std::vector<TuneGridAxis> grid;  // the grid phase's axes (keys among parameters)
+  int restarts = 0;                // Nelder–Mead runs after the first
 };
+// The number of candidates of the grid phase (1 without a grid: the initial point).
+size_t tune_grid_size(const TuneOptions& options);
 // Throws std::invalid_argument on a bad option (naming it), before any work.
 void check_tune_options(const TuneOptions& options);
 
@@ -81,6 +104,7 @@ struct TuneEvaluation {
   double max_abs_elevation_deg = 0;  // of body x at the shot
   int lost = 0;
   std::string refused;  // non-empty: the plugin refused this combination (objective kRefusedObjective)
+  std::string phase;    // "grid", "search" or "restart N" (set by tune)
   std::vector<PluginUse> plugins;  // the plugin files it flew with (none when refused)
 };
 // The objective of a candidate the plugin refuses (after the starting point,
@@ -97,6 +121,12 @@ struct TuneResult {
 };
 // on_evaluation is called after every candidate (progress, the log).
 TuneResult tune(const TuneOptions& options, const std::function<void(const TuneEvaluation&)>& on_evaluation);
+// The same search with the candidates flown by fly (values already clipped
+// and rounded as logged; it fills the metrics and objective): the search
+// without the simulation, for tests.
+using TuneFlight = std::function<TuneEvaluation(const std::vector<double>& values)>;
+TuneResult tune(const TuneOptions& options, const TuneFlight& fly,
+                const std::function<void(const TuneEvaluation&)>& on_evaluation);
 
 // The search's log (CSV): the header, and one row per candidate.
 std::string tune_log_header(const TuneOptions& options);
