@@ -70,6 +70,23 @@ TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
   EXPECT_EQ(png.substr(1, 3), "PNG");
 }
 
+// scenarios/paper.toml flies the classical references in [eval] and its suite
+// names them too: flown once. The same name for another policy is an error.
+TEST(RobustnessSuite, ASuitePolicyTheEvaluationFliesAlreadyIsFlownOnce) {
+  recoil::test::ScratchDir dir("robustness_once");
+  const RobustnessSuite suite = parse_robustness_suite(kSuite, (dir.path() / "suite.toml").string());
+  const PolicyChoice soft = parse_policy_choice("soft=plugin:position_hold,position_gain_per_s2=0.5");
+  const PolicyChoice stiff = parse_policy_choice("stiff=plugin:position_hold");
+  std::vector<std::string> names;
+  for (const auto& p : robustness_policies({stiff, soft}, suite)) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"stiff", "soft"}));
+
+  const PolicyChoice other_soft = parse_policy_choice("soft=plugin:position_hold,position_gain_per_s2=0.7");
+  const std::vector<PolicyChoice> both = robustness_policies({other_soft}, suite);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_THROW(check_eval_config(EvalConfig{3, both, ""}), std::invalid_argument);
+}
+
 TEST(RobustnessSuite, BadConditionsAreErrorsAtTheirLineBeforeAnyWork) {
   recoil::test::ScratchDir dir("robustness_bad");
   const ScenarioSource source(write_scenario(dir), {});

@@ -122,9 +122,7 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   if (!config.robustness_suite.empty()) {
     suite = load_robustness_suite(config.robustness_suite);
     check_robustness_suite(source, *suite);
-    std::vector<PolicyChoice> all = config.policies;
-    all.insert(all.end(), suite->policies.begin(), suite->policies.end());
-    check_eval_config(EvalConfig{suite->episodes, all, ""});
+    check_eval_config(EvalConfig{suite->episodes, robustness_policies(config.policies, *suite), ""});
   }
   PluginRegistry registry(scenario.plugin_search_path);
   const bool replay_page = request.figures;

@@ -1,5 +1,6 @@
 #include "recoil/pipeline/robustness.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -172,11 +173,35 @@ void check_robustness_suite(const ScenarioSource& base, const RobustnessSuite& s
   if (!problems.empty()) throw ScenarioError(problems);
 }
 
+namespace {
+
+std::vector<std::string> givens(const std::vector<Setting>& settings) {
+  std::vector<std::string> out;
+  for (const Setting& s : settings) out.push_back(s.given);
+  return out;
+}
+
+bool same_policy(const PolicyChoice& a, const PolicyChoice& b) {
+  return a.name == b.name && a.source == b.source && a.path == b.path &&
+         givens(a.plugin_config) == givens(b.plugin_config) && givens(a.settings) == givens(b.settings);
+}
+
+}  // namespace
+
+// The classical references of scenarios/paper.toml's [eval] are also the
+// robustness suite's own: flown once.
+std::vector<PolicyChoice> robustness_policies(const std::vector<PolicyChoice>& evaluated, const RobustnessSuite& suite) {
+  std::vector<PolicyChoice> all = evaluated;
+  for (const PolicyChoice& own : suite.policies)
+    if (std::none_of(evaluated.begin(), evaluated.end(), [&](const PolicyChoice& p) { return same_policy(p, own); }))
+      all.push_back(own);
+  return all;
+}
+
 RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<PolicyChoice>& policies,
                                 const RobustnessSuite& suite, const std::function<void(const std::string&)>& progress,
                                 PluginRegistry* registry) {
-  std::vector<PolicyChoice> all = policies;
-  all.insert(all.end(), suite.policies.begin(), suite.policies.end());
+  const std::vector<PolicyChoice> all = robustness_policies(policies, suite);
   EvalConfig names{suite.episodes, all, ""};
   check_eval_config(names);  // unique names, before the work
   check_robustness_suite(base, suite);

@@ -67,7 +67,12 @@ struct RobustnessResult {
   const RobustnessCell& cell(size_t condition, size_t policy) const { return cells[condition * policies.size() + policy]; }
 };
 
-// Flies `policies` (then the suite's own) on every condition. `progress` gets
+// `evaluated`, then the suite's own policies but those `evaluated` flies
+// already (same name, file and settings). A name used twice for different
+// policies stays in, for check_eval_config to report.
+std::vector<PolicyChoice> robustness_policies(const std::vector<PolicyChoice>& evaluated, const RobustnessSuite& suite);
+
+// Flies robustness_policies(policies, suite) on every condition. `progress` gets
 // one line per condition. Plugins from `registry`, or the scenario's search path.
 RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<PolicyChoice>& policies,
                                 const RobustnessSuite& suite, const std::function<void(const std::string&)>& progress,
