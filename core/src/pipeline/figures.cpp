@@ -17,7 +17,13 @@ namespace fs = std::filesystem;
 
 const char* const kColours[] = {"#1b5e9e", "#d1495b", "#2e933c", "#8e44ad", "#e08e0b", "#444444"};
 
-std::string colour(size_t i) { return kColours[i % (sizeof(kColours) / sizeof(kColours[0]))]; }
+constexpr size_t kColourCount = sizeof(kColours) / sizeof(kColours[0]);
+
+std::string colour(size_t i) { return kColours[i % kColourCount]; }
+
+// A line's colour and dash: past the six colours the lines repeat them dashed,
+// then dotted (recoil run draws eleven policies), so no two lines look alike.
+std::string line_style(size_t i) { return "lc rgb '" + colour(i) + "' dt " + std::to_string(1 + (i / kColourCount) % 3); }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
@@ -160,8 +166,8 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
     g << "set yrange [" << lo - pad << ":" << hi + pad << "]\nset ylabel " << quoted(ylabel) << "\n"
       << event_marks(fire_s, expected_s, shot_s) << "plot ";
     for (size_t i = 0; i < runs.size(); ++i)
-      g << (i ? ", " : "") << quoted(data_files[i]) << " using 1:" << column << " with lines lw 2 lc rgb '"
-        << colour(i) << "' title " << quoted(titles[i]) << " noenhanced";  // "it_aim", not it with subscript a
+      g << (i ? ", " : "") << quoted(data_files[i]) << " using 1:" << column << " with lines lw 2 " << line_style(i)
+        << " title " << quoted(titles[i]) << " noenhanced";  // "it_aim", not it with subscript a
     g << "\n";
   };
 
@@ -224,7 +230,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
       const bool top = i == 0, bottom = i + 1 == runs.size(), left = m == 0;
       g << "set title " << quoted(top ? moment.label + ", t = " + std::to_string(moment.step * dt).substr(0, 5) + " s" : "")
         << "\nset xlabel " << quoted(bottom ? "x (m)" : "") << "\nset ylabel "
-        << quoted(left ? titles[i] + ": z (m)" : "") << " tc rgb '" << colour(i) << "'\n";
+        << quoted(left ? titles[i] + ": z (m)" : "") << " tc rgb '" << colour(i) << "' noenhanced\n";
       if (moment.step >= t.position_m.size()) {  // lost before this moment: say so instead of an empty panel
         g << "set label 1 'lost at t = " << std::to_string(t.position_m.size() * dt).substr(0, 4)
           << " s' at graph 0.5, graph 0.5 center tc rgb '" << colour(i) << "'\n"
@@ -274,8 +280,8 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
             << curve.episodes[k] << '\n';
       if (curve.time_from_shot_s.empty()) out << "nan nan nan 0\n";  // no shot: an empty line, not a gnuplot error
       g << (i ? ", " : "") << quoted(file.string()) << " using 1:($2-$3):($2+$3) with filledcurves lc rgb '"
-        << colour(i) << "' notitle, " << quoted(file.string()) << " using 1:2 with lines lw 2 lc rgb '" << colour(i)
-        << "' title " << quoted(runs[i].name) << " noenhanced";
+        << colour(i) << "' notitle, " << quoted(file.string()) << " using 1:2 with lines lw 2 " << line_style(i)
+        << " title " << quoted(runs[i].name) << " noenhanced";
     }
     g << "\nunset arrow\n";
   }
@@ -291,7 +297,7 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
          "not here.\"\nplot ";
     for (size_t i = 0; i < curves.size(); ++i)
       g << (i ? ", " : "") << quoted(curves[i].train_log_csv)
-        << " using (column('samples')):(column('mean_return')) with lines lw 2 lc rgb '" << colour(i) << "' title "
+        << " using (column('samples')):(column('mean_return')) with lines lw 2 " << line_style(i) << " title "
         << quoted(curves[i].conditions.empty() ? curves[i].name : curves[i].name + " (" + curves[i].conditions + ")")
         << " noenhanced";  // plugin names have underscores, not subscripts
     g << "\n";
