@@ -50,6 +50,21 @@ TEST(Task, TheStepRewardIsTheProductOfAxisTermsSquaredMinusTheEffort) {
   EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, far, a, kIdentity, inf, 0.01, reward, aim), -0.025, 1e-12);
 }
 
+TEST(Task, TheSquaredErrorTermSubtractsKeTimesTheSquaredDistance) {
+  recoil::RewardParams reward;
+  reward.squared_error_weight_per_m2 = 0.5;
+  recoil::AimParams aim;
+  const double p[3] = {0.2, -0.4, 1.0};  // ‖e_p‖² = 0.04 + 0.16 + 1 = 1.2
+  const float a[3] = {0.5f, -0.5f, 0.0f};
+  const double inf = std::numeric_limits<double>::infinity();
+  // The paper's 0.1046 (above) minus 0.5 · 1.2.
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, p, a, kIdentity, inf, 0.01, reward, aim), 0.1046 - 0.6, 1e-12);
+  const double far[3] = {2.5, 0, 0};  // beyond 1/α the paper's term is 0; this one keeps growing
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, far, a, kIdentity, inf, 0.01, reward, aim),
+              -0.025 - 0.5 * 6.25, 1e-12);
+  EXPECT_EQ(recoil::step_reward(EpisodeEnd::crashed, p, a, kIdentity, inf, 0.01, reward, aim), -50.0);
+}
+
 TEST(Task, TheAimTermIsPaidOnlyNearTheShot) {
   recoil::RewardParams reward;
   reward.aim_weight = 2.0;  // θ_a = 0.25 rad

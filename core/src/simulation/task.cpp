@@ -54,6 +54,8 @@ double step_reward(EpisodeEnd end, const double* p, const float* a, const double
   r_e *= r_e;
   const double effort = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
   double r = r_e - reward.effort_weight * effort;
+  if (reward.squared_error_weight_per_m2 > 0)
+    r -= reward.squared_error_weight_per_m2 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
   if (reward.aim_weight > 0) r += aim_reward(reward, aim, q_wxyz, time_from_shot_s, policy_dt_s);
   return r;
 }

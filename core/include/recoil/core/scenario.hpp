@@ -79,6 +79,11 @@ struct VariationParams {
 struct RewardParams {
   double alpha_per_m = 0.5;     // r_j = max(0, 1 − α |e_j|) (ours)
   double effort_weight = 0.05;  // k_u (ours)
+  // k_e (ours, 0 = the paper's reward): r −= k_e ‖e_p‖². The paper's r_e
+  // grows sub-linearly with the error, so a large excursion after a shot costs
+  // little more than a small one; this term makes the reward follow the RMSE
+  // the evaluation reports.
+  double squared_error_weight_per_m2 = 0.0;
   double crash_penalty = 50.0;  // c (ours)
   double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
   // The aim term (docs/model.md §4), off by default: aim_weight · max(0, 1 − θ/aim_scale_rad),
