@@ -1,7 +1,6 @@
 // `recoil train`: PPO in libtorch (core/learning), with a clean stop on SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -49,15 +48,7 @@ int train(const TrainArgs& args) {
       const learning::TrainingDigest digest = learning::write_training_summary(scenario, args.out_dir, [](const auto& w) {
         std::fprintf(stderr, "recoil train: warning: %s\n", w.c_str());
       });
-      std::printf("%s: %u epochs, %llu samples in %.0f s, final return %.2f (mean of the last %u epochs; last epoch "
-                  "%.2f)%s -> %s/policy.pt; summary.md, training.png\n",
-                  args.scenario.file.c_str(), digest.epochs, static_cast<unsigned long long>(digest.samples),
-                  digest.wall_s, digest.final_return, learning::kFinalReturnEpochs, digest.last_return,
-                  digest.kl_spikes.empty() ? "" : (", " + std::to_string(digest.kl_spikes.size()) + " KL spikes").c_str(),
-                  args.out_dir.c_str());
-      if (std::isfinite(digest.best_eval_return))
-        std::printf("  best mean-action evaluation %.2f at epoch %u -> %s/policy_best.pt\n", digest.best_eval_return,
-                    digest.best_eval_epoch, args.out_dir.c_str());
+      std::printf("%s\n", learning::describe_training(digest, args.scenario.file, args.out_dir).c_str());
     }
     return 0;
   } catch (const ScenarioError& e) {

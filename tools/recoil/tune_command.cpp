@@ -3,7 +3,6 @@
 // one line per candidate; the search's log, provenance.toml beside it.
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -30,24 +29,11 @@ int tune(TuneArgs& args) {
     if (args.max_aim_error_deg > 0) options.max_aim_error_deg = args.max_aim_error_deg;
     check_tune_options(options);
     if (args.log.empty()) throw std::invalid_argument("--log: a file for the search's log is required");
-    std::fprintf(stderr, "recoil tune: %s on %s, %u episodes, objective %s%s, at most %d evaluations\n",
-                 options.plugin.c_str(), options.scenario_file.c_str(), options.episodes, options.objective.c_str(),
-                 std::isfinite(options.max_aim_error_deg)
-                     ? (", " + options.aim_constraint + " ≤ " + std::to_string(options.max_aim_error_deg) +
-                        " deg at the shot in every episode").c_str()
-                     : "",
-                 options.max_evaluations);
-    if (!options.grid.empty() || options.restarts > 0)
-      std::fprintf(stderr, "recoil tune: a grid of %zu candidates first, then Nelder–Mead and up to %d restarts\n",
-                   tune_grid_size(options), options.restarts);
+    std::string plan = tune_plan(options);
+    for (size_t at = 0; (at = plan.find('\n', at)) != std::string::npos; at += 14) plan.replace(at, 1, "\nrecoil tune: ");
+    std::fprintf(stderr, "recoil tune: %s\n", plan.c_str());
     const TuneResult result = tune_with_log(options, args.log, [&](const TuneEvaluation& e) {
-      if (!e.refused.empty()) {
-        std::fprintf(stderr, "  %3d  refused: %s\n", e.index, e.refused.c_str());
-        return;
-      }
-      std::fprintf(stderr, "  %3d  %-9s objective %.4f  p_x %.4f  ‖p‖ %.4f  aim error max %.2f, |elevation| max %.2f deg  lost %d  %s\n",
-                   e.index, e.phase.c_str(), e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg, e.lost,
-                   tune_policy_spec(options, e.values).c_str());
+      std::fprintf(stderr, "  %s\n", tune_evaluation_line(options, e).c_str());
     });
     const TuneEvaluation& best = result.best;
     std::printf("best of %zu: objective %.4f, p_x %.4f m, ‖p‖ %.4f m, aim error mean %.2f max %.2f deg, lost %d\n",

@@ -34,6 +34,23 @@ std::string number(double v, int decimals) {
 
 }  // namespace
 
+std::string describe_training(const TrainingDigest& d, const std::string& scenario_file, const std::string& out_dir) {
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "%s: %u epochs, %llu samples in %.0f s, final return %.2f (mean of the last %u epochs; last epoch %.2f)",
+                scenario_file.c_str(), d.epochs, static_cast<unsigned long long>(d.samples), d.wall_s, d.final_return,
+                kFinalReturnEpochs, d.last_return);
+  std::string line = text;
+  if (!d.kl_spikes.empty()) line += ", " + std::to_string(d.kl_spikes.size()) + " KL spikes";
+  line += " -> " + out_dir + "/policy.pt; summary.md, training.png";
+  if (std::isfinite(d.best_eval_return)) {
+    std::snprintf(text, sizeof text, "\n  best mean-action evaluation %.2f at epoch %u -> ", d.best_eval_return,
+                  d.best_eval_epoch);
+    line += text + out_dir + "/policy_best.pt";
+  }
+  return line;
+}
+
 TrainingDigest digest_train_log(const std::string& path, double kl_threshold) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read the training log");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numeric>
 #include <sstream>
@@ -163,6 +164,31 @@ size_t tune_grid_size(const TuneOptions& o) {
   size_t size = 1;
   for (const auto& axis : o.grid) size *= axis.values.size();
   return size;
+}
+
+std::string tune_plan(const TuneOptions& o) {
+  std::string plan = o.plugin + " on " + o.scenario_file + ", " + std::to_string(o.episodes) + " episodes, objective " +
+                     o.objective;
+  if (std::isfinite(o.max_aim_error_deg))
+    plan += ", " + o.aim_constraint + " ≤ " + number_text(o.max_aim_error_deg) + " deg at the shot in every episode";
+  plan += ", at most " + std::to_string(o.max_evaluations) + " evaluations";
+  if (!o.grid.empty() || o.restarts > 0)
+    plan += "\na grid of " + std::to_string(tune_grid_size(o)) + " candidates first, then Nelder–Mead and up to " +
+            std::to_string(o.restarts) + " restarts";
+  return plan;
+}
+
+std::string tune_evaluation_line(const TuneOptions& o, const TuneEvaluation& e) {
+  char text[256];
+  if (!e.refused.empty()) {
+    std::snprintf(text, sizeof text, "%3d  refused: ", e.index);
+    return text + e.refused;
+  }
+  std::snprintf(text, sizeof text,
+                "%3d  %-9s objective %.4f  p_x %.4f  ‖p‖ %.4f  aim error max %.2f, |elevation| max %.2f deg  lost %d  ",
+                e.index, e.phase.c_str(), e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg,
+                e.lost);
+  return text + tune_policy_spec(o, e.values);
 }
 
 void check_tune_options(const TuneOptions& o) {

@@ -112,6 +112,9 @@ struct TuneEvaluation {
 inline constexpr double kRefusedObjective = 1e6;
 // The policy spec of a candidate: "plugin:<name>,k=v,...".
 std::string tune_policy_spec(const TuneOptions& options, const std::vector<double>& values);
+// For people: what the search will do (one or two lines), and one candidate's line.
+std::string tune_plan(const TuneOptions& options);
+std::string tune_evaluation_line(const TuneOptions& options, const TuneEvaluation& e);
 // Flies one candidate.
 TuneEvaluation evaluate_candidate(const TuneOptions& options, const std::vector<double>& values);
 

@@ -32,6 +32,10 @@ struct TrainingDigest {
   double sim_s = 0, inference_s = 0, update_s = 0;  // summed over the epochs
 };
 
+// For people, at the end of `recoil train`: epochs, samples, time, final
+// return and KL spikes -> OUT/policy.pt; and the best evaluation, if any.
+std::string describe_training(const TrainingDigest& digest, const std::string& scenario_file, const std::string& out_dir);
+
 // Throws std::runtime_error naming the file for a missing or malformed log.
 TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold);
 
