@@ -10,6 +10,7 @@ add_executable(learning_tests
   ppo_loss_test.cpp
   checkpoint_test.cpp
   training_test.cpp
+  quality_check_test.cpp
   policy_trigger_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)

@@ -170,25 +170,31 @@ TEST(Checkpoint, RefusesCorruptAndTruncatedFiles) {
   }
 }
 
-TEST(Checkpoint, RefusesAFormatVersion1CheckpointSayingWhatChanged) {
-  // Version 1 stored the actions since the last environment rebuild; its
-  // outer archive has the same format name with version 1.
-  const std::string dir = test::scratch_folder("version1");
-  torch::serialize::OutputArchive outer;
-  outer.write("format", c10::IValue(std::string(kCheckpointFormat)));
-  outer.write("format_version", c10::IValue(int64_t{1}));
-  outer.write("payload_fnv1a64", c10::IValue(int64_t{0}));
-  outer.write("payload", torch::zeros({8}, torch::kUInt8));
-  outer.save_to(dir + "/checkpoint.pt");
-  State target(false);
-  CheckpointState view = target.view();
-  try {
-    load_checkpoint(dir + "/checkpoint.pt", view);
-    FAIL() << "a version 1 checkpoint was accepted";
-  } catch (const CheckpointError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("checkpoint format version 1, this build reads version 2"), std::string::npos) << what;
-    EXPECT_NE(what.find("train again into a new --out folder"), std::string::npos) << what;
+// Versions 1 (the actions since the last environment rebuild, replayed) and
+// 2 (no record of a quality stop): the outer archive has the same format
+// name with the old version; each is refused saying what changed.
+TEST(Checkpoint, RefusesOlderFormatVersionsSayingWhatChanged) {
+  for (const int64_t version : {int64_t{1}, int64_t{2}}) {
+    const std::string dir = test::scratch_folder("version" + std::to_string(version));
+    torch::serialize::OutputArchive outer;
+    outer.write("format", c10::IValue(std::string(kCheckpointFormat)));
+    outer.write("format_version", c10::IValue(version));
+    outer.write("payload_fnv1a64", c10::IValue(int64_t{0}));
+    outer.write("payload", torch::zeros({8}, torch::kUInt8));
+    outer.save_to(dir + "/checkpoint.pt");
+    State target(false);
+    CheckpointState view = target.view();
+    try {
+      load_checkpoint(dir + "/checkpoint.pt", view);
+      FAIL() << "a version " << version << " checkpoint was accepted";
+    } catch (const CheckpointError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("checkpoint format version " + std::to_string(version) + ", this build reads version 3"),
+                std::string::npos)
+          << what;
+      EXPECT_NE(what.find(version == 1 ? "replayed the actions" : "quality check"), std::string::npos) << what;
+      EXPECT_NE(what.find("train again into a new --out folder"), std::string::npos) << what;
+    }
   }
 }
 

@@ -140,6 +140,12 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
                             " (version 1 replayed the actions since the last environment rebuild; version 2 stores "
                             "the environments' state): resume it with the recoil that wrote it, or train again into "
                             "a new --out folder");
+    if (version == 2)
+      throw CheckpointError(path + ": checkpoint format version 2, this build reads version " +
+                            std::to_string(kCheckpointFormatVersion) +
+                            " (version 3 also records whether a quality check ended the training, "
+                            "train.stop_at_p_x_m): resume it with the recoil that wrote it, or train again into a new "
+                            "--out folder");
     if (version != kCheckpointFormatVersion)
       throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this build reads " +
                             std::to_string(kCheckpointFormatVersion));
@@ -195,6 +201,7 @@ void save_checkpoint(const std::string& path, const CheckpointState& s) {
                                    {static_cast<int64_t>(p.environment_snapshot.size())}, torch::kUInt8));
     archive.write("mean_return", c10::IValue(p.mean_return));
     archive.write("mean_episode_length", c10::IValue(p.mean_episode_length));
+    archive.write("quality_met_epoch", c10::IValue(static_cast<int64_t>(p.quality_met_epoch)));
     {
       torch::serialize::OutputArchive networks;
       s.networks->save(networks);
@@ -289,6 +296,7 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     }
     p.mean_return = r.number("mean_return");
     p.mean_episode_length = r.number("mean_episode_length");
+    p.quality_met_epoch = static_cast<uint32_t>(r.integer("quality_met_epoch"));
     if (p.env_seed_epoch > p.epoch) throw CheckpointError(path + ": inconsistent epochs");
 
     load_module_checked(*s.networks, r.sub("networks"), path);

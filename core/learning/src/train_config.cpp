@@ -103,6 +103,19 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.threads = static_cast<uint32_t>(r.integer("threads", c.threads, Range::between(0, 256)));
   c.eval_every = static_cast<uint32_t>(r.integer("eval_every", c.eval_every, Range::between(0, 1e7)));
   c.eval_episodes = static_cast<uint32_t>(r.integer("eval_episodes", c.eval_episodes, Range::between(1, 4096)));
+  c.quality_scenario = r.text("quality_scenario", "");
+  if (!c.quality_scenario.empty()) {
+    const std::filesystem::path path(c.quality_scenario);
+    c.quality_scenario_path =
+        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(c.quality_scenario_path))
+      diagnostics.error(r.location("quality_scenario") + ": no such file: " + c.quality_scenario_path);
+  }
+  c.quality_every = static_cast<uint32_t>(r.integer("quality_every", c.quality_every, Range::between(1, 1e7)));
+  c.quality_episodes =
+      static_cast<uint32_t>(r.integer("quality_episodes", c.quality_episodes, Range::between(1, 4096)));
+  c.quality_seed = static_cast<uint64_t>(r.integer("quality_seed", 0, Range::between(0, 9.0e15)));
+  c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {
     const std::filesystem::path path(c.initial_policy);
@@ -118,6 +131,10 @@ TrainConfig read_train_config(const Scenario& scenario) {
   if (diagnostics.empty() && c.critic_warmup_epochs >= c.epochs)
     diagnostics.error(r.location("critic_warmup_epochs") + ": must be below train.epochs = " + std::to_string(c.epochs) +
                       ", else the actor never trains");
+
+  if (diagnostics.empty() && c.stop_at_p_x_m > 0 && c.quality_scenario.empty())
+    diagnostics.error(r.location("stop_at_p_x_m") +
+                      ": needs train.quality_scenario, the episodes the stop is judged on");
 
   const uint64_t batch = static_cast<uint64_t>(c.num_envs) * c.horizon_steps;
   if (diagnostics.empty() && (c.minibatch_size > batch || batch % c.minibatch_size != 0))

@@ -48,10 +48,23 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
                   d.best_eval_epoch);
     line += text + out_dir + "/policy_best.pt";
   }
+  if (d.quality_checks > 0) {
+    std::snprintf(text, sizeof text, "\n  quality check at epoch %u: p_x %.3f m, %u of the episodes lost",
+                  d.last_quality_epoch, d.last_quality_p_x_m, d.last_quality_lost);
+    line += text;
+    if (d.stop_at_p_x_m > 0) {
+      if (d.quality_met_epoch > 0)
+        std::snprintf(text, sizeof text, "; p_x <= %g m first at epoch %u, after %.1f s", d.stop_at_p_x_m,
+                      d.quality_met_epoch, d.quality_met_wall_s);
+      else
+        std::snprintf(text, sizeof text, "; p_x <= %g m not reached", d.stop_at_p_x_m);
+      line += text;
+    }
+  }
   return line;
 }
 
-TrainingDigest digest_train_log(const std::string& path, double kl_threshold) {
+TrainingDigest digest_train_log(const std::string& path, double kl_threshold, double stop_at_p_x_m) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read the training log");
   std::string line;
@@ -64,6 +77,7 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold) {
 
   TrainingDigest d;
   d.kl_threshold = kl_threshold;
+  d.stop_at_p_x_m = stop_at_p_x_m;
   d.best_eval_return = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::pair<uint32_t, double>> returns;  // epoch, mean_return (finite only)
   std::vector<std::pair<uint32_t, double>> kls;
@@ -95,6 +109,19 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold) {
     if (std::isfinite(e) && !(e <= d.best_eval_return)) {
       d.best_eval_return = e;
       d.best_eval_epoch = epoch;
+    }
+    const double quality = value(cells, "quality_p_x_m");
+    if (std::isfinite(quality)) {
+      const double lost = value(cells, "quality_lost");
+      ++d.quality_checks;
+      d.last_quality_epoch = epoch;
+      d.last_quality_p_x_m = quality;
+      d.last_quality_lost = std::isfinite(lost) ? static_cast<uint32_t>(lost) : 0;
+      if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && quality <= stop_at_p_x_m) {
+        d.quality_met_epoch = epoch;
+        d.quality_met_wall_s = d.wall_s;
+        d.quality_met_p_x_m = quality;
+      }
     }
   }
   if (d.epochs == 0) throw std::runtime_error(path + ": no epochs in the training log");
@@ -130,6 +157,17 @@ std::string training_summary_markdown(const TrainingDigest& d) {
   if (std::isfinite(d.best_eval_return))
     m << "| best mean-action evaluation | " << number(d.best_eval_return, 1) << " at epoch " << d.best_eval_epoch
       << " (policy_best.pt) |\n";
+  if (d.quality_checks > 0) {
+    m << "| last quality check (train.quality_scenario) | epoch " << d.last_quality_epoch << ": p_x "
+      << number(d.last_quality_p_x_m, 3) << " m, " << d.last_quality_lost << " episodes lost |\n";
+    if (d.stop_at_p_x_m > 0)
+      m << "| time to quality (p_x ≤ " << number(d.stop_at_p_x_m, 3) << " m, none lost) | "
+        << (d.quality_met_epoch > 0 ? "epoch " + std::to_string(d.quality_met_epoch) + ", " +
+                                          number(d.quality_met_wall_s, 1) + " s (p_x " +
+                                          number(d.quality_met_p_x_m, 3) + " m)"
+                                    : std::string("not reached"))
+        << " |\n";
+  }
   const double total = d.sim_s + d.inference_s + d.update_s;
   if (total > 0)
     m << "| time split | simulation " << number(100 * d.sim_s / total, 0) << " %, network inference "
@@ -157,13 +195,15 @@ std::string training_summary_markdown(const TrainingDigest& d) {
 
 TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
                                       const std::function<void(const std::string&)>& warning) {
-  const double kl_threshold = read_train_config(scenario).kl_threshold;
-  const TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold);
+  const TrainConfig config = read_train_config(scenario);
+  const double kl_threshold = config.kl_threshold;
+  const TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold, config.stop_at_p_x_m);
   OutputFile summary_md(out_dir + "/summary.md");
   summary_md.stream() << training_summary_markdown(digest);
   summary_md.commit();
   try {
-    pipeline::write_training_plot(out_dir, kl_threshold, kKlSpikeFactor);
+    pipeline::write_training_plot(out_dir, kl_threshold, kKlSpikeFactor, digest.quality_checks > 0,
+                                  config.stop_at_p_x_m);
   } catch (const std::exception& e) {
     if (warning) warning(std::string("no training.png: ") + e.what());
   }

@@ -20,6 +20,7 @@
 #include <torch/utils.h>
 
 #include "recoil/core/data_dictionary.hpp"
+#include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/provenance.hpp"
@@ -36,12 +37,14 @@
 #include "recoil/learning/rollout_buffer.hpp"
 #include "recoil/learning/running_normalizer.hpp"
 #include "recoil/learning/train_config.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::learning {
 
 const char* const kTrainLogColumns =
     "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
-    "sim_s,inference_s,update_s,eval_return";
+    "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost";
 
 namespace {
 
@@ -117,6 +120,18 @@ class Trainer {
     noise_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
     noise_squared_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
     refresh_normalization();
+    if (!config_.quality_scenario_path.empty()) {
+      // On the training's threads (a sweep job's share of the cores), not the file's.
+      std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(scenario.threads)};
+      if (config_.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config_.quality_seed));
+      quality_source_ = std::make_unique<pipeline::ScenarioSource>(config_.quality_scenario_path, overrides);
+      // What the policy cannot be flown with at all, said before the first epoch.
+      const double check_dt_s = quality_source_->shared().timing.policy_dt_s;
+      if (check_dt_s != scenario_.timing.policy_dt_s)
+        throw TrainError(config_.quality_scenario_path + ": train.quality_scenario flies the policy every " +
+                         std::to_string(check_dt_s) + " s (timing.policy_dt_s), this training every " +
+                         std::to_string(scenario_.timing.policy_dt_s) + " s");
+    }
   }
 
   TrainSummary run() {
@@ -152,31 +167,40 @@ class Trainer {
     }
     write_scenario();
     summary.first_epoch = progress_.epoch;
-    if (progress_.epoch < config_.epochs) {
+    if (!finished()) {
       // More epochs to go: a policy.pt from an earlier, shorter run is no longer this folder's result.
       std::error_code ec;
       fs::remove(options_.out_dir + "/policy.pt", ec);
     }
 
-    if (progress_.epoch >= config_.epochs) {
+    if (finished()) {
       if (options_.progress)
-        std::fprintf(stderr, "recoil train: %s already holds %u of %u epochs; nothing to do\n", checkpoint_path.c_str(),
-                     progress_.epoch, config_.epochs);
+        std::fprintf(stderr, "recoil train: %s already holds %u of %u epochs%s; nothing to do\n",
+                     checkpoint_path.c_str(), progress_.epoch, config_.epochs,
+                     progress_.quality_met_epoch ? " (stopped there: the quality check met train.stop_at_p_x_m)" : "");
       // Stopped earlier past this run's train.epochs: the checkpoint is the result.
       if (!fs::exists(options_.out_dir + "/policy.pt")) write_policy(true);
       summary.epochs_completed = progress_.epoch;
+      summary.quality_met_epoch = progress_.quality_met_epoch;
       return summary;
     }
 
     std::ofstream log(options_.out_dir + "/train_log.csv", std::ios::app);
     if (!log) throw TrainError(options_.out_dir + "/train_log.csv: cannot write");
     const auto run_start = Clock::now();
-    while (progress_.epoch < config_.epochs) {
+    while (!finished()) {
       const auto epoch_start = Clock::now();
       EpochReport report = run_epoch();
       const bool last_epoch = progress_.epoch >= config_.epochs;
       if (config_.eval_every > 0 && (progress_.epoch % config_.eval_every == 0 || last_epoch))
         report.eval_return = evaluate_and_keep_best();
+      if (quality_source_ && (progress_.epoch % config_.quality_every == 0 || last_epoch)) {
+        const QualityCheck check = check_quality();
+        report.quality_p_x_m = check.p_x_m;
+        report.quality_lost = static_cast<int64_t>(check.lost);
+        if (config_.stop_at_p_x_m > 0 && check.lost == 0 && check.p_x_m <= config_.stop_at_p_x_m)
+          progress_.quality_met_epoch = progress_.epoch;
+      }
       const double epoch_s = seconds_since(epoch_start);
       progress_.wall_s += epoch_s;
       report.wall_s = progress_.wall_s;
@@ -189,7 +213,7 @@ class Trainer {
 
       const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
                         (options_.stop_after_epoch != 0 && progress_.epoch >= options_.stop_after_epoch);
-      const bool last = progress_.epoch >= config_.epochs;
+      const bool last = finished();
       if (stop || last || progress_.epoch % config_.checkpoint_every == 0) write_checkpoint(last);
       if (stop && !last) {
         summary.stopped = true;
@@ -197,10 +221,58 @@ class Trainer {
       }
     }
     summary.epochs_completed = progress_.epoch;
+    summary.quality_met_epoch = progress_.quality_met_epoch;
     return summary;
   }
 
  private:
+  // All epochs done, or stopped early by a quality check that met its target.
+  bool finished() const { return progress_.epoch >= config_.epochs || progress_.quality_met_epoch != 0; }
+
+  // ---- quality checks (train.quality_scenario) --------------------------
+
+  struct QualityCheck {
+    double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the episodes
+    uint32_t lost = 0;                                         // episodes that left the error bound
+  };
+
+  // The quality scenario's episodes, flown as this training's policy needs
+  // them: its history, trigger and action scaling (what `recoil eval` would
+  // take as the policy's own settings), not the file's.
+  Scenario quality_scenario(const pipeline::PolicyChoice& choice) const {
+    Scenario s = quality_source_->for_policy(choice, config_.quality_episodes);
+    s.observation.history_steps = scenario_.observation.history_steps;
+    s.trigger = scenario_.trigger;
+    s.action.max_collective_thrust_n = scenario_.action.max_collective_thrust_n;
+    s.action.max_body_rate_rad_s = scenario_.action.max_body_rate_rad_s;
+    return s;
+  }
+
+  // Flies this epoch's policy, as policy.pt would hold it, through the mlp
+  // plugin on the quality scenario: the numbers `recoil eval` gives for it
+  // there. Touches neither the training environments nor the torch
+  // generator (the mean action needs no noise), so checks change no training.
+  QualityCheck check_quality() {
+    const std::string file = fs::absolute(options_.out_dir + "/quality_check.pt").lexically_normal().string();
+    save_policy_file(file, policy_description(), networks_->actor, observation_stats_.mean(),
+                     observation_stats_.variance());
+    pipeline::PolicyChoice choice;
+    choice.name = "quality check";
+    choice.source = pipeline::PolicySource::policy_file;
+    choice.path = file;
+    const PolicyEvaluation run = evaluate_policy(quality_scenario(choice), choice.name, {}, &registry_);
+    std::error_code ec;
+    fs::remove(file, ec);
+    QualityCheck check;
+    double sum = 0;
+    for (const EpisodeMetrics& episode : run.episodes) {
+      sum += episode.p_x;
+      check.lost += episode.crashed ? 1u : 0u;
+    }
+    check.p_x_m = sum / static_cast<double>(run.episodes.size());
+    return check;
+  }
+
   // ---- deterministic evaluation and the best policy ---------------------
 
   // The mean action on train.eval_episodes fixed episodes (their own
@@ -654,7 +726,8 @@ class Trainer {
         << csv_number(r.mean_episode_length) << ',' << r.episodes << ',' << csv_number(r.policy_loss) << ','
         << csv_number(r.value_loss) << ',' << csv_number(r.entropy) << ',' << csv_number(r.kl) << ','
         << csv_number(r.learning_rate) << ',' << csv_number(r.sim_s) << ',' << csv_number(r.inference_s) << ','
-        << csv_number(r.update_s) << ',' << csv_number(r.eval_return) << '\n';
+        << csv_number(r.update_s) << ',' << csv_number(r.eval_return) << ',' << csv_number(r.quality_p_x_m) << ','
+        << (r.quality_lost < 0 ? std::string("nan") : std::to_string(r.quality_lost)) << '\n';
     log.flush();
     if (!log) throw TrainError(options_.out_dir + "/train_log.csv: write failed (is the disk full?)");
   }
@@ -695,6 +768,7 @@ class Trainer {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<MlpInference> actor_inference_, critic_inference_;
   std::unique_ptr<VecEnv> eval_env_;               // train.eval_every > 0: the fixed evaluation episodes
+  std::unique_ptr<pipeline::ScenarioSource> quality_source_;  // train.quality_scenario, read once
   std::unique_ptr<MlpInference> eval_inference_;
   torch::Tensor eval_normalized_;
   torch::Tensor normalized_observations_;  // [T·N, obs] as the rollout normalised them

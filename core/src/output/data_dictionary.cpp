@@ -126,6 +126,10 @@ Columns train_log_columns() {
       {"inference_s", "s", "time spent in the networks during the rollout"},
       {"update_s", "s", "time spent in the PPO update"},
       {"eval_return", "", "mean return of the mean action on train.eval_episodes fixed episodes (nan: no evaluation)"},
+      {"quality_p_x_m", "m",
+       "quality check: mean p_x of the mean action on train.quality_episodes episodes of train.quality_scenario "
+       "(nan: no check this epoch)"},
+      {"quality_lost", "", "quality check: its episodes that lost the airframe (nan: no check this epoch)"},
   };
 }
 

@@ -415,7 +415,8 @@ std::string write_heatmap_plot(const std::string& out_dir, const std::string& na
 
 namespace recoil::pipeline {
 
-std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor) {
+std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor,
+                                bool quality_checks, double stop_at_p_x_m) {
   const fs::path dir(out_dir);
   const std::string log = (dir / "train_log.csv").string();
   const std::string png = (dir / "training.png").string();
@@ -428,9 +429,11 @@ std::string write_training_plot(const std::string& out_dir, double kl_threshold,
     return p.str();
   };
   std::ostringstream g;
-  g << "set terminal pngcairo size 1400,1100 font 'Sans,10' linewidth 1.2\nset output " << quoted(png) << "\n"
+  g << "set terminal pngcairo size 1400," << (quality_checks ? 1350 : 1100) << " font 'Sans,10' linewidth 1.2\n"
+    << "set output " << quoted(png) << "\n"
     << "set datafile separator ','\nset datafile missing 'nan'\nset grid lc rgb '#dddddd'\nset xlabel 'epoch'\n"
-    << "set multiplot layout 4,2 title 'Training diagnostics, from the training log (columns.md defines each column)'\n";
+    << "set multiplot layout " << (quality_checks ? 5 : 4)
+    << ",2 title 'Training diagnostics, from the training log (columns.md defines each column)'\n";
   // Return, with the mean-action evaluations as points when there are any.
   g << "set title 'mean return per epoch (training episodes); points: mean-action evaluation'\nset key bottom right\n"
     << "plot " << quoted(log) << " using (column('epoch')):(column('mean_return')) with lines lw 2 lc rgb '#1f5fa8' "
@@ -454,8 +457,16 @@ std::string write_training_plot(const std::string& out_dir, double kl_threshold,
     << "plot " << quoted(log) << " using (column('epoch')):(column('sim_s')) with lines lw 2 lc rgb '#2e8b57' title "
     << "'simulation', " << quoted(log)
     << " using (column('epoch')):(column('inference_s')) with lines lw 2 lc rgb '#d4a017' title 'inference', "
-    << quoted(log) << " using (column('epoch')):(column('update_s')) with lines lw 2 lc rgb '#c0392b' title 'update'\n"
-    << "unset multiplot\n";
+    << quoted(log) << " using (column('epoch')):(column('update_s')) with lines lw 2 lc rgb '#c0392b' title 'update'\n";
+  if (quality_checks) {
+    g << "unset key\nset title 'quality check (log): mean p_x (m) of the mean action on train.quality_scenario"
+      << (stop_at_p_x_m > 0 ? "; dashed: train.stop_at_p_x_m" : "") << "' noenhanced\nset logscale y\n"
+      << "plot " << quoted(log)
+      << " using (column('epoch')):(column('quality_p_x_m')) with linespoints pt 7 lw 2 lc rgb '#8e44ad' notitle";
+    if (stop_at_p_x_m > 0) g << ", " << stop_at_p_x_m << " with lines dt 2 lc rgb '#777777' notitle";
+    g << "\nunset logscale y\n";
+  }
+  g << "unset multiplot\n";
   run_gnuplot(data_dir / "training.gp", g.str(), {png});
   return png;
 }

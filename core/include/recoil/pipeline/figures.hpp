@@ -52,8 +52,10 @@ struct SweepSeries {
 // scale, error bars over seeds. Returns the file; throws if gnuplot fails.
 // DIR/training.png from DIR/train_log.csv: return (and evaluations), episode
 // length, losses, KL against the schedule's thresholds, learning rate,
-// entropy, time split. Returns the file.
-std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor);
+// entropy, time split; with quality checks in the log, their p_x against
+// stop_at_p_x_m (drawn when > 0). Returns the file.
+std::string write_training_plot(const std::string& out_dir, double kl_threshold, double kl_spike_factor,
+                                bool quality_checks = false, double stop_at_p_x_m = 0);
 
 // One point of the aim Pareto figure: a job's p_x and aim error at the shot.
 struct ParetoPoint {

@@ -11,9 +11,11 @@
 // scenario and [train] section, so a checkpoint from another network,
 // observation size or seed is refused), epoch, samples, wall time, learning
 // rate, actor/critic/log-std weights, Adam's state, both running normalisers,
-// the torch generator state, the environments' snapshot and reporting state.
-// Format version 1 (which stored the actions since the last environment
-// rebuild, to replay them) is refused with a message saying so.
+// the torch generator state, the environments' snapshot and reporting state,
+// the epoch at which a quality check ended the training (train.stop_at_p_x_m).
+// Format versions 1 (which stored the actions since the last environment
+// rebuild, to replay them) and 2 (without the quality stop) are refused with
+// a message saying so.
 #pragma once
 
 #include <cstdint>
@@ -31,7 +33,7 @@
 
 namespace recoil::learning {
 
-inline constexpr int64_t kCheckpointFormatVersion = 2;
+inline constexpr int64_t kCheckpointFormatVersion = 3;
 inline constexpr const char* kCheckpointFormat = "recoil-ppo-checkpoint";
 
 class CheckpointError : public std::runtime_error {
@@ -49,6 +51,7 @@ struct TrainingProgress {
   std::vector<uint8_t> environment_snapshot;  // VecEnv::snapshot() at this epoch
   double mean_return = std::numeric_limits<double>::quiet_NaN();  // last reported, carried over empty epochs
   double mean_episode_length = std::numeric_limits<double>::quiet_NaN();
+  uint32_t quality_met_epoch = 0;  // > 0: a quality check met train.stop_at_p_x_m there (the training is over)
 };
 
 // Views of the trainer's state, read by save and written by load.

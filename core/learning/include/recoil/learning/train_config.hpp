@@ -74,6 +74,21 @@ struct TrainConfig {
   uint32_t eval_every = 0;
   uint32_t eval_episodes = 16;
 
+  // Quality checks, an evaluation-based stop. Every quality_every epochs
+  // (and after the last) the mean action flies quality_episodes episodes of
+  // quality_scenario (a scenario file relative to this one, typically the
+  // paper's protocol; "" = no checks), one per environment as `recoil eval`
+  // flies them, with that file's seed or quality_seed (> 0) in its place;
+  // train_log.csv gets the mean p_x (m) and the lost episodes. With
+  // stop_at_p_x_m > 0, the first check with p_x <= stop_at_p_x_m and no
+  // lost episode ends the training there and ships that policy as policy.pt.
+  std::string quality_scenario;       // as written in the file
+  std::string quality_scenario_path;  // resolved against the scenario's folder
+  uint32_t quality_every = 10;
+  uint32_t quality_episodes = 32;
+  uint64_t quality_seed = 0;
+  double stop_at_p_x_m = 0;
+
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario
   // file; "" = none) whose actor weights and observation statistics the
   // training starts from, instead of from random weights; its network must be

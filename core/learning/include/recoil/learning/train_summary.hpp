@@ -2,6 +2,7 @@
 // summary.md beside it by `recoil train`, and printed.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -30,6 +31,18 @@ struct TrainingDigest {
   double kl_threshold = 0;
   std::vector<KlSpike> kl_spikes;  // every spike, in epoch order
   double sim_s = 0, inference_s = 0, update_s = 0;  // summed over the epochs
+
+  // Quality checks (train.quality_scenario): columns quality_p_x_m, quality_lost.
+  uint32_t quality_checks = 0;
+  uint32_t last_quality_epoch = 0;
+  double last_quality_p_x_m = NAN;
+  uint32_t last_quality_lost = 0;
+  // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
+  // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
+  double stop_at_p_x_m = 0;
+  uint32_t quality_met_epoch = 0;
+  double quality_met_wall_s = NAN;
+  double quality_met_p_x_m = NAN;
 };
 
 // For people, at the end of `recoil train`: epochs, samples, time, final
@@ -37,7 +50,8 @@ struct TrainingDigest {
 std::string describe_training(const TrainingDigest& digest, const std::string& scenario_file, const std::string& out_dir);
 
 // Throws std::runtime_error naming the file for a missing or malformed log.
-TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold);
+// stop_at_p_x_m > 0: also find the first quality check that met it.
+TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, double stop_at_p_x_m = 0);
 
 // The summary as Markdown: the definitions, the numbers, the spikes.
 std::string training_summary_markdown(const TrainingDigest& d);

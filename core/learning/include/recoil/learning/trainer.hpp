@@ -44,12 +44,15 @@ struct EpochReport {
   double policy_loss = 0, value_loss = 0, entropy = 0, kl = 0, learning_rate = 0;
   double sim_s = 0, inference_s = 0, update_s = 0;  // this epoch's time split
   double eval_return = std::numeric_limits<double>::quiet_NaN();  // mean-action evaluation (train.eval_every), else NaN
+  double quality_p_x_m = std::numeric_limits<double>::quiet_NaN();  // quality check (train.quality_scenario), else NaN
+  int64_t quality_lost = -1;                                        // its lost episodes; -1: no check
 };
 
 struct TrainSummary {
   uint32_t first_epoch = 0;        // epochs already done when this run started
   uint32_t epochs_completed = 0;   // after this run
   bool stopped = false;            // ended by a stop request rather than by reaching train.epochs
+  uint32_t quality_met_epoch = 0;  // > 0: ended there, a quality check met train.stop_at_p_x_m
   std::vector<EpochReport> epochs; // this run's
 };
 

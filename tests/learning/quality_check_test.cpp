@@ -1,0 +1,234 @@
+// Quality checks and the evaluation-based stop (train.quality_scenario,
+// train.stop_at_p_x_m): a check is `recoil eval` of the epoch's policy, it
+// changes nothing in the training, and the first check that meets the target
+// ends the training with that policy shipped.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "learning_fixture.hpp"
+#include "recoil/core/evaluation.hpp"
+#include "recoil/learning/train_config.hpp"
+#include "recoil/learning/train_summary.hpp"
+#include "recoil/learning/trainer.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
+
+namespace recoil::learning {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kSmall = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
+                                         "train.checkpoint_every=1000"};
+
+std::vector<std::string> with(std::vector<std::string> more) {
+  more.insert(more.begin(), kSmall.begin(), kSmall.end());
+  return more;
+}
+
+// The checks' episodes: the training's hover with a wider error bound, so no
+// episode of an untrained policy is lost and only p_x decides the stop.
+std::string write_quality_scenario(const std::string& dir, const std::string& text) {
+  const std::string file = dir + "/quality.toml";
+  std::ofstream(file) << text << "[reward]\nmax_error_m = 20.0\n";
+  return file;
+}
+
+// What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
+double evaluated_p_x(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes,
+                     const std::vector<std::string>& policy_settings = {}) {
+  PluginRegistry registry = test::test_registry();
+  const pipeline::ScenarioSource source(scenario_file, {});
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.source = pipeline::PolicySource::policy_file;
+  choice.path = policy_file;
+  for (const std::string& setting : policy_settings) pipeline::add_policy_setting(choice, setting);
+  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
+  double sum = 0;
+  for (const EpisodeMetrics& e : run.episodes) sum += e.p_x;
+  return sum / static_cast<double>(run.episodes.size());
+}
+
+TEST(QualityChecks, ReportWhatAnEvaluationOfThePolicyGivesAndChangeNoTraining) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+
+  const std::string plain = test::scratch_folder("plain");
+  options.out_dir = plain;
+  const TrainSummary without = train(test::learning_scenario(text, with({"train.epochs=3"}), plain), registry, options);
+
+  const std::string checked = test::scratch_folder("checked");
+  const std::string quality = write_quality_scenario(checked, text);
+  options.out_dir = checked;
+  const TrainSummary with_checks =
+      train(test::learning_scenario(text,
+                                    with({"train.epochs=3", "train.quality_scenario=" + quality,
+                                          "train.quality_every=2", "train.quality_episodes=4"}),
+                                    checked),
+            registry, options);
+
+  ASSERT_EQ(without.epochs.size(), 3u);
+  ASSERT_EQ(with_checks.epochs.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const EpochReport &a = without.epochs[i], &b = with_checks.epochs[i];
+    EXPECT_EQ(a.policy_loss, b.policy_loss) << "epoch " << i + 1;
+    EXPECT_EQ(a.value_loss, b.value_loss) << "epoch " << i + 1;
+    EXPECT_EQ(a.kl, b.kl) << "epoch " << i + 1;
+    EXPECT_TRUE(a.mean_return == b.mean_return || (std::isnan(a.mean_return) && std::isnan(b.mean_return)))
+        << "epoch " << i + 1 << ": " << a.mean_return << " against " << b.mean_return;
+    EXPECT_TRUE(std::isnan(a.quality_p_x_m));
+  }
+  // Checks at epoch 2 (quality_every) and after the last, none at epoch 1.
+  EXPECT_TRUE(std::isnan(with_checks.epochs[0].quality_p_x_m));
+  EXPECT_EQ(with_checks.epochs[0].quality_lost, -1);
+  EXPECT_TRUE(std::isfinite(with_checks.epochs[1].quality_p_x_m));
+  EXPECT_EQ(with_checks.epochs[2].quality_lost, 0);
+  EXPECT_EQ(with_checks.quality_met_epoch, 0u);  // no stop asked for
+  // The last check flew the policy that was shipped: the same number as evaluating policy.pt.
+  EXPECT_EQ(with_checks.epochs[2].quality_p_x_m, evaluated_p_x(quality, checked + "/policy.pt", 4));
+  EXPECT_FALSE(fs::exists(checked + "/quality_check.pt"));  // the check's file is not left behind
+
+  // The log carries both columns, and the digest finds the last check.
+  const TrainingDigest digest = digest_train_log(checked + "/train_log.csv", 0.016);
+  EXPECT_EQ(digest.quality_checks, 2u);
+  EXPECT_EQ(digest.last_quality_epoch, 3u);
+  EXPECT_NEAR(digest.last_quality_p_x_m, with_checks.epochs[2].quality_p_x_m, 1e-8);
+}
+
+TEST(QualityChecks, TheFirstCheckThatMeetsTheTargetEndsTheTrainingAndShipsItsPolicy) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("stop");
+  const std::string quality = write_quality_scenario(dir, text);
+  // Any p_x of these short hovers is below 100 m: the first check, at epoch 2, stops the training.
+  const std::vector<std::string> overrides =
+      with({"train.epochs=8", "train.quality_scenario=" + quality, "train.quality_every=2",
+            "train.quality_episodes=4", "train.stop_at_p_x_m=100"});
+  options.out_dir = dir;
+  const TrainSummary summary = train(test::learning_scenario(text, overrides, dir), registry, options);
+  EXPECT_EQ(summary.quality_met_epoch, 2u);
+  EXPECT_EQ(summary.epochs_completed, 2u);
+  ASSERT_EQ(summary.epochs.size(), 2u);
+  EXPECT_FALSE(summary.stopped);  // not a stop request: the training is complete
+  ASSERT_TRUE(fs::exists(dir + "/policy.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/policy_unfinished.pt"));
+  EXPECT_EQ(summary.epochs[1].quality_p_x_m, evaluated_p_x(quality, dir + "/policy.pt", 4));
+
+  // The checkpoint knows: a resume has nothing left to do.
+  options.resume = true;
+  const TrainSummary resumed = train(test::learning_scenario(text, overrides, dir), registry, options);
+  EXPECT_TRUE(resumed.epochs.empty());
+  EXPECT_EQ(resumed.epochs_completed, 2u);
+  EXPECT_EQ(resumed.quality_met_epoch, 2u);
+
+  const TrainingDigest digest = digest_train_log(dir + "/train_log.csv", 0.016, 100);
+  EXPECT_EQ(digest.quality_met_epoch, 2u);
+  EXPECT_EQ(digest.quality_met_wall_s, digest.wall_s);
+  const std::string line = describe_training(digest, "s.toml", dir);
+  EXPECT_NE(line.find("p_x <= 100 m first at epoch 2"), std::string::npos) << line;
+
+  // A target no check meets: every epoch runs.
+  const std::string never = test::scratch_folder("never");
+  write_quality_scenario(never, text);
+  options.resume = false;
+  options.out_dir = never;
+  const TrainSummary full = train(
+      test::learning_scenario(text,
+                              with({"train.epochs=3", "train.quality_scenario=" + never + "/quality.toml",
+                                    "train.quality_every=1", "train.quality_episodes=2", "train.stop_at_p_x_m=1e-9"}),
+                              never),
+      registry, options);
+  EXPECT_EQ(full.epochs_completed, 3u);
+  EXPECT_EQ(full.quality_met_epoch, 0u);
+}
+
+// A policy with two history frames, trained under the pulse trigger, checked
+// on a file without history or trigger: the check flies it as it was trained
+// (what `recoil eval --policy-set` would give it), not as the file says.
+TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
+  const std::string text = test::learning_scenario_text(16, 50, "recoil_impulse", "pulse");
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("history");
+  const std::string quality = write_quality_scenario(dir, test::learning_scenario_text(16, 50));
+  options.out_dir = dir;
+  const TrainSummary summary = train(
+      test::learning_scenario(text,
+                              with({"train.epochs=1", "observation.history_steps=2",
+                                    "train.quality_scenario=" + quality, "train.quality_episodes=4"}),
+                              dir),
+      registry, options);
+  ASSERT_EQ(summary.epochs.size(), 1u);
+  EXPECT_EQ(summary.epochs[0].quality_p_x_m,
+            evaluated_p_x(quality, dir + "/policy.pt", 4, {"observation.history_steps=2", "trigger.plugin=pulse"}));
+
+  // A check that could not fly the policy at all (another policy rate) stops the training before its first epoch.
+  const std::string other = test::scratch_folder("other_rate");
+  std::string slow = test::learning_scenario_text(16, 50);
+  slow.replace(slow.find("[timing]\n"), 9, "[timing]\npolicy_dt_s = 0.02\n");
+  std::ofstream(other + "/quality.toml") << slow;
+  options.out_dir = other;
+  try {
+    train(test::learning_scenario(text, with({"train.epochs=1", "train.quality_scenario=" + other + "/quality.toml"}),
+                                  other),
+          registry, options);
+    FAIL() << "a quality scenario of another policy rate was accepted";
+  } catch (const TrainError& e) {
+    EXPECT_NE(std::string(e.what()).find("timing.policy_dt_s"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(other + "/train_log.csv"));
+}
+
+// A hand-made log: time to quality is the first check at or below the target
+// with no episode lost, whatever comes after it.
+TEST(QualityChecks, TimeToQualityIsTheFirstCheckBelowTheTargetWithNothingLost) {
+  const std::string dir = test::scratch_folder("log");
+  std::ofstream(dir + "/train_log.csv") << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost\n"
+                                        << "1,10,1.5,0,0.01,nan,nan\n"
+                                        << "2,20,3.0,0,0.01,0.08,0\n"
+                                        << "3,30,4.5,0,0.01,0.04,1\n"   // below, but one episode lost
+                                        << "4,40,6.0,0,0.01,0.045,0\n"  // the first that counts
+                                        << "5,50,7.5,0,0.01,0.03,0\n";
+  const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016, 0.05);
+  EXPECT_EQ(d.quality_checks, 4u);
+  EXPECT_EQ(d.quality_met_epoch, 4u);
+  EXPECT_DOUBLE_EQ(d.quality_met_wall_s, 6.0);
+  EXPECT_DOUBLE_EQ(d.quality_met_p_x_m, 0.045);
+  EXPECT_EQ(d.last_quality_epoch, 5u);
+  EXPECT_DOUBLE_EQ(d.last_quality_p_x_m, 0.03);
+  const TrainingDigest unasked = digest_train_log(dir + "/train_log.csv", 0.016);
+  EXPECT_EQ(unasked.quality_met_epoch, 0u);
+}
+
+TEST(QualityChecks, AStopWithoutChecksOrAMissingScenarioIsAnErrorWithItsLine) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  const std::string dir = test::scratch_folder("bad");
+  auto first_message = [&](const std::vector<std::string>& overrides) {
+    try {
+      read_train_config(test::learning_scenario(text, overrides, dir));
+    } catch (const ScenarioError& e) {
+      return e.messages().front();
+    }
+    return std::string("(no error)");
+  };
+  const std::string stop = first_message({"train.stop_at_p_x_m=0.05"});
+  EXPECT_NE(stop.find("train.stop_at_p_x_m"), std::string::npos) << stop;
+  EXPECT_NE(stop.find("quality_scenario"), std::string::npos) << stop;
+  const std::string missing = first_message({"train.quality_scenario=no_such.toml"});
+  EXPECT_NE(missing.find("train.quality_scenario"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
+  const std::string negative = first_message({"train.stop_at_p_x_m=-1"});
+  EXPECT_NE(negative.find("train.stop_at_p_x_m"), std::string::npos) << negative;
+}
+
+}  // namespace
+}  // namespace recoil::learning
