@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `recoil eval --suite` end to end: the evaluation plus the suite's CSV, table,
-# heat map and report section; a suite with a bad condition fails before any
+# heat map and report section; a used folder keeps no result of its earlier
+# run; a suite with a bad condition fails before any
 # work with the condition's file:line, and leaves no folder behind.
 set -euo pipefail
 recoil=$1 scenario=$2
@@ -38,6 +39,19 @@ test ! -e "$out/tables/robustness.png"
 # Without the shot position_hold strays less than with it; the wind moves it otherwise than no wind.
 awk -F, '$2 == "as is" { a = $7 } $2 == "false alarm" { f = $7 } $2 == "wind 5 m/s" { w = $7 }
          END { if (!(f < a) || w == a) exit 1 }' "$out/eval/robustness.csv"
+
+# The same folder again, without the suite, figures or that policy: nothing of
+# the earlier run is left for a reader to take for this one's; other files stay.
+test -e "$out/eval/robustness.png" && test -e "$out/eval/position_error.png" && test -e "$out/eval/scenario.hold.toml"
+echo mine > "$out/eval/notes.txt"
+"$recoil" eval "$scenario" --policy other=plugin:position_hold --episodes 2 --no-plots --out "$out/eval" > /dev/null
+for stale in robustness.csv robustness.md robustness.png position_error.png replay.html scenario.hold.toml; do
+  if [ -e "$out/eval/$stale" ]; then echo "a stale $stale survived the second evaluation"; exit 1; fi
+done
+grep -q '^other,' "$out/eval/metrics.csv"
+test -s "$out/eval/scenario.other.toml"
+test "$(cat "$out/eval/notes.txt")" = mine
+if grep -q 'robustness' "$out/eval/columns.md"; then echo "columns.md still describes robustness.csv"; exit 1; fi
 
 printf '[[condition]]\nname = "typo"\nset = ["shot.false_alarm_probabilty=1.0"]\n' > "$out/bad.toml"
 if "$recoil" eval "$scenario" --policy hold=plugin:position_hold --suite "$out/bad.toml" --out "$out/bad" 2> "$out/err.txt"; then

@@ -24,6 +24,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Every file an evaluation may write beside the ones it always rewrites
+// (metrics, episodes, timeseries, report, provenance, columns). Removed once
+// this evaluation's results are in hand, so that a folder used before holds
+// no result of the earlier run this one did not write again (a robustness
+// table, figures, a replay, another policy's scenario file) for a reader to
+// mistake for this run's. Nothing else in the folder is touched.
+void remove_earlier_evaluation_outputs(const std::string& out_dir) {
+  std::error_code ec;
+  for (const char* file : {"robustness.csv", "robustness.md", "robustness.png", "replay.html", "episodes.mcap",
+                           "position_error.png", "actions.png", "snapshots.png", "aim_window.png",
+                           "training_curves.png"})
+    fs::remove(fs::path(out_dir) / file, ec);
+  std::vector<fs::path> policy_scenarios;  // scenario.<policy>.toml, not a training's scenario.toml
+  for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("scenario.", 0) == 0 && name != "scenario.toml" && entry.path().extension() == ".toml")
+      policy_scenarios.push_back(entry.path());
+  }
+  for (const fs::path& file : policy_scenarios) fs::remove(file, ec);
+}
+
 // A policy name as part of a file name: letters, digits, '-', '_' and '.' kept.
 std::string file_safe(const std::string& name) {
   std::string out;
@@ -165,6 +186,7 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     if (request.progress) request.progress(line);
   }
   fs::create_directories(out_dir);
+  remove_earlier_evaluation_outputs(out_dir);
 
   std::vector<PolicySummary> summaries;
   for (const auto& run : runs) summaries.push_back(summarize(run));
