@@ -2,6 +2,7 @@
 // observations (the closed loop is in closed_loop_test.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -90,6 +91,29 @@ TEST(PositionHold, AlreadyTiltedAsDesiredCommandsNoRate) {
   EXPECT_NEAR(a.rate_y, 0.0, 1e-5);
   // Thrust along the tilted axis now carries the horizontal part too: |F| - m g.
   EXPECT_NEAR(a.thrust * 30.0, 3.1 * (std::hypot(2.0, 9.81) - 9.81), 1e-4);
+}
+
+// Level (R = I), the commanded pitch rate is k_att sin θ with θ the tilt of
+// the thrust asked for, min(atan2(|F_h|, F_z), θ_max): the closed form with
+// trig, against the plugin's trig-free limit, on both sides of the limit and
+// at it (x error only: F = m (-kp e_x, 0, g)). k_att = 2 /s keeps the rate
+// inside the action box, so the clamp hides nothing.
+TEST(PositionHold, TiltLimitMatchesTheClosedFormOnBothSidesOfTheLimit) {
+  const double m = 3.1, g = 9.81, kp = 2.0, k_att = 2.0, max_tilt = 0.6, max_rate = 3.0;
+  PluginFixture fx(position_hold_library(), 1);
+  fx.set("attitude_gain_per_s", k_att);
+  fx.create();
+  fx.reset_all();
+  const double at_limit_m = g * std::tan(max_tilt) / kp;  // the error whose tilt is exactly θ_max
+  for (double e_x : {-50.0, -3.0, -at_limit_m, -1.0, -0.01, 0.25, 2.0, 0.999 * at_limit_m, 1.001 * at_limit_m, 5.0}) {
+    const float error = static_cast<float>(e_x);
+    fx.observation_of(0)[kPositionError + 0] = error;
+    fx.step(fx.setup().policy_dt_s);
+    const double f_x = -m * kp * static_cast<double>(error), f_z = m * g;
+    const double tilt = std::min(std::atan2(std::abs(f_x), f_z), max_tilt);
+    EXPECT_NEAR(fx.action[2], k_att * std::copysign(std::sin(tilt), f_x) / max_rate, 1e-6) << "e_x = " << e_x;
+    EXPECT_NEAR(fx.action[1], 0.0, 1e-7);
+  }
 }
 
 TEST(PositionHold, ActionsStayInsideTheUnitBox) {

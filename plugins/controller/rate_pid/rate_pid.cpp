@@ -131,7 +131,7 @@ class RatePid {
       double* rotor_speed_cmd = batch.rotor_speed_cmd_rad_s + rotors * static_cast<size_t>(row);
       for (uint32_t i = 0; i < rotors; ++i)
         rotor_speed_cmd[i] =
-            std::fmin(std::sqrt(allocation.rotor_thrust_n[i] / thrust_coefficient_), max_rotor_speed_rad_s_);
+            below_max_speed(std::sqrt(allocation.rotor_thrust_n[i] / thrust_coefficient_));
 
       const bool axis_saturated[3] = {allocation.roll_pitch_reduced, allocation.roll_pitch_reduced,
                                       allocation.yaw_torque_fraction < 1.0};
@@ -146,6 +146,12 @@ class RatePid {
   }
 
  private:
+  // std::fmin(speed, max) without the libm call (it showed in the hot loop's
+  // profile), NaN included: a NaN speed gives the maximum, as fmin does.
+  double below_max_speed(double speed_rad_s) const {
+    return speed_rad_s < max_rotor_speed_rad_s_ ? speed_rad_s : max_rotor_speed_rad_s_;
+  }
+
   static double checked(const char* key, const recoil::sdk::Config& config) {
     return recoil::plugins::checked_number(config, kKeys, key);
   }
