@@ -7,7 +7,9 @@
 //   z_d  = F / |F|, tilt from ẑ limited to max_tilt_rad
 //   e    = Rᵀ (z_B × z_d)                   tilt error, body frame (sin of the angle)
 //   ω_ref x,y = k_att e x,y
-// (plugins/policy/position_hold keeps its own copy so that its numbers never move.)
+// (plugins/policy/position_hold keeps its own copy, with the tilt limit computed
+// without trig; this one keeps the trig so that the tuned controllers' numbers
+// stay those of their tuning logs.)
 #pragma once
 
 #include <algorithm>
