@@ -65,6 +65,22 @@ TEST(Task, TheSquaredErrorTermSubtractsKeTimesTheSquaredDistance) {
   EXPECT_EQ(recoil::step_reward(EpisodeEnd::crashed, p, a, kIdentity, inf, 0.01, reward, aim), -50.0);
 }
 
+TEST(Task, TheSquaredErrorCapStopsTheTermGrowingPastItsDistance) {
+  recoil::RewardParams reward;
+  reward.squared_error_weight_per_m2 = 0.5;
+  reward.squared_error_cap_m = 1.5;  // the term tops out at 0.5 · 2.25 = 1.125
+  recoil::AimParams aim;
+  const float a[3] = {0.5f, -0.5f, 0.0f};
+  const double inf = std::numeric_limits<double>::infinity();
+  const double inside[3] = {0.2, -0.4, 1.0};  // ‖e_p‖² = 1.2 < 2.25: as without the cap
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, inside, a, kIdentity, inf, 0.01, reward, aim), 0.1046 - 0.6, 1e-12);
+  const double far[3] = {2.5, 0, 0};  // 6.25 > 2.25: r_e 0, effort 0.025, the capped 1.125
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, far, a, kIdentity, inf, 0.01, reward, aim), -0.025 - 1.125, 1e-12);
+  const double farther[3] = {0, 4.0, -3.0};  // 25 m²: the same 1.125
+  EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, farther, a, kIdentity, inf, 0.01, reward, aim), -0.025 - 1.125,
+              1e-12);
+}
+
 TEST(Task, TheAimTermIsPaidOnlyNearTheShot) {
   recoil::RewardParams reward;
   reward.aim_weight = 2.0;  // θ_a = 0.25 rad

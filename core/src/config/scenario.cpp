@@ -339,6 +339,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     w.effort_weight = r.number("effort_weight", w.effort_weight, Range::non_negative());
     w.squared_error_weight_per_m2 =
         r.number("squared_error_weight_per_m2", w.squared_error_weight_per_m2, Range::non_negative());
+    w.squared_error_cap_m = r.number("squared_error_cap_m", w.squared_error_cap_m, Range::non_negative());
     w.crash_penalty = r.number("crash_penalty", w.crash_penalty, Range::non_negative());
     w.max_error_m = r.number("max_error_m", w.max_error_m, Range::positive());
     w.aim_weight = r.number("aim_weight", w.aim_weight, Range::non_negative());

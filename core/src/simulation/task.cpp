@@ -54,8 +54,11 @@ double step_reward(EpisodeEnd end, const double* p, const float* a, const double
   r_e *= r_e;
   const double effort = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
   double r = r_e - reward.effort_weight * effort;
-  if (reward.squared_error_weight_per_m2 > 0)
-    r -= reward.squared_error_weight_per_m2 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+  if (reward.squared_error_weight_per_m2 > 0) {
+    const double squared_m2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    const double cap_m = reward.squared_error_cap_m;
+    r -= reward.squared_error_weight_per_m2 * (cap_m > 0 ? std::min(squared_m2, cap_m * cap_m) : squared_m2);
+  }
   if (reward.aim_weight > 0) r += aim_reward(reward, aim, q_wxyz, time_from_shot_s, policy_dt_s);
   return r;
 }

@@ -84,6 +84,12 @@ struct RewardParams {
   // little more than a small one; this term makes the reward follow the RMSE
   // the evaluation reports.
   double squared_error_weight_per_m2 = 0.0;
+  // c_e (ours, 0 = no cap): the squared term stops growing at ‖e_p‖ = c_e,
+  // r −= k_e min(‖e_p‖, c_e)². Where excursions of metres happen (bursts,
+  // wide initial states) an uncapped k_e makes those episodes' returns
+  // dominate every batch; capped, the term still follows the RMSE near the
+  // set point (docs/model.md §4).
+  double squared_error_cap_m = 0.0;
   double crash_penalty = 50.0;  // c (ours)
   double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
   // The aim term (docs/model.md §4), off by default: aim_weight · max(0, 1 − θ/aim_scale_rad),
