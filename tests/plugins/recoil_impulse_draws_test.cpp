@@ -48,6 +48,45 @@ double binomial_bound(double n, double p) { return 4.0 * std::sqrt(n * p * (1.0 
 // 4 standard errors of the mean of n uniform draws on [lo, hi].
 double uniform_mean_bound(double n, double lo, double hi) { return 4.0 * (hi - lo) / std::sqrt(12.0 * n); }
 
+// With nominal_probability p, that share of episodes flies `shots` shots of
+// duration_s (jitter 0 here, so exactly 0.01 s) and the rest draws from the
+// ranges: 1 to 3 shots of U(0.01, 0.025) s, each equal to 0.01 s with
+// probability 0. So an episode is nominal iff it has one shot of exactly
+// 0.01 s, and the drawn ones keep the uniform count over 1..3.
+TEST(RecoilImpulseDraws, NominalProbabilityIsTheShareOfEpisodesWithoutTheRangeDraws) {
+  PluginFixture fx(library(), kEpisodes);
+  fx.set("shots", 1);
+  fx.set("shots_max", 3);
+  fx.set("duration_max_s", 0.025);
+  fx.set("duration_jitter", 0.0);
+  fx.set("shot_interval_s", 0.03);
+  fx.set("nominal_probability", 0.3);
+  fx.create();
+  std::fill(fx.shot_time_s.begin(), fx.shot_time_s.end(), 0.5);
+  fx.reset_all();
+  int nominal = 0;
+  std::array<int, 4> drawn_counts{};
+  for (uint32_t env = 0; env < kEpisodes; ++env) {
+    const uint32_t count = shot_count(fx, env);
+    ASSERT_GE(count, 1u);
+    ASSERT_LE(count, 3u);
+    if (count == 1 && duration_s(fx, env, 0) == 0.01) {
+      ++nominal;
+      continue;
+    }
+    ++drawn_counts[count];
+    for (uint32_t shot = 0; shot < count; ++shot) {
+      ASSERT_GT(duration_s(fx, env, shot), 0.01);
+      ASSERT_LE(duration_s(fx, env, shot), 0.025);
+    }
+  }
+  EXPECT_NEAR(nominal, 0.3 * kEpisodes, binomial_bound(kEpisodes, 0.3));
+  const double drawn = kEpisodes - nominal;
+  for (int count = 1; count <= 3; ++count)
+    EXPECT_NEAR(drawn_counts[count], drawn / 3.0, binomial_bound(drawn, 1.0 / 3.0)) << count << " shots";
+
+}
+
 TEST(RecoilImpulseDraws, ShotCountIsUniformOverItsRangeAndTheImpulseFollowsIt) {
   PluginFixture fx(library(), kEpisodes);
   fx.set("shots", 0);

@@ -36,13 +36,20 @@
 //   shot_interval_max_s                 0 (default): fixed spacing; else each gap between
 //                                       consecutive shot starts is drawn uniformly in
 //                                       [shot_interval_s, shot_interval_max_s]
+//   nominal_probability                 0 (default): every episode draws its count and
+//                                       durations from the ranges above; else that share
+//                                       of episodes flies the nominal burst instead:
+//                                       `shots` shots of `duration_s` (the peak still
+//                                       drawn). A training can then see the long shots
+//                                       and bursts it must survive without their
+//                                       outnumbering the shot it flies most.
 //
 // Shots never overlap: shot_interval_s (the shortest gap) must be at least the
 // longest shot, max(duration_s, duration_max_s) * (1 + duration_jitter), when
 // an episode can have two shots or more.
 //
 // Per episode, reset() draws from the environment's stream, in this order:
-// the shot count (only with shots_max > shots), then for each shot k its peak,
+// whether the episode is nominal (only with nominal_probability > 0), the shot count (only with shots_max > shots), then for each shot k its peak,
 // its nominal duration (only with duration_max_s > duration_s), its duration
 // jitter, its profile (only with a set of several) and, for k >= 1, the gap
 // since shot k-1 (only with shot_interval_max_s > shot_interval_s). A key left
@@ -103,6 +110,8 @@ const recoil_config_key kKeys[] = {
      "longest gap between shot starts, each drawn uniformly in [shot_interval_s, this] (s); 0: fixed"},
     {"duration_max_s", RECOIL_VALUE_NUMBER, 0.0, "", 0.0, 1.0,
      "longest nominal duration, drawn uniformly in [duration_s, this] per shot before the jitter (s); 0: fixed"},
+    {"nominal_probability", RECOIL_VALUE_NUMBER, 0.0, "", 0.0, 1.0,
+     "share of episodes flying `shots` shots of `duration_s` instead of drawing from shots_max and duration_max_s"},
 };
 
 enum class Profile { rectangular, half_sine, tabulated };
@@ -218,7 +227,8 @@ class RecoilImpulse {
         shots_max_(static_cast<uint32_t>(recoil::plugins::checked_integer(config, kKeys, "shots_max"))),
         shot_interval_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_s")),
         shot_interval_max_s_(recoil::plugins::checked_number(config, kKeys, "shot_interval_max_s")),
-        duration_max_s_(recoil::plugins::checked_number(config, kKeys, "duration_max_s")) {
+        duration_max_s_(recoil::plugins::checked_number(config, kKeys, "duration_max_s")),
+        nominal_probability_(recoil::plugins::checked_number(config, kKeys, "nominal_probability")) {
     if (profiles_.front() == Profile::tabulated) {
       curve_ = read_force_curve(config.text("curve_file"), config.base_dir());
       duration_s_ = curve_.duration_s();
@@ -259,14 +269,15 @@ class RecoilImpulse {
       double* profile = peak_n + kProfileSlot;
       std::fill(peak_n, peak_n + kStateDoubles, 0.0);
       // Extra numbers are drawn only for a range or set that is on (the order: header comment).
+      const bool nominal = nominal_probability_ > 0.0 && recoil_rng_uniform(rng) < nominal_probability_;
       uint32_t count = shots_;
-      if (shots_max_ > shots_)
+      if (shots_max_ > shots_ && !nominal)
         count = std::min(shots_max_, shots_ + static_cast<uint32_t>(recoil_rng_uniform(rng) * (shots_max_ - shots_ + 1)));
       peak_n[kCountSlot] = count;
       for (uint32_t shot = 0; shot < count; ++shot) {
         peak_n[shot] = recoil_rng_range(rng, peak_min_n_, peak_max_n_);
         const double nominal_s =
-            duration_max_s_ > duration_s_ ? recoil_rng_range(rng, duration_s_, duration_max_s_) : duration_s_;
+            duration_max_s_ > duration_s_ && !nominal ? recoil_rng_range(rng, duration_s_, duration_max_s_) : duration_s_;
         duration_s[shot] = nominal_s * (1.0 + duration_jitter_ * recoil_rng_range(rng, -1.0, 1.0));
         if (profiles_.size() > 1)
           profile[shot] = std::min<double>(profiles_.size() - 1,
@@ -361,6 +372,7 @@ class RecoilImpulse {
   double shot_interval_s_;         // the shortest gap between shot starts
   double shot_interval_max_s_;     // 0: fixed gap
   double duration_max_s_;          // 0: fixed nominal duration
+  double nominal_probability_;     // share of episodes without the count and duration draws
 };
 
 }  // namespace
