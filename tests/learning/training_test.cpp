@@ -2,6 +2,7 @@
 // policy, flown through the `mlp` plugin, must hold position better than an
 // untrained network of the same shape.
 #include <cmath>
+#include <iostream>
 #include <numeric>
 
 #include <gtest/gtest.h>
@@ -220,6 +221,74 @@ TEST(FineTuning, FrozenObservationStatisticsStayTheInitialPolicys) {
                     1e-12 * initial.observation_variance[i])
             << "observation " << i;
     }
+  }
+}
+
+// The actor's mean action for raw observations, through the file's own statistics.
+torch::Tensor mean_action(const PolicyFile& policy, const torch::Tensor& raw) {
+  const ObservationNormalization n =
+      ObservationNormalization::from_statistics(policy.observation_mean, policy.observation_variance, 5.0);
+  torch::Tensor normalised = torch::empty_like(raw);
+  n.apply(raw, normalised);
+  torch::NoGradGuard no_grad;
+  Mlp actor = policy.actor;  // a holder of the same module, callable
+  return actor->forward(normalised);
+}
+
+// A fine-tuning whose learning rate is too small to move the actor, on
+// another scenario (wider initial states), so that only the statistics
+// move (slowly: the initial policy's count as 1e6 rows, these 3 short
+// epochs add a few thousand): with compensate_statistics_updates the actor's mean action for
+// observations inside the clip range is what the initial policy's was, to
+// float rounding (measured ~1e-7 of the largest action); without it the same
+// statistics change moves it (~1e-4).
+TEST(FineTuning, CompensatedStatisticsUpdatesKeepTheActorsActions) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  const std::string first = test::scratch_folder("compensate_first");
+  TrainOptions options;
+  options.progress = false;
+  options.out_dir = first;
+  std::vector<std::string> one = base;
+  one.push_back("train.epochs=1");
+  train(test::learning_scenario(text, one, first), registry, options);
+  const PolicyFile initial = load_policy_file(first + "/policy.pt");
+
+  // Observations near the initial policy's own: its mean plus up to ±1.5 σ.
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(7);
+  const int64_t size = static_cast<int64_t>(initial.observation_mean.size());
+  torch::Tensor raw = torch::empty({64, size});
+  {
+    auto r = raw.accessor<float, 2>();
+    const torch::Tensor u = torch::rand({64, size}, generator);
+    auto uu = u.accessor<float, 2>();
+    for (int64_t row = 0; row < 64; ++row)
+      for (int64_t k = 0; k < size; ++k)
+        r[row][k] = static_cast<float>(initial.observation_mean[k] +
+                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(initial.observation_variance[k]));
+  }
+  const torch::Tensor before = mean_action(initial, raw);
+
+  for (const bool compensate : {true, false}) {
+    const std::string tuned = test::scratch_folder(compensate ? "compensated" : "uncompensated");
+    options.out_dir = tuned;
+    std::vector<std::string> fine = base;
+    fine.insert(fine.end(), {"train.epochs=3", "initial.velocity_m_s=[2, 2, 2]", "initial.position_m=[2, 2, 2]",
+                             "train.initial_policy=" + first + "/policy.pt", "train.learning_rate_schedule=constant",
+                             "train.learning_rate=1e-12",
+                             std::string("train.compensate_statistics_updates=") + (compensate ? "true" : "false")});
+    train(test::learning_scenario(text, fine, tuned), registry, options);
+    const PolicyFile after = load_policy_file(tuned + "/policy.pt");
+    ASSERT_NE(after.observation_variance, initial.observation_variance);  // the statistics did move
+    const double moved = (mean_action(after, raw) - before).abs().max().item<double>();
+    const double scale = before.abs().max().item<double>();
+    std::cout << (compensate ? "compensated" : "uncompensated") << ": largest action change " << moved
+              << " (largest action " << scale << ")\n";
+    if (compensate)
+      EXPECT_LT(moved, 2e-6 * scale) << "the compensated actor's actions moved";  // float rounding: ~1e-7
+    else
+      EXPECT_GT(moved, 2e-5 * scale) << "the statistics change should have moved the actions";  // ~1e-4
   }
 }
 

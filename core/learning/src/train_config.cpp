@@ -124,6 +124,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
       diagnostics.error(r.location("initial_policy") + ": no such file: " + c.initial_policy_path);
   }
   c.update_observation_statistics = r.boolean("update_observation_statistics", c.update_observation_statistics);
+  c.compensate_statistics_updates = r.boolean("compensate_statistics_updates", c.compensate_statistics_updates);
   c.critic_warmup_epochs =
       static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
   r.finish();

@@ -556,8 +556,27 @@ class Trainer {
 
     // After the update, so the update saw the statistics the rollout used.
     if (config_.normalize_observation && config_.update_observation_statistics) {
+      const ObservationNormalization before = normalization_;
       observation_stats_.update(buffer_.observation.data(), buffer_.samples());
       refresh_normalization();
+      if (config_.compensate_statistics_updates) compensate_first_layers(before, normalization_);
+    }
+  }
+
+  // train.compensate_statistics_updates: with z = (x − μ) s the normalised
+  // input and y = W z + b the first layer, W' = W diag(s / s') and
+  // b' = b + W diag(s) (μ' − μ) give W' z' + b' = W z + b for every x.
+  // Inputs the old statistics clipped now reach the networks unclipped,
+  // which is the point: a policy trained on narrow episodes sees them.
+  void compensate_first_layers(const ObservationNormalization& before, const ObservationNormalization& after) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor shift = (after.mean - before.mean) * before.inv_std;  // [inputs]
+    const torch::Tensor ratio = torch::where(after.inv_std > 0, before.inv_std / after.inv_std, torch::zeros_like(after.inv_std));
+    for (Mlp* net : {&networks_->actor, &networks_->critic}) {
+      const torch::Tensor& weight = (*net)->weight(0);  // [outputs, inputs]
+      const torch::Tensor& bias = (*net)->bias(0);
+      bias.add_(torch::mv(weight, shift));  // with the old W
+      weight.mul_(ratio.unsqueeze(0));
     }
   }
 

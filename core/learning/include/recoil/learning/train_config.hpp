@@ -106,6 +106,14 @@ struct TrainConfig {
   // reading its inputs on the scale it learned them, while a new scenario's
   // observations (wind, noise) would otherwise shift that scale under it.
   bool update_observation_statistics = true;
+  // true: after every update of the observation statistics, the first layer
+  // of the actor and of the critic is rescaled (W' = W diag(s / s'),
+  // b' = b + W diag(s) (μ' − μ), s = 1/σ) so that both compute exactly what
+  // they computed before for every observation inside the old clip range.
+  // A fine-tuning from a policy trained on narrower episodes then keeps its
+  // behaviour while the statistics widen, instead of seeing its inputs
+  // rescaled under it (docs/results.md, "Robustness").
+  bool compensate_statistics_updates = false;
 
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included
