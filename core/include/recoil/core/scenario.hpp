@@ -86,9 +86,9 @@ struct RewardParams {
   double squared_error_weight_per_m2 = 0.0;
   // c_e (ours, 0 = no cap): the squared term stops growing at ‖e_p‖ = c_e,
   // r −= k_e min(‖e_p‖, c_e)². Where excursions of metres happen (bursts,
-  // wide initial states) an uncapped k_e makes those episodes' returns
-  // dominate every batch; capped, the term still follows the RMSE near the
-  // set point (docs/model.md §4).
+  // wide initial states) fine-tunings with an uncapped k_e drifted off the set
+  // point in height; capped, the term still follows the RMSE near the set
+  // point (docs/model.md §4).
   double squared_error_cap_m = 0.0;
   double crash_penalty = 50.0;  // c (ours)
   double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
