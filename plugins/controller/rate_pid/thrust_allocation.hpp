@@ -33,6 +33,23 @@ struct ThrustAllocation {
 };
 
 inline ThrustAllocation allocate_rotor_thrusts(const Mixer& mixer, const Wrench& wrench, double max_rotor_thrust_n) {
+  // Step 1 on the X quadrotor, the case of almost every step: the same sums
+  // as compose() below, to the last bit, without its arrays and weights (this
+  // function showed as ~200 instructions per step in the hot loop's profile).
+  if (mixer.is_quad_x()) {
+    double roll_pitch_n[4], yaw_n[4];
+    mixer.thrusts_from_wrench(Wrench{0.0, {wrench.torque_nm[0], wrench.torque_nm[1], 0.0}}, roll_pitch_n);
+    mixer.thrusts_from_wrench(Wrench{0.0, {0.0, 0.0, wrench.torque_nm[2]}}, yaw_n);
+    const double collective_per_rotor_n = wrench.thrust_n / 4;
+    ThrustAllocation allocation;
+    bool fits = true;
+    for (int i = 0; i < 4; ++i) {
+      const double f = collective_per_rotor_n + roll_pitch_n[i] + yaw_n[i];
+      allocation.rotor_thrust_n[i] = f;
+      fits = fits && f >= 0.0 && f <= max_rotor_thrust_n;
+    }
+    if (fits) return allocation;
+  }
   const uint32_t n = mixer.rotor_count();
   const double collective_per_rotor_n = wrench.thrust_n / n;
   RotorValues roll_pitch_n = mixer.thrusts_from_wrench_n(Wrench{0.0, {wrench.torque_nm[0], wrench.torque_nm[1], 0.0}});
