@@ -1,0 +1,71 @@
+# The fourth round's fine-tunings of it_robust (docs/results.md, "Robustness"):
+# paper p_x against the false alarm's |p|, coloured by the pitch at the shot.
+#   gnuplot docs/figures/robust_front.gp      (from the repository root; writes docs/figures/robust_front.png)
+# The rows are the table's (suite, seed 777, 32 episodes); the three labelled points are from the same section.
+$runs << EOD
+# run pitch_deg paper_p_x_m false_alarm_m
+Z15 26.4 0.033 0.237
+Z12 27.3 0.044 0.295
+E3 24.9 0.052 0.216
+Z4 24.8 0.053 0.218
+Z11 23.2 0.058 0.218
+E2 20.7 0.06 0.158
+E1 24.2 0.063 0.232
+S3 20.4 0.063 0.163
+A2 18.4 0.065 0.119
+B9 20.4 0.068 0.148
+B6 21.0 0.068 0.176
+A8 21.0 0.067 0.168
+Z9 22.0 0.069 0.184
+A7 20.0 0.072 0.152
+Z14 18.1 0.074 0.127
+Z13 19.4 0.074 0.153
+E4 18.0 0.075 0.137
+E6 16.4 0.075 0.121
+Z1 18.1 0.077 0.128
+A1 22.8 0.078 0.18
+B8 16.3 0.082 0.133
+Z5 16.3 0.083 0.109
+Z16 16.7 0.086 0.103
+Z3 15.6 0.087 0.115
+Z7 15.3 0.087 0.106
+Z8 17.7 0.087 0.141
+A10 13.8 0.089 0.094
+A4 17.4 0.091 0.136
+E5 15.9 0.094 0.103
+A5 14.2 0.096 0.095
+Z6 15.3 0.101 0.122
+S1 13.8 0.112 0.085
+B7 13.5 0.111 0.097
+Z2 13.7 0.117 0.084
+Z10 13.4 0.125 0.078
+B4 9.3 0.132 0.07
+A6 11.2 0.127 0.068
+A9 10.5 0.137 0.051
+A3 9.7 0.143 0.068
+S2 9.0 0.149 0.061
+B5 7.2 0.152 0.045
+S4 6.2 0.176 0.133
+EOD
+$others << EOD
+# name paper_p_x_m false_alarm_m
+it_robust 0.067 0.182
+it_aim 0.056 0.107
+"aim stage 3" 0.086 0.069
+EOD
+set terminal pngcairo size 1000,700 font 'Sans,11' linewidth 1.5
+set output 'docs/figures/robust_front.png'
+set title "it_robust fine-tunings: paper protocol against a false alarm (no episode lost in any)" noenhanced
+set xlabel 'paper protocol p_x (m)'
+set ylabel 'false alarm ||p|| (m)'
+set cblabel 'pitch at the shot (deg)'
+set palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')
+set grid
+set key top right
+set xrange [0:0.2]
+set yrange [0:0.32]
+set object 1 rect from 0,0 to 0.05,0.15 fc rgb '#c7e9c0' fs solid 0.5 noborder behind
+set label 1 'both targets' at 0.004,0.14 tc rgb '#238b45'
+plot $runs using 3:4:2 with points pt 7 ps 1.6 lc palette title '42 fine-tunings (seed, share, lead error, effort, aim term, epochs)', \
+     $others using 2:3 with points pt 6 ps 2.2 lc rgb 'black' title 'it\_robust (shipped); it\_aim and aim stage 3 lose every burst', \
+     $others using 2:3:1 with labels offset 1.2,0.8 left noenhanced notitle
