@@ -399,6 +399,16 @@ void VecEnv::write_observation(uint32_t env, bool fill_history) {
     for (uint32_t f = frame; f < observation_size_; f += frame) std::memcpy(obs + f, obs, sizeof(float) * frame);
 }
 
+void VecEnv::noise_free_frame(uint32_t env, float* out) const {
+  const EnvBuffers& b = buffers_;
+  std::copy_n(&b.position_m[3 * env], 3, out);  // narrowed to float, as write_observation does
+  std::copy_n(&b.velocity_m_s[3 * env], 3, out + 3);
+  const Eigen::Matrix3d R_transposed = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix().transpose();
+  std::copy_n(R_transposed.data(), 9, out + 6);
+  std::copy_n(&b.body_rate_rad_s[3 * env], 3, out + 15);
+  out[18] = static_cast<float>(b.trigger[env]);
+}
+
 void VecEnv::reset_all() {
   pool_->run([this](uint32_t t) {
     Chunk& chunk = *chunks_[t];

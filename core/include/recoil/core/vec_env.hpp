@@ -169,6 +169,11 @@ class VecEnv {
   // the new time from the next step on. Throws std::invalid_argument.
   void stagger_episode_clocks(const std::vector<uint32_t>& start_step);
 
+  // The newest frame of env's observation (RECOIL_OBS_FRAME_SIZE floats) as
+  // it would read without sensor noise: a privileged view of the true state,
+  // for a teacher during training (train.teacher_policy), never for a policy.
+  void noise_free_frame(uint32_t env, float* out) const;
+
  private:
   struct Chunk;
   struct PluginSlot;
