@@ -123,6 +123,50 @@ TrainConfig read_train_config(const Scenario& scenario) {
     if (!std::filesystem::is_regular_file(c.initial_policy_path))
       diagnostics.error(r.location("initial_policy") + ": no such file: " + c.initial_policy_path);
   }
+  c.teacher_policy = r.text("teacher_policy", "");
+  if (!c.teacher_policy.empty()) {
+    const std::filesystem::path path(c.teacher_policy);
+    c.teacher_policy_path = (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(c.teacher_policy_path))
+      diagnostics.error(r.location("teacher_policy") + ": no such file: " + c.teacher_policy_path);
+  }
+  c.fallback_teacher_policy = r.text("fallback_teacher_policy", "");
+  if (!c.fallback_teacher_policy.empty()) {
+    const std::filesystem::path path(c.fallback_teacher_policy);
+    c.fallback_teacher_policy_path =
+        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(c.fallback_teacher_policy_path))
+      diagnostics.error(r.location("fallback_teacher_policy") + ": no such file: " + c.fallback_teacher_policy_path);
+    else if (c.teacher_policy.empty())
+      diagnostics.error(r.location("fallback_teacher_policy") + ": needs train.teacher_policy");
+  }
+  c.teacher_weight = r.number("teacher_weight", c.teacher_weight, Range::between(0, 1e6));
+  c.teacher_fade = r.boolean("teacher_fade", c.teacher_fade);
+  {
+    const std::string range = r.text("teacher_range", "teacher");
+    if (range == "teacher")
+      c.teacher_range = TrainConfig::TeacherRange::teacher;
+    else if (range == "teacher_during_warning")
+      c.teacher_range = TrainConfig::TeacherRange::teacher_during_warning;
+    else if (range == "outside_initial_policy")
+      c.teacher_range = TrainConfig::TeacherRange::outside_initial_policy;
+    else
+      diagnostics.error(r.location("teacher_range") + ": \"" + range +
+                        "\" is not a teacher range: \"teacher\", \"teacher_during_warning\" or \"outside_initial_policy\"");
+    if (c.teacher_range == TrainConfig::TeacherRange::outside_initial_policy && c.initial_policy.empty())
+      diagnostics.error(r.location("teacher_range") + ": \"outside_initial_policy\" needs train.initial_policy");
+  }
+  c.initial_observation_statistics = r.text("initial_observation_statistics", "");
+  if (!c.initial_observation_statistics.empty()) {
+    const std::filesystem::path path(c.initial_observation_statistics);
+    c.initial_observation_statistics_path =
+        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(c.initial_observation_statistics_path))
+      diagnostics.error(r.location("initial_observation_statistics") + ": no such file: " +
+                        c.initial_observation_statistics_path);
+    else if (c.initial_policy.empty())
+      diagnostics.error(r.location("initial_observation_statistics") + ": needs train.initial_policy");
+  }
   c.update_observation_statistics = r.boolean("update_observation_statistics", c.update_observation_statistics);
   c.compensate_statistics_updates = r.boolean("compensate_statistics_updates", c.compensate_statistics_updates);
   c.critic_warmup_epochs =

@@ -87,6 +87,18 @@ std::string csv_number(double value) {
   return text;
 }
 
+// A policy whose mean action the actor is pulled toward (train.teacher_policy).
+struct Teacher {
+  Mlp actor{nullptr};
+  ObservationNormalization normalization;  // its own statistics and clip
+  // Its clamped mean action for raw observations [rows, observation_size].
+  torch::Tensor act(const torch::Tensor& raw) {
+    torch::Tensor z = (raw - normalization.mean) * normalization.inv_std;
+    if (std::isfinite(normalization.clip)) z.clamp_(-normalization.clip, normalization.clip);
+    return actor->forward(z).clamp(-1.0, 1.0);
+  }
+};
+
 class Trainer {
  public:
   Trainer(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options)
@@ -165,6 +177,7 @@ class Trainer {
       }
       trim_log(0);
     }
+    if (!config_.teacher_policy_path.empty()) load_teachers();
     write_scenario();
     summary.first_epoch = progress_.epoch;
     if (!finished()) {
@@ -413,6 +426,10 @@ class Trainer {
       EnvBuffers& b = env_->buffers();
       float* observation = buffer_.observation_at(t);
       std::memcpy(observation, b.observation.data(), sizeof(float) * n * obs);
+      if (teacher_.actor) {
+        float* clean = teacher_observation_.data() + static_cast<size_t>(t) * n * obs;
+        for (uint32_t e = 0; e < n; ++e) env_->noise_free_frame(e, clean + static_cast<size_t>(e) * obs);
+      }
       torch::Tensor normalized = normalized_observations_.narrow(0, static_cast<int64_t>(t) * n, n);
       normalization_.apply(torch::from_blob(observation, {n, obs}), normalized);
 
@@ -509,6 +526,9 @@ class Trainer {
     const int64_t minibatch = config_.minibatch_size;
     const int64_t minibatches = samples / minibatch;
     const bool warmup = critic_warming_up();
+    const double teacher_weight = warmup ? 0.0 : teacher_weight_now();
+    torch::Tensor teacher_target, teacher_inside;
+    if (teacher_weight > 0) teacher_targets(teacher_target, teacher_inside);
     double policy_sum = 0, value_sum = 0, entropy_sum = 0, kl_sum = 0;
     for (uint32_t mini_epoch = 0; mini_epoch < config_.mini_epochs; ++mini_epoch) {
       const torch::Tensor order = torch::randperm(samples, generator_, torch::kLong);
@@ -529,10 +549,15 @@ class Trainer {
         const torch::Tensor value = networks_->critic->forward(observation).select(1, 0);
         const PpoLoss loss = ppo_loss(mean, networks_->log_std, value, s, coefficients);
         optimizer_->zero_grad();
-        if (warmup)
+        if (warmup) {
           loss.critic_total.backward();
-        else
+        } else if (teacher_weight > 0) {
+          const torch::Tensor distance = (mean - teacher_target.index_select(0, index)).square().sum(1);
+          const torch::Tensor distillation = (distance * teacher_inside.index_select(0, index)).mean();
+          (loss.total + teacher_weight * distillation).backward();
+        } else {
           loss.total.backward();
+        }
         torch::nn::utils::clip_grad_norm_(parameters, config_.max_grad_norm);
         optimizer_->step();
 
@@ -582,6 +607,97 @@ class Trainer {
 
   // ---- helpers -------------------------------------------------------------
 
+  // What keeps a policy file's actor from reading this scenario's
+  // observations and commanding its actions (the network may differ).
+  std::vector<std::string> incompatibilities(const PolicyDescription& d) {
+    const PolicyDescription here = policy_description();
+    std::vector<std::string> problems;
+    if (d.observation_size != here.observation_size || d.history_steps != here.history_steps)
+      problems.push_back("observation size " + std::to_string(d.observation_size) + " (history " +
+                         std::to_string(d.history_steps) + "), this scenario's is " +
+                         std::to_string(here.observation_size) + " (history " + std::to_string(here.history_steps) + ")");
+    if (d.normalize_observation != here.normalize_observation)
+      problems.push_back("normalize_observation differs from train.normalize_observation");
+    if (d.observes_trigger != here.observes_trigger)
+      problems.push_back(std::string(d.observes_trigger ? "observes" : "never observed") +
+                         " a trigger, this scenario " + (here.observes_trigger ? "has one" : "has none"));
+    if (d.max_collective_thrust_n != here.max_collective_thrust_n || d.max_body_rate_rad_s != here.max_body_rate_rad_s ||
+        d.policy_dt_s != here.policy_dt_s)
+      problems.push_back("another action scaling or policy rate than this scenario's [action] / [timing]");
+    return problems;
+  }
+
+  // train.teacher_policy (or fallback_teacher_policy, named by `key`): its
+  // actor and its own normalisation, read once.
+  Teacher load_teacher(const std::string& path, const std::string& key) {
+    PolicyFile policy = load_policy_file(path);
+    const std::vector<std::string> problems = incompatibilities(policy.description);
+    if (!problems.empty()) {
+      std::string message = scenario_.file + ": train." + key + ": " + path + " cannot teach this training:";
+      for (const auto& p : problems) message += "\n  " + p;
+      throw TrainError(message);
+    }
+    if (policy.description.history_steps != 0)
+      throw TrainError(scenario_.file + ": train." + key + ": " + path +
+                       ": a teacher reads the true state of the present step, so it must have no history "
+                       "(observation.history_steps = 0)");
+    return {policy.actor, normalization_of(policy, observation_size_)};
+  }
+
+  void load_teachers() {
+    teacher_ = load_teacher(config_.teacher_policy_path, "teacher_policy");
+    if (!config_.fallback_teacher_policy_path.empty())
+      fallback_teacher_ = load_teacher(config_.fallback_teacher_policy_path, "fallback_teacher_policy");
+    if (config_.teacher_range == TrainConfig::TeacherRange::outside_initial_policy)
+      initial_normalization_ = normalization_of(load_policy_file(config_.initial_policy_path), observation_size_);
+    teacher_observation_.assign(static_cast<size_t>(batch_size_) * observation_size_, 0.0f);
+  }
+
+  // The teacher's clamped mean action on every sample of the rollout, and
+  // 1 where train.teacher_range selects the sample, else 0. With a fallback
+  // teacher, the fallback's action on the samples the range leaves out, and
+  // 1 on every sample.
+  void teacher_targets(torch::Tensor& target, torch::Tensor& inside) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor raw = torch::from_blob(teacher_observation_.data(), {batch_size_, observation_size_});
+    if (config_.teacher_range == TrainConfig::TeacherRange::outside_initial_policy) {
+      inside = 1.0f - inside_clip_range(raw, initial_normalization_);
+    } else {
+      inside = inside_clip_range(raw, teacher_.normalization);
+    }
+    if (config_.teacher_range == TrainConfig::TeacherRange::teacher_during_warning)  // o_t, the frame's last entry
+      inside.mul_((raw.select(1, RECOIL_OBS_FRAME_SIZE - 1) != 0).to(torch::kFloat));
+    target = teacher_.act(raw);
+    if (fallback_teacher_.actor) {
+      target = torch::where(inside.unsqueeze(1) > 0, target, fallback_teacher_.act(raw));
+      teacher_inside_share_ = inside.mean().item<double>();
+      inside = torch::ones_like(inside);
+    } else {
+      teacher_inside_share_ = inside.mean().item<double>();
+    }
+  }
+
+  static ObservationNormalization normalization_of(const PolicyFile& policy, int64_t observation_size) {
+    return policy.description.normalize_observation
+               ? ObservationNormalization::from_statistics(policy.observation_mean, policy.observation_variance,
+                                                           policy.description.observation_clip)
+               : ObservationNormalization::identity(observation_size);
+  }
+
+  // 1 for each row of raw whose every normalised entry lies inside the clip range, else 0.
+  static torch::Tensor inside_clip_range(const torch::Tensor& raw, const ObservationNormalization& n) {
+    if (!std::isfinite(n.clip)) return torch::ones({raw.size(0)});
+    return (((raw - n.mean) * n.inv_std).abs() <= n.clip).all(1).to(torch::kFloat);
+  }
+
+  // The distillation weight of this epoch's update (0 without a teacher).
+  double teacher_weight_now() const {
+    if (!teacher_.actor) return 0.0;
+    if (!config_.teacher_fade) return config_.teacher_weight;
+    const double first = config_.critic_warmup_epochs, last = config_.epochs;
+    return config_.teacher_weight * std::max(0.0, (last - progress_.epoch) / std::max(1.0, last - first));
+  }
+
   // train.initial_policy: the actor's weights and the observation statistics
   // from a policy file. The statistics count as kInitialPolicyObservationRows
   // rows, so the new scenario's observations move them over tens of epochs
@@ -591,21 +707,9 @@ class Trainer {
     const PolicyFile policy = load_policy_file(path);
     const PolicyDescription& d = policy.description;
     const PolicyDescription here = policy_description();
-    std::vector<std::string> problems;
-    if (d.observation_size != here.observation_size || d.history_steps != here.history_steps)
-      problems.push_back("observation size " + std::to_string(d.observation_size) + " (history " +
-                         std::to_string(d.history_steps) + "), this scenario's is " +
-                         std::to_string(here.observation_size) + " (history " + std::to_string(here.history_steps) + ")");
+    std::vector<std::string> problems = incompatibilities(d);
     if (d.hidden_sizes != here.hidden_sizes || d.activation != here.activation)
       problems.push_back("another network than train.hidden_sizes / train.activation");
-    if (d.normalize_observation != here.normalize_observation)
-      problems.push_back("normalize_observation differs from train.normalize_observation");
-    if (d.observes_trigger != here.observes_trigger)
-      problems.push_back(std::string(d.observes_trigger ? "observes" : "never observed") +
-                         " a trigger, this scenario " + (here.observes_trigger ? "has one" : "has none"));
-    if (d.max_collective_thrust_n != here.max_collective_thrust_n || d.max_body_rate_rad_s != here.max_body_rate_rad_s ||
-        d.policy_dt_s != here.policy_dt_s)
-      problems.push_back("another action scaling or policy rate than this scenario's [action] / [timing]");
     if (!problems.empty()) {
       std::string message = scenario_.file + ": train.initial_policy: " + path + " cannot start this training:";
       for (const auto& p : problems) message += "\n  " + p;
@@ -617,10 +721,24 @@ class Trainer {
       for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
     }
     if (config_.normalize_observation) {
-      std::vector<double> squared_deviations(policy.observation_variance);
-      for (double& v : squared_deviations) v *= kInitialPolicyObservationRows;
-      observation_stats_.restore(kInitialPolicyObservationRows, policy.observation_mean, std::move(squared_deviations));
-      refresh_normalization();
+      auto restore = [&](const std::vector<double>& mean, const std::vector<double>& variance) {
+        std::vector<double> squared_deviations(variance);
+        for (double& v : squared_deviations) v *= kInitialPolicyObservationRows;
+        observation_stats_.restore(kInitialPolicyObservationRows, mean, std::move(squared_deviations));
+        refresh_normalization();
+      };
+      restore(policy.observation_mean, policy.observation_variance);
+      const ObservationNormalization initial = normalization_;
+      if (!config_.initial_observation_statistics_path.empty()) {
+        const PolicyFile wider = load_policy_file(config_.initial_observation_statistics_path);
+        if (wider.observation_mean.size() != policy.observation_mean.size())
+          throw TrainError(scenario_.file + ": train.initial_observation_statistics: " +
+                           config_.initial_observation_statistics_path + ": observation size " +
+                           std::to_string(wider.observation_mean.size()) + ", the initial policy's is " +
+                           std::to_string(policy.observation_mean.size()));
+        restore(wider.observation_mean, wider.observation_variance);
+        compensate_first_layers(initial, normalization_);
+      }
     }
   }
 
@@ -765,6 +883,9 @@ class Trainer {
                  r.epoch, config_.epochs, episode_text, batch_size_ / epoch_s, 100 * r.sim_s / total,
                  100 * r.inference_s / total, 100 * r.update_s / total, r.learning_rate, r.kl,
                  format_duration(remaining).c_str());
+    if (teacher_inside_share_ >= 0)
+      std::fprintf(stderr, "recoil train:   teacher: %.0f%% of the samples inside its range, weight %.3g\n",
+                   100 * teacher_inside_share_, teacher_weight_now());
   }
 
   const Scenario& scenario_;
@@ -786,6 +907,10 @@ class Trainer {
   ActorCritic networks_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<MlpInference> actor_inference_, critic_inference_;
+  Teacher teacher_, fallback_teacher_;              // train.teacher_policy, fallback_teacher_policy (null actor: none)
+  double teacher_inside_share_ = -1;               // of the last update's samples in the teacher's range; < 0: none yet
+  ObservationNormalization initial_normalization_;  // the initial policy's own (train.initial_policy)
+  std::vector<float> teacher_observation_;          // [T·N, obs] the rollout's observations without sensor noise
   std::unique_ptr<VecEnv> eval_env_;               // train.eval_every > 0: the fixed evaluation episodes
   std::unique_ptr<pipeline::ScenarioSource> quality_source_;  // train.quality_scenario, read once
   std::unique_ptr<MlpInference> eval_inference_;

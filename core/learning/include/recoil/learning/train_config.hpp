@@ -115,6 +115,46 @@ struct TrainConfig {
   // rescaled under it (docs/results.md, "Robustness").
   bool compensate_statistics_updates = false;
 
+  // A teacher (distillation alongside PPO). teacher_policy: an mlp policy
+  // file (relative to the scenario file; "" = none) with this scenario's
+  // observation, trigger and action scaling, and no history. The teacher
+  // reads each sample's true state (the observation without sensor noise:
+  // privileged, as in teacher-student training); on every sample where its
+  // normalised inputs all lie inside its clip range (the states it was
+  // trained on), the actor's loss gains
+  //   teacher_weight · ‖μ(o) − clamp(μ_teacher(o), ±1)‖²,
+  // averaged over the minibatch (samples outside that range add 0). The
+  // weight falls linearly from teacher_weight at the first actor update to
+  // 0 at train.epochs when teacher_fade is true, so PPO has the last word.
+  // Use: a policy that is good near hover but blind beyond its statistics
+  // teaches a policy that also survives large excursions.
+  // teacher_range "teacher_during_warning" narrows that to the samples whose
+  // trigger reads non-zero (o_t ≠ 0: the warning window of a pulse trigger),
+  // leaving the rest of the episode to PPO alone.
+  // teacher_range "outside_initial_policy" applies the teacher instead on
+  // the samples where the initial policy's inputs leave its clip range:
+  // there a policy trained on narrow episodes is blind, and the teacher
+  // shows it what to do (needs initial_policy).
+  std::string teacher_policy;       // as written in the file
+  std::string teacher_policy_path;  // resolved against the scenario's folder
+  double teacher_weight = 1.0;
+  bool teacher_fade = false;
+  enum class TeacherRange { teacher, teacher_during_warning, outside_initial_policy };
+  TeacherRange teacher_range = TeacherRange::teacher;
+
+  // fallback_teacher_policy: a second teacher (same requirements) for every
+  // sample teacher_range leaves out; with it the term covers every sample.
+  std::string fallback_teacher_policy;       // as written in the file ("" = none)
+  std::string fallback_teacher_policy_path;  // resolved against the scenario's folder
+
+  // initial_observation_statistics: a policy file whose observation
+  // statistics replace the initial policy's at the start, with the actor's
+  // first layer compensated (as compensate_statistics_updates does), so the
+  // actor acts as before inside the initial policy's clip range and reads
+  // the wider range unclipped (needs initial_policy; "" = none).
+  std::string initial_observation_statistics;       // as written in the file
+  std::string initial_observation_statistics_path;  // resolved against the scenario's folder
+
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included
 };
