@@ -1,4 +1,4 @@
-# The fourth round's fine-tunings of it_robust (docs/results.md, "Robustness"):
+# The fourth and fifth rounds' fine-tunings of it_robust (docs/results.md, "Robustness"):
 # paper p_x against the false alarm's |p|, coloured by the pitch at the shot.
 #   gnuplot docs/figures/robust_front.gp      (from the repository root; writes docs/figures/robust_front.png)
 # The rows are the table's (suite, seed 777, 32 episodes); the three labelled points are from the same section.
@@ -47,6 +47,30 @@ S2 9.0 0.149 0.061
 B5 7.2 0.152 0.045
 S4 6.2 0.176 0.133
 EOD
+$teacher << EOD
+# the fifth round (it_aim as a teacher), the runs that lose no episode: run pitch_deg paper_p_x_m false_alarm_m
+T3 2.1 0.089 0.085
+T3s2 2.3 0.084 0.092
+T3s3 1.8 0.087 0.091
+T4 -1.7 0.102 0.088
+T13 0.9 0.091 0.089
+T7 2.4 0.088 0.087
+T9 1.3 0.089 0.090
+T10 0.0 0.100 0.082
+T11 1.0 0.097 0.085
+E1 3.8 0.080 0.089
+W1 -1.1 0.097 0.095
+W2 1.0 0.097 0.095
+W3 0.5 0.097 0.090
+Tz 2.6 0.080 0.092
+Wz 2.0 0.094 0.101
+P1 7.2 0.078 0.089
+P2 8.1 0.087 0.083
+G1 16.0 0.069 0.180
+G2 14.0 0.075 0.137
+R3 23.3 0.062 0.216
+R4 20.8 0.075 0.186
+EOD
 $others << EOD
 # name paper_p_x_m false_alarm_m
 it_robust 0.067 0.182
@@ -55,7 +79,7 @@ it_aim 0.056 0.107
 EOD
 set terminal pngcairo size 1000,700 font 'Sans,11' linewidth 1.5
 set output 'docs/figures/robust_front.png'
-set title "it_robust fine-tunings: paper protocol against a false alarm (no episode lost in any)" noenhanced
+set title "it_robust fine-tunings: paper protocol against a false alarm (none loses an episode)" noenhanced
 set xlabel 'paper protocol p_x (m)'
 set ylabel 'false alarm ||p|| (m)'
 set cblabel 'pitch at the shot (deg)'
@@ -66,6 +90,8 @@ set xrange [0:0.2]
 set yrange [0:0.32]
 set object 1 rect from 0,0 to 0.05,0.15 fc rgb '#c7e9c0' fs solid 0.5 noborder behind
 set label 1 'both targets' at 0.004,0.14 tc rgb '#238b45'
+set cbrange [-2:28]
 plot $runs using 3:4:2 with points pt 7 ps 1.6 lc palette title '42 fine-tunings (seed, share, lead error, effort, aim term, epochs)', \
+     $teacher using 3:4:2 with points pt 9 ps 1.9 lc palette title '21 with it\_aim as a teacher (fifth round)', \
      $others using 2:3 with points pt 6 ps 2.2 lc rgb 'black' title 'it\_robust (shipped); it\_aim and aim stage 3 lose every burst', \
      $others using 2:3:1 with labels offset 1.2,0.8 left noenhanced notitle
