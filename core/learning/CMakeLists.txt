@@ -5,6 +5,7 @@
 
 # What the `mlp` policy plugin needs: the network and the policy file.
 add_library(recoil_policy_model STATIC
+  src/archive_check.cpp
   src/networks.cpp
   src/policy_file.cpp
 )

@@ -28,7 +28,8 @@ endif()
 # libtorch's headers (these sources are kept C++17-clean for it).
 find_package(Torch REQUIRED)
 add_library(recoil_fuzz_policy STATIC
-  ${core}/learning/src/checkpoint.cpp ${core}/learning/src/networks.cpp ${core}/learning/src/policy_file.cpp
+  ${core}/learning/src/archive_check.cpp ${core}/learning/src/checkpoint.cpp ${core}/learning/src/networks.cpp
+  ${core}/learning/src/policy_file.cpp
   ${core}/learning/src/running_normalizer.cpp)
 set_target_properties(recoil_fuzz_policy PROPERTIES CXX_STANDARD 17)
 target_include_directories(recoil_fuzz_policy PUBLIC ${core}/include ${core}/learning/include)

@@ -46,11 +46,11 @@ case $target in
 esac
 
 
-# libtorch 1.13's unpickler trusts a pickle's length field: a 7 kB corrupt
-# policy.pt makes it fill a 4 GB string, for a minute under ASan, before it
-# gives up (tests/fuzz/known_libtorch/; libtorch's, not fixed here). The
-# policy target's memory and time limits sit above that, so the fuzzer goes
-# on looking for the rest.
+# libtorch 1.13's unpickler trusts a pickle's sizes: a 7 kB corrupt policy.pt
+# made it fill a 4 GB string, for a minute under ASan, before it gave up
+# (tests/fuzz/known_libtorch/). recoil's archive check now refuses those
+# files first; the policy target's memory and time limits stay above that
+# for what the check does not cover.
 memory_mb=2048 unit_timeout_s=20
 [ "$target" = policy_file_readers ] && memory_mb=6144 unit_timeout_s=150
 export ASAN_OPTIONS=allocator_may_return_null=1  # an impossible size is bad_alloc, as in a release build

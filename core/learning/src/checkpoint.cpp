@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/learning/archive_check.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 #include "recoil/learning/tensor_bounds.hpp"
 
@@ -124,9 +127,16 @@ void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchi
 // fingerprint, and returns the payload archive.
 torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CheckpointError(path + ": no checkpoint to resume from");
+  std::ifstream file(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!file && !file.eof()) throw CheckpointError(path + ": cannot read the checkpoint");
+  // Before libtorch, which trusts the sizes inside (archive_check.hpp).
+  if (const std::string problem = torch_archive_problem(bytes); !problem.empty())
+    throw CheckpointError(path + ": not a readable checkpoint (" + problem + ")");
   torch::serialize::InputArchive outer;
   try {
-    outer.load_from(path);
+    std::istringstream stream(std::move(bytes));
+    outer.load_from(stream);
   } catch (const std::exception&) {
     throw CheckpointError(path + ": not a readable checkpoint (corrupt, truncated or not a libtorch archive)");
   }
@@ -157,8 +167,10 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
     hash.add_bytes(payload.data_ptr(), static_cast<size_t>(payload.numel()));
     if (static_cast<int64_t>(hash.value()) != o.integer("payload_fnv1a64"))
       throw CheckpointError(path + ": corrupt checkpoint (its content does not match its fingerprint)");
-    std::istringstream payload_stream(
-        std::string(static_cast<const char*>(payload.data_ptr()), static_cast<size_t>(payload.numel())));
+    std::string payload_bytes(static_cast<const char*>(payload.data_ptr()), static_cast<size_t>(payload.numel()));
+    if (const std::string problem = torch_archive_problem(payload_bytes); !problem.empty())
+      throw CheckpointError(path + ": corrupt checkpoint (its payload: " + problem + ")");
+    std::istringstream payload_stream(std::move(payload_bytes));
     torch::serialize::InputArchive archive;
     try {
       archive.load_from(payload_stream);

@@ -4,12 +4,15 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
 
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/learning/archive_check.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 #include "recoil/learning/policy_trigger.hpp"
 #include "recoil/learning/tensor_bounds.hpp"
@@ -127,9 +130,16 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
 
 PolicyFile load_policy_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw PolicyFileError(path + ": policy file not found");
+  std::ifstream file(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!file && !file.eof()) throw PolicyFileError(path + ": cannot read the policy file");
+  // Before libtorch, which trusts the sizes inside (archive_check.hpp).
+  if (const std::string problem = torch_archive_problem(bytes); !problem.empty())
+    throw PolicyFileError(path + ": not a readable policy file (" + problem + ")");
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path);
+    std::istringstream stream(std::move(bytes));
+    archive.load_from(stream);
   } catch (const std::exception& e) {
     throw PolicyFileError(path + ": not a readable policy file (corrupt, truncated or not a libtorch archive)");
   }
