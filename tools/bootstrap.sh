@@ -10,6 +10,7 @@ packages=(
   libbullet-dev libeigen3-dev libboost-dev libboost-filesystem-dev
   libtomlplusplus-dev libcli11-dev libgtest-dev
   libtorch-dev libopenblas0-openmp
+  zlib1g-dev                      # the policy and checkpoint readers' archive check
   gnuplot-nox
   gcc-arm-none-eabi libnewlib-arm-none-eabi  # recoil export: the C built for a Cortex-M7 (tests/deploy)
   clang libclang-rt-14-dev        # the fuzz tests (tests/fuzz)

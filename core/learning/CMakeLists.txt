@@ -10,7 +10,8 @@ add_library(recoil_policy_model STATIC
   src/policy_file.cpp
 )
 target_include_directories(recoil_policy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(recoil_policy_model PUBLIC recoil_sdk ${TORCH_LIBRARIES})
+find_package(ZLIB REQUIRED)  # archive_check.cpp reads the archives' deflated code records
+target_link_libraries(recoil_policy_model PUBLIC recoil_sdk ${TORCH_LIBRARIES} PRIVATE ZLIB::ZLIB)
 target_compile_features(recoil_policy_model PUBLIC cxx_std_20)
 
 # The trainer.

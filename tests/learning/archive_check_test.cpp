@@ -3,8 +3,9 @@
 // policy file, and small archives built here), and each kind of lie a corrupt
 // file can tell is named: a memo slot or a length past the pickle's end, an
 // unknown opcode, a pickle without STOP, a record larger than the file, a
-// missing end record. The fuzzer's findings that made libtorch allocate 4 GB
-// and 27 GB are refused here in microseconds.
+// missing end record, code that is not libtorch's class of attributes. The
+// fuzzer's findings that made libtorch allocate 4 GB and 27 GB, or crash in
+// its TorchScript parser, are refused here in microseconds.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -96,16 +97,37 @@ TEST(ArchiveCheck, EachLieIsNamed) {
   EXPECT_EQ(torch_archive_problem("PK"), "too short for a zip archive");
 }
 
-// The fuzzer's policy-file findings (first byte 0: the file's bytes follow).
+TEST(ArchiveCheck, CodeRecordsMustBeLibtorchsClassOfAttributes) {
+  const std::string sound =
+      "class Module(Module):\n  __parameters__ = [\"weight0\", \"bias0\", ]\n  __buffers__ = []\n"
+      "  format : str\n  hidden_sizes : List[int]\n  gains : Tuple[float, float]\n  weight0 : Tensor\n"
+      "  actor : __torch__.___torch_mangle_0.Module\n  __annotations__ = []\n"
+      "  __annotations__[\"params/3\"] = str\n";
+  EXPECT_EQ(torch_archive_problem(stored_zip("archive/code/__torch__.py", sound)), "");
+  for (const std::string& bad : {std::string("class Module(Module):\n  x = 3\n"),
+                                 std::string("class Module(Module):\n  def forward(self):\n    pass\n"),
+                                 std::string("class Module(Module):\n  format : Final[str]\n"),
+                                 std::string("class Other(Module):\n"),
+                                 std::string("class Module(Module):\n  __parameters__ = [weight0, ]\n")}) {
+    const std::string problem = torch_archive_problem(stored_zip("archive/code/__torch__.py", bad));
+    EXPECT_NE(problem.find("is not an attribute declaration"), std::string::npos) << bad << " -> " << problem;
+  }
+  EXPECT_NE(torch_archive_problem(stored_zip("archive/code/__torch__.py", std::string(2 << 20, ' '))).find("bytes of code"),
+            std::string::npos);
+}
+
+// The fuzzer's findings in libtorch (first byte 0: a policy file's bytes follow; 1: a checkpoint's).
 TEST(ArchiveCheck, TheFuzzersLibtorchFindingsAreRefused) {
   const std::string folder = std::string(RECOIL_SOURCE_DIR) + "/tests/fuzz/regressions/policy_file_readers/";
   for (const auto& [file, expected] : std::vector<std::pair<std::string, std::string>>{
            {"unpickler-memo-slot-1701734753", "memo slot 1701734753"},
            {"unpickler-4gb-length-field", "claims 4294967293 bytes"},
-           {"unpickler-4gb-length-field-2", "claims 4294967295 bytes"}}) {
+           {"unpickler-4gb-length-field-2", "claims 4294967295 bytes"},
+           {"script-type-parser-segv", "no local header"},
+           {"checkpoint-script-type-parser-segv", "is not an attribute declaration"}}) {
     const std::string bytes = read_file(folder + file);
     ASSERT_FALSE(bytes.empty()) << file;
-    ASSERT_EQ(bytes[0], '\0') << file << " is not a policy-file input";
+    ASSERT_TRUE(bytes[0] == '\0' || bytes[0] == '\1') << file << " is not a policy-file or checkpoint input";
     const std::string problem = torch_archive_problem(std::string_view(bytes).substr(1));
     EXPECT_NE(problem.find(expected), std::string::npos) << file << ": " << problem;
   }

@@ -8,8 +8,10 @@
 // check refuses such files in microseconds: every zip entry must lie inside
 // the file, and every stored pickle must be a well-formed opcode stream whose
 // lengths stay inside the pickle and whose memo indices stay below its size
-// (a pickle numbers its memo slots from 0, one per PUT of at least 2 bytes).
-// It does not decide that a file is a policy or a checkpoint; libtorch and
+// (a pickle numbers its memo slots from 0, one per PUT of at least 2 bytes),
+// and every TorchScript code record must be the plain class of typed
+// attributes libtorch writes for an archive (anything else goes to libtorch's
+// TorchScript parser, which a mutated record can crash). It does not decide that a file is a policy or a checkpoint; libtorch and
 // the readers after it do.
 #pragma once
 
