@@ -70,6 +70,7 @@ P3 10.6 0.075 0.095
 P4 4.4 0.100 0.080
 P5 9.4 0.089 0.098
 P6 11.9 0.086 0.106
+H2 11.5 0.097 0.100
 G1 16.0 0.069 0.180
 G2 14.0 0.075 0.137
 R3 23.3 0.062 0.216
@@ -96,6 +97,6 @@ set object 1 rect from 0,0 to 0.05,0.15 fc rgb '#c7e9c0' fs solid 0.5 noborder b
 set label 1 'both targets' at 0.004,0.14 tc rgb '#238b45'
 set cbrange [-2:28]
 plot $runs using 3:4:2 with points pt 7 ps 1.6 lc palette title '42 fine-tunings (seed, share, lead error, effort, aim term, epochs)', \
-     $teacher using 3:4:2 with points pt 9 ps 1.9 lc palette title '25 with it\_aim as a teacher (fifth round)', \
+     $teacher using 3:4:2 with points pt 9 ps 1.9 lc palette title '26 with it\_aim as a teacher (fifth round)', \
      $others using 2:3 with points pt 6 ps 2.2 lc rgb 'black' title 'it\_robust (shipped); it\_aim and aim stage 3 lose every burst', \
      $others using 2:3:1 with labels offset 1.2,0.8 left noenhanced notitle
