@@ -13,6 +13,7 @@ add_executable(learning_tests
   quality_check_test.cpp
   policy_trigger_test.cpp
   archive_check_test.cpp
+  privileged_facts_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

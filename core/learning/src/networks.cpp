@@ -118,9 +118,10 @@ void ObservationNormalization::apply(const torch::Tensor& raw, torch::Tensor& ou
 
 ActorCriticImpl::ActorCriticImpl(int64_t observation_size, int64_t action_size,
                                  const std::vector<int64_t>& hidden_sizes, Activation activation,
-                                 double initial_log_std) {
+                                 double initial_log_std, int64_t critic_input_size) {
   actor = register_module("actor", Mlp(observation_size, hidden_sizes, action_size, activation));
-  critic = register_module("critic", Mlp(observation_size, hidden_sizes, 1, activation));
+  critic = register_module(
+      "critic", Mlp(critic_input_size > 0 ? critic_input_size : observation_size, hidden_sizes, 1, activation));
   log_std = register_parameter("log_std", torch::full({action_size}, initial_log_std));
 }
 

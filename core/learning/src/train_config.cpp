@@ -169,6 +169,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
   }
   c.update_observation_statistics = r.boolean("update_observation_statistics", c.update_observation_statistics);
   c.compensate_statistics_updates = r.boolean("compensate_statistics_updates", c.compensate_statistics_updates);
+  c.privileged_critic = r.boolean("privileged_critic", c.privileged_critic);
   c.critic_warmup_epochs =
       static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
   r.finish();

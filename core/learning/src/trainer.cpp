@@ -32,6 +32,7 @@
 #include "recoil/learning/gae.hpp"
 #include "recoil/learning/learning_rate_schedule.hpp"
 #include "recoil/learning/networks.hpp"
+#include "recoil/learning/privileged_facts.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/ppo_loss.hpp"
 #include "recoil/learning/rollout_buffer.hpp"
@@ -119,7 +120,7 @@ class Trainer {
     generator_ = at::make_generator<at::CPUGeneratorImpl>(stream_seed(config_.seed, kTorchSeedSlot, 0));
 
     networks_ = ActorCritic(observation_size_, RECOIL_ACTION_SIZE, config_.hidden_sizes, config_.activation,
-                            config_.initial_log_std);
+                            config_.initial_log_std, critic_input_size());
     networks_->initialize(generator_);
     optimizer_ = std::make_unique<torch::optim::Adam>(networks_->parameters(),
                                                       torch::optim::AdamOptions(config_.learning_rate).eps(1e-8));
@@ -129,6 +130,11 @@ class Trainer {
     critic_inference_ = std::make_unique<MlpInference>(networks_->critic, num_envs_);
     normalized_observations_ = torch::empty({batch_size_, observation_size_});
     last_normalized_ = torch::empty({num_envs_, observation_size_});
+    if (config_.privileged_critic) {
+      privileged_facts_ = torch::zeros({batch_size_, static_cast<int64_t>(kPrivilegedFactCount)});
+      last_privileged_facts_ = torch::zeros({num_envs_, static_cast<int64_t>(kPrivilegedFactCount)});
+      critic_rollout_input_ = torch::empty({num_envs_, critic_input_size()});
+    }
     noise_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
     noise_squared_ = torch::empty({num_envs_, RECOIL_ACTION_SIZE});
     refresh_normalization();
@@ -434,7 +440,12 @@ class Trainer {
       normalization_.apply(torch::from_blob(observation, {n, obs}), normalized);
 
       const torch::Tensor& mean = actor_inference_->run(normalized);
-      const torch::Tensor& value = critic_inference_->run(normalized);
+      torch::Tensor facts;
+      if (config_.privileged_critic) {
+        facts = privileged_facts_.narrow(0, static_cast<int64_t>(t) * n, n);
+        write_facts(facts);
+      }
+      const torch::Tensor& value = critic_inference_->run(critic_rollout_input(normalized, facts));
 
       // a = μ + σ ε; −log π(a) = ½ Σ ε² + Σ log σ + k ½ log 2π, of the unclipped a.
       noise_.normal_(0.0, 1.0, generator_);
@@ -465,7 +476,7 @@ class Trainer {
         ended[e] = b.ended[e] != EpisodeEnd::running;
         if (b.ended[e] == EpisodeEnd::time_limit) time_limited.push_back(e);
       }
-      if (!time_limited.empty()) bootstrap_truncated(time_limited, reward, value_mean, value_std);
+      if (!time_limited.empty()) bootstrap_truncated(time_limited, reward, value_mean, value_std, facts);
       for (const EpisodeSummary& episode : env_->ended_episodes()) {
         // After a rebuild with staggered starts the first episode is partial: not counted.
         if (config_.stagger_episode_starts && episode.episode == 0) continue;
@@ -476,7 +487,8 @@ class Trainer {
     }
 
     normalization_.apply(torch::from_blob(env_->buffers().observation.data(), {n, obs}), last_normalized_);
-    const torch::Tensor& last_value = critic_inference_->run(last_normalized_);
+    if (config_.privileged_critic) write_facts(last_privileged_facts_);
+    const torch::Tensor& last_value = critic_inference_->run(critic_rollout_input(last_normalized_, last_privileged_facts_));
     torch::from_blob(buffer_.last_value.data(), {n}).copy_(last_value.select(1, 0)).mul_(value_std).add_(value_mean);
 
     if (episodes > 0) {
@@ -490,12 +502,17 @@ class Trainer {
 
   // A time limit truncates the episode: the reward gains γ V(final observation)
   // (see gae.hpp). Rare (about one environment per step), so allocating is fine.
-  void bootstrap_truncated(const std::vector<int64_t>& envs, float* reward, float value_mean, float value_std) {
+  // A privileged critic reads the facts of the step before (`facts`, the
+  // environments have restarted since): one policy step early, at the end
+  // of an episode whose shot is long past.
+  void bootstrap_truncated(const std::vector<int64_t>& envs, float* reward, float value_mean, float value_std,
+                           const torch::Tensor& facts) {
     const torch::Tensor index = torch::tensor(envs, torch::kLong);
     const torch::Tensor final_observation =
         torch::from_blob(env_->buffers().final_observation.data(), {num_envs_, observation_size_}).index_select(0, index);
     torch::Tensor normalized = torch::empty_like(final_observation);
     normalization_.apply(final_observation, normalized);
+    if (config_.privileged_critic) normalized = torch::cat({normalized, facts.index_select(0, index)}, 1);
     const torch::Tensor value = networks_->critic->forward(normalized).select(1, 0).contiguous();
     const float* v = value.data_ptr<float>();
     for (size_t i = 0; i < envs.size(); ++i)
@@ -546,7 +563,9 @@ class Trainer {
         const torch::Tensor observation = normalized_observations_.index_select(0, index);
 
         const torch::Tensor mean = networks_->actor->forward(observation);
-        const torch::Tensor value = networks_->critic->forward(observation).select(1, 0);
+        const torch::Tensor critic_input =
+            config_.privileged_critic ? torch::cat({observation, privileged_facts_.index_select(0, index)}, 1) : observation;
+        const torch::Tensor value = networks_->critic->forward(critic_input).select(1, 0);
         const PpoLoss loss = ppo_loss(mean, networks_->log_std, value, s, coefficients);
         optimizer_->zero_grad();
         if (warmup) {
@@ -598,7 +617,8 @@ class Trainer {
     const torch::Tensor shift = (after.mean - before.mean) * before.inv_std;  // [inputs]
     const torch::Tensor ratio = torch::where(after.inv_std > 0, before.inv_std / after.inv_std, torch::zeros_like(after.inv_std));
     for (Mlp* net : {&networks_->actor, &networks_->critic}) {
-      const torch::Tensor& weight = (*net)->weight(0);  // [outputs, inputs]
+      // [outputs, inputs]; a privileged critic's facts come after the observation, unscaled.
+      const torch::Tensor weight = (*net)->weight(0).narrow(1, 0, observation_size_);
       const torch::Tensor& bias = (*net)->bias(0);
       bias.add_(torch::mv(weight, shift));  // with the old W
       weight.mul_(ratio.unsqueeze(0));
@@ -743,6 +763,25 @@ class Trainer {
   }
 
   bool critic_warming_up() const { return progress_.epoch < config_.critic_warmup_epochs; }
+
+  int64_t critic_input_size() const {
+    return observation_size_ + (config_.privileged_critic ? static_cast<int64_t>(kPrivilegedFactCount) : 0);
+  }
+
+  // train.privileged_critic: every environment's facts as they stand, into out [num_envs, facts].
+  void write_facts(torch::Tensor& out) {
+    float* row = out.data_ptr<float>();
+    for (uint32_t e = 0; e < num_envs_; ++e, row += kPrivilegedFactCount)
+      write_privileged_facts(env_->buffers(), scenario_.airframe, e, row);
+  }
+
+  // The critic's input in the rollout: the normalised observation, then the facts (if privileged).
+  const torch::Tensor& critic_rollout_input(const torch::Tensor& normalized, const torch::Tensor& facts) {
+    if (!config_.privileged_critic) return normalized;
+    critic_rollout_input_.narrow(1, 0, observation_size_).copy_(normalized);
+    critic_rollout_input_.narrow(1, observation_size_, kPrivilegedFactCount).copy_(facts);
+    return critic_rollout_input_;
+  }
 
   std::pair<float, float> value_scale() const {
     if (!config_.normalize_value) return {0.0f, 1.0f};
@@ -907,6 +946,9 @@ class Trainer {
   ActorCritic networks_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<MlpInference> actor_inference_, critic_inference_;
+  // train.privileged_critic: the facts of every sample of the rollout [batch, facts], of the
+  // state after it [envs, facts], and the critic's rollout input [envs, observation + facts].
+  torch::Tensor privileged_facts_, last_privileged_facts_, critic_rollout_input_;
   Teacher teacher_, fallback_teacher_;              // train.teacher_policy, fallback_teacher_policy (null actor: none)
   double teacher_inside_share_ = -1;               // of the last update's samples in the teacher's range; < 0: none yet
   ObservationNormalization initial_normalization_;  // the initial policy's own (train.initial_policy)

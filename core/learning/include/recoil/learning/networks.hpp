@@ -83,8 +83,10 @@ struct ObservationNormalization {
 // optimiser and the checkpoint see every parameter.
 class ActorCriticImpl : public torch::nn::Module {
  public:
+  // critic_input_size: the observation's, or more when the critic reads
+  // privileged facts after it (train.privileged_critic); 0 = the observation's.
   ActorCriticImpl(int64_t observation_size, int64_t action_size, const std::vector<int64_t>& hidden_sizes,
-                  Activation activation, double initial_log_std);
+                  Activation activation, double initial_log_std, int64_t critic_input_size = 0);
   void initialize(at::Generator& generator);
 
   Mlp actor{nullptr};

@@ -114,6 +114,12 @@ struct TrainConfig {
   // behaviour while the statistics widen, instead of seeing its inputs
   // rescaled under it (docs/results.md, "Robustness").
   bool compensate_statistics_updates = false;
+  // true: the critic also reads privileged facts of each episode the actor
+  // never observes (privileged_facts.hpp: the true time to the shot, whether
+  // one comes, its impulse, the real airframe, the latency, the disturbance
+  // force). An asymmetric actor-critic: the advantages lose the variance of
+  // the false alarm / shot draw. The actor and the policy file do not change.
+  bool privileged_critic = false;
 
   // A teacher (distillation alongside PPO). teacher_policy: an mlp policy
   // file (relative to the scenario file; "" = none) with this scenario's
