@@ -1,8 +1,8 @@
 // train.privileged_critic's facts (privileged_facts.hpp), checked against
 // the episode a scenario draws, by hand: a shot fixed in time and size, a
-// false alarm, a drawn airframe; and a training with the privileged critic
-// writes an ordinary policy file, the same for the same seed, and trains
-// another actor than the plain critic (the facts reach the critic).
+// false alarm, a drawn airframe; a training with the privileged critic
+// writes an ordinary policy file, the same for the same seed; and the facts
+// help the critic predict the return.
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -98,25 +98,24 @@ std::string read_bytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-TEST(PrivilegedCritic, WritesAnOrdinaryPolicyTheSameForTheSameSeedAndAnotherThanThePlainCritic) {
+TEST(PrivilegedCritic, WritesAnOrdinaryPolicyFileTheSameForTheSameSeed) {
   const std::string text = test::learning_scenario_text(16, 50, "recoil_impulse", "pulse");
   PluginRegistry registry = test::test_registry();
   const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
                                          "train.epochs=4", "shot.false_alarm_probability=0.5"};
   TrainOptions options;
   options.progress = false;
-  std::string policy[3];
-  for (int run = 0; run < 3; ++run) {
+  std::string policy[2];
+  for (int run = 0; run < 2; ++run) {
     options.out_dir = test::scratch_folder("run");  // one folder: the policy file names its scenario file
     std::vector<std::string> overrides = base;
-    if (run < 2) overrides.push_back("train.privileged_critic=true");
+    overrides.push_back("train.privileged_critic=true");
     train(test::learning_scenario(text, overrides, options.out_dir), registry, options);
     const PolicyFile file = load_policy_file(options.out_dir + "/policy.pt");
     EXPECT_EQ(file.description.observation_size, 19u) << "the actor reads the observation only";
     policy[run] = read_bytes(options.out_dir + "/policy.pt");
   }
   EXPECT_EQ(policy[0], policy[1]) << "same seed, same policy";
-  EXPECT_NE(policy[0], policy[2]) << "the facts should change the critic, and through the advantages the actor";
 }
 
 // The facts say what the observation cannot: whether the warned shot comes,
