@@ -13,6 +13,7 @@
 #include "learning_fixture.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/policy_file.hpp"
+#include "recoil/learning/privileged_facts.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::learning {
@@ -265,8 +266,9 @@ std::vector<std::string> resume_overrides(uint32_t reseed_every) {
           "train.threads=2"};
 }
 
-ActorCritic load_networks(const std::string& checkpoint) {
-  ActorCritic networks(19, 3, std::vector<int64_t>{16, 16}, Activation::elu, 0.0);
+// critic_inputs: 0 = the observation's 19.
+ActorCritic load_networks(const std::string& checkpoint, int64_t critic_inputs = 0) {
+  ActorCritic networks(19, 3, std::vector<int64_t>{16, 16}, Activation::elu, 0.0, critic_inputs);
   load_checkpoint_networks(checkpoint, networks);
   return networks;
 }
@@ -292,12 +294,15 @@ std::vector<std::string> log_rows_without_timing(const std::string& path) {
   return rows;
 }
 
-void expect_resume_matches_uninterrupted(uint32_t reseed_every, uint32_t stop_after) {
+void expect_resume_matches_uninterrupted(uint32_t reseed_every, uint32_t stop_after,
+                                         const std::vector<std::string>& extra = {}, int64_t critic_inputs = 0) {
   const std::string text = test::learning_scenario_text(16, 100, "recoil_impulse", "pulse");
   PluginRegistry registry = test::test_registry();
   const std::string straight = test::scratch_folder("straight");
   const std::string resumed = test::scratch_folder("resumed");
-  const Scenario scenario = test::learning_scenario(text, resume_overrides(reseed_every), straight);
+  std::vector<std::string> overrides = resume_overrides(reseed_every);
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  const Scenario scenario = test::learning_scenario(text, overrides, straight);
 
   TrainOptions options;
   options.progress = false;
@@ -321,8 +326,8 @@ void expect_resume_matches_uninterrupted(uint32_t reseed_every, uint32_t stop_af
   ASSERT_EQ(second.epochs_completed, 4u);
   EXPECT_FALSE(std::filesystem::exists(resumed + "/policy_unfinished.pt"));
 
-  ActorCritic a = load_networks(straight + "/checkpoint.pt");
-  ActorCritic b = load_networks(resumed + "/checkpoint.pt");
+  ActorCritic a = load_networks(straight + "/checkpoint.pt", critic_inputs);
+  ActorCritic b = load_networks(resumed + "/checkpoint.pt", critic_inputs);
   expect_same_parameters(*a, *b);
   const PolicyFile pa = load_policy_file(straight + "/policy.pt");
   const PolicyFile pb = load_policy_file(resumed + "/policy.pt");
@@ -339,6 +344,12 @@ TEST(Resume, StoppedBetweenReseedsThenResumedEqualsUninterrupted) {
 
 TEST(Resume, StoppedOnAReseedBoundaryThenResumedEqualsUninterrupted) {
   expect_resume_matches_uninterrupted(2, 2);
+}
+
+// The privileged critic's facts are read from the environments each step, so
+// a restored environment gives the critic what the uninterrupted run gave it.
+TEST(Resume, WithAPrivilegedCriticEqualsUninterrupted) {
+  expect_resume_matches_uninterrupted(3, 2, {"train.privileged_critic=true"}, 19 + kPrivilegedFactCount);
 }
 
 TEST(Resume, RefusesAForeignCheckpointAndAnOccupiedFolder) {
