@@ -13,7 +13,7 @@ add_executable(recoil
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)
-  target_sources(recoil PRIVATE recoil/train_command.cpp recoil/export_command.cpp)
+  target_sources(recoil PRIVATE recoil/train_command.cpp recoil/export_command.cpp recoil/trim_command.cpp)
   target_link_libraries(recoil PRIVATE recoil_learning recoil_deploy)
   target_compile_definitions(recoil PRIVATE RECOIL_WITH_TORCH=1)
 endif()

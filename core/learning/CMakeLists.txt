@@ -8,6 +8,7 @@ add_library(recoil_policy_model STATIC
   src/archive_check.cpp
   src/networks.cpp
   src/policy_file.cpp
+  src/hover_trim.cpp
 )
 target_include_directories(recoil_policy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(ZLIB REQUIRED)  # archive_check.cpp reads the archives' deflated code records

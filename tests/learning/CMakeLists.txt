@@ -14,6 +14,7 @@ add_executable(learning_tests
   policy_trigger_test.cpp
   archive_check_test.cpp
   privileged_facts_test.cpp
+  hover_trim_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -39,3 +40,8 @@ add_test(NAME TrainCommand.EvaluationKeepsTheBestPolicyAndLeavesTrainingUnchange
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/evaluation_leaves_training_unchanged.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
 set_tests_properties(TrainCommand.EvaluationKeepsTheBestPolicyAndLeavesTrainingUnchanged PROPERTIES TIMEOUT 180)
+
+# `recoil trim`: the trimmed policy commands hover at hover and exports as before; bad input is one line, exit 1.
+add_test(NAME TrimCommand.TrimsAShippedPolicyAndRejectsBadInputWithOneLine
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/trim_command.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
+set_tests_properties(TrimCommand.TrimsAShippedPolicyAndRejectsBadInputWithOneLine PROPERTIES TIMEOUT 120)

@@ -561,6 +561,74 @@ TEST(FineTuning, InitialObservationStatisticsKeepTheActorsActions) {
   EXPECT_NE(started.observation_variance, initial.observation_variance);
 }
 
+// train.rescale_initial_policy_actions: a policy trained for ±3 rad/s and
+// ±30 N starts a training for ±6 rad/s and ±45 N. Its output layer is scaled
+// so it commands the same body rates and thrust in newtons and rad/s; without
+// the key such a start is refused, and the key alone needs an initial policy.
+TEST(FineTuning, RescaledInitialActionsCommandTheSameThrustAndRates) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string first = test::scratch_folder("narrow_actions");
+  options.out_dir = first;
+  std::vector<std::string> one = base;
+  one.insert(one.end(), {"train.epochs=2", "train.learning_rate_schedule=constant", "train.learning_rate=1e-2"});
+  train(test::learning_scenario(text, one, first), registry, options);
+  const PolicyFile initial = load_policy_file(first + "/policy.pt");
+  ASSERT_EQ(initial.description.max_body_rate_rad_s, 3.0);
+  ASSERT_EQ(initial.description.max_collective_thrust_n, 30.0);
+
+  const std::vector<std::string> wider = {"action.max_body_rate_rad_s=6", "action.max_collective_thrust_n=45",
+                                          "train.epochs=2", "train.critic_warmup_epochs=1", "train.update_observation_statistics=false",
+                                          "train.initial_policy=" + first + "/policy.pt"};
+  const std::string tuned = test::scratch_folder("wide_actions");
+  options.out_dir = tuned;
+  std::vector<std::string> refused = base;
+  refused.insert(refused.end(), wider.begin(), wider.end());
+  try {
+    train(test::learning_scenario(text, refused, tuned), registry, options);
+    FAIL() << "another action scaling must be refused without train.rescale_initial_policy_actions";
+  } catch (const TrainError& e) {
+    EXPECT_NE(std::string(e.what()).find("rescale_initial_policy_actions"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(tuned);
+  options.stop_after_epoch = 1;  // one epoch of critic warm-up: the actor as it started
+  std::vector<std::string> fine = refused;
+  fine.push_back("train.rescale_initial_policy_actions=true");
+  train(test::learning_scenario(text, fine, tuned), registry, options);
+  const PolicyFile started = load_policy_file(tuned + "/policy_unfinished.pt");
+  EXPECT_EQ(started.description.max_body_rate_rad_s, 6.0);
+
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(23);
+  const int64_t size = static_cast<int64_t>(initial.observation_mean.size());
+  torch::Tensor raw = torch::empty({64, size});
+  {
+    auto r = raw.accessor<float, 2>();
+    const torch::Tensor u = torch::rand({64, size}, generator);
+    auto uu = u.accessor<float, 2>();
+    for (int64_t row = 0; row < 64; ++row)
+      for (int64_t k = 0; k < size; ++k)
+        r[row][k] = static_cast<float>(initial.observation_mean[k] +
+                                       2.0 * (uu[row][k] - 0.5) * std::sqrt(initial.observation_variance[k]));
+  }
+  const torch::Tensor scale_before = torch::tensor({30.0f, 3.0f, 3.0f}), scale_after = torch::tensor({45.0f, 6.0f, 6.0f});
+  const torch::Tensor before = mean_action(initial, raw) * scale_before;  // N, rad/s, rad/s
+  const torch::Tensor after = mean_action(started, raw) * scale_after;
+  ASSERT_GT(before.abs().max().item<double>(), 0.05) << "the initial actor should command something";
+  EXPECT_LT((after - before).abs().max().item<double>(), 1e-5 * before.abs().max().item<double>())
+      << "the rescaled actor commands other thrust or rates";
+  EXPECT_GT((mean_action(started, raw) - mean_action(initial, raw)).abs().max().item<double>(), 0.01)
+      << "the normalised actions should have changed";
+  try {
+    read_train_config(test::learning_scenario(text, {"train.rescale_initial_policy_actions=true"}, tuned));
+    FAIL() << "rescale_initial_policy_actions without an initial policy must be an error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(e.messages().front().find("needs train.initial_policy"), std::string::npos) << e.messages().front();
+  }
+}
+
 TEST(Distillation, RefusesAMissingOrIncompatibleTeacher) {
   const std::string text = test::learning_scenario_text(16, 50);
   PluginRegistry registry = test::test_registry();

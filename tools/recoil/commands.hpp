@@ -33,6 +33,7 @@ Command register_rollout(CLI::App& app);
 Command register_bench(CLI::App& app);
 Command register_train(CLI::App& app);   // only in builds with RECOIL_WITH_TORCH
 Command register_export(CLI::App& app);  // only in builds with RECOIL_WITH_TORCH
+Command register_trim(CLI::App& app);    // only in builds with RECOIL_WITH_TORCH
 Command register_eval(CLI::App& app);
 Command register_run(CLI::App& app);
 Command register_replay(CLI::App& app);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 #ifdef RECOIL_WITH_TORCH
   commands.push_back(register_train(app));
   commands.push_back(register_export(app));
+  commands.push_back(register_trim(app));
 #endif
   for (auto* add : {register_eval, register_run, register_replay, register_sweep, register_report})
     commands.push_back(add(app));

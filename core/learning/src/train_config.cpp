@@ -170,6 +170,10 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.update_observation_statistics = r.boolean("update_observation_statistics", c.update_observation_statistics);
   c.compensate_statistics_updates = r.boolean("compensate_statistics_updates", c.compensate_statistics_updates);
   c.privileged_critic = r.boolean("privileged_critic", c.privileged_critic);
+  c.rescale_initial_policy_actions = r.boolean("rescale_initial_policy_actions", c.rescale_initial_policy_actions);
+  c.trim_hover = r.boolean("trim_hover", c.trim_hover);
+  if (c.rescale_initial_policy_actions && c.initial_policy.empty())
+    diagnostics.error(r.location("rescale_initial_policy_actions") + ": needs train.initial_policy");
   c.critic_warmup_epochs =
       static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
   r.finish();

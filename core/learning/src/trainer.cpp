@@ -32,6 +32,7 @@
 #include "recoil/learning/gae.hpp"
 #include "recoil/learning/learning_rate_schedule.hpp"
 #include "recoil/learning/networks.hpp"
+#include "recoil/learning/hover_trim.hpp"
 #include "recoil/learning/privileged_facts.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/ppo_loss.hpp"
@@ -273,8 +274,7 @@ class Trainer {
   // generator (the mean action needs no noise), so checks change no training.
   QualityCheck check_quality() {
     const std::string file = fs::absolute(options_.out_dir + "/quality_check.pt").lexically_normal().string();
-    save_policy_file(file, policy_description(), networks_->actor, observation_stats_.mean(),
-                     observation_stats_.variance());
+    save_actor(file);
     pipeline::PolicyChoice choice;
     choice.name = "quality check";
     choice.source = pipeline::PolicySource::policy_file;
@@ -343,8 +343,7 @@ class Trainer {
       }
     }
     if (eval_return > best) {
-      save_policy_file(options_.out_dir + "/policy_best.pt", policy_description(), networks_->actor,
-                       observation_stats_.mean(), observation_stats_.variance());
+      save_actor(options_.out_dir + "/policy_best.pt");
       OutputFile record(best_record);
       record.stream() << "# The best deterministic evaluation so far: policy_best.pt is this epoch's policy.\n"
                       << "epoch = " << progress_.epoch << "\neval_return = " << csv_number(eval_return)
@@ -629,7 +628,7 @@ class Trainer {
 
   // What keeps a policy file's actor from reading this scenario's
   // observations and commanding its actions (the network may differ).
-  std::vector<std::string> incompatibilities(const PolicyDescription& d) {
+  std::vector<std::string> incompatibilities(const PolicyDescription& d, bool rescaled_actions = false) {
     const PolicyDescription here = policy_description();
     std::vector<std::string> problems;
     if (d.observation_size != here.observation_size || d.history_steps != here.history_steps)
@@ -641,9 +640,12 @@ class Trainer {
     if (d.observes_trigger != here.observes_trigger)
       problems.push_back(std::string(d.observes_trigger ? "observes" : "never observed") +
                          " a trigger, this scenario " + (here.observes_trigger ? "has one" : "has none"));
-    if (d.max_collective_thrust_n != here.max_collective_thrust_n || d.max_body_rate_rad_s != here.max_body_rate_rad_s ||
-        d.policy_dt_s != here.policy_dt_s)
-      problems.push_back("another action scaling or policy rate than this scenario's [action] / [timing]");
+    if (d.policy_dt_s != here.policy_dt_s)
+      problems.push_back("another policy rate than this scenario's [timing]");
+    if (!rescaled_actions &&
+        (d.max_collective_thrust_n != here.max_collective_thrust_n || d.max_body_rate_rad_s != here.max_body_rate_rad_s))
+      problems.push_back("another action scaling than this scenario's [action] (for an initial policy: "
+                         "train.rescale_initial_policy_actions = true scales its actor to it)");
     return problems;
   }
 
@@ -727,7 +729,7 @@ class Trainer {
     const PolicyFile policy = load_policy_file(path);
     const PolicyDescription& d = policy.description;
     const PolicyDescription here = policy_description();
-    std::vector<std::string> problems = incompatibilities(d);
+    std::vector<std::string> problems = incompatibilities(d, config_.rescale_initial_policy_actions);
     if (d.hidden_sizes != here.hidden_sizes || d.activation != here.activation)
       problems.push_back("another network than train.hidden_sizes / train.activation");
     if (!problems.empty()) {
@@ -739,6 +741,18 @@ class Trainer {
       torch::NoGradGuard no_grad;
       const std::vector<torch::Tensor> from = policy.actor->parameters(), to = networks_->actor->parameters();
       for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+      if (config_.rescale_initial_policy_actions) {
+        // The mean action is the output layer's y = W h + b: row k scaled by
+        // old / new commands the same physical value under the new scaling.
+        const double ratios[RECOIL_ACTION_SIZE] = {d.max_collective_thrust_n / here.max_collective_thrust_n,
+                                                   d.max_body_rate_rad_s / here.max_body_rate_rad_s,
+                                                   d.max_body_rate_rad_s / here.max_body_rate_rad_s};
+        const size_t out = networks_->actor->layers() - 1;
+        for (int64_t k = 0; k < RECOIL_ACTION_SIZE; ++k) {
+          networks_->actor->weight(out)[k].mul_(ratios[k]);
+          networks_->actor->bias(out)[k].mul_(ratios[k]);
+        }
+      }
     }
     if (config_.normalize_observation) {
       auto restore = [&](const std::vector<double>& mean, const std::vector<double>& variance) {
@@ -865,10 +879,23 @@ class Trainer {
     return d;
   }
 
+  // The actor as a policy file, trimmed at hover when train.trim_hover is on
+  // (hover_trim.hpp). The trainer's own actor stays untrimmed: checkpoints
+  // and a resume see the network PPO trained.
+  void save_actor(const std::string& path) {
+    if (!config_.trim_hover) {
+      save_policy_file(path, policy_description(), networks_->actor, observation_stats_.mean(),
+                       observation_stats_.variance());
+      return;
+    }
+    const PolicyFile trimmed = trimmed_at_hover(
+        {policy_description(), networks_->actor, observation_stats_.mean(), observation_stats_.variance()});
+    save_policy_file(path, trimmed.description, trimmed.actor, trimmed.observation_mean, trimmed.observation_variance);
+  }
+
   void write_policy(bool finished) {
     const std::string unfinished = options_.out_dir + "/policy_unfinished.pt";
-    save_policy_file(finished ? options_.out_dir + "/policy.pt" : unfinished, policy_description(), networks_->actor,
-                     observation_stats_.mean(), observation_stats_.variance());
+    save_actor(finished ? options_.out_dir + "/policy.pt" : unfinished);
     if (finished) {
       std::error_code ec;
       fs::remove(unfinished, ec);

@@ -222,6 +222,8 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
     result.traces[e].dt_s = scenario.timing.policy_dt_s;
     result.traces[e].aim_direction = scenario.aim.direction;
     result.traces[e].aim_target_distance_m = scenario.aim.target_distance_m;
+    result.traces[e].max_collective_thrust_n = scenario.action.max_collective_thrust_n;
+    result.traces[e].max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
   }
   TimeseriesRecorder recorder(env);
   std::string rows;

@@ -101,13 +101,12 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   const double expected_s = fire_s + scenario.shot.lead_time_s;
   const double shot_s = reference.shot_time_s;
   const double dt = reference.dt_s;
-  const double thrust_scale = scenario.action.max_collective_thrust_n;
-  const double rate_scale = scenario.action.max_body_rate_rad_s;
 
   // One data file per policy: t ex ey ez f_a w_rx w_ry pitch_deg trigger
   std::vector<std::string> data_files;
   for (const auto& run : runs) {
     const EpisodeTrace& t = run.traces.at(episode);
+    const double thrust_scale = t.max_collective_thrust_n, rate_scale = t.max_body_rate_rad_s;  // this policy's own
     const fs::path file = data_dir / (run.name + ".dat");
     std::ofstream out(file);
     out << "# t_s e_x_m e_y_m e_z_m f_a_n w_ref_x_rad_s w_ref_y_rad_s pitch_deg trigger\n";
@@ -146,8 +145,8 @@ std::vector<std::string> write_evaluation_plots(const std::string& out_dir, cons
   auto value = [&](const EpisodeTrace& t, size_t k, int column) {
     switch (column) {
       case 2: case 3: case 4: return t.position_m[k][column - 2];
-      case 5: return t.action[k][0] * thrust_scale;
-      case 6: case 7: return t.action[k][column - 5] * rate_scale;
+      case 5: return t.action[k][0] * t.max_collective_thrust_n;
+      case 6: case 7: return t.action[k][column - 5] * t.max_body_rate_rad_s;
       default: return t.pitch_rad[k] * 180.0 / M_PI;
     }
   };

@@ -42,7 +42,10 @@ std::string number_text(double value) { return recoil::plugins::number_text(valu
 void check_same(const std::string& path, const char* what, double in_file, double in_scenario) {
   if (std::abs(in_file - in_scenario) > 1e-9 * std::max(1.0, std::abs(in_file)))
     throw std::invalid_argument(path + ": the policy was trained with " + what + " = " + number_text(in_file) +
-                                ", this scenario has " + number_text(in_scenario));
+                                ", this scenario has " + number_text(in_scenario) + " (fly it with " + what + " = " +
+                                number_text(in_file) + ": recoil eval --policy-set NAME:" + what + "=" +
+                                number_text(in_file) + ", or set = [\"" + what + "=" + number_text(in_file) +
+                                "\"] in its [[eval.policy]])");
 }
 
 class MlpPolicy {

@@ -53,6 +53,9 @@ struct EpisodeTrace {
   std::vector<std::array<double, 4>> attitude_wxyz;  // body → world, at the start of each step
   std::array<double, 3> aim_direction{1, 0, 0};   // unit, world frame (aim.direction)
   double aim_target_distance_m = 10;              // aim.target_distance_m
+  // The [action] scaling this policy flew with: action × these = N, rad/s
+  // (a policy may fly with its own, `set` in its [[eval.policy]]).
+  double max_collective_thrust_n = 30, max_body_rate_rad_s = 3;
   std::vector<double> trigger;                    // o_t the policy saw at each step
   double fire_time_s = 0, shot_time_s = 0;        // +inf: no shot
   double impulse_body_x_n_s = 0;                  // Σ fd_x dt: the shot as delivered

@@ -101,6 +101,19 @@ struct TrainConfig {
   std::string initial_policy;       // as written in the file
   std::string initial_policy_path;  // resolved against the scenario's folder
   uint32_t critic_warmup_epochs = 0;
+  // true: an initial policy with another action scaling than this
+  // scenario's [action] (max_collective_thrust_n, max_body_rate_rad_s) is
+  // accepted, its actor's output layer scaled by old / new per action, so it
+  // commands the same thrust and body rates as before wherever its actions
+  // stayed inside the old ±1; beyond, the wider range is now reachable. A
+  // fine-tuning can so widen the rates a policy may command
+  // (docs/results.md, "Robustness"). The policy rate must still match.
+  bool rescale_initial_policy_actions = false;
+  // true: every policy file the training writes (policy.pt, policy_best.pt,
+  // the quality check's) is trimmed at hover: the actor's output bias is
+  // shifted so its mean action at the exact hover state is the hover action
+  // (hover_trim.hpp). Checkpoints keep the untrimmed actor.
+  bool trim_hover = false;
   // false: the observation statistics stay as they start (the initial
   // policy's, or the first observations'). A fine-tuned actor then keeps
   // reading its inputs on the scale it learned them, while a new scenario's
