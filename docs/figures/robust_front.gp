@@ -1,4 +1,4 @@
-# The fourth and fifth rounds' fine-tunings of it_robust (docs/results.md, "Robustness"):
+# The fourth, fifth and seventh rounds' fine-tunings of it_robust_from_scratch (docs/results.md, "Robustness"):
 # paper p_x against the false alarm's |p|, coloured by the pitch at the shot.
 #   gnuplot docs/figures/robust_front.gp      (from the repository root; writes docs/figures/robust_front.png)
 # The rows are the table's (suite, seed 777, 32 episodes); the three labelled points are from the same section.
@@ -76,15 +76,49 @@ G2 14.0 0.075 0.137
 R3 23.3 0.062 0.216
 R4 20.8 0.075 0.186
 EOD
+$seventh << EOD
+# the seventh round, as trained, 6 or 8 rad/s: run pitch_deg paper_p_x_m false_alarm_m
+XR6s1 12.1 0.092 0.063
+XR6s2 15.5 0.087 0.082
+XR8s1 7.3 0.095 0.059
+XR6k5s1 13.9 0.082 0.073
+XR8k3s1 9.6 0.082 0.054
+XR8k3f1s1 21.8 0.058 0.100
+XR6k3f1s1 22.2 0.053 0.118
+XR6k3f05s1 20.4 0.058 0.098
+XR6k3s1 19.3 0.053 0.089
+XR6k3s2 14.5 0.078 0.098
+EOD
+$trimmed << EOD
+# the seventh round, trimmed at hover, 6 or 8 rad/s: run pitch_deg paper_p_x_m false_alarm_m
+TXR6s1 14.2 0.068 0.072
+TXR8k3s1 11.1 0.066 0.063
+TXR6k3f1s1 25.1 0.028 0.154
+TXR6k3f05s1 20.9 0.048 0.107
+TXR6k3s1 22.1 0.033 0.107
+TXR6k3s2 17.2 0.066 0.132
+TXR6k3s3 8.1 0.122 0.033
+EOD
+$trimmed3 << EOD
+# the seventh round, X1 and A2 (3 rad/s) trimmed at hover: run pitch_deg paper_p_x_m false_alarm_m
+TX1s1 29.8 0.026 0.329
+TA2s1 22.4 0.046 0.196
+TX1s2 18.0 0.086 0.134
+TX1s3 14.3 0.114 0.090
+EOD
+$shipped << EOD
+# name paper_p_x_m false_alarm_m
+"it_robust (shipped)" 0.033 0.107
+EOD
 $others << EOD
 # name paper_p_x_m false_alarm_m
-it_robust 0.067 0.182
+it_robust_from_scratch 0.067 0.182
 it_aim 0.056 0.107
 "aim stage 3" 0.086 0.069
 EOD
 set terminal pngcairo size 1000,700 font 'Sans,11' linewidth 1.5
 set output 'docs/figures/robust_front.png'
-set title "it_robust fine-tunings: paper protocol against a false alarm (none loses an episode)" noenhanced
+set title "fine-tunings of it_robust_from_scratch: paper protocol against a false alarm (none loses an episode)" noenhanced
 set xlabel 'paper protocol p_x (m)'
 set ylabel 'false alarm ||p|| (m)'
 set cblabel 'pitch at the shot (deg)'
@@ -92,11 +126,16 @@ set palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')
 set grid
 set key top right
 set xrange [0:0.2]
-set yrange [0:0.32]
+set yrange [0:0.34]
 set object 1 rect from 0,0 to 0.05,0.15 fc rgb '#c7e9c0' fs solid 0.5 noborder behind
 set label 1 'both targets' at 0.004,0.14 tc rgb '#238b45'
 set cbrange [-2:28]
 plot $runs using 3:4:2 with points pt 7 ps 1.6 lc palette title '42 fine-tunings (seed, share, lead error, effort, aim term, epochs)', \
      $teacher using 3:4:2 with points pt 9 ps 1.9 lc palette title '26 with it\_aim as a teacher (fifth round)', \
-     $others using 2:3 with points pt 6 ps 2.2 lc rgb 'black' title 'it\_robust (shipped); it\_aim and aim stage 3 lose every burst', \
-     $others using 2:3:1 with labels offset 1.2,0.8 left noenhanced notitle
+     $trimmed3 using 3:4:2 with points pt 11 ps 1.9 lc palette title 'seventh round: 3 rad/s, trimmed at hover', \
+     $seventh using 3:4:2 with points pt 5 ps 1.6 lc palette title 'seventh round: 6–8 rad/s, as trained', \
+     $trimmed using 3:4:2 with points pt 13 ps 2.2 lc palette title 'seventh round: 6–8 rad/s, trimmed at hover', \
+     $others using 2:3 with points pt 6 ps 2.2 lc rgb 'black' title 'it\_robust\_from\_scratch, it\_robust (shipped); it\_aim and aim stage 3 lose every burst', \
+     $others using 2:3:1 with labels offset 1.2,0.8 left noenhanced notitle, \
+     $shipped using 2:3 with points pt 6 ps 2.2 lc rgb 'black' notitle, \
+     $shipped using 2:3:1 with labels offset 0,-1.3 center noenhanced notitle

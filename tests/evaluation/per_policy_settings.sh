@@ -79,9 +79,29 @@ name = "H2"
 file = "$out/h2/policy.pt"
 set = ["observation.history_steps=2"]
 TOML
-"$recoil" run "$out/two.toml" --out "$out/run" >/dev/null 2>&1
+"$recoil" run "$out/two.toml" --out "$out/run" >/dev/null 2>"$out/run.err" || { cat "$out/run.err"; exit 1; }
 test "$(wc -l < "$out/run/metrics.csv")" -eq 3
 printf '[[eval.policy]]\nname = "X"\nfile = "plugin:position_hold"\nset = ["initial.position_m=[1,1,1]"]\n' > "$out/bad.toml"
 if "$recoil" run "$out/bad.toml" --out "$out/run_bad" >/dev/null 2>"$out/run_bad.err"; then echo "bad set accepted"; exit 1; fi
 grep -q "bad.toml:4: eval.policy\[0\].set: X: policy override 'initial.position_m=\[1,1,1\]'" "$out/run_bad.err"
+
+# A policy trained for other body rates (the shipped it_robust: 6 rad/s) is
+# refused by a 3 rad/s scenario with the setting to use; flown with it, the
+# figures show its commands in rad/s by its own scaling, as timeseries.csv does.
+robust=$source/scenarios/policies/it_robust.pt
+if "$recoil" eval "$paper" --policy R="$robust" --episodes 1 --no-plots --out "$out/rate_refused" \
+    >/dev/null 2>"$out/rate_refused.err"; then
+  echo "a 6 rad/s policy flew a 3 rad/s scenario"; exit 1
+fi
+grep -q "action.max_body_rate_rad_s = 6, this scenario has 3 (fly it with action.max_body_rate_rad_s = 6: recoil eval --policy-set NAME:action.max_body_rate_rad_s=6" "$out/rate_refused.err"
+"$recoil" eval "$paper" --policy R="$robust" --policy-set R:action.max_body_rate_rad_s=6 \
+  --policy IT="$source/scenarios/policies/it_policy.pt" --episodes 1 --out "$out/rates" >/dev/null 2>&1
+for name in R IT; do
+  plotted=$(awk '!/^#/ { v = $7 < 0 ? -$7 : $7; if (v > m) m = v } END { printf "%.6f", m }' "$out/rates/plot_data/$name.dat")
+  flown=$(awk -F, -v p="$name" 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+    $1 == p && $3 == 0 { v = $c["u_wy"] < 0 ? -$c["u_wy"] : $c["u_wy"]; if (v > m) m = v } END { printf "%.6f", m }' \
+    "$out/rates/timeseries.csv")
+  echo "$name: max |w_ref_y| plotted $plotted rad/s, flown $flown rad/s"
+  awk -v a="$plotted" -v b="$flown" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(b > 0.5 && d <= 1e-4 * b) }'
+done
 echo ok

@@ -119,7 +119,7 @@ TEST(PrivilegedCritic, WritesAnOrdinaryPolicyFileTheSameForTheSameSeed) {
 }
 
 // The facts say what the observation cannot: whether the warned shot comes,
-// how large it is, what the real airframe is. With the shipped it_robust
+// how large it is, what the real airframe is. With it_robust_from_scratch.pt's
 // actor on its own training scenario and half the warnings false, a critic
 // that reads them predicts the return better. Critic warm-up only, so both
 // critics learn the values of the same actor. (Measured: value loss of the
@@ -135,7 +135,7 @@ TEST(PrivilegedCritic, PredictsTheReturnBetterWhenHalfTheWarningsAreFalse) {
     const Scenario scenario = load_scenario(
         source + "/scenarios/train_it_robust.toml",
         {"scenario.envs=64", "train.threads=2", "train.epochs=31", "train.critic_warmup_epochs=30",
-         "train.initial_policy=" + source + "/scenarios/policies/it_robust.pt", "train.initial_log_std=-1.8",
+         "train.initial_policy=" + source + "/scenarios/policies/it_robust_from_scratch.pt", "train.initial_log_std=-1.8",
          "shot.false_alarm_probability=0.5", std::string("train.privileged_critic=") + (privileged ? "true" : "false")});
     const TrainSummary summary = train(scenario, registry, options);
     double sum = 0;
