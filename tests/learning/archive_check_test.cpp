@@ -116,6 +116,50 @@ TEST(ArchiveCheck, CodeRecordsMustBeLibtorchsClassOfAttributes) {
             std::string::npos);
 }
 
+// A storage reference (BINPERSID on ("storage", torch.FloatStorage, key,
+// location, numel)) must name a record at least numel × 4 bytes long.
+TEST(ArchiveCheck, AStorageMustFitItsRecord) {
+  // MARK, "storage", GLOBAL torch FloatStorage, "0", "cpu", BININT1 n, TUPLE, BINPERSID, STOP
+  auto pickle = [](uint8_t numel, const std::string& key) {
+    std::string p = "\x80\x02(X";
+    put(p, 7, 4);
+    p += "storagectorch\nFloatStorage\nX";
+    put(p, key.size(), 4);
+    p += key + "X";
+    put(p, 3, 4);
+    p += "cpuK";
+    p.push_back(static_cast<char>(numel));
+    p += "tQ.";
+    return p;
+  };
+  // Two stored entries: the pickle and a 16-byte record archive/data/0.
+  auto archive = [](const std::string& pkl) {
+    // stored_zip holds one entry; build the two-entry zip from two one-entry zips' parts.
+    const std::string a = stored_zip("archive/data.pkl", pkl), b = stored_zip("archive/data/0", std::string(16, '\0'));
+    auto local = [](const std::string& zip, const std::string& name, size_t data) { return zip.substr(0, 30 + name.size() + data); };
+    auto central = [](const std::string& zip, size_t local_size) { return zip.substr(local_size, zip.size() - 22 - local_size); };
+    const std::string la = local(a, "archive/data.pkl", pkl.size()), lb = local(b, "archive/data/0", 16);
+    std::string ca = central(a, la.size()), cb = central(b, lb.size());
+    const uint32_t offset_b = static_cast<uint32_t>(la.size());
+    for (int k = 0; k < 4; ++k) cb[42 + k] = static_cast<char>((offset_b >> (8 * k)) & 0xff);
+    std::string zip = la + lb;
+    const size_t directory_at = zip.size();
+    zip += ca + cb;
+    put(zip, 0x06054b50, 4);
+    put(zip, 0, 2), put(zip, 0, 2), put(zip, 2, 2), put(zip, 2, 2);
+    put(zip, ca.size() + cb.size(), 4), put(zip, directory_at, 4), put(zip, 0, 2);
+    return zip;
+  };
+  EXPECT_EQ(torch_archive_problem(archive(pickle(4, "0"))), "") << "4 floats in 16 bytes";
+  const std::string five = torch_archive_problem(archive(pickle(5, "0")));
+  EXPECT_NE(five.find("claims 20 bytes of 'archive/data/0', which holds 16"), std::string::npos) << five;
+  const std::string missing = torch_archive_problem(archive(pickle(1, "7")));
+  EXPECT_NE(missing.find("names no record ('archive/data/7')"), std::string::npos) << missing;
+  std::string other = pickle(1, "0");
+  other.replace(other.find("FloatStorage"), 12, "WeirdStorage");
+  EXPECT_NE(torch_archive_problem(archive(other)).find("a storage this reader does not know"), std::string::npos);
+}
+
 // The fuzzer's findings in libtorch (first byte 0: a policy file's bytes follow; 1: a checkpoint's).
 TEST(ArchiveCheck, TheFuzzersLibtorchFindingsAreRefused) {
   const std::string folder = std::string(RECOIL_SOURCE_DIR) + "/tests/fuzz/regressions/policy_file_readers/";
@@ -124,7 +168,9 @@ TEST(ArchiveCheck, TheFuzzersLibtorchFindingsAreRefused) {
            {"unpickler-4gb-length-field", "claims 4294967293 bytes"},
            {"unpickler-4gb-length-field-2", "claims 4294967295 bytes"},
            {"script-type-parser-segv", "no local header"},
-           {"checkpoint-script-type-parser-segv", "is not an attribute declaration"}}) {
+           {"checkpoint-script-type-parser-segv", "is not an attribute declaration"},
+           // A storage key changed to a shorter record's: libtorch made a storage of 304 floats on 152 bytes.
+           {"storage-claims-more-than-its-record", "claims 1216 bytes of 'archive/data/1', which holds 152"}}) {
     const std::string bytes = read_file(folder + file);
     ASSERT_FALSE(bytes.empty()) << file;
     ASSERT_TRUE(bytes[0] == '\0' || bytes[0] == '\1') << file << " is not a policy-file or checkpoint input";
