@@ -11,8 +11,11 @@
 // (a pickle numbers its memo slots from 0, one per PUT of at least 2 bytes),
 // and every TorchScript code record must be the plain class of typed
 // attributes libtorch writes for an archive (anything else goes to libtorch's
-// TorchScript parser, which a mutated record can crash). It does not decide that a file is a policy or a checkpoint; libtorch and
-// the readers after it do.
+// TorchScript parser, which a mutated record can crash), and every tensor
+// storage a pickle references must be a known type on a record at least as
+// long as the storage claims (libtorch builds the storage on the record
+// whatever its length). It does not decide that a file is a policy or a
+// checkpoint; libtorch and the readers after it do.
 #pragma once
 
 #include <string>
