@@ -9,6 +9,7 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   episode_variation_test.cpp
   task_test.cpp
   noise_free_frame_test.cpp
+  rotation_test.cpp
   LIBRARIES Eigen3::Eigen)
 
 # One part of `recoil bench` alone in its process, for an instruction counter

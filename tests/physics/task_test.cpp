@@ -25,6 +25,35 @@ TEST(Task, AnEpisodeEndsLostAtTheErrorSphereAndOnlyThere) {
   EXPECT_EQ(recoil::episode_end(inside, kZero, kZero, 1000, 1000, reward), EpisodeEnd::time_limit);
 }
 
+// episode_end() skips its square roots well inside the bounds: around the
+// margin (0.98 of each bound squared) and the bounds themselves it must say
+// what the norms say.
+TEST(Task, TheOutcomeIsTheNormsOnBothSidesOfTheShortcutsMargin) {
+  recoil::RewardParams reward;  // e_m = 3 m
+  const double direction[3] = {2.0 / 3.0, -1.0 / 3.0, 2.0 / 3.0};  // unit
+  const auto norm = [](const double* x) { return std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]); };
+  int crashed = 0, running = 0, diverged = 0;
+  for (double scale = 0.97; scale <= 1.01; scale += 1e-5) {
+    double p[3], v[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+      p[k] = 3.0 * scale * direction[k];
+      v[k] = 1e3 * scale * direction[k];
+      w[k] = 1e4 * scale * direction[k];
+    }
+    const EpisodeEnd by_position = recoil::episode_end(p, kZero, kZero, 10, 1000, reward);
+    EXPECT_EQ(by_position, norm(p) >= 3.0 ? EpisodeEnd::crashed : EpisodeEnd::running) << scale;
+    (by_position == EpisodeEnd::crashed ? crashed : running) += 1;
+    EXPECT_EQ(recoil::episode_end(kZero, v, kZero, 10, 1000, reward),
+              norm(v) > 1e3 ? EpisodeEnd::diverged : EpisodeEnd::running) << scale;
+    const EpisodeEnd by_rate = recoil::episode_end(kZero, kZero, w, 1000, 1000, reward);
+    EXPECT_EQ(by_rate, norm(w) > 1e4 ? EpisodeEnd::diverged : EpisodeEnd::time_limit) << scale;
+    diverged += by_rate == EpisodeEnd::diverged;
+  }
+  EXPECT_GT(crashed, 100);
+  EXPECT_GT(running, 100);
+  EXPECT_GT(diverged, 100);
+}
+
 TEST(Task, ARunawayOrNonFiniteStateIsDivergedWithItsReport) {
   recoil::RewardParams reward;
   const double fast[3] = {0, 0, 1001.0};  // > 1e3 m/s

@@ -106,6 +106,15 @@ void BulletWorld::apply(int i, const std::array<double, 3>& f, const std::array<
   body.addBaseTorque(btVector3(t[0], t[1], t[2]));
 }
 
+void BulletWorld::apply_all(int first, int count, const double* f, const double* t) {
+  const auto& bodies = impl_->bodies;
+  for (int i = 0; i < count; ++i) {
+    btMultiBody& body = *bodies[first + i];
+    body.addBaseForce(btVector3(f[3 * i], f[3 * i + 1], f[3 * i + 2]));
+    body.addBaseTorque(btVector3(t[3 * i], t[3 * i + 1], t[3 * i + 2]));
+  }
+}
+
 void BulletWorld::step(double dt_s) { impl_->world->stepSimulation(dt_s, 0); }
 
 // What a floating base without joints keeps across steps (Bullet 3.24,

@@ -15,7 +15,8 @@ constexpr double kRunawayPosition_m = 1e4;
 constexpr double kRunawaySpeed_m_s = 1e3;
 constexpr double kRunawayRate_rad_s = 1e4;
 
-double norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm3(const double* v) { return std::sqrt(dot3(v, v)); }
 
 }  // namespace
 
@@ -31,7 +32,15 @@ const char* episode_end_name(EpisodeEnd end) {
 
 EpisodeEnd episode_end(const double* p, const double* v, const double* w, uint32_t steps_done, uint32_t episode_steps,
                        const RewardParams& reward) {
-  const double error_m = norm3(p), speed = norm3(v), rate = norm3(w);
+  // Well inside every bound the square roots cannot change the outcome: with
+  // s < 0.98 b², sqrt(s) < b however it rounds. NaN fails every test here.
+  const double error_m2 = dot3(p, p), speed2 = dot3(v, v), rate2 = dot3(w, w);
+  constexpr double kMargin = 0.98;
+  const double error_bound_m = std::min(reward.max_error_m, kRunawayPosition_m);
+  if (error_m2 < kMargin * error_bound_m * error_bound_m && speed2 < kMargin * kRunawaySpeed_m_s * kRunawaySpeed_m_s &&
+      rate2 < kMargin * kRunawayRate_rad_s * kRunawayRate_rad_s)
+    return steps_done >= episode_steps ? EpisodeEnd::time_limit : EpisodeEnd::running;
+  const double error_m = std::sqrt(error_m2), speed = std::sqrt(speed2), rate = std::sqrt(rate2);
   if (!std::isfinite(error_m) || !std::isfinite(speed) || !std::isfinite(rate) || error_m > kRunawayPosition_m ||
       speed > kRunawaySpeed_m_s || rate > kRunawayRate_rad_s)
     return EpisodeEnd::diverged;

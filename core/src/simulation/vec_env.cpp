@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/rotation.hpp"
 #include "vec_env_internal.hpp"
 
 namespace recoil {
@@ -34,8 +35,6 @@ double gaussian(uint64_t* rng) {
   const double u2 = recoil_rng_uniform(rng);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
-
-Eigen::Quaterniond quaternion(const double* wxyz) { return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]); }
 
 }  // namespace
 
@@ -201,6 +200,8 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     chunk->world = std::make_unique<BulletWorld>(static_cast<int>(chunk->count), scenario.airframe.mass_kg,
                                                  scenario.airframe.inertia_kg_m2, scenario.airframe.gravity_m_s2);
     chunk->ended_local.reserve(chunk->count);
+    chunk->force_world_n.assign(3 * static_cast<size_t>(chunk->count), 0.0);
+    chunk->torque_world_nm.assign(3 * static_cast<size_t>(chunk->count), 0.0);
     chunk->ended.reserve(chunk->count);
     chunks_.push_back(std::move(chunk));
   }
@@ -390,21 +391,49 @@ void VecEnv::write_observation(uint32_t env, bool fill_history) {
   };
   put(obs, &b.position_m[3 * env], 3, noise.position_noise_m);
   put(obs + 3, &b.velocity_m_s[3 * env], 3, noise.velocity_noise_m_s);
-  // Row-major R, body to world (Eigen's matrices are column-major: the transpose's data).
-  const Eigen::Matrix3d R_transposed = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix().transpose();
-  put(obs + 6, R_transposed.data(), 9, noise.attitude_noise);
+  double rotation[9];  // row-major R, body to world
+  rotation_matrix_row_major(&b.attitude_wxyz[4 * env], rotation);
+  put(obs + 6, rotation, 9, noise.attitude_noise);
   put(obs + 15, &b.body_rate_rad_s[3 * env], 3, noise.body_rate_noise_rad_s);
   obs[18] = static_cast<float>(b.trigger[env]);
   if (fill_history)
     for (uint32_t f = frame; f < observation_size_; f += frame) std::memcpy(obs + f, obs, sizeof(float) * frame);
 }
 
+// Every environment's observation after a step (a new episode's fills its
+// history; a running one's ages it by a frame). Without noise or history,
+// the frame is written straight from the buffers: the same narrowing to
+// float as write_observation(), without its per-environment call and tests.
+void VecEnv::write_observations(uint32_t first, uint32_t count) {
+  EnvBuffers& b = buffers_;
+  const ObservationParams& noise = scenario_.observation;
+  const bool noise_free = !(noise.position_noise_m > 0) && !(noise.velocity_noise_m_s > 0) &&
+                          !(noise.attitude_noise > 0) && !(noise.body_rate_noise_rad_s > 0);
+  if (!noise_free || observation_size_ != RECOIL_OBS_FRAME_SIZE) {
+    for (uint32_t e = first; e < first + count; ++e) write_observation(e, b.ended[e] != EpisodeEnd::running);
+    return;
+  }
+  float* const observation = b.observation.data();
+  const double* const position = b.position_m.data();
+  const double* const velocity = b.velocity_m_s.data();
+  const double* const attitude = b.attitude_wxyz.data();
+  const double* const body_rate = b.body_rate_rad_s.data();
+  const double* const trigger = b.trigger.data();
+  for (uint32_t e = first; e < first + count; ++e) {
+    float* obs = observation + static_cast<size_t>(RECOIL_OBS_FRAME_SIZE) * e;
+    for (int k = 0; k < 3; ++k) obs[k] = static_cast<float>(position[3 * e + k]);
+    for (int k = 0; k < 3; ++k) obs[3 + k] = static_cast<float>(velocity[3 * e + k]);
+    rotation_matrix_row_major(attitude + 4 * e, obs + 6);
+    for (int k = 0; k < 3; ++k) obs[15 + k] = static_cast<float>(body_rate[3 * e + k]);
+    obs[18] = static_cast<float>(trigger[e]);
+  }
+}
+
 void VecEnv::noise_free_frame(uint32_t env, float* out) const {
   const EnvBuffers& b = buffers_;
   std::copy_n(&b.position_m[3 * env], 3, out);  // narrowed to float, as write_observation does
   std::copy_n(&b.velocity_m_s[3 * env], 3, out + 3);
-  const Eigen::Matrix3d R_transposed = quaternion(&b.attitude_wxyz[4 * env]).toRotationMatrix().transpose();
-  std::copy_n(R_transposed.data(), 9, out + 6);
+  rotation_matrix_row_major(&b.attitude_wxyz[4 * env], out + 6);
   std::copy_n(&b.body_rate_rad_s[3 * env], 3, out + 15);
   out[18] = static_cast<float>(b.trigger[env]);
 }
@@ -460,6 +489,10 @@ void VecEnv::check_trigger(uint32_t first, uint32_t count) const {
   }
 }
 
+// The hot loop: one policy step of a chunk of environments. The buffers'
+// data pointers are taken once (reloading them from the vectors was ~60
+// instructions per environment), and every loop over the chunk does one
+// stage for all its environments.
 void VecEnv::step_chunk(Chunk& chunk) {
   EnvBuffers& b = buffers_;
   const TimingParams& timing = scenario_.timing;
@@ -468,106 +501,151 @@ void VecEnv::step_chunk(Chunk& chunk) {
   const ActionParams& act = scenario_.action;
   const RewardParams& reward = scenario_.reward;
   const uint32_t first = chunk.first, count = chunk.count;
+  const uint32_t rotors = rotor_count_;
+
+  float* const action = b.action.data();
+  double* const command = b.command.data();
+  double* const step_force_body_n = b.step_force_body_n.data();
+  const uint32_t* const step_in_episode = b.step_in_episode.data();
 
   const uint32_t queue_rows = action_queue_rows();
   for (uint32_t e = first; e < first + count; ++e) {
-    float* a = &b.action[RECOIL_ACTION_SIZE * e];
-    for (uint32_t k = 0; k < RECOIL_ACTION_SIZE; ++k) {
-      if (!std::isfinite(a[k]))
-        throw PluginError("non-finite action for env " + std::to_string(e) + " at step " +
-                          std::to_string(b.step_in_episode[e]));
-      a[k] = std::clamp(a[k], -1.f, 1.f);
-    }
+    float* a = action + RECOIL_ACTION_SIZE * e;
+    if (((a[0] - a[0]) + (a[1] - a[1])) + (a[2] - a[2]) != 0.f)  // x − x: 0 for a finite x, NaN otherwise
+      throw PluginError("non-finite action for env " + std::to_string(e) + " at step " +
+                        std::to_string(step_in_episode[e]));
+    for (uint32_t k = 0; k < RECOIL_ACTION_SIZE; ++k) a[k] = std::clamp(a[k], -1.f, 1.f);
     if (queue_rows > 1) {  // action latency: the controller gets the action of k steps ago
       float* queue = &b.action_queue[static_cast<size_t>(queue_rows) * RECOIL_ACTION_SIZE * e];
-      const uint32_t step = b.step_in_episode[e], k = b.action_latency_steps[e];
+      const uint32_t step = step_in_episode[e], k = b.action_latency_steps[e];
       std::copy_n(a, RECOIL_ACTION_SIZE, queue + RECOIL_ACTION_SIZE * (step % queue_rows));
       a = step >= k ? queue + RECOIL_ACTION_SIZE * ((step - k) % queue_rows) : zero_action_.data();
     }
-    b.command[4 * e + 0] = a[0] * act.max_collective_thrust_n;
-    b.command[4 * e + 1] = a[1] * act.max_body_rate_rad_s;
-    b.command[4 * e + 2] = a[2] * act.max_body_rate_rad_s;
-    b.command[4 * e + 3] = act.yaw_rate_rad_s;
-    for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] = 0;
+    command[4 * e + 0] = a[0] * act.max_collective_thrust_n;
+    command[4 * e + 1] = a[1] * act.max_body_rate_rad_s;
+    command[4 * e + 2] = a[2] * act.max_body_rate_rad_s;
+    command[4 * e + 3] = act.yaw_rate_rad_s;
+    for (int k = 0; k < 3; ++k) step_force_body_n[3 * e + k] = 0;
   }
 
   // First-order rotor lag (rotor_lag_keep), exact for a command held over the sub-step.
   const double max_speed = air.max_rotor_speed_rad_s;
-  const uint32_t rotors = rotor_count_;
-  for (uint32_t sub = 0; sub < timing.physics_substeps; ++sub) {
+  const uint32_t substeps = timing.physics_substeps;
+  const double* const rotor_speed_cmd = b.rotor_speed_cmd_rad_s.data();
+  double* const rotor_speed = b.rotor_speed_rad_s.data();
+  const double* const rotor_lag_keep = b.rotor_lag_keep.data();
+  const double* const thrust_coefficient = b.thrust_coefficient.data();
+  double* const force_body_n = b.force_body_n.data();
+  double* const torque_body_nm = b.torque_body_nm.data();
+  const double* const attitude_wxyz = b.attitude_wxyz.data();
+  double* const force_world_n = chunk.force_world_n.data();
+  double* const torque_world_nm = chunk.torque_world_nm.data();
+  const bool one_disturbance = disturbances_.size() == 1;
+  for (uint32_t sub = 0; sub < substeps; ++sub) {
     for (PluginSlot* slot : disturbances_) {
       const recoil_batch disturbance = make_batch(first, count, dt_s, *slot);
       slot->instance->step(disturbance);
     }
     const recoil_batch control = make_batch(first, count, dt_s, *controller_);
     controller_->instance->step(control);
+    // One rotor's lag and thrust; inlined twice below, so that the four
+    // rotors of a quadrotor unroll.
+    const auto spin_up = [&](uint32_t e, uint32_t rotor_count, double* thrust_n) {
+      double non_finite = 0.0;  // x − x: 0 for a finite x, NaN otherwise
+      for (uint32_t r = 0; r < rotor_count; ++r) non_finite += rotor_speed_cmd[rotor_count * e + r] - rotor_speed_cmd[rotor_count * e + r];
+      if (non_finite != 0.0)
+        throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
+                          std::to_string(e));
+      for (uint32_t r = 0; r < rotor_count; ++r) {
+        const double target = std::clamp(rotor_speed_cmd[rotor_count * e + r], 0.0, max_speed);
+        double& speed = rotor_speed[rotor_count * e + r];
+        speed = target + (speed - target) * rotor_lag_keep[e];
+        thrust_n[r] = thrust_coefficient[e] * speed * speed;
+      }
+    };
     for (uint32_t local = 0; local < count; ++local) {
       const uint32_t e = first + local;
       RotorValues thrust_n;
-      for (uint32_t r = 0; r < rotors; ++r) {
-        const double cmd = b.rotor_speed_cmd_rad_s[rotors * e + r];
-        if (!std::isfinite(cmd))
-          throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
-                            std::to_string(e));
-        const double target = std::clamp(cmd, 0.0, max_speed);
-        double& speed = b.rotor_speed_rad_s[rotors * e + r];
-        speed = target + (speed - target) * b.rotor_lag_keep[e];
-        thrust_n[r] = b.thrust_coefficient[e] * speed * speed;
-      }
-      double* fd = &b.force_body_n[3 * e];
-      double* td = &b.torque_body_nm[3 * e];
-      for (PluginSlot* slot : disturbances_) {
-        const bool first_slot = slot->disturbance_index == 0;
-        const double* f = first_slot ? fd : &slot->force_body_n[3 * e];
-        const double* t = first_slot ? td : &slot->torque_body_nm[3 * e];
-        for (int k = 0; k < 3; ++k)
-          if (!std::isfinite(f[k]) || !std::isfinite(t[k]))
-            throw PluginError(slot->instance->label() + ": returned a non-finite force or torque for env " +
-                              std::to_string(e));
-        if (!first_slot)
-          for (int k = 0; k < 3; ++k) {
-            fd[k] += f[k];
-            td[k] += t[k];
-          }
+      if (rotors == 4)
+        spin_up(e, 4, thrust_n.data());
+      else
+        spin_up(e, rotors, thrust_n.data());
+      double* fd = force_body_n + 3 * e;
+      double* td = torque_body_nm + 3 * e;
+      if (one_disturbance) {
+        // x − x is 0 for a finite x and NaN otherwise: one test for all six.
+        const double non_finite = ((fd[0] - fd[0]) + (fd[1] - fd[1]) + (fd[2] - fd[2])) +
+                                  ((td[0] - td[0]) + (td[1] - td[1]) + (td[2] - td[2]));
+        if (non_finite != 0.0)
+          throw PluginError(disturbances_.front()->instance->label() +
+                            ": returned a non-finite force or torque for env " + std::to_string(e));
+      } else {
+        for (PluginSlot* slot : disturbances_) {
+          const bool first_slot = slot->disturbance_index == 0;
+          const double* f = first_slot ? fd : &slot->force_body_n[3 * e];
+          const double* t = first_slot ? td : &slot->torque_body_nm[3 * e];
+          for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(f[k]) || !std::isfinite(t[k]))
+              throw PluginError(slot->instance->label() + ": returned a non-finite force or torque for env " +
+                                std::to_string(e));
+          if (!first_slot)
+            for (int k = 0; k < 3; ++k) {
+              fd[k] += f[k];
+              td[k] += t[k];
+            }
+        }
       }
       const Wrench w = mixer_.wrench_from_thrusts(thrust_n.data());
-      const Eigen::Quaterniond q = quaternion(&b.attitude_wxyz[4 * e]);
-      const Eigen::Vector3d force_world = q * Eigen::Vector3d(fd[0], fd[1], fd[2] + w.thrust_n);
-      const Eigen::Vector3d torque_world =
-          q * Eigen::Vector3d(w.torque_nm[0] + td[0], w.torque_nm[1] + td[1], w.torque_nm[2] + td[2]);
-      chunk.world->apply(static_cast<int>(local), {force_world.x(), force_world.y(), force_world.z()},
-                         {torque_world.x(), torque_world.y(), torque_world.z()});
-      for (int k = 0; k < 3; ++k) b.step_force_body_n[3 * e + k] += fd[k] / timing.physics_substeps;
+      const double force_body[3] = {fd[0], fd[1], fd[2] + w.thrust_n};
+      const double torque_body[3] = {w.torque_nm[0] + td[0], w.torque_nm[1] + td[1], w.torque_nm[2] + td[2]};
+      rotate_by_quaternion(attitude_wxyz + 4 * e, force_body, force_world_n + 3 * local, torque_body,
+                           torque_world_nm + 3 * local);
+      // The step's mean disturbance force; x / 1 is x, so one sub-step skips the division.
+      for (int k = 0; k < 3; ++k) step_force_body_n[3 * e + k] += substeps == 1 ? fd[k] : fd[k] / substeps;
     }
+    chunk.world->apply_all(0, static_cast<int>(count), force_world_n, torque_world_nm);
     chunk.world->step(dt_s);
     chunk.world->read_states(0, static_cast<int>(count), &b.position_m[3 * first], &b.velocity_m_s[3 * first],
                              &b.attitude_wxyz[4 * first], &b.body_rate_rad_s[3 * first]);
     // From the step count, not by summing dt, so t stays on the grid.
-    for (uint32_t e = first; e < first + count; ++e)
-      b.time_s[e] = timing.policy_dt_s * (b.step_in_episode[e] + double(sub + 1) / timing.physics_substeps);
+    const double step_fraction = double(sub + 1) / substeps;
+    double* const time_s = b.time_s.data();
+    for (uint32_t e = first; e < first + count; ++e) time_s[e] = timing.policy_dt_s * (step_in_episode[e] + step_fraction);
   }
 
   // Termination and reward: the task (task.cpp, docs/model.md §4).
   chunk.ended_local.clear();
   chunk.ended.clear();
-  for (uint32_t local = 0; local < count; ++local) {
-    const uint32_t e = first + local;
-    for (uint32_t r = 0; r < rotor_count_; ++r)
-      b.step_rotor_speed_rad_s[rotor_count_ * e + r] = b.rotor_speed_rad_s[rotor_count_ * e + r];
-    b.step_in_episode[e] += 1;
-    const double* p = &b.position_m[3 * e];
-    const double* v = &b.velocity_m_s[3 * e];
-    const double* w = &b.body_rate_rad_s[3 * e];
-    const EpisodeEnd end = episode_end(p, v, w, b.step_in_episode[e], timing.episode_steps, reward);
-    const double r = step_reward(end, p, &b.action[RECOIL_ACTION_SIZE * e], &b.attitude_wxyz[4 * e],
-                                 b.time_s[e] - b.shot_time_s[e], timing.policy_dt_s, reward, scenario_.aim);
-    b.reward[e] = static_cast<float>(r);
-    b.episode_return[e] += r;
-    b.ended[e] = end;
-    if (end != EpisodeEnd::running) {
-      chunk.ended_local.push_back(local);
-      chunk.ended.push_back({e, b.episode_index[e], b.step_in_episode[e], b.episode_return[e], end, b.time_s[e],
-                             end == EpisodeEnd::diverged ? divergence_detail(p, v, w) : std::string()});
+  {
+    uint32_t* const steps_done = b.step_in_episode.data();
+    double* const step_rotor_speed = b.step_rotor_speed_rad_s.data();
+    const double* const position = b.position_m.data();
+    const double* const velocity = b.velocity_m_s.data();
+    const double* const body_rate = b.body_rate_rad_s.data();
+    const double* const time_s = b.time_s.data();
+    const double* const shot_time_s = b.shot_time_s.data();
+    float* const step_reward_out = b.reward.data();
+    double* const episode_return = b.episode_return.data();
+    EpisodeEnd* const ended = b.ended.data();
+    std::copy_n(rotor_speed + static_cast<size_t>(rotors) * first, static_cast<size_t>(rotors) * count,
+                step_rotor_speed + static_cast<size_t>(rotors) * first);
+    for (uint32_t local = 0; local < count; ++local) {
+      const uint32_t e = first + local;
+      steps_done[e] += 1;
+      const double* p = position + 3 * e;
+      const double* v = velocity + 3 * e;
+      const double* w = body_rate + 3 * e;
+      const EpisodeEnd end = episode_end(p, v, w, steps_done[e], timing.episode_steps, reward);
+      const double r = step_reward(end, p, action + RECOIL_ACTION_SIZE * e, attitude_wxyz + 4 * e,
+                                   time_s[e] - shot_time_s[e], timing.policy_dt_s, reward, scenario_.aim);
+      step_reward_out[e] = static_cast<float>(r);
+      episode_return[e] += r;
+      ended[e] = end;
+      if (end != EpisodeEnd::running) {
+        chunk.ended_local.push_back(local);
+        chunk.ended.push_back({e, b.episode_index[e], steps_done[e], episode_return[e], end, time_s[e],
+                               end == EpisodeEnd::diverged ? divergence_detail(p, v, w) : std::string()});
+      }
     }
   }
 
@@ -585,8 +663,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
   const recoil_batch trigger = make_batch(first, count, timing.policy_dt_s, *trigger_);
   trigger_->instance->step(trigger);
   check_trigger(first, count);
-  for (uint32_t local = 0; local < count; ++local)
-    write_observation(first + local, b.ended[first + local] != EpisodeEnd::running);
+  write_observations(first, count);
 }
 
 void VecEnv::step() {

@@ -27,6 +27,7 @@ struct VecEnv::Chunk {
   std::unique_ptr<BulletWorld> world;
   std::vector<uint32_t> ended_local;  // scratch, reserved once
   std::vector<EpisodeSummary> ended;
+  std::vector<double> force_world_n, torque_world_nm;  // [3] per body: what the step applies, scratch
 };
 
 }  // namespace recoil

@@ -42,6 +42,8 @@ class BulletWorld {
                    double* body_rate_rad_s) const;
   // Force and torque in the WORLD frame at the centre of mass, for the next step only.
   void apply(int body, const std::array<double, 3>& force_world_n, const std::array<double, 3>& torque_world_nm);
+  // The same for bodies [first, first + count): 3 doubles of force and of torque per body.
+  void apply_all(int first, int count, const double* force_world_n, const double* torque_world_nm);
   void step(double dt_s);
 
   // Everything Bullet keeps of one body from one step to the next, exactly as

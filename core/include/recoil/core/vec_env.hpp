@@ -181,6 +181,7 @@ class VecEnv {
   void step_chunk(Chunk& chunk);
   void reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs);
   void write_observation(uint32_t env, bool fill_history);
+  void write_observations(uint32_t first, uint32_t count);
   void sample_initial_state(uint32_t env, RigidBodyState& state);
   void check_trigger(uint32_t first, uint32_t count) const;
   std::string slot_label(size_t slot) const;
