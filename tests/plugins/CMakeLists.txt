@@ -10,6 +10,7 @@ endif()
 add_executable(plugin_tests
   closed_loop_test.cpp
   disturbance_none_test.cpp
+  hot_loop_arithmetic_test.cpp
   plugin_fixture_test.cpp
   position_hold_test.cpp
   rate_pid_test.cpp
@@ -18,7 +19,9 @@ add_executable(plugin_tests
   trigger_test.cpp
   wind_test.cpp
 )
-target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk ${CMAKE_DL_LIBS})
+target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk recoil_plugin_common ${CMAKE_DL_LIBS})
+# The rate controller's allocation header, tested on its own (hot_loop_arithmetic_test.cpp).
+target_include_directories(plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/controller/rate_pid)
 target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Test executables stay out of build/bin, where only `recoil` belongs.
 set_target_properties(plugin_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -25,6 +25,7 @@
 //   kd_xy, kd_z                  derivative gain on measured rate, dimensionless
 //   integral_limit_rad           bound of each integrator, rad
 // State per environment: [∫e x, y, z (rad), previous ω x, y, z (rad/s), previous ω valid (0/1)].
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -33,8 +34,9 @@
 #include "recoil/checked_config.hpp"
 #include "recoil/mixer.hpp"
 #include "recoil/sdk.hpp"
-#include "vec3.hpp"
+#include "paired_math.hpp"
 #include "thrust_allocation.hpp"
+#include "vec3.hpp"
 
 namespace {
 
@@ -54,6 +56,9 @@ const recoil_config_key kKeys[] = {
 };
 
 using recoil::plugins::cross;
+using recoil::plugins::divide;
+using recoil::plugins::DoublePair;
+using recoil::plugins::square_root;
 using recoil::plugins::Vec3;
 
 class RatePid {
@@ -94,54 +99,99 @@ class RatePid {
     }
   }
 
+  // In blocks of rows, one stage of the law at a time (rate change, torque,
+  // allocation, integrators, rotor speeds): each row's law is a chain of
+  // divisions and a square root that kept the processor from overlapping
+  // rows; in short loops of independent rows it does (this plugin took ~30 ns
+  // per row in `recoil bench` before, ~18 after). Every row's arithmetic is
+  // unchanged, bit for bit.
   void step(const recoil_batch& batch) const {
     if (!(batch.dt_s > 0.0)) throw std::invalid_argument("batch.dt_s must be > 0");
     if (batch.rotor_count != mixer_.rotor_count())
       throw std::invalid_argument("batch.rotor_count differs from setup.rotor_count");
     const double dt_s = batch.dt_s;
-    for (uint32_t row = 0; row < batch.count; ++row) {
-      const double* command = batch.command + 4 * static_cast<size_t>(row);
-      const double* rate = batch.body_rate_rad_s + 3 * static_cast<size_t>(row);
-      double* state = batch.state + static_cast<size_t>(row) * kStateDoubles;
-      double* integral_rad = state + kIntegralOffset;
-      double* previous_rate_rad_s = state + kPreviousRateOffset;
-      const bool previous_rate_valid = state[kPreviousRateValidOffset] != 0.0;
+    const uint32_t rotors = mixer_.rotor_count();
+    constexpr uint32_t kBlock = 32;
+    Vec3 rate_change_rad_s2[kBlock], error_rad_s[kBlock];
+    double torque_nm[kBlock][3], collective_thrust_n[kBlock];
+    double divided_torque[2][2 * kBlock];  // τx / 4d, τy / 4d per row; τz / 4 c_q  // not recoil::Wrench: its zeroing was a memset per block
+    bool roll_pitch_reduced[kBlock], yaw_reduced[kBlock];
+    for (uint32_t first = 0; first < batch.count; first += kBlock) {
+      const uint32_t rows = std::min(kBlock, batch.count - first);
+      auto rate = [&](uint32_t i) { return batch.body_rate_rad_s + 3 * static_cast<size_t>(first + i); };
+      auto state = [&](uint32_t i) { return batch.state + static_cast<size_t>(first + i) * kStateDoubles; };
 
-      const Vec3 rate_rad_s = {rate[0], rate[1], rate[2]};
-      Vec3 error_rad_s;
-      recoil::Wrench wrench;
-      for (int axis = 0; axis < 3; ++axis) {
-        error_rad_s[axis] = command[1 + axis] - rate_rad_s[axis];
-        const double rate_change_rad_s2 =
-            previous_rate_valid ? (rate_rad_s[axis] - previous_rate_rad_s[axis]) / dt_s : 0.0;
-        const double angular_acceleration_rad_s2 = kp_per_s_[axis] * error_rad_s[axis] +
-                                                   ki_per_s2_[axis] * integral_rad[axis] -
-                                                   kd_[axis] * rate_change_rad_s2;
-        wrench.torque_nm[axis] = inertia_kg_m2_[axis] * angular_acceleration_rad_s2;
+      // dω/dt of the measured rate (0 on an episode's first step).
+      for (uint32_t i = 0; i < rows; ++i)
+        for (int axis = 0; axis < 3; ++axis)
+          rate_change_rad_s2[i][axis] = rate(i)[axis] - (state(i) + kPreviousRateOffset)[axis];
+      recoil::plugins::divide_all(&rate_change_rad_s2[0][0], 3 * static_cast<size_t>(rows), dt_s);
+      for (uint32_t i = 0; i < rows; ++i)
+        if (state(i)[kPreviousRateValidOffset] == 0.0) rate_change_rad_s2[i] = {0.0, 0.0, 0.0};
+      // The wrench: PID torque plus the gyroscopic term, and the collective.
+      for (uint32_t i = 0; i < rows; ++i) {
+        const double* command = batch.command + 4 * static_cast<size_t>(first + i);
+        const Vec3 rate_rad_s = {rate(i)[0], rate(i)[1], rate(i)[2]};
+        const double* integral_rad = state(i) + kIntegralOffset;
+        for (int axis = 0; axis < 3; ++axis) {
+          error_rad_s[i][axis] = command[1 + axis] - rate_rad_s[axis];
+          const double angular_acceleration_rad_s2 = kp_per_s_[axis] * error_rad_s[i][axis] +
+                                                     ki_per_s2_[axis] * integral_rad[axis] -
+                                                     kd_[axis] * rate_change_rad_s2[i][axis];
+          torque_nm[i][axis] = inertia_kg_m2_[axis] * angular_acceleration_rad_s2;
+        }
+        const Vec3 angular_momentum = {inertia_kg_m2_[0] * rate_rad_s[0], inertia_kg_m2_[1] * rate_rad_s[1],
+                                       inertia_kg_m2_[2] * rate_rad_s[2]};
+        const Vec3 gyroscopic_nm = cross(rate_rad_s, angular_momentum);
+        for (int axis = 0; axis < 3; ++axis) torque_nm[i][axis] += gyroscopic_nm[axis];
+        collective_thrust_n[i] = command[0] + mass_kg_ * gravity_m_s2_;
       }
-      const Vec3 angular_momentum = {inertia_kg_m2_[0] * rate_rad_s[0], inertia_kg_m2_[1] * rate_rad_s[1],
-                                     inertia_kg_m2_[2] * rate_rad_s[2]};
-      const Vec3 gyroscopic_nm = cross(rate_rad_s, angular_momentum);
-      for (int axis = 0; axis < 3; ++axis) wrench.torque_nm[axis] += gyroscopic_nm[axis];
-      wrench.thrust_n = command[0] + mass_kg_ * gravity_m_s2_;
-
-      const recoil::plugins::ThrustAllocation allocation =
-          recoil::plugins::allocate_rotor_thrusts(mixer_, wrench, max_rotor_thrust_n_);
-      const uint32_t rotors = mixer_.rotor_count();
-      double* rotor_speed_cmd = batch.rotor_speed_cmd_rad_s + rotors * static_cast<size_t>(row);
-      for (uint32_t i = 0; i < rotors; ++i)
-        rotor_speed_cmd[i] =
-            below_max_speed(std::sqrt(allocation.rotor_thrust_n[i] / thrust_coefficient_));
-
-      const bool axis_saturated[3] = {allocation.roll_pitch_reduced, allocation.roll_pitch_reduced,
-                                      allocation.yaw_torque_fraction < 1.0};
-      for (int axis = 0; axis < 3; ++axis) {
-        if (!axis_saturated[axis])
-          integral_rad[axis] = recoil::sdk::clamp(integral_rad[axis] + error_rad_s[axis] * dt_s, -integral_limit_rad_,
-                                                  integral_limit_rad_);
-        previous_rate_rad_s[axis] = rate_rad_s[axis];
+      // The rotor thrusts (into the output for now; the speeds at the end).
+      // On the X quadrotor the torques are first divided by 4 d and 4 c_q
+      // for the whole block (thrust_allocation.hpp).
+      const bool quad_x = mixer_.is_quad_x();
+      if (quad_x) {
+        for (uint32_t i = 0; i < rows; ++i) {
+          divided_torque[0][2 * i] = torque_nm[i][0];
+          divided_torque[0][2 * i + 1] = torque_nm[i][1];
+          divided_torque[1][i] = torque_nm[i][2];
+        }
+        recoil::plugins::divide_all(divided_torque[0], 2 * static_cast<size_t>(rows), 4.0 * mixer_.allocation(1, 0));
+        recoil::plugins::divide_all(divided_torque[1], rows, 4.0 * mixer_.allocation(3, 0));
       }
-      state[kPreviousRateValidOffset] = 1.0;
+      for (uint32_t i = 0; i < rows; ++i) {
+        double* thrust_n = batch.rotor_speed_cmd_rad_s + rotors * static_cast<size_t>(first + i);
+        roll_pitch_reduced[i] = yaw_reduced[i] = false;
+        if (quad_x && recoil::plugins::quad_x_thrusts_fit_divided(collective_thrust_n[i], divided_torque[0][2 * i],
+                                                                  divided_torque[0][2 * i + 1], divided_torque[1][i],
+                                                                  max_rotor_thrust_n_, thrust_n))
+          continue;
+        const recoil::Wrench wrench{collective_thrust_n[i], {torque_nm[i][0], torque_nm[i][1], torque_nm[i][2]}};
+        const recoil::plugins::ThrustAllocation allocation =
+            recoil::plugins::allocate_rotor_thrusts(mixer_, wrench, max_rotor_thrust_n_);
+        for (uint32_t r = 0; r < rotors; ++r) thrust_n[r] = allocation.rotor_thrust_n[r];
+        roll_pitch_reduced[i] = allocation.roll_pitch_reduced;
+        yaw_reduced[i] = allocation.yaw_torque_fraction < 1.0;
+      }
+      // Anti-windup: an axis the rotors could not deliver does not integrate.
+      for (uint32_t i = 0; i < rows; ++i) {
+        double* integral_rad = state(i) + kIntegralOffset;
+        double* previous_rate_rad_s = state(i) + kPreviousRateOffset;
+        const bool axis_saturated[3] = {roll_pitch_reduced[i], roll_pitch_reduced[i], yaw_reduced[i]};
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!axis_saturated[axis])
+            integral_rad[axis] = recoil::sdk::clamp(integral_rad[axis] + error_rad_s[i][axis] * dt_s,
+                                                    -integral_limit_rad_, integral_limit_rad_);
+          previous_rate_rad_s[axis] = rate(i)[axis];
+        }
+        state(i)[kPreviousRateValidOffset] = 1.0;
+      }
+      // Ω = sqrt(f / c_f) for the block's rotors, many at a time (paired_math.hpp: the same bits).
+      double* speed = batch.rotor_speed_cmd_rad_s + rotors * static_cast<size_t>(first);
+      const size_t values = static_cast<size_t>(rows) * rotors;
+      recoil::plugins::divide_all(speed, values, thrust_coefficient_);
+      recoil::plugins::square_root_all(speed, values);
+      for (size_t v = 0; v < values; ++v) speed[v] = below_max_speed(speed[v]);
     }
   }
 

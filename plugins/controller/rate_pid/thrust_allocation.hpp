@@ -22,6 +22,7 @@
 #include <limits>
 #include <utility>
 
+#include "paired_math.hpp"
 #include "recoil/mixer.hpp"
 
 namespace recoil::plugins {
@@ -32,23 +33,48 @@ struct ThrustAllocation {
   bool roll_pitch_reduced = false;   // step 4: roll/pitch torque not delivered in full
 };
 
+// Step 1 on the X quadrotor, the case of almost every step: writes the four
+// rotor thrusts of the wrench as commanded and returns true if every one is in
+// [0, max_rotor_thrust_n]; else returns false (thrust_n then holds nothing
+// useful) and allocate_rotor_thrusts() gives up what fits least. The same sums
+// as compose() in there, to the last bit, without its arrays and weights,
+// small enough to inline into a controller's loop (the whole allocation
+// showed as ~200 instructions per step in the hot loop's profile).
+inline bool quad_x_thrusts_fit(const Mixer& mixer, const Wrench& wrench, double max_rotor_thrust_n, double* thrust_n);
+
+// The same from the wrench's torques already divided: x = τx / (4 d),
+// y = τy / (4 d), z = τz / (4 c_q), with d = mixer.allocation(1, 0) and c_q =
+// mixer.allocation(3, 0) (a controller divides a whole batch at once).
+inline bool quad_x_thrusts_fit_divided(double collective_thrust_n, double x, double y, double z,
+                                       double max_rotor_thrust_n, double* thrust_n) {
+  // Mixer::thrusts_from_wrench of {0, {τx, τy, 0}} and of {0, {0, 0, τz}},
+  // operation for operation, with the divisions of zero by 4 d and 4 c_q
+  // (both > 0: +0 exactly) left out.
+  const double roll_pitch_n[4] = {((0.0 + x) - y) + 0.0, ((0.0 + x) + y) - 0.0, ((0.0 - x) + y) + 0.0,
+                                  ((0.0 - x) - y) - 0.0};
+  const double yaw_n[4] = {0.0 + z, 0.0 - z, 0.0 + z, 0.0 - z};
+  const double collective_per_rotor_n = collective_thrust_n / 4;
+  bool fits = true;
+  for (int i = 0; i < 4; ++i) {
+    const double f = collective_per_rotor_n + roll_pitch_n[i] + yaw_n[i];
+    thrust_n[i] = f;
+    fits = fits && f >= 0.0 && f <= max_rotor_thrust_n;
+  }
+  return fits;
+}
+
+inline bool quad_x_thrusts_fit(const Mixer& mixer, const Wrench& wrench, double max_rotor_thrust_n, double* thrust_n) {
+  const double d45_m = mixer.allocation(1, 0), yaw_torque_per_thrust_m = mixer.allocation(3, 0);
+  const DoublePair xy = divide({wrench.torque_nm[0], wrench.torque_nm[1]}, {4.0 * d45_m, 4.0 * d45_m});
+  return quad_x_thrusts_fit_divided(wrench.thrust_n, xy.first, xy.second,
+                                    wrench.torque_nm[2] / (4.0 * yaw_torque_per_thrust_m), max_rotor_thrust_n,
+                                    thrust_n);
+}
+
 inline ThrustAllocation allocate_rotor_thrusts(const Mixer& mixer, const Wrench& wrench, double max_rotor_thrust_n) {
-  // Step 1 on the X quadrotor, the case of almost every step: the same sums
-  // as compose() below, to the last bit, without its arrays and weights (this
-  // function showed as ~200 instructions per step in the hot loop's profile).
   if (mixer.is_quad_x()) {
-    double roll_pitch_n[4], yaw_n[4];
-    mixer.thrusts_from_wrench(Wrench{0.0, {wrench.torque_nm[0], wrench.torque_nm[1], 0.0}}, roll_pitch_n);
-    mixer.thrusts_from_wrench(Wrench{0.0, {0.0, 0.0, wrench.torque_nm[2]}}, yaw_n);
-    const double collective_per_rotor_n = wrench.thrust_n / 4;
     ThrustAllocation allocation;
-    bool fits = true;
-    for (int i = 0; i < 4; ++i) {
-      const double f = collective_per_rotor_n + roll_pitch_n[i] + yaw_n[i];
-      allocation.rotor_thrust_n[i] = f;
-      fits = fits && f >= 0.0 && f <= max_rotor_thrust_n;
-    }
-    if (fits) return allocation;
+    if (quad_x_thrusts_fit(mixer, wrench, max_rotor_thrust_n, allocation.rotor_thrust_n.data())) return allocation;
   }
   const uint32_t n = mixer.rotor_count();
   const double collective_per_rotor_n = wrench.thrust_n / n;

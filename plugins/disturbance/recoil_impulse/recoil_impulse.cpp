@@ -311,7 +311,8 @@ class RecoilImpulse {
                                                      batch.shot_time_s[row], peak_n, duration_s);
       double* force = batch.force_body_n + 3 * static_cast<size_t>(row);
       double* torque = batch.torque_body_nm + 3 * static_cast<size_t>(row);
-      force[0] = impulse_n_s / batch.dt_s;
+      // ±0 / dt is ±0 (dt > 0): almost every step has no shot and skips the division.
+      force[0] = impulse_n_s == 0.0 ? impulse_n_s : impulse_n_s / batch.dt_s;
       force[1] = force[2] = 0.0;
       torque[0] = torque[1] = torque[2] = 0.0;
     }

@@ -22,6 +22,7 @@
 #include <stdexcept>
 
 #include "recoil/checked_config.hpp"
+#include "paired_math.hpp"
 #include "recoil/sdk.hpp"
 #include "vec3.hpp"
 
@@ -71,41 +72,79 @@ class PositionHold {
 
   void reset(const recoil_batch&, const uint32_t*, uint32_t) {}
 
+  // In blocks of rows, one stage of the law at a time, and the divisions and
+  // square roots of a stage over the whole block at once (paired_math.hpp):
+  // each row's law was one chain of square roots and divisions that kept the
+  // processor from overlapping rows (~19 ns per row in `recoil bench`
+  // before). Every row's arithmetic is unchanged, bit for bit.
   void step(const recoil_batch& batch) const {
-    for (uint32_t row = 0; row < batch.count; ++row) {
-      const float* frame = batch.observation + static_cast<size_t>(row) * batch.observation_size;
-      float* action = batch.action + static_cast<size_t>(row) * RECOIL_ACTION_SIZE;
-      const Action a = act(frame);
-      action[0] = static_cast<float>(recoil::sdk::clamp(a.collective_thrust_n / max_collective_thrust_n_, -1.0, 1.0));
-      action[1] = static_cast<float>(recoil::sdk::clamp(a.body_rate_rad_s[0] / max_body_rate_rad_s_, -1.0, 1.0));
-      action[2] = static_cast<float>(recoil::sdk::clamp(a.body_rate_rad_s[1] / max_body_rate_rad_s_, -1.0, 1.0));
+    constexpr uint32_t kBlock = 32;
+    Vec3 thrust_vector_n[kBlock], desired_body_z[kBlock];
+    double horizontal_n[kBlock], inverse_norm[kBlock], collective[kBlock], rate[2 * kBlock];
+    for (uint32_t first = 0; first < batch.count; first += kBlock) {
+      const uint32_t rows = std::min(kBlock, batch.count - first);
+      auto frame = [&](uint32_t i) { return batch.observation + static_cast<size_t>(first + i) * batch.observation_size; };
+      for (uint32_t i = 0; i < rows; ++i) thrust_vector_n[i] = thrust_vector(frame(i), collective[i]);
+      // The desired thrust direction (tilt_limited_direction(), in stages).
+      for (uint32_t i = 0; i < rows; ++i) {
+        const Vec3& f = thrust_vector_n[i];
+        horizontal_n[i] = f[0] * f[0] + f[1] * f[1];
+      }
+      recoil::plugins::square_root_all(horizontal_n, rows);
+      for (uint32_t i = 0; i < rows; ++i) {
+        const Vec3& f = thrust_vector_n[i];
+        inverse_norm[i] = horizontal_n[i] * horizontal_n[i] + f[2] * f[2];
+      }
+      recoil::plugins::square_root_all(inverse_norm, rows);
+      recoil::plugins::reciprocal_all(inverse_norm, rows);
+      for (uint32_t i = 0; i < rows; ++i)
+        desired_body_z[i] = tilt_limited_direction(thrust_vector_n[i], horizontal_n[i], inverse_norm[i]);
+      for (uint32_t i = 0; i < rows; ++i) {
+        const std::array<double, 2> w = body_rates(frame(i), desired_body_z[i]);
+        rate[2 * i] = w[0];
+        rate[2 * i + 1] = w[1];
+      }
+      recoil::plugins::divide_all(collective, rows, max_collective_thrust_n_);
+      recoil::plugins::divide_all(rate, 2 * static_cast<size_t>(rows), max_body_rate_rad_s_);
+      for (uint32_t i = 0; i < rows; ++i) {
+        float* action = batch.action + static_cast<size_t>(first + i) * RECOIL_ACTION_SIZE;
+        action[0] = static_cast<float>(recoil::sdk::clamp(collective[i], -1.0, 1.0));
+        action[1] = static_cast<float>(recoil::sdk::clamp(rate[2 * i], -1.0, 1.0));
+        action[2] = static_cast<float>(recoil::sdk::clamp(rate[2 * i + 1], -1.0, 1.0));
+      }
     }
   }
 
  private:
-  struct Action {
-    double collective_thrust_n;  // without gravity compensation
-    std::array<double, 2> body_rate_rad_s;
-  };
-
-  Action act(const float* frame) const {
-    std::array<double, 9> r;  // body to world, row-major
+  // R, body to world, row-major, from an observation frame.
+  static std::array<double, 9> attitude(const float* frame) {
+    std::array<double, 9> r;
     for (int i = 0; i < 9; ++i) r[i] = frame[kAttitudeOffset + i];
-    const Vec3 body_z = {r[2], r[5], r[8]};
+    return r;
+  }
 
+  // The desired thrust vector F (world, N), and the collective f_a = F · z_B − m g.
+  Vec3 thrust_vector(const float* frame, double& collective_thrust_n) const {
+    const std::array<double, 9> r = attitude(frame);
+    const Vec3 body_z = {r[2], r[5], r[8]};
     Vec3 thrust_vector_n;
     for (int axis = 0; axis < 3; ++axis) {
       const double acceleration_m_s2 = -position_gain_per_s2_[axis] * frame[kPositionErrorOffset + axis] -
                                        velocity_gain_per_s_[axis] * frame[kVelocityOffset + axis];
       thrust_vector_n[axis] = mass_kg_ * (acceleration_m_s2 + (axis == 2 ? gravity_m_s2_ : 0.0));
     }
-    const double collective_thrust_n = dot(thrust_vector_n, body_z) - mass_kg_ * gravity_m_s2_;
+    collective_thrust_n = dot(thrust_vector_n, body_z) - mass_kg_ * gravity_m_s2_;
+    return thrust_vector_n;
+  }
 
-    const Vec3 desired_body_z = tilt_limited_direction(thrust_vector_n);
+  // ω_ref x, y (rad/s) turning body z toward desired_body_z.
+  std::array<double, 2> body_rates(const float* frame, const Vec3& desired_body_z) const {
+    const std::array<double, 9> r = attitude(frame);
+    const Vec3 body_z = {r[2], r[5], r[8]};
     Vec3 tilt_error_world = cross(body_z, desired_body_z);
     // Past 90° of error sin falls again; command the full unit error instead.
-    const double error_sin = std::sqrt(dot(tilt_error_world, tilt_error_world));
     if (dot(body_z, desired_body_z) < 0.0) {
+      const double error_sin = std::sqrt(dot(tilt_error_world, tilt_error_world));
       if (error_sin > 0.0)
         for (double& component : tilt_error_world) component /= error_sin;
       else
@@ -116,7 +155,7 @@ class PositionHold {
         r[0] * tilt_error_world[0] + r[3] * tilt_error_world[1] + r[6] * tilt_error_world[2];
     const double tilt_error_body_y =
         r[1] * tilt_error_world[0] + r[4] * tilt_error_world[1] + r[7] * tilt_error_world[2];
-    return {collective_thrust_n, {attitude_gain_per_s_ * tilt_error_body_x, attitude_gain_per_s_ * tilt_error_body_y}};
+    return {attitude_gain_per_s_ * tilt_error_body_x, attitude_gain_per_s_ * tilt_error_body_y};
   }
 
   // Unit vector along the desired thrust, leaning at most max_tilt_rad from
@@ -125,13 +164,12 @@ class PositionHold {
   // step (it was ~40 % of this policy's cost in the hot loop): the tilt is
   // within the limit iff h cos θ_max <= F_z sin θ_max (F_z > 0, θ_max < π/2),
   // and then the direction is F / |F|; past it, the limit's (sin, cos).
-  Vec3 tilt_limited_direction(const Vec3& thrust_vector_n) const {
-    const double horizontal_n = std::sqrt(thrust_vector_n[0] * thrust_vector_n[0] + thrust_vector_n[1] * thrust_vector_n[1]);
+  // horizontal_n = |(F_x, F_y)| and inverse_norm = 1 / sqrt(horizontal_n² + F_z²),
+  // as computed for the block in step().
+  Vec3 tilt_limited_direction(const Vec3& thrust_vector_n, double horizontal_n, double inverse_norm) const {
     if (thrust_vector_n[2] <= 0.0 || horizontal_n == 0.0) return {0.0, 0.0, 1.0};
-    if (horizontal_n * cos_max_tilt_ <= thrust_vector_n[2] * sin_max_tilt_) {
-      const double inverse_norm = 1.0 / std::sqrt(horizontal_n * horizontal_n + thrust_vector_n[2] * thrust_vector_n[2]);
+    if (horizontal_n * cos_max_tilt_ <= thrust_vector_n[2] * sin_max_tilt_)
       return {thrust_vector_n[0] * inverse_norm, thrust_vector_n[1] * inverse_norm, thrust_vector_n[2] * inverse_norm};
-    }
     const double horizontal_scale = sin_max_tilt_ / horizontal_n;
     return {thrust_vector_n[0] * horizontal_scale, thrust_vector_n[1] * horizontal_scale, cos_max_tilt_};
   }
