@@ -200,6 +200,7 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     chunk->world = std::make_unique<BulletWorld>(static_cast<int>(chunk->count), scenario.airframe.mass_kg,
                                                  scenario.airframe.inertia_kg_m2, scenario.airframe.gravity_m_s2);
     chunk->ended_local.reserve(chunk->count);
+    chunk->rotor_thrust_n.assign(static_cast<size_t>(rotor_count_) * chunk->count, 0.0);
     chunk->force_world_n.assign(3 * static_cast<size_t>(chunk->count), 0.0);
     chunk->torque_world_nm.assign(3 * static_cast<size_t>(chunk->count), 0.0);
     chunk->ended.reserve(chunk->count);
@@ -563,13 +564,18 @@ void VecEnv::step_chunk(Chunk& chunk) {
         thrust_n[r] = thrust_coefficient[e] * speed * speed;
       }
     };
+    // In two passes (the rotors, then the wrench): one loop over both was one
+    // long dependency chain per environment.
+    double* const rotor_thrust_n = chunk.rotor_thrust_n.data();
+    for (uint32_t local = 0; local < count; ++local) {
+      if (rotors == 4)
+        spin_up(first + local, 4, rotor_thrust_n + 4 * local);
+      else
+        spin_up(first + local, rotors, rotor_thrust_n + rotors * local);
+    }
     for (uint32_t local = 0; local < count; ++local) {
       const uint32_t e = first + local;
-      RotorValues thrust_n;
-      if (rotors == 4)
-        spin_up(e, 4, thrust_n.data());
-      else
-        spin_up(e, rotors, thrust_n.data());
+      const double* thrust_n = rotor_thrust_n + rotors * local;
       double* fd = force_body_n + 3 * e;
       double* td = torque_body_nm + 3 * e;
       if (one_disturbance) {
@@ -595,7 +601,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
             }
         }
       }
-      const Wrench w = mixer_.wrench_from_thrusts(thrust_n.data());
+      const Wrench w = mixer_.wrench_from_thrusts(thrust_n);
       const double force_body[3] = {fd[0], fd[1], fd[2] + w.thrust_n};
       const double torque_body[3] = {w.torque_nm[0] + td[0], w.torque_nm[1] + td[1], w.torque_nm[2] + td[2]};
       rotate_by_quaternion(attitude_wxyz + 4 * e, force_body, force_world_n + 3 * local, torque_body,

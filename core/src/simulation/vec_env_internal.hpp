@@ -27,7 +27,8 @@ struct VecEnv::Chunk {
   std::unique_ptr<BulletWorld> world;
   std::vector<uint32_t> ended_local;  // scratch, reserved once
   std::vector<EpisodeSummary> ended;
-  std::vector<double> force_world_n, torque_world_nm;  // [3] per body: what the step applies, scratch
+  // Scratch of the step: each rotor's thrust (N), and what the step applies to each body (world frame).
+  std::vector<double> rotor_thrust_n, force_world_n, torque_world_nm;
 };
 
 }  // namespace recoil

@@ -323,6 +323,8 @@ class RecoilImpulse {
   double impulse_in_interval(double begin_s, double end_s, double first_shot_s, const double* peak_n,
                              const double* duration_s) const {
     if (!std::isfinite(first_shot_s)) return 0.0;
+    // Every shot starts at or after the first (offsets >= 0): before it, nothing.
+    if (end_s <= first_shot_s) return 0.0;
     const double* offset_s = peak_n + kOffsetSlot;
     const double* profile = peak_n + kProfileSlot;
     const uint32_t count = static_cast<uint32_t>(peak_n[kCountSlot]);
