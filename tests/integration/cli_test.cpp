@@ -438,6 +438,10 @@ TEST(Cli, BenchRunsAndPrintsTheThreeRates) {
   EXPECT_TRUE(std::regex_search(r.out, std::regex("raw Bullet[^\\n]*" + number))) << r.out;
   EXPECT_TRUE(std::regex_search(r.out, std::regex("plain Eigen[^\\n]*" + number))) << r.out;
   EXPECT_CONTAINS(r.out, "64 environments");
+  // Each plugin alone, with its cost per environment.
+  for (const char* plugin : {"disturbance plugin 'recoil_impulse'", "trigger plugin 'pulse'",
+                             "controller plugin 'rate_pid'", "policy plugin 'position_hold'"})
+    EXPECT_TRUE(std::regex_search(r.out, std::regex(std::string(plugin) + " +[0-9]+\\.[0-9]{2}\n"))) << plugin << "\n" << r.out;
 }
 
 TEST(Cli, UsageErrorsExitNonZeroWithoutCrashing) {

@@ -243,3 +243,30 @@ TEST(VecEnvClocks, StaggeredClocksStartEpisodesPartWayAndEndThemOnTime) {
 }
 
 }  // namespace
+
+namespace {
+
+// time_plugins() (`recoil bench`'s per-plugin costs) starts every call from the
+// plugin state it found, so that each call does the loop's work: fifty calls
+// leave the state one call leaves (the stateful scenario: rate_pid's
+// integrators, recoil_impulse's draws, the fixture trigger's state).
+TEST(VecEnvPluginTiming, EveryTimedCallStartsFromTheSameStateWhateverTheCount) {
+  auto registry = recoil::test::registry();
+  VecEnv once(scenario(stateful_scenario()), registry), fifty(scenario(stateful_scenario()), registry);
+  for (VecEnv* env : {&once, &fifty}) {
+    env->reset_all();
+    for (int k = 0; k < 5; ++k) policy_step(*env);
+  }
+  ASSERT_EQ(once.snapshot(), fifty.snapshot());
+  const auto costs = once.time_plugins(1);
+  fifty.time_plugins(50);
+  EXPECT_EQ(once.snapshot(), fifty.snapshot());
+  ASSERT_EQ(costs.size(), 4u);  // disturbance, trigger, controller, policy
+  for (const auto& cost : costs) {
+    EXPECT_GT(cost.ns_per_env, 0.0) << cost.label;
+    EXPECT_FALSE(cost.label.empty());
+  }
+  EXPECT_EQ(costs[2].label, "controller plugin 'rate_pid'");
+}
+
+}  // namespace

@@ -34,6 +34,11 @@ int bench(const pipeline::BenchOptions& options) {
                   "(CPU ns/env step %.1f on 2, %.1f on 1)\n",
                   r.two_threads.env_steps_per_s, r.two_threads.env_steps_per_s / r.one_thread.env_steps_per_s,
                   r.one_thread.env_steps_per_s, r.two_threads.cpu_ns_per_env_step, r.one_thread.cpu_ns_per_env_step);
+    if (!r.plugins.empty()) {
+      std::printf("each plugin alone on the %u environments' batch, one thread (wall ns per environment and call):\n",
+                  r.plan.envs);
+      for (const auto& p : r.plugins) std::printf("  %-40s %8.2f\n", p.label.c_str(), p.ns_per_env);
+    }
     return 0;
   } catch (const std::exception& e) {
     print_error("bench", e.what());

@@ -171,6 +171,16 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
   }, repetitions);
   if (!all) return result;
 
+  // Each plugin alone: about as many calls as the run made, at least 20.
+  std::vector<std::vector<VecEnv::PluginCost>> plugin_runs;
+  for (int r = 0; r < repetitions; ++r) plugin_runs.push_back(stack_env->time_plugins(std::max(20u, args.steps / 10)));
+  for (size_t p = 0; p < plugin_runs.front().size(); ++p) {
+    std::vector<double> ns;
+    for (const auto& run : plugin_runs) ns.push_back(run[p].ns_per_env);
+    std::sort(ns.begin(), ns.end());
+    result.plugins.push_back({plugin_runs.front()[p].label, ns[ns.size() / 2]});
+  }
+
   PlainIntegrator plain(n);
   for (uint32_t i = 0; i < n; ++i) {
     const RigidBodyState s = env_state(env, i);

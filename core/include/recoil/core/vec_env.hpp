@@ -142,6 +142,16 @@ class VecEnv {
   // Episodes that ended in the last step().
   const std::vector<EpisodeSummary>& ended_episodes() const { return ended_; }
 
+  // Each plugin's step alone, `calls` times on the whole batch as it stands,
+  // on this thread, each call from the plugin state it started with: wall
+  // time per environment and call, ns (`recoil bench`). The plugins' outputs
+  // are overwritten: for measurements only.
+  struct PluginCost {
+    std::string label;  // "controller 'rate_pid'"
+    double ns_per_env = 0;
+  };
+  std::vector<PluginCost> time_plugins(uint32_t calls);
+
   // ---- model and state (vec_env_state.cpp) ----
   // The model is what the constructor fixed: the resolved scenario (without
   // seed, thread count, episodes and name, which do not change what a state

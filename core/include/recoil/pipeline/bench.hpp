@@ -48,6 +48,13 @@ struct BenchResult {
   BenchRate plain;       // Newton–Euler with semi-implicit Euler, plan.threads
   bool has_scaling = false;       // envs >= 2: the stack measured on 1 and on 2 threads
   BenchRate one_thread, two_threads;
+  // Each of the stack's plugins alone on the whole batch after the run
+  // (VecEnv::time_plugins), median over the repetitions; `all` only.
+  struct PluginCost {
+    std::string label;
+    double ns_per_env = 0;
+  };
+  std::vector<PluginCost> plugins;
 };
 
 // Throws (ScenarioError, std::exception) on a bad scenario or option;
