@@ -2,9 +2,10 @@
 // results, the same bits as a / b and std::sqrt(x) one at a time
 // (hot_loop_arithmetic_test.cpp checks it), at a fraction of the divider's
 // time. The divider was the largest share of the first-party plugins' cost
-// per step in a profile of `recoil bench`; measured here (AMD EPYC, Zen 5),
-// per value: a scalar division 1.09 ns, two at a time 0.55, four 0.29, eight
-// 0.19; a square root 2.04, 1.03, 0.55, 0.28.
+// per step in a profile of `recoil bench`. Measured here (AMD EPYC, Zen 5;
+// build/tests/plugins/divider_bench), per value: a division 1.10 ns one at a
+// time, 0.55 two at a time, 0.27–0.28 four or eight; a square root 2.1, 1.03,
+// 0.51 and 0.26.
 //
 // - divide() and square_root(): two values (SSE2 on x86-64, NEON on AArch64;
 //   two scalar operations elsewhere);

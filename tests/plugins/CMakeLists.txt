@@ -31,3 +31,12 @@ add_dependencies(plugin_tests
   trigger_none trigger_pulse trigger_countdown trigger_countup
   controller_rate_pid policy_position_hold)
 gtest_discover_tests(plugin_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+# What a division and a square root cost, one at a time and in paired_math.hpp's
+# array forms (the numbers its comment and docs/plugins.md quote).
+add_executable(divider_bench divider_bench.cpp)
+target_link_libraries(divider_bench PRIVATE recoil_plugin_common)
+set_target_properties(divider_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME DividerBench.ReportsNanosecondsPerValue COMMAND divider_bench 20)
+set_tests_properties(DividerBench.ReportsNanosecondsPerValue PROPERTIES
+  PASS_REGULAR_EXPRESSION "division, one at a time +[0-9.]+\n.*square root, pairs +[0-9.]+")
