@@ -113,8 +113,8 @@ class RatePid {
     const uint32_t rotors = mixer_.rotor_count();
     constexpr uint32_t kBlock = 32;
     Vec3 rate_change_rad_s2[kBlock], error_rad_s[kBlock];
-    double torque_nm[kBlock][3], collective_thrust_n[kBlock];
-    double divided_torque[2][2 * kBlock];  // τx / 4d, τy / 4d per row; τz / 4 c_q  // not recoil::Wrench: its zeroing was a memset per block
+    double torque_nm[kBlock][3], collective_thrust_n[kBlock];  // not recoil::Wrench: its zeroing was a memset per block
+    double divided_torque[2][2 * kBlock];  // τx / 4d, τy / 4d per row; τz / 4 c_q
     bool roll_pitch_reduced[kBlock], yaw_reduced[kBlock];
     for (uint32_t first = 0; first < batch.count; first += kBlock) {
       const uint32_t rows = std::min(kBlock, batch.count - first);
