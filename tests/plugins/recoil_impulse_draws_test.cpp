@@ -120,6 +120,33 @@ TEST(RecoilImpulseDraws, ShotCountIsUniformOverItsRangeAndTheImpulseFollowsIt) {
   }
 }
 
+// The step skips an interval that starts after the longest burst the
+// settings can draw; the longest ones (20 shots at the widest gaps, the
+// longest jittered durations) still deliver every shot in full.
+TEST(RecoilImpulseDraws, TheLongestBurstsTheSettingsDrawDeliverEveryShot) {
+  PluginFixture fx(library(), 2000);
+  fx.set("shots", 20);
+  fx.set("shot_interval_s", 0.04);
+  fx.set("shot_interval_max_s", 0.05);
+  fx.set("duration_max_s", 0.025);
+  fx.set("duration_jitter", 0.5);
+  fx.create();
+  std::fill(fx.shot_time_s.begin(), fx.shot_time_s.end(), 0.3);
+  fx.reset_all();
+  double latest_end_s = 0.0;
+  for (uint32_t env = 0; env < fx.num_envs(); ++env) {
+    ASSERT_EQ(shot_count(fx, env), 20u);
+    latest_end_s = std::max(latest_end_s, offset_s(fx, env, 19) + duration_s(fx, env, 19));
+  }
+  EXPECT_GT(latest_end_s, 0.9);  // near the bound 19 · 0.05 + 0.0375 = 0.9875 s
+  const std::vector<double> impulse_n_s = impulse_over_episode(fx, 0.001, 1.5);
+  for (uint32_t env = 0; env < fx.num_envs(); ++env) {
+    double expected_n_s = 0.0;
+    for (uint32_t shot = 0; shot < 20; ++shot) expected_n_s += peak_n(fx, env, shot) * duration_s(fx, env, shot);
+    ASSERT_NEAR(impulse_n_s[env], expected_n_s, 1e-9) << "env " << env;
+  }
+}
+
 TEST(RecoilImpulseDraws, ZeroShotsGiveNoForceAndZeroFacts) {
   PluginFixture fx(library(), 4);
   fx.set("shots", 0);

@@ -257,6 +257,14 @@ class RecoilImpulse {
                                   " is shorter than the longest shot max(duration_s, duration_max_s) * (1 + "
                                   "duration_jitter) = " +
                                   number_text(longest_shot_s));
+    // No shot of any burst these settings draw ends later than this after the
+    // first starts: the last offset is at most (shots - 1) gaps of the widest,
+    // a shot at most longest_shot_s, and the margin (1e-9 s, 1e-9 of the
+    // length) is far above the rounding of the sums that place the shots.
+    const uint32_t most_shots = std::min(std::max(shots_, shots_max_), kMaxShots);
+    const double widest_gap_s = std::max(shot_interval_s_, shot_interval_max_s_);
+    const double burst_s = (most_shots > 1 ? (most_shots - 1) * widest_gap_s : 0.0) + longest_shot_s;
+    burst_bound_s_ = burst_s * (1.0 + 1e-9) + 1e-9;
   }
 
   void reset(const recoil_batch& batch, const uint32_t* env_index, uint32_t n) {
@@ -323,8 +331,10 @@ class RecoilImpulse {
   double impulse_in_interval(double begin_s, double end_s, double first_shot_s, const double* peak_n,
                              const double* duration_s) const {
     if (!std::isfinite(first_shot_s)) return 0.0;
-    // Every shot starts at or after the first (offsets >= 0): before it, nothing.
-    if (end_s <= first_shot_s) return 0.0;
+    // Every shot starts at or after the first (offsets >= 0): before it,
+    // nothing; after the longest burst, nothing either. Neither reads the
+    // state, whose shot count and offsets are cache misses per environment.
+    if (end_s <= first_shot_s || begin_s >= first_shot_s + burst_bound_s_) return 0.0;
     const double* offset_s = peak_n + kOffsetSlot;
     const double* profile = peak_n + kProfileSlot;
     const uint32_t count = static_cast<uint32_t>(peak_n[kCountSlot]);
@@ -370,6 +380,7 @@ class RecoilImpulse {
   double duration_jitter_;
   std::vector<Profile> profiles_;  // one, or the set drawn from per shot
   ForceCurve curve_;               // profile "tabulated" only
+  double burst_bound_s_ = 0.0;     // no shot ends later than this after the first starts
   uint32_t shots_;                 // per episode, the fewest
   uint32_t shots_max_;             // 0: always shots_
   double shot_interval_s_;         // the shortest gap between shot starts
