@@ -54,5 +54,8 @@ add_subdirectory(sdk)
 # The repository stands alone: no reference outside it, no broken doc link.
 add_test(NAME Docs.NoFileRefersOutsideTheRepositoryAndEveryDocLinkResolves
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+# A licence, a notice, and a changelog whose newest version recoil reports.
+add_test(NAME Docs.LicenceNoticeAndChangelogMatchTheReportedVersion
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/release_files.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil>)
 # libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
 include(fuzz/ci.cmake)

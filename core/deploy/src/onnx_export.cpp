@@ -187,7 +187,7 @@ std::string onnx_model(const DensePolicy& p) {
   ProtoWriter m;
   m.int64(model::ir_version, kOnnxIrVersion);
   m.bytes(model::producer_name, "recoil");
-  m.bytes(model::producer_version, "0.1.0");
+  m.bytes(model::producer_version, RECOIL_PROJECT_VERSION);  // set by core/deploy/CMakeLists.txt
   m.bytes(model::doc_string, layout_doc(p));
   m.message(model::graph, g);
   m.message(model::opset_import, onnx_opset);

@@ -14,6 +14,7 @@
 #include <ostream>
 
 #include "recoil/core/mcap_writer.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
 
 namespace recoil {
@@ -270,7 +271,7 @@ std::string shot_update(uint64_t ns, const std::string& frame, const std::array<
 }  // namespace
 
 void write_episodes_mcap(const ReplayData& data, std::ostream& out) {
-  McapWriter mcap(out, "", "recoil 0.1.0");
+  McapWriter mcap(out, "", "recoil " + recoil_version());
   const uint16_t transform_schema = mcap.add_schema("foxglove.FrameTransform", "jsonschema", frame_transform_schema());
   const uint16_t scene_schema = mcap.add_schema("foxglove.SceneUpdate", "jsonschema", scene_update_schema());
   const uint16_t error_schema = mcap.add_schema("recoil.PositionError", "jsonschema", kErrorSchema);

@@ -21,7 +21,7 @@ std::vector<PluginUse> plugins_in_use(VecEnv& env);
 void record_command_line(int argc, const char* const* argv);
 const std::string& command_line();
 
-std::string recoil_version();  // "0.1.0"
+std::string recoil_version();  // the project version of CMakeLists.txt, e.g. "0.2.0"
 std::string recoil_commit();   // git commit of the source at build time, "+ local changes" if dirty; "unknown"
 
 // Writes DIR/provenance.toml: version, commit, command line, working folder,
