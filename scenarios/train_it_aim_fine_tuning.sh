@@ -3,7 +3,7 @@
 # starting from the policy of the one before, the first from
 # policies/it_aim_from_scratch.pt (scenarios/train_it_aim.toml trained from
 # random weights). Every stage is `recoil train scenarios/train_it_aim.toml`
-# with the overrides below; why each: docs/results.md, "Aim at the shot".
+# with the overrides below; why each: docs/results/aim.md.
 #   scenarios/train_it_aim_fine_tuning.sh [OUT]     (from the repository root;
 #   OUT defaults to runs/it_aim_fine_tuning; OUT/stage5/policy.pt is it_aim.pt)
 # One thread, ~3.5 min per stage on the 2-core build machine.

@@ -2,7 +2,7 @@
 # it_robust.pt and i_robust.pt: one fine-tuning stage of 300 epochs each,
 # from policies/it_robust_from_scratch.pt and policies/i_robust_from_scratch.pt
 # (scenarios/train_it_robust.toml and train_i_robust.toml trained from random
-# weights, seed 1). Why each setting: docs/results.md, "Robustness", the
+# weights, seed 1). Why each setting: docs/results/robustness.md, the
 # seventh round.
 #   scenarios/train_robust_fine_tuning.sh [OUT]     (from the repository root;
 #   OUT defaults to runs/robust_fine_tuning; OUT/it_robust/policy.pt is

@@ -1,4 +1,4 @@
-# The fourth, fifth and seventh rounds' fine-tunings of it_robust_from_scratch (docs/results.md, "Robustness"):
+# The fourth, fifth and seventh rounds' fine-tunings of it_robust_from_scratch (docs/results/robustness.md):
 # paper p_x against the false alarm's |p|, coloured by the pitch at the shot.
 #   gnuplot docs/figures/robust_front.gp      (from the repository root; writes docs/figures/robust_front.png)
 # The rows are the table's (suite, seed 777, 32 episodes); the three labelled points are from the same section.

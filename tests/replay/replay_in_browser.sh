@@ -8,7 +8,7 @@ export RECOIL_WEB_MODULES=$3
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 if [ "$kind" = paper ]; then
-  # The main job: three trained policies, eight episodes; the Nominal policy is lost in every one.
+  # The main job: every shipped policy and classical reference, eight episodes.
   (cd "$source_dir" && "$recoil" run scenarios/paper.toml --out "$out/eval" >/dev/null)
   size=$(stat -c %s "$out/eval/replay.html")
   echo "the paper run's replay.html: $size bytes"

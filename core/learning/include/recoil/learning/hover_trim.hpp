@@ -1,6 +1,6 @@
 // Hover trim (train.trim_hover). A policy has no integral action: it settles
 // where its mean action is the hover action, and for a trained actor that
-// point lies centimetres off the set point (docs/results.md, "Robustness":
+// point lies centimetres off the set point (docs/results/robustness.md:
 // 2–3 cm in x for most fine-tunings of it_robust). Over a 10 s episode such
 // an offset alone is most of the RMSE p_x the evaluation reports. Trimming
 // shifts the actor's output bias by its mean action at the exact hover state,

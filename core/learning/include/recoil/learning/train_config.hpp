@@ -107,7 +107,7 @@ struct TrainConfig {
   // commands the same thrust and body rates as before wherever its actions
   // stayed inside the old ±1; beyond, the wider range is now reachable. A
   // fine-tuning can so widen the rates a policy may command
-  // (docs/results.md, "Robustness"). The policy rate must still match.
+  // (docs/results/robustness.md). The policy rate must still match.
   bool rescale_initial_policy_actions = false;
   // true: every policy file the training writes (policy.pt, policy_best.pt,
   // the quality check's) is trimmed at hover: the actor's output bias is
@@ -125,7 +125,7 @@ struct TrainConfig {
   // they computed before for every observation inside the old clip range.
   // A fine-tuning from a policy trained on narrower episodes then keeps its
   // behaviour while the statistics widen, instead of seeing its inputs
-  // rescaled under it (docs/results.md, "Robustness").
+  // rescaled under it (docs/results/robustness.md).
   bool compensate_statistics_updates = false;
   // true: the critic also reads privileged facts of each episode the actor
   // never observes (privileged_facts.hpp: the true time to the shot, whether
