@@ -1,10 +1,14 @@
-# `recoil export`: a trained policy as dependency-free C99 and as ONNX.
-# The writers work on plain float arrays and build without libtorch
-# (recoil_deploy_writers); only dense_policy.cpp, which reads the policy
-# file, includes it.
+# `recoil export`: a trained policy as dependency-free C99 (with a PX4-module
+# skeleton) and as ONNX. The writers work on plain float arrays and build
+# without libtorch (recoil_deploy_writers); only dense_policy.cpp, which reads
+# the policy file, includes it; training_setup.cpp reads the training
+# scenario with recoil_core.
 add_library(recoil_deploy_writers STATIC
   src/c_export.cpp
+  src/c_header.cpp
   src/onnx_export.cpp
+  src/px4_module.cpp
+  src/px4_observation.cpp
 )
 target_include_directories(recoil_deploy_writers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(recoil_deploy_writers PUBLIC cxx_std_20)
@@ -12,5 +16,6 @@ target_compile_features(recoil_deploy_writers PUBLIC cxx_std_20)
 add_library(recoil_deploy STATIC
   src/dense_policy.cpp
   src/export.cpp
+  src/training_setup.cpp
 )
-target_link_libraries(recoil_deploy PUBLIC recoil_deploy_writers PRIVATE recoil_policy_model)
+target_link_libraries(recoil_deploy PUBLIC recoil_deploy_writers PRIVATE recoil_policy_model recoil_core)

@@ -42,3 +42,14 @@ add_test(NAME ExportedPlugin.FliesThePaperProtocolLikeThePt
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exported_plugin_flies_like_pt.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:recoil>)
 set_tests_properties(ExportedPlugin.FliesThePaperProtocolLikeThePt PROPERTIES TIMEOUT 600 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+
+add_test(NAME ExportedHeader.CarriesTheTrainingScenarioValues
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export_header_values.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_C_COMPILER})
+set_tests_properties(ExportedHeader.CarriesTheTrainingScenarioValues PROPERTIES TIMEOUT 120 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+
+add_test(NAME ExportedPx4Module.IsWrittenAndItsObservationCodeMatchesTheHeader
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/px4_module_skeleton.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_C_COMPILER})
+set_tests_properties(ExportedPx4Module.IsWrittenAndItsObservationCodeMatchesTheHeader PROPERTIES TIMEOUT 120
+                     ENVIRONMENT "RECOIL_PLUGIN_PATH=")

@@ -42,5 +42,7 @@ for name in nominal i_policy it_policy; do
     exit 1
   fi
   "$arm_nm" "$dir/recoil_policy.o" | grep -q ' T recoil_policy_act$'
+  # The PX4 module's pure-C part (frames, history, rate set point) builds for the target as well.
+  (cd "$dir/px4_module" && "$arm_gcc" "${flags[@]}" -c recoil_px4_observation.c -o recoil_px4_observation.o)
 done
 echo "cortex-m7 build: ok"

@@ -73,6 +73,19 @@ expect_error out_in_proc /proc/recoil_export_test "$policy" --out /proc/recoil_e
 mkdir -p "$work/o7/policy.onnx"
 expect_error blocked "$work/o7" "$policy" --out "$work/o7"
 test "$(ls -A "$work/o7")" = "policy.onnx"
+# The training scenario: missing, or not the one the policy was trained in (each checked
+# against what the policy file records), or --set without it.
+expect_error no_scenario "$work/o8" "$policy" --out "$work/o8" --scenario "$work/no_such_scenario.toml"
+grep -q 'no_such_scenario.toml' "$work/no_scenario.err"
+expect_error robust_without_its_sets "$work/o9" "$source_dir/scenarios/policies/it_robust.pt" --out "$work/o9" \
+  --scenario "$source_dir/scenarios/train_it_robust.toml"
+grep -q 'train_it_robust.toml: action.max_body_rate_rad_s = 3, but .*it_robust.pt was trained with 6' \
+  "$work/robust_without_its_sets.err"
+expect_error trigger_differs "$work/o10" "$source_dir/scenarios/policies/i_policy.pt" --out "$work/o10" \
+  --scenario "$source_dir/scenarios/train_it_policy.toml"
+grep -q "trigger.plugin = 'pulse', but .*i_policy.pt was trained with no trigger" "$work/trigger_differs.err"
+expect_error set_without_scenario "$work/o11" "$policy" --out "$work/o11" --set mass_kg=3
+grep -q -- '--scenario FILE' "$work/set_without_scenario.err"
 # A failed export leaves an earlier complete one untouched.
 cp -r "$work/good" "$work/good_before"
 expect_error over_good "$work/none" "$work/truncated.pt" --out "$work/good"

@@ -52,6 +52,9 @@ DensePolicy load_dense_policy(const std::string& path) {
   p.max_body_rate_rad_s = d.max_body_rate_rad_s;
   p.policy_dt_s = d.policy_dt_s;
   p.trained_on = d.trained_on;
+  p.trigger_plugin = d.trigger_plugin;
+  p.trigger_config_toml = d.trigger_config_toml;
+  p.disturbance_plugin = d.disturbance_plugin;
   p.activation = convert(d.activation);
   for (double value : {d.max_collective_thrust_n, d.max_body_rate_rad_s, d.policy_dt_s})
     if (!(std::isfinite(value) && value > 0))

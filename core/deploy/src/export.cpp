@@ -8,6 +8,7 @@
 
 #include "recoil/deploy/c_export.hpp"
 #include "recoil/deploy/onnx_export.hpp"
+#include "recoil/deploy/px4_module.hpp"
 
 namespace recoil::deploy {
 
@@ -58,11 +59,21 @@ std::vector<ExportedFile> write_all(const std::string& out_dir, const std::vecto
 
   const std::string suffix = ".partial." + std::to_string(::getpid());
   std::vector<fs::path> written;  // temporary files, then final ones
+  std::vector<fs::path> made_dirs;  // sub-folders this export created (px4_module/)
   auto remove_written = [&] {
     std::error_code ignored;
     for (const auto& path : written) fs::remove(path, ignored);
+    for (auto d = made_dirs.rbegin(); d != made_dirs.rend(); ++d) fs::remove(*d, ignored);  // only if empty
   };
   for (const PendingFile& file : files) {
+    const fs::path parent = (dir / file.name).parent_path();
+    if (!fs::is_directory(parent, ec)) {
+      if (fs::create_directory(parent, ec)) made_dirs.push_back(parent);
+      if (ec) {
+        remove_written();
+        throw ExportError(parent.string() + ": cannot create the folder (" + ec.message() + ")");
+      }
+    }
     const fs::path temporary = dir / (file.name + suffix);
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (out) written.push_back(temporary);
@@ -93,19 +104,33 @@ ExportReport export_policy(const ExportRequest& request) {
   std::vector<ExportFormat> formats = request.formats;
   if (formats.empty()) formats = {ExportFormat::c, ExportFormat::onnx};
   if (request.out_dir.empty()) throw ExportError("no output folder (--out DIR)");
+  if (request.scenario_file.empty() && !request.scenario_overrides.empty())
+    throw ExportError("--set overrides the training scenario: give it with --scenario FILE");
   ExportReport report;
   report.plugin_name = request.plugin_name.empty() ? default_plugin_name(request.policy_file) : request.plugin_name;
   check_plugin_name(report.plugin_name);
   report.policy = load_dense_policy(request.policy_file);
+  if (!request.scenario_file.empty()) {
+    report.training = load_training_setup(request.scenario_file, request.scenario_overrides);
+    if (const std::string mismatch = training_setup_mismatch(report.policy, *report.training); !mismatch.empty())
+      throw ExportError(mismatch);
+  }
+  const TrainingSetup* training = report.training ? &*report.training : nullptr;
 
   std::vector<PendingFile> files;
   const bool c = std::find(formats.begin(), formats.end(), ExportFormat::c) != formats.end();
   const bool onnx = std::find(formats.begin(), formats.end(), ExportFormat::onnx) != formats.end();
   if (c) {
-    files.push_back({"recoil_policy.h", c_header(report.policy)});
-    files.push_back({"recoil_policy.c", c_source(report.policy)});
+    const std::string header = c_header(report.policy, training), source = c_source(report.policy);
+    files.push_back({"recoil_policy.h", header});
+    files.push_back({"recoil_policy.c", source});
     files.push_back({"recoil_policy_plugin.cpp", plugin_source(report.policy, report.plugin_name)});
     files.push_back({"CMakeLists.txt", plugin_cmake(report.plugin_name)});
+    // The PX4 module carries its own copy of the policy: the folder is what goes into PX4's tree.
+    for (const auto& [name, text] : px4_module_files(report.policy, training))
+      files.push_back({std::string(kPx4ModuleFolder) + "/" + name, text});
+    files.push_back({std::string(kPx4ModuleFolder) + "/recoil_policy.h", header});
+    files.push_back({std::string(kPx4ModuleFolder) + "/recoil_policy.c", source});
   }
   if (onnx) files.push_back({"policy.onnx", onnx_model(report.policy)});
   report.files = write_all(request.out_dir, files);

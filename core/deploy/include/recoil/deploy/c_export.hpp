@@ -7,10 +7,14 @@
 #include <string>
 
 #include "recoil/deploy/dense_policy.hpp"
+#include "recoil/deploy/training_setup.hpp"
 
 namespace recoil::deploy {
 
-std::string c_header(const DensePolicy& policy);
+// With `training` (the scenario the policy was trained in), the header also
+// carries the airframe, rate loop, warning, latency and trained ranges;
+// without it, it says plainly that the policy file does not record them.
+std::string c_header(const DensePolicy& policy, const TrainingSetup* training = nullptr);
 std::string c_source(const DensePolicy& policy);
 // policy plugin "<plugin_name>" (file policy_<plugin_name>.so) calling recoil_policy_act().
 std::string plugin_source(const DensePolicy& policy, const std::string& plugin_name);

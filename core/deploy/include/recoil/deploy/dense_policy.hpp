@@ -41,6 +41,9 @@ struct DensePolicy {
   bool normalize_observation = true;
   double max_collective_thrust_n = 0, max_body_rate_rad_s = 0, policy_dt_s = 0;
   std::string trained_on;
+  // What the file records of its training ("" when not recorded): the
+  // trigger, its resolved configuration (TOML) and the disturbance plugins.
+  std::string trigger_plugin, trigger_config_toml, disturbance_plugin;
   // Normaliser: z = clamp((o - mean) * inv_std, ±clip); clip = +inf when the
   // policy reads raw observations. A masked entry has mean 0 and inv_std 0.
   std::vector<float> input_mean, input_inv_std;
