@@ -3,8 +3,8 @@
 find_program(RECOIL_NODE node)
 find_program(RECOIL_ARM_GCC arm-none-eabi-gcc)
 
-# Without libtorch: the protobuf encoder and the C literals.
-recoil_add_gtest(deploy_writer_tests SOURCES protobuf_writer_test.cpp LIBRARIES recoil_deploy_writers)
+# Without libtorch: the protobuf encoder, the C literals, the header and PX4-module writers.
+recoil_add_gtest(deploy_writer_tests SOURCES protobuf_writer_test.cpp c_header_test.cpp LIBRARIES recoil_deploy_writers)
 
 add_executable(deploy_tests exported_policy_test.cpp)
 target_link_libraries(deploy_tests PRIVATE GTest::gtest_main recoil_deploy recoil_learning ${CMAKE_DL_LIBS})
