@@ -21,6 +21,13 @@ grep -q 'hover thrust 30.411 N, 4 rotors, T_t 0.5 s' "$work/it.txt"
 "$work/check"
 grep -q "^ \* From the scenario .*train_it_policy.toml ('train_it_policy'), no --set overrides" "$work/it/recoil_policy.h"
 grep -q "rate_pid" "$work/it/recoil_policy.h"
+# policy.onnx carries the same constants (metadata "recoil_constants": the header's #define lines).
+"$recoil" export "$policies/it_policy.pt" --scenario "$source_dir/scenarios/train_it_policy.toml" \
+  --out "$work/it_onnx" --format onnx >/dev/null
+for line in '#define RECOIL_AIRFRAME_HOVER_THRUST_N 30.411' '#define RECOIL_LEAD_TIME_S 0.5' \
+  '#define RECOIL_TRAINED_INITIAL_ROLL_RAD 0.6' '#define RECOIL_RATE_LOOP_KP_XY_PER_S 25.0'; do
+  grep -aqF "$line" "$work/it_onnx/policy.onnx" || { echo "policy.onnx lacks: $line" >&2; exit 1; }
+done
 
 # --- without it: said plainly, and nothing defined that could be mistaken for a value ---
 "$recoil" export "$policies/it_policy.pt" --out "$work/bare" --format c >/dev/null

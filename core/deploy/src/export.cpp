@@ -132,7 +132,7 @@ ExportReport export_policy(const ExportRequest& request) {
     files.push_back({std::string(kPx4ModuleFolder) + "/recoil_policy.h", header});
     files.push_back({std::string(kPx4ModuleFolder) + "/recoil_policy.c", source});
   }
-  if (onnx) files.push_back({"policy.onnx", onnx_model(report.policy)});
+  if (onnx) files.push_back({"policy.onnx", onnx_model(report.policy, training)});
   report.files = write_all(request.out_dir, files);
   return report;
 }

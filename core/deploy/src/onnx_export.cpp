@@ -1,10 +1,13 @@
 #include "recoil/deploy/onnx_export.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <string_view>
 #include <vector>
 
+#include "recoil/deploy/c_export.hpp"
 #include "recoil/deploy/protobuf_writer.hpp"
 
 namespace recoil::deploy {
@@ -95,6 +98,19 @@ ProtoWriter int_attribute(const std::string& name, int64_t value) {
   return a;
 }
 
+// The "#define NAME value" lines of a C header, one per line.
+std::string header_constants(const std::string& header) {
+  std::string constants;
+  for (size_t start = 0; start < header.size();) {
+    const size_t end = std::min(header.find('\n', start), header.size());
+    const std::string_view line(header.data() + start, end - start);
+    if (line.starts_with("#define ") && line != "#define RECOIL_POLICY_H")  // not the include guard
+      constants.append(header, start, end - start + 1);
+    start = end + 1;
+  }
+  return constants;
+}
+
 ProtoWriter metadata(const std::string& key, const std::string& value) {
   ProtoWriter e;
   e.bytes(entry::key, key);
@@ -120,7 +136,7 @@ std::string layout_doc(const DensePolicy& p) {
 
 }  // namespace
 
-std::string onnx_model(const DensePolicy& p) {
+std::string onnx_model(const DensePolicy& p, const TrainingSetup* training) {
   std::vector<ProtoWriter> initializers, nodes;
   auto add_tensor = [&](const std::string& name, const std::vector<int64_t>& dims, const float* values,
                         size_t count) { initializers.push_back(float_tensor(name, dims, values, count)); };
@@ -198,6 +214,7 @@ std::string onnx_model(const DensePolicy& p) {
   m.message(model::metadata_props, metadata("max_collective_thrust_n", number(p.max_collective_thrust_n)));
   m.message(model::metadata_props, metadata("max_body_rate_rad_s", number(p.max_body_rate_rad_s)));
   m.message(model::metadata_props, metadata("trained_on", p.trained_on));
+  m.message(model::metadata_props, metadata("recoil_constants", header_constants(c_header(p, training))));
   return m.data();
 }
 

@@ -9,13 +9,16 @@
 #include <string>
 
 #include "recoil/deploy/dense_policy.hpp"
+#include "recoil/deploy/training_setup.hpp"
 
 namespace recoil::deploy {
 
 inline constexpr int64_t kOnnxIrVersion = 7;
 inline constexpr int64_t kOnnxOpset = 13;
 
-// The serialised ModelProto.
-std::string onnx_model(const DensePolicy& policy);
+// The serialised ModelProto. Its metadata_props hold the sizes and scaling,
+// and "recoil_constants": every "#define NAME value" line of the C header
+// (c_header(policy, training)), the training values included when given.
+std::string onnx_model(const DensePolicy& policy, const TrainingSetup* training = nullptr);
 
 }  // namespace recoil::deploy
