@@ -58,9 +58,20 @@ if grep -En '(frame|observation)\[[0-9]' "$m/recoil_px4_observation.c"; then
 fi
 
 # The pure-C part on the host, against the exported header and the policy.
-"$cc" "${cflags[@]}" -I "$m" "$source_dir/tests/deploy/px4_observation_check.c" "$m/recoil_px4_observation.c" \
-  "$m/recoil_policy.c" -lm -o "$work/check"
+sanitize=(-fsanitize=address,undefined -fno-sanitize-recover=all)
+"$cc" "${cflags[@]}" "${sanitize[@]}" -I "$m" "$source_dir/tests/deploy/px4_observation_check.c" \
+  "$m/recoil_px4_observation.c" "$m/recoil_policy.c" -lm -o "$work/check"
 "$work/check"
+# The history with two earlier frames (no shipped policy has any): the same code
+# against the header with RECOIL_POLICY_HISTORY_STEPS 2 and 57 observation floats.
+mkdir "$work/h2"
+sed -e 's/^#define RECOIL_POLICY_OBS_SIZE 19$/#define RECOIL_POLICY_OBS_SIZE 57/' \
+  -e 's/^#define RECOIL_POLICY_HISTORY_STEPS 0$/#define RECOIL_POLICY_HISTORY_STEPS 2/' "$m/recoil_policy.h" >"$work/h2/recoil_policy.h"
+grep -q '^#define RECOIL_POLICY_OBS_SIZE 57$' "$work/h2/recoil_policy.h"
+cp "$m/recoil_px4_observation.h" "$m/recoil_px4_observation.c" "$work/h2/"
+"$cc" "${cflags[@]}" "${sanitize[@]}" -DCHECK_WITHOUT_POLICY -I "$work/h2" "$source_dir/tests/deploy/px4_observation_check.c" \
+  "$work/h2/recoil_px4_observation.c" -lm -o "$work/check_h2"
+"$work/check_h2"
 # Without --scenario the C part still builds; the module itself refuses to (#error), rather than guess the airframe.
 "$recoil" export "$policy" --out "$work/bare" --format c >/dev/null
 "$cc" "${cflags[@]}" -c "$work/bare/px4_module/recoil_px4_observation.c" -o "$work/bare.o"

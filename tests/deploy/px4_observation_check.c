@@ -2,7 +2,9 @@
  * export) on the host: PX4 states with a known answer worked out by hand in
  * recoil's frames (world z up with x along the set-point heading, body FLU),
  * the history, the action's mapping to vehicle_rates_setpoint, and one call of
- * the policy on an observation it built. Prints each failure. */
+ * the policy on an observation it built. Prints each failure. Built with
+ * -DCHECK_WITHOUT_POLICY against a header of RECOIL_POLICY_HISTORY_STEPS > 0,
+ * it checks the history's shift without a policy. */
 #include <math.h>
 #include <stdio.h>
 
@@ -114,6 +116,7 @@ int main(void) {
     recoil_px4_rates_setpoint_from_action(full, 30.411f, 0.9f, 0, &sp);
     expect("rates: saturated thrust_body z", sp.thrust_body_z, -1);
   }
+#ifndef CHECK_WITHOUT_POLICY /* (the history check below builds against a header with more frames and no policy) */
   { /* The policy on an observation built here: three finite actions in [-1, 1]. */
     float observation[RECOIL_POLICY_OBS_SIZE], action[RECOIL_POLICY_ACTION_SIZE];
     unsigned seen = 0;
@@ -129,6 +132,7 @@ int main(void) {
     printf("policy, 0.2 m below the set point: action %.4f %.4f %.4f\n", (double)action[0], (double)action[1],
            (double)action[2]);
   }
+#endif
   if (failures) {
     printf("%d checks failed\n", failures);
     return 1;
