@@ -3,8 +3,8 @@
 find_program(RECOIL_NODE node)
 find_program(RECOIL_ARM_GCC arm-none-eabi-gcc)
 
-# Without libtorch: the protobuf encoder and the C literals.
-recoil_add_gtest(deploy_writer_tests SOURCES protobuf_writer_test.cpp LIBRARIES recoil_deploy_writers)
+# Without libtorch: the protobuf encoder, the C literals, the header and PX4-module writers.
+recoil_add_gtest(deploy_writer_tests SOURCES protobuf_writer_test.cpp c_header_test.cpp LIBRARIES recoil_deploy_writers)
 
 add_executable(deploy_tests exported_policy_test.cpp)
 target_link_libraries(deploy_tests PRIVATE GTest::gtest_main recoil_deploy recoil_learning ${CMAKE_DL_LIBS})
@@ -42,3 +42,14 @@ add_test(NAME ExportedPlugin.FliesThePaperProtocolLikeThePt
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exported_plugin_flies_like_pt.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:recoil>)
 set_tests_properties(ExportedPlugin.FliesThePaperProtocolLikeThePt PROPERTIES TIMEOUT 600 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+
+add_test(NAME ExportedHeader.CarriesTheTrainingScenarioValues
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export_header_values.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_C_COMPILER})
+set_tests_properties(ExportedHeader.CarriesTheTrainingScenarioValues PROPERTIES TIMEOUT 120 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+
+add_test(NAME ExportedPx4Module.IsWrittenAndItsObservationCodeMatchesTheHeader
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/px4_module_skeleton.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_C_COMPILER})
+set_tests_properties(ExportedPx4Module.IsWrittenAndItsObservationCodeMatchesTheHeader PROPERTIES TIMEOUT 120
+                     ENVIRONMENT "RECOIL_PLUGIN_PATH=")
