@@ -12,8 +12,11 @@ add_library(recoil_deploy_writers STATIC
 )
 target_include_directories(recoil_deploy_writers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(recoil_deploy_writers PUBLIC cxx_std_20)
-# The ONNX file names its producer version; the writers do not link the core, so it comes as a definition.
-target_compile_definitions(recoil_deploy_writers PRIVATE RECOIL_PROJECT_VERSION="${PROJECT_VERSION}")
+# The ONNX file names its producer version and the exported plugin's CMakeLists.txt asks for this SDK
+# (major.minor: the package is SameMinorVersion-compatible); the writers do not link the core, so both
+# come as definitions.
+target_compile_definitions(recoil_deploy_writers PRIVATE RECOIL_PROJECT_VERSION="${PROJECT_VERSION}"
+                           RECOIL_SDK_VERSION="${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
 
 add_library(recoil_deploy STATIC
   src/dense_policy.cpp

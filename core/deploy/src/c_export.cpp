@@ -180,7 +180,7 @@ std::string plugin_cmake(const std::string& name) {
     << "if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)\n"
     << "  set(CMAKE_BUILD_TYPE Release CACHE STRING \"Build type\" FORCE)\n"
     << "endif()\n\n"
-    << "find_package(recoil 0.1 CONFIG REQUIRED)\n"
+    << "find_package(recoil " RECOIL_SDK_VERSION " CONFIG REQUIRED)\n"
     << "recoil_add_plugin(" << name << " KIND policy SOURCES recoil_policy_plugin.cpp recoil_policy.c)\n"
     << "# recoil_policy.c as a flight controller compiles it: C99, no extensions; its symbol stays\n"
     << "# inside the plugin, so several exported policies can be loaded side by side.\n"

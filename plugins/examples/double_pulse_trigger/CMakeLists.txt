@@ -6,7 +6,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(double_pulse_trigger LANGUAGES CXX)
 
-find_package(recoil 0.1 CONFIG REQUIRED)
+find_package(recoil 0.2 CONFIG REQUIRED)
 
 recoil_add_plugin(double_pulse KIND trigger SOURCES double_pulse.cpp)
 
