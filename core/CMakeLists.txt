@@ -49,6 +49,9 @@ add_library(recoil_core STATIC
   src/output/output_file.cpp
   src/output/provenance.cpp
   src/output/replay.cpp
+  # PX4: MAVLink 2 (our codec and its message table).
+  src/px4/mavlink.cpp
+  src/px4/mavlink_messages.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -9,6 +9,7 @@
 #   plugins/      the first-party plugins' own tests
 #   regression/   golden results of the shipped scenarios and policies (label `regression`)
 #   replay/       replay.html in headless chromium, episodes.mcap read back by @mcap/core
+#   px4/          MAVLink 2 against node-mavlink, `recoil sitl` against a stand-in for PX4
 #   deploy/       `recoil export`: C and ONNX against libtorch, in the loop, on a Cortex-M7
 #   fuzz/         libFuzzer targets (a clang sub-build) and their kept crashing inputs
 include(GoogleTest)
@@ -38,6 +39,7 @@ add_subdirectory(classical)
 add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(replay)
+add_subdirectory(px4)  # MAVLink 2 and `recoil sitl`
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
   add_subdirectory(plugins)
 endif()

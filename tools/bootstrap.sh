@@ -52,6 +52,12 @@ if ! cmp -s tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-ins
   npm ci --prefix tools/deploy --no-audit --no-fund --loglevel=error >/dev/null
   cp tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-installed-lock
 fi
+# The pinned npm packages of the PX4 checks (tools/px4: node-mavlink), again only when the lock changed.
+if ! cmp -s tools/px4/package-lock.json tools/px4/node_modules/.recoil-installed-lock 2>/dev/null; then
+  echo "bootstrap: npm ci in tools/px4"
+  npm ci --prefix tools/px4 --no-audit --no-fund --loglevel=error >/dev/null
+  cp tools/px4/package-lock.json tools/px4/node_modules/.recoil-installed-lock
+fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 # -j2: a libtorch translation unit takes ~1.3 GB and 30 s to compile.

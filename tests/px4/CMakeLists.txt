@@ -1,0 +1,15 @@
+# PX4: the MAVLink 2 codec, `recoil sitl` against a stand-in for PX4 written on node-mavlink.
+recoil_add_gtest(px4_mavlink_tests SOURCES mavlink_test.cpp LIBRARIES recoil_core)
+target_compile_definitions(px4_mavlink_tests PRIVATE RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The codec on the command line, for the node-mavlink cross-checks.
+add_executable(px4_mavlink_tool mavlink_tool.cpp)
+target_link_libraries(px4_mavlink_tool PRIVATE recoil_core)
+set_target_properties(px4_mavlink_tool PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# node-mavlink (tools/px4, pinned, installed by tools/bootstrap.sh) against recoil's codec, both ways.
+find_program(RECOIL_NODE node REQUIRED)
+add_test(NAME Mavlink.NodeMavlinkDecodesRecoilsFramesAndRecoilDecodesNodeMavlinksAndBothRejectACorruptByte
+  COMMAND ${RECOIL_NODE} ${PROJECT_SOURCE_DIR}/tools/px4/mavlink_crosscheck.mjs $<TARGET_FILE:px4_mavlink_tool>)
+set_tests_properties(Mavlink.NodeMavlinkDecodesRecoilsFramesAndRecoilDecodesNodeMavlinksAndBothRejectACorruptByte
+  PROPERTIES TIMEOUT 120)
