@@ -49,9 +49,12 @@ add_library(recoil_core STATIC
   src/output/output_file.cpp
   src/output/provenance.cpp
   src/output/replay.cpp
-  # PX4: MAVLink 2 (our codec and its message table).
+  # PX4: MAVLink 2 (our codec and its message table) and `recoil sitl`.
   src/px4/mavlink.cpp
   src/px4/mavlink_messages.cpp
+  src/px4/sitl.cpp
+  src/px4/sitl_model.cpp
+  src/px4/tcp_link.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -10,6 +10,7 @@ add_executable(recoil
   recoil/sweep_command.cpp
   recoil/report_command.cpp
   recoil/tune_command.cpp
+  recoil/sitl_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)
 if(RECOIL_WITH_TORCH)

@@ -13,3 +13,15 @@ add_test(NAME Mavlink.NodeMavlinkDecodesRecoilsFramesAndRecoilDecodesNodeMavlink
   COMMAND ${RECOIL_NODE} ${PROJECT_SOURCE_DIR}/tools/px4/mavlink_crosscheck.mjs $<TARGET_FILE:px4_mavlink_tool>)
 set_tests_properties(Mavlink.NodeMavlinkDecodesRecoilsFramesAndRecoilDecodesNodeMavlinksAndBothRejectACorruptByte
   PROPERTIES TIMEOUT 120)
+
+# `recoil sitl` flown by the stand-in for PX4; the fixture plugins (px4_standin, zero) come from the fixture folder.
+add_test(NAME Sitl.StandinFliesTenSecondsThroughAShotInLockstepDeterministicallyAndLikeRollout
+  COMMAND ${RECOIL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/sitl_standin.mjs $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/sitl_standin_work)
+set_tests_properties(Sitl.StandinFliesTenSecondsThroughAShotInLockstepDeterministicallyAndLikeRollout
+  PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=${RECOIL_TEST_FIXTURE_PLUGIN_DIR}")
+add_test(NAME Sitl.GarbageADisconnectACorruptFrameAndAPortInUseGiveOneErrorAndNoOutput
+  COMMAND ${RECOIL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/sitl_bad_input.mjs $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/sitl_bad_input_work)
+set_tests_properties(Sitl.GarbageADisconnectACorruptFrameAndAPortInUseGiveOneErrorAndNoOutput
+  PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=${RECOIL_TEST_FIXTURE_PLUGIN_DIR}")

@@ -388,7 +388,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     r.finish();
   }
   // Sections owned by other commands; each checks its own keys.
-  for (const char* section : {"train", "eval", "sweep"}) root.accept(section);
+  for (const char* section : {"train", "eval", "sweep", "sitl"}) root.accept(section);
   root.finish();
   diagnostics.throw_if_any();
   s.document = std::move(document);

@@ -548,15 +548,18 @@ void VecEnv::step_chunk(Chunk& chunk) {
       const recoil_batch disturbance = make_batch(first, count, dt_s, *slot);
       slot->instance->step(disturbance);
     }
-    const recoil_batch control = make_batch(first, count, dt_s, *controller_);
-    controller_->instance->step(control);
+    if (!host_rotor_commands_) {
+      const recoil_batch control = make_batch(first, count, dt_s, *controller_);
+      controller_->instance->step(control);
+    }
     // One rotor's lag and thrust; inlined twice below, so that the four
     // rotors of a quadrotor unroll.
     const auto spin_up = [&](uint32_t e, uint32_t rotor_count, double* thrust_n) {
       double non_finite = 0.0;  // x − x: 0 for a finite x, NaN otherwise
       for (uint32_t r = 0; r < rotor_count; ++r) non_finite += rotor_speed_cmd[rotor_count * e + r] - rotor_speed_cmd[rotor_count * e + r];
       if (non_finite != 0.0)
-        throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
+        throw PluginError((host_rotor_commands_ ? std::string("the host's rotor command") : controller_->instance->label()) +
+                          ": returned a non-finite rotor speed for env " +
                           std::to_string(e));
       for (uint32_t r = 0; r < rotor_count; ++r) {
         const double target = std::clamp(rotor_speed_cmd[rotor_count * e + r], 0.0, max_speed);

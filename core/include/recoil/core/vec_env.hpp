@@ -139,6 +139,10 @@ class VecEnv {
   void act();
   // Advances every environment one policy step using buffers().action.
   void step();
+  // With `on`, step() does not call the controller plugin: the host writes
+  // buffers().rotor_speed_cmd_rad_s before each step (a simulator bridge
+  // whose rate loop runs elsewhere, `recoil sitl`). Off by default.
+  void set_host_rotor_commands(bool on) { host_rotor_commands_ = on; }
   // Episodes that ended in the last step().
   const std::vector<EpisodeSummary>& ended_episodes() const { return ended_; }
 
@@ -218,6 +222,7 @@ class VecEnv {
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<EpisodeSummary> ended_;
+  bool host_rotor_commands_ = false;
 };
 
 // Builds the recoil_setup handed to plugins; its rotor arrays point into
