@@ -25,3 +25,8 @@ add_test(NAME Sitl.GarbageADisconnectACorruptFrameAndAPortInUseGiveOneErrorAndNo
           ${CMAKE_CURRENT_BINARY_DIR}/sitl_bad_input_work)
 set_tests_properties(Sitl.GarbageADisconnectACorruptFrameAndAPortInUseGiveOneErrorAndNoOutput
   PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=${RECOIL_TEST_FIXTURE_PLUGIN_DIR}")
+add_test(NAME Sitl.OffboardRouteSendsThePolicysRatesAndThrustAtThePolicyRateAndHoldsThroughAShot
+  COMMAND ${RECOIL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/sitl_offboard.mjs $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/sitl_offboard_work)
+set_tests_properties(Sitl.OffboardRouteSendsThePolicysRatesAndThrustAtThePolicyRateAndHoldsThroughAShot
+  PROPERTIES TIMEOUT 300 ENVIRONMENT "RECOIL_PLUGIN_PATH=${RECOIL_TEST_FIXTURE_PLUGIN_DIR}")

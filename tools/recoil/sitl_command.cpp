@@ -17,7 +17,7 @@ struct SitlArgs {
   int port = 4560;
   std::string out_dir;
   double connect_timeout_s = 300, reply_timeout_s = 10;
-  int warning_udp_port = 0;
+  int warning_udp_port = 0, offboard_udp_port = 0;
 };
 
 int sitl(const SitlArgs& args) {
@@ -30,6 +30,7 @@ int sitl(const SitlArgs& args) {
     options.connect_timeout_s = args.connect_timeout_s;
     options.reply_timeout_s = args.reply_timeout_s;
     options.warning_udp_port = static_cast<uint16_t>(args.warning_udp_port);
+    options.offboard_udp_port = static_cast<uint16_t>(args.offboard_udp_port);
     options.on_listening = [](uint16_t port) {
       std::printf("recoil sitl: listening on TCP port %u for PX4\n", port);
       std::fflush(stdout);
@@ -76,6 +77,9 @@ Command register_sitl(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--warning-udp", args->warning_udp_port,
                   "Also send the warning to this UDP port on this machine (PX4's MAVLink module, e.g. 14580)")
+      ->check(CLI::Range(1, 65535));
+  cmd->add_option("--offboard-udp", args->offboard_udp_port,
+                  "Fly the scenario's policy on the companion-computer route: SET_ATTITUDE_TARGET to this UDP port (PX4: 14580)")
       ->check(CLI::Range(1, 65535));
   add_set_option(*cmd, args->scenario.overrides);
   return {cmd, [args] { return sitl(*args); }, true};

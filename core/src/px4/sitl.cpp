@@ -1,6 +1,7 @@
 // `recoil sitl`: the lockstep loop with PX4 (recoil/px4/sitl.hpp).
 #include "recoil/px4/sitl.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -92,7 +93,12 @@ SitlResult run_sitl(const Scenario& scenario, PluginRegistry& registry, const Si
   const Scenario s = sitl_scenario(scenario);
   const SitlConfig config = read_sitl_config(s);
   TcpServer server(options.port);  // a port in use fails before anything else is built
-  VecEnv env(s, registry, /*load_policy=*/false);
+  const bool offboard = options.offboard_udp_port != 0;
+  if (offboard && s.observation.history_steps != 0)
+    throw std::invalid_argument(scenario.file + ": observation.history_steps = " +
+                                std::to_string(s.observation.history_steps) +
+                                ": the offboard route steps at the IMU rate and keeps no policy-rate history; use 0");
+  VecEnv env(s, registry, /*load_policy=*/offboard);
   env.set_host_rotor_commands(true);
   std::vector<std::unique_ptr<SitlRecorder>> recorders;
   if (make_recorders) recorders = make_recorders(env);
@@ -100,6 +106,12 @@ SitlResult run_sitl(const Scenario& scenario, PluginRegistry& registry, const Si
   std::unique_ptr<UdpSender> warning_link;
   if (options.warning_udp_port != 0) warning_link = std::make_unique<UdpSender>(options.warning_udp_port);
   uint8_t warning_sequence = 0;
+  std::unique_ptr<UdpSender> offboard_link;
+  if (offboard) offboard_link = std::make_unique<UdpSender>(options.offboard_udp_port);
+  uint8_t offboard_sequence = 0;
+  const uint32_t policy_every = scenario.timing.physics_substeps;  // the scenario's own policy rate
+  // The rotors' largest collective thrust, for SET_ATTITUDE_TARGET's normalised thrust.
+  const double max_thrust_n = env.rotor_count() * s.airframe.thrust_coefficient * config.motor_max_rad_s * config.motor_max_rad_s;
   if (options.on_listening) options.on_listening(server.port());
   server.accept_client(options.connect_timeout_s);
   const auto start = std::chrono::steady_clock::now();
@@ -133,6 +145,16 @@ SitlResult run_sitl(const Scenario& scenario, PluginRegistry& registry, const Si
   std::vector<uint8_t> buffer(4096);
   for (uint64_t step = 0;; ++step) {
     const SitlState state = state_of(env, previous_velocity, step == 0);
+    if (offboard && step % policy_every == 0) {
+      env.act();
+      const float* a = b.action.data();
+      const auto clamped = [](float x) { return static_cast<double>(std::clamp(x, -1.f, 1.f)); };
+      const double thrust_n = clamped(a[0]) * s.action.max_collective_thrust_n + s.airframe.mass_kg * gravity;
+      const std::array<double, 3> rates = {clamped(a[1]) * s.action.max_body_rate_rad_s,
+                                           clamped(a[2]) * s.action.max_body_rate_rad_s, s.action.yaw_rate_rad_s};
+      offboard_link->send(mavlink::encode_frame(attitude_target(state, rates, thrust_n / max_thrust_n),
+                                                {offboard_sequence++, 1, 191}));  // 191: an onboard computer
+    }
     add(hil_sensor(state, config, gravity, noise));
     if (step % gps_every == 0) add(hil_gps(state, config));
     add(hil_state_quaternion(state, config, gravity));

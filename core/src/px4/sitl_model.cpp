@@ -184,4 +184,20 @@ mavlink::Message warning_message(const SitlState& state) {
   return m;
 }
 
+mavlink::Message attitude_target(const SitlState& state, const std::array<double, 3>& body_rate_ref_rad_s,
+                                 double thrust_fraction) {
+  mavlink::Message m(mavlink::message("SET_ATTITUDE_TARGET"));
+  const auto w = to_px4(body_rate_ref_rad_s);
+  m.set("time_boot_ms", std::floor(static_cast<double>(sitl_time_us(state.time_s)) / 1000.0));
+  m.set("target_system", 1);
+  m.set("target_component", 1);
+  m.set("type_mask", kAttitudeTargetIgnoreAttitude);
+  m.set("q", 1.0, 0);  // ignored, but a unit quaternion
+  m.set("body_roll_rate", w[0]);
+  m.set("body_pitch_rate", w[1]);
+  m.set("body_yaw_rate", w[2]);
+  m.set("thrust", std::fmin(std::fmax(thrust_fraction, 0.0), 1.0));
+  return m;
+}
+
 }  // namespace recoil::px4

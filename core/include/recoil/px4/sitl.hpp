@@ -43,6 +43,11 @@ struct SitlOptions {
   // this machine, PX4's MAVLink module, which publishes it to onboard
   // modules (the simulator link reads only simulator messages). 0: off.
   uint16_t warning_udp_port = 0;
+  // The companion-computer route: the scenario's policy acts at its own rate
+  // (every timing.physics_substeps steps) and its action goes to this UDP
+  // port of this machine as SET_ATTITUDE_TARGET (body rates and thrust), for
+  // PX4's rate loop in place of rate_pid. 0: off (PX4 flies on its own).
+  uint16_t offboard_udp_port = 0;
   std::function<void(uint16_t port)> on_listening;
 };
 

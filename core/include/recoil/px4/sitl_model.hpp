@@ -70,5 +70,11 @@ mavlink::Message hil_state_quaternion(const SitlState& state, const SitlConfig& 
 // The warning o_t as NAMED_VALUE_FLOAT "RCL_WARN" (an onboard policy reads it).
 mavlink::Message warning_message(const SitlState& state);
 inline constexpr const char* kWarningName = "RCL_WARN";
+// The companion-computer route: body-rate references (recoil's body frame,
+// rad/s) and the collective thrust as a fraction of the rotors' largest, as
+// SET_ATTITUDE_TARGET with the attitude ignored.
+inline constexpr uint32_t kAttitudeTargetIgnoreAttitude = 128;
+mavlink::Message attitude_target(const SitlState& state, const std::array<double, 3>& body_rate_ref_rad_s,
+                                 double thrust_fraction);
 
 }  // namespace recoil::px4
