@@ -1,6 +1,7 @@
 # PX4: the MAVLink 2 codec, `recoil sitl` against a stand-in for PX4 written on node-mavlink.
 recoil_add_gtest(px4_mavlink_tests SOURCES mavlink_test.cpp LIBRARIES recoil_core)
 target_compile_definitions(px4_mavlink_tests PRIVATE RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+recoil_add_gtest(px4_sitl_model_tests SOURCES sitl_model_test.cpp LIBRARIES recoil_core)
 
 # The codec on the command line, for the node-mavlink cross-checks.
 add_executable(px4_mavlink_tool mavlink_tool.cpp)
