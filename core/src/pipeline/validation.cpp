@@ -9,6 +9,7 @@
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/px4/sitl_model.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "recoil/pipeline/robustness.hpp"
 #include "recoil/pipeline/sweep.hpp"
@@ -120,6 +121,7 @@ std::string validate_file(const std::string& file, const std::vector<std::string
     }
   }
   if (check_train && scenario.document.contains("train")) check_train(scenario);
+  if (scenario.document.contains("sitl")) (void)px4::read_sitl_config(scenario);  // as `recoil sitl` reads it
   return "ok (scenario '" + scenario.name + "', " + std::to_string(scenario.num_envs) + " environments, disturbance '" +
          scenario.disturbance_names() + "', trigger '" + scenario.trigger.name_or_path + "', controller '" +
          scenario.controller.name_or_path + "', policy '" + scenario.policy.name_or_path + "'" + suite_note + ")";
