@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <map>
+#include <random>
 #include <regex>
 #include <sstream>
 
@@ -204,4 +205,44 @@ TEST(MavlinkFrame, GarbageIsReportedAndUnknownIdsAreSkippedWhole) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->kind, mav::Received::Kind::message);
   EXPECT_FALSE(parser.next());
+}
+
+TEST(MavlinkFrame, RandomBytesWithFramesInsideFedInPiecesNeverYieldACorruptedMessage) {
+  // Random bytes (many 0xFD), whole frames spliced in, one bit flipped, fed in
+  // pieces of 1..40 bytes: every message that comes out is one of the frames
+  // put in, whole (run under ASan/UBSan, no read goes out of bounds).
+  std::mt19937 rng(1);
+  std::vector<std::vector<uint8_t>> frames;
+  for (const auto& def : mav::messages()) {
+    mav::Message m(def);
+    m.set(def.fields[0].name, 7);
+    frames.push_back(mav::encode_frame(m, {}));
+  }
+  size_t messages = 0;
+  for (int round = 0; round < 20000; ++round) {
+    std::vector<uint8_t> bytes;
+    const int n = static_cast<int>(rng() % 300);
+    for (int i = 0; i < n; ++i) {
+      if (rng() % 50 == 0) {
+        const auto& f = frames[rng() % frames.size()];
+        bytes.insert(bytes.end(), f.begin(), f.end());
+      } else {
+        bytes.push_back(rng() % 4 == 0 ? 0xFD : static_cast<uint8_t>(rng()));
+      }
+    }
+    if (!bytes.empty() && rng() % 2) bytes[rng() % bytes.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    mav::FrameParser parser;
+    for (size_t at = 0; at < bytes.size();) {
+      const size_t k = std::min<size_t>(bytes.size() - at, 1 + rng() % 40);
+      parser.feed(std::span<const uint8_t>(bytes.data() + at, k));
+      at += k;
+      while (auto r = parser.next()) {
+        if (r->kind != mav::Received::Kind::message) continue;
+        ++messages;
+        // A message with a good CRC is one of the frames put in: its first field is 7, the others 0.
+        EXPECT_EQ(r->message->values().front(), 7) << r->message->def().name;
+      }
+    }
+  }
+  EXPECT_GT(messages, 1000u);
 }
