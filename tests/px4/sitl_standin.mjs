@@ -53,8 +53,9 @@ const trace = fs.readFileSync(path.join(work, 'trace1.jsonl'), 'utf8').trim().sp
 const f32 = Math.fround
 // Equal numbers, +0 and −0 alike (−y of a zero is −0 here, the wire's rounding may give +0).
 const same = (got, want, what) => assert.deepEqual(got.map((x) => x + 0), want.map((x) => x + 0), what)
-const close = (got, want, what, tol = 0) => {
-  assert.ok(Math.abs(got - want) <= tol + 1e-6 * Math.abs(want), `${what}: ${got} vs ${want}`)
+// Float precision (1e-6 relative) plus `tol`; `rel` 0 for the integer fields, to their rounding alone.
+const close = (got, want, what, tol = 0, rel = 1e-6) => {
+  assert.ok(Math.abs(got - want) <= tol + rel * Math.abs(want), `${what}: ${got} vs ${want}`)
 }
 // Body to world (recoil's frames) applied to the world vector's inverse: R^T v.
 const toBody = (q, v) => {
@@ -79,7 +80,7 @@ for (const m of trace) {
     const prev = step > 0 ? rows[step - 1] : r
     const a = [(r.vx - prev.vx) / dt_s, (r.vy - prev.vy) / dt_s, (r.vz - prev.vz) / dt_s + gravity]
     const sf = toBody(q, a)
-    close(f.xacc, sf[0], `xacc ${step}`, 1e-4); close(f.yacc, -sf[1], `yacc ${step}`, 1e-4); close(f.zacc, -sf[2], `zacc ${step}`, 1e-4)
+    close(f.xacc, sf[0], `xacc ${step}`, 1e-6); close(f.yacc, -sf[1], `yacc ${step}`, 1e-6); close(f.zacc, -sf[2], `zacc ${step}`, 1e-6)
     const mag = toBody(q, [0.21523, -0.00771, -0.42741])
     close(f.xmag, mag[0], 'xmag', 1e-6); close(f.ymag, -mag[1], 'ymag', 1e-6); close(f.zmag, -mag[2], 'zmag', 1e-6)
     const h = alt0 + r.pz
@@ -90,12 +91,12 @@ for (const m of trace) {
     same(f.attitude_quaternion, [f32(r.qw), f32(r.qx), f32(-r.qy), f32(-r.qz)], `attitude at step ${step}`)
     same([f.rollspeed, f.pitchspeed, f.yawspeed], [f32(r.wx), f32(-r.wy), f32(-r.wz)], `rates at step ${step}`)
     same([f.vx, f.vy, f.vz], [Math.round(100 * r.vx), Math.round(-100 * r.vy), Math.round(-100 * r.vz)], `velocity at step ${step}`)
-    close(f.lat, (lat0 + r.px / earth * 180 / Math.PI) * 1e7, 'lat', 0.5)
-    close(f.lon, (lon0 - r.py / (earth * Math.cos(lat0 * Math.PI / 180)) * 180 / Math.PI) * 1e7, 'lon', 0.5)
-    close(f.alt, (alt0 + r.pz) * 1000, 'alt', 0.5)
+    close(f.lat, (lat0 + r.px / earth * 180 / Math.PI) * 1e7, 'lat', 0.5, 0)
+    close(f.lon, (lon0 - r.py / (earth * Math.cos(lat0 * Math.PI / 180)) * 180 / Math.PI) * 1e7, 'lon', 0.5, 0)
+    close(f.alt, (alt0 + r.pz) * 1000, 'alt', 0.5, 0)
     checked++
   } else if (m.name === 'HIL_GPS') {
-    close(f.lat, (lat0 + r.px / earth * 180 / Math.PI) * 1e7, 'gps lat', 0.5)
+    close(f.lat, (lat0 + r.px / earth * 180 / Math.PI) * 1e7, 'gps lat', 0.5, 0)
     assert.equal(f.fix_type, 3)
     same([f.vn, f.ve, f.vd], [Math.round(100 * r.vx), Math.round(-100 * r.vy), Math.round(-100 * r.vz)], `gps velocity at step ${step}`)
     checked++
