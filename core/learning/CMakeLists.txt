@@ -3,12 +3,14 @@
 # (configuration, GAE, normaliser, rollout storage, trainer interface) builds
 # and tests without it.
 
-# What the `mlp` policy plugin needs: the network and the policy file.
+# What the `mlp` policy plugin needs: the network and the policy file (read
+# through the one bounded reader of input files, input_file.cpp).
 add_library(recoil_policy_model STATIC
   src/archive_check.cpp
   src/networks.cpp
   src/policy_file.cpp
   src/hover_trim.cpp
+  ${PROJECT_SOURCE_DIR}/core/src/config/input_file.cpp
 )
 target_include_directories(recoil_policy_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(ZLIB REQUIRED)  # archive_check.cpp reads the archives' deflated code records

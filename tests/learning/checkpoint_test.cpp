@@ -2,6 +2,8 @@
 // foreign files, and the resume guarantee.
 #include "recoil/learning/checkpoint.hpp"
 
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -169,6 +171,42 @@ TEST(Checkpoint, RefusesCorruptAndTruncatedFiles) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     }
   }
+}
+
+// A folder given as a policy file was a raw "basic_filebuf::underflow" naming
+// no file; /dev/zero was read for minutes until std::bad_alloc. Each is now
+// refused before reading, in one line naming the file.
+TEST(PolicyFile, AFolderADeviceAPipeOrAnOversizeFileIsRefusedNamingIt) {
+  const std::string dir = test::scratch_folder("not_files");
+  std::filesystem::create_directories(dir + "/policy_folder.pt");
+  ASSERT_EQ(::mkfifo((dir + "/pipe.pt").c_str(), 0600), 0);
+  std::ofstream(dir + "/huge.pt").close();
+  std::filesystem::resize_file(dir + "/huge.pt", (uint64_t{256} << 20) + 1);  // sparse
+  const auto policy_error = [](const std::string& path) {
+    try {
+      load_policy_file(path);
+    } catch (const PolicyFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(policy_error(dir + "/policy_folder.pt"), dir + "/policy_folder.pt: is a folder, not a policy file");
+  EXPECT_EQ(policy_error("/dev/zero"), "/dev/zero: is a device, pipe or socket, not a policy file (a regular file)");
+  EXPECT_EQ(policy_error(dir + "/pipe.pt"), dir + "/pipe.pt: is a device, pipe or socket, not a policy file (a regular file)");
+  EXPECT_EQ(policy_error(dir + "/huge.pt"),
+            dir + "/huge.pt: 268435457 bytes: too large for a policy file (at most 268435456)");
+  const auto checkpoint_error = [](const std::string& path) {
+    State target(false);
+    CheckpointState view = target.view();
+    try {
+      load_checkpoint(path, view);
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(checkpoint_error(dir + "/policy_folder.pt"), dir + "/policy_folder.pt: is a folder, not a checkpoint");
+  EXPECT_EQ(checkpoint_error("/dev/zero"), "/dev/zero: is a device, pipe or socket, not a checkpoint (a regular file)");
 }
 
 // Versions 1 (the actions since the last environment rebuild, replayed) and

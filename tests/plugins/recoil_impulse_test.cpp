@@ -1,6 +1,7 @@
 // disturbance "recoil_impulse" against closed forms: impulse of each profile,
 // bounds of the averaged force, bursts, the drawn peaks and their determinism.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <unistd.h>
 
@@ -358,12 +359,15 @@ TEST(RecoilImpulse, BadCurveFilesFailCreateNamingFileAndLine) {
   auto expect_error = [](const std::string& message, const std::string& part) {
     EXPECT_NE(message.find(part), std::string::npos) << message;
   };
-  expect_error(create_error("missing.csv", ""), "cannot read");
+  expect_error(create_error("missing.csv", ""), "missing.csv: cannot open force curve file: no such file");
   expect_error(create_error("header.csv", "t,f\n0,1\n1e-3,1\n"), "header.csv:1: expected the header 'time_s,force_n'");
   expect_error(create_error("back.csv", "time_s,force_n\n0,1\n0.002,1\n0.001,1\n"), "back.csv:4: time_s must increase");
   expect_error(create_error("late.csv", "time_s,force_n\n0.001,1\n0.002,1\n"), "late.csv:2: the curve must start");
   expect_error(create_error("text.csv", "time_s,force_n\n0,1\n0.002,lots\n"), "text.csv:3: expected two numbers");
   expect_error(create_error("one.csv", "time_s,force_n\n0,1\n"), "at least two points");
+  // 1e-300 s after 0: the slope 1 / 1e-300 would overflow to inf, and the force to NaN.
+  expect_error(create_error("tiny.csv", "time_s,force_n\n0,0\n1e-300,1\n0.01,0\n"),
+               "tiny.csv:3: time_s must increase by at least 1e-9 s");
   expect_error(create_error("zero.csv", "time_s,force_n\n0,0\n0.01,0\n"), "zero throughout");
   // A curve file with another profile is a mistake, not a silent no-op.
   PluginFixture fx(recoil_impulse_library(), 1);
@@ -374,6 +378,37 @@ TEST(RecoilImpulse, BadCurveFilesFailCreateNamingFileAndLine) {
   } catch (const std::runtime_error& e) {
     expect_error(e.what(), "only with profile \"tabulated\"");
   }
+}
+
+TEST(RecoilImpulse, CurveFilesThatAreNotSmallRegularFilesAreRefusedBeforeReading) {
+  // /dev/zero was read until memory ran out; a folder, a pipe and a file past
+  // the 16 MiB limit are refused too, each in one line naming the file.
+  CurveFile files;
+  std::filesystem::create_directories(files.dir / "folder.csv");
+  ASSERT_EQ(::mkfifo((files.dir / "pipe.csv").c_str(), 0600), 0);
+  files.write("huge.csv", "");
+  std::filesystem::resize_file((files.dir / "huge.csv"), (uint64_t{16} << 20) + 1);  // sparse: nothing is written
+  const auto create_error = [&](const std::string& name) {
+    PluginFixture fx(recoil_impulse_library(), 1);
+    make_tabulated(fx, files, name);
+    try {
+      fx.create();
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string dir = files.dir.string();
+  EXPECT_NE(create_error("/dev/zero").find("config key 'curve_file': /dev/zero: is a device, pipe or socket, not a force "
+                                           "curve file (a regular file)"),
+            std::string::npos)
+      << create_error("/dev/zero");
+  EXPECT_NE(create_error("folder.csv").find(dir + "/folder.csv: is a folder, not a force curve file"), std::string::npos);
+  EXPECT_NE(create_error("pipe.csv").find(dir + "/pipe.csv: is a device, pipe or socket"), std::string::npos);
+  EXPECT_NE(create_error("huge.csv").find(dir + "/huge.csv: 16777217 bytes: too large for a force curve file (at most "
+                                          "16777216)"),
+            std::string::npos)
+      << create_error("huge.csv");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // parse_scenario / load_scenario: every bad input gives a one-line message
 // "file:line: key: what is wrong", checked by substring.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <array>
 
@@ -30,9 +31,12 @@ TEST(ScenarioErrors, AFileThatIsNotARegularNonEmptyScenarioIsRefused) {
     return m.empty() ? std::string() : m[0];
   };
   EXPECT_EQ(load_error(dir.str()), dir.str() + ": is a folder, not a scenario file");
-  EXPECT_EQ(load_error("/dev/null"), "/dev/null: is a device or socket, not a scenario file (a regular file)");
+  EXPECT_EQ(load_error("/dev/null"), "/dev/null: is a device, pipe or socket, not a scenario file (a regular file)");
   // /dev/zero never ends: it must be refused before reading, not read until memory runs out.
-  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: is a device or socket, not a scenario file (a regular file)");
+  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: is a device, pipe or socket, not a scenario file (a regular file)");
+  // A pipe with no writer would block the open for ever: refused without opening it.
+  ASSERT_EQ(::mkfifo((dir / "pipe.toml").c_str(), 0600), 0);
+  EXPECT_EQ(load_error(dir / "pipe.toml"), dir / "pipe.toml" + ": is a device, pipe or socket, not a scenario file (a regular file)");
   recoil::test::write_file(dir / "empty.toml", "");
   EXPECT_EQ(load_error(dir / "empty.toml"), dir / "empty.toml" + ": empty scenario file");
   recoil::test::write_file(dir / "blank.toml", "\n  \n");
@@ -44,6 +48,20 @@ TEST(ScenarioErrors, AFileThatIsNotARegularNonEmptyScenarioIsRefused) {
   // A comment-only file is a scenario of defaults on purpose: it is not empty.
   recoil::test::write_file(dir / "comment.toml", "# the defaults\n");
   EXPECT_EQ(recoil::load_scenario(dir / "comment.toml").timing.episode_steps, 1000u);
+}
+
+TEST(ScenarioErrors, AScenarioNameIsOneLineOfAtMost256Bytes) {
+  // 200 000 characters were accepted and echoed in full in every title.
+  const std::vector<std::string> long_name = parse_errors("[scenario]\nname = \"" + std::string(200000, 'x') + "\"\n");
+  ASSERT_EQ(long_name.size(), 1u);
+  EXPECT_EQ(long_name[0], "t.toml:2: scenario.name: 200000 bytes long; at most 256");
+  EXPECT_EQ(recoil::parse_scenario("[scenario]\nname = \"" + std::string(256, 'x') + "\"\n", "t.toml").name.size(), 256u);
+  EXPECT_EQ(parse_errors("[scenario]\nname = \"" + std::string(257, 'x') + "\"\n").at(0),
+            "t.toml:2: scenario.name: 257 bytes long; at most 256");
+  EXPECT_EQ(parse_errors("[scenario]\nname = \"two\\nlines\"\n").at(0),
+            "t.toml:2: scenario.name: holds a control character (code 10); a name is one line of text");
+  // UTF-8 is text: "Rückstoß" (10 bytes) is fine.
+  EXPECT_EQ(recoil::parse_scenario("[scenario]\nname = \"Rückstoß\"\n", "t.toml").name, "Rückstoß");
 }
 
 TEST(ScenarioErrors, AShotWindowPastTheEpisodeEndIsAWarning) {

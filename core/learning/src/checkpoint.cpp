@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/learning/archive_check.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 #include "recoil/learning/tensor_bounds.hpp"
@@ -127,9 +128,12 @@ void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchi
 // fingerprint, and returns the payload archive.
 torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CheckpointError(path + ": no checkpoint to resume from");
-  std::ifstream file(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (!file && !file.eof()) throw CheckpointError(path + ": cannot read the checkpoint");
+  std::string bytes;
+  try {
+    bytes = read_input_file(path, "checkpoint", kMaxCheckpointBytes, /*allow_empty=*/true);
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(e.what());
+  }
   // Before libtorch, which trusts the sizes inside (archive_check.hpp).
   if (const std::string problem = torch_archive_problem(bytes); !problem.empty())
     throw CheckpointError(path + ": not a readable checkpoint (" + problem + ")");

@@ -12,6 +12,7 @@
 #include <torch/serialize/output-archive.h>
 
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/learning/archive_check.hpp"
 #include "recoil/learning/fnv_hash.hpp"
 #include "recoil/learning/policy_trigger.hpp"
@@ -130,9 +131,12 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
 
 PolicyFile load_policy_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw PolicyFileError(path + ": policy file not found");
-  std::ifstream file(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (!file && !file.eof()) throw PolicyFileError(path + ": cannot read the policy file");
+  std::string bytes;
+  try {
+    bytes = read_input_file(path, "policy file", kMaxPolicyFileBytes, /*allow_empty=*/true);
+  } catch (const std::runtime_error& e) {
+    throw PolicyFileError(e.what());
+  }
   // Before libtorch, which trusts the sizes inside (archive_check.hpp).
   if (const std::string problem = torch_archive_problem(bytes); !problem.empty())
     throw PolicyFileError(path + ": not a readable policy file (" + problem + ")");

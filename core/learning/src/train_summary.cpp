@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/pipeline/figures.hpp"
@@ -65,8 +66,7 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
 }
 
 TrainingDigest digest_train_log(const std::string& path, double kl_threshold, double stop_at_p_x_m) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the training log");
+  std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty training log");
   const std::vector<std::string> header = split(line);

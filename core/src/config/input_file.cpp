@@ -10,18 +10,23 @@
 
 namespace recoil {
 
-std::string read_input_file(const std::string& path, const std::string& what, size_t max_bytes) {
+void check_input_file(const std::string& path, const std::string& what, uint64_t max_bytes) {
   struct stat info {};
   if (::stat(path.c_str(), &info) != 0) {
     if (errno == ENOENT) throw std::runtime_error(path + ": cannot open " + what + ": no such file");
     throw std::runtime_error(path + ": cannot open " + what + ": " + std::strerror(errno));
   }
   if (S_ISDIR(info.st_mode)) throw std::runtime_error(path + ": is a folder, not a " + what);
-  if (!S_ISREG(info.st_mode) && !S_ISFIFO(info.st_mode))
-    throw std::runtime_error(path + ": is a device or socket, not a " + what + " (a regular file)");
-  if (S_ISREG(info.st_mode) && static_cast<unsigned long long>(info.st_size) > max_bytes)
+  // A pipe is refused too: opening one blocks until a writer comes, and it may never end.
+  if (!S_ISREG(info.st_mode))
+    throw std::runtime_error(path + ": is a device, pipe or socket, not a " + what + " (a regular file)");
+  if (static_cast<uint64_t>(info.st_size) > max_bytes)
     throw std::runtime_error(path + ": " + std::to_string(info.st_size) + " bytes: too large for a " + what +
                              " (at most " + std::to_string(max_bytes) + ")");
+}
+
+std::string read_input_file(const std::string& path, const std::string& what, uint64_t max_bytes, bool allow_empty) {
+  check_input_file(path, what, max_bytes);
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw std::runtime_error(path + ": cannot open " + what + ": " + std::strerror(errno));
   std::string bytes;
@@ -36,15 +41,22 @@ std::string read_input_file(const std::string& path, const std::string& what, si
     }
     if (n == 0) break;
     bytes.append(buffer, static_cast<size_t>(n));
-    if (bytes.size() > max_bytes) {  // a pipe that does not end
+    if (bytes.size() > max_bytes) {  // a file that grows while read (or a /proc file, whose size is 0)
       ::close(fd);
       throw std::runtime_error(path + ": more than " + std::to_string(max_bytes) + " bytes: too large for a " + what);
     }
   }
   ::close(fd);
-  if (bytes.find_first_not_of(" \t\r\n") == std::string::npos)
+  if (!allow_empty && bytes.find_first_not_of(" \t\r\n") == std::string::npos)
     throw std::runtime_error(path + ": empty " + what);
   return bytes;
+}
+
+std::ifstream open_input_file(const std::string& path, const std::string& what, uint64_t max_bytes) {
+  check_input_file(path, what, max_bytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open " + what + ": " + std::strerror(errno));
+  return in;
 }
 
 }  // namespace recoil

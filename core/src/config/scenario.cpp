@@ -183,6 +183,19 @@ void check_rotor_geometry(TableReader& r, const AirframeParams& a, Diagnostics& 
   }
 }
 
+// The name goes into titles, tables and provenance.toml: one short line.
+void check_scenario_name(TableReader& r, std::string& name, Diagnostics& diagnostics) {
+  if (name.size() > kMaxScenarioNameBytes) {
+    diagnostics.error(r.location("name") + ": " + std::to_string(name.size()) + " bytes long; at most " +
+                      std::to_string(kMaxScenarioNameBytes));
+    name.resize(kMaxScenarioNameBytes);  // nothing echoes the rest
+  } else if (const auto c = std::find_if(name.begin(), name.end(), [](unsigned char x) { return x < 0x20 || x == 0x7f; });
+             c != name.end()) {
+    diagnostics.error(r.location("name") + ": holds a control character (code " +
+                      std::to_string(static_cast<unsigned char>(*c)) + "); a name is one line of text");
+  }
+}
+
 Scenario read_document(toml::table document, const std::string& file, const std::vector<std::string>& overrides) {
   Diagnostics diagnostics;
   for (const auto& assignment : overrides) apply_override(document, assignment, diagnostics);
@@ -195,6 +208,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   {
     TableReader r = root.child("scenario");
     s.name = r.text("name", s.name);
+    check_scenario_name(r, s.name, diagnostics);
     s.seed = static_cast<uint64_t>(r.integer("seed", 1, Range::non_negative()));
     s.num_envs = static_cast<uint32_t>(r.integer("envs", s.num_envs, Range::between(1, 1 << 20)));
     s.threads = static_cast<uint32_t>(r.integer("threads", 0, Range::between(0, 256)));

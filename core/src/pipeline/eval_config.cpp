@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil::pipeline {
@@ -86,8 +87,14 @@ PolicyChoice parse_policy_choice(const std::string& text) {
     // A policy plugin and its settings in a file of their own: [policy] plugin = ..., [policy.config] keys.
     const std::string where = "--policy " + text + ": " + what;
     toml::table file;
+    std::string contents;
     try {
-      file = toml::parse_file(what);
+      contents = read_input_file(what, "policy file", kMaxScenarioFileBytes);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument("--policy " + text + ": " + e.what());  // "PATH: why"
+    }
+    try {
+      file = toml::parse(contents, what);
     } catch (const toml::parse_error& e) {
       throw std::invalid_argument(where + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
     }
@@ -114,6 +121,11 @@ PolicyChoice parse_policy_choice(const std::string& text) {
     }
   } else {
     if (!fs::exists(what)) throw std::invalid_argument("--policy " + text + ": no file " + what);
+    try {
+      check_input_file(what, "policy file", kMaxPolicyFileBytes);  // a folder, /dev/zero: said now, naming the file
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument("--policy " + text + ": " + e.what());
+    }
     choice.source = PolicySource::policy_file;
     choice.path = fs::absolute(what).string();
   }
@@ -149,10 +161,12 @@ PolicyChoice* named(std::vector<PolicyChoice>& policies, const std::string& text
 // epochs without a finished episode).
 void check_train_log(const std::string& name, const std::string& path) {
   const std::string where = "--train-log " + name + "=" + path + ": ";
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw std::invalid_argument(where + (fs::exists(path, ec) ? "not a regular file" : "no such file"));
-  std::ifstream in(path);
+  std::ifstream in;
+  try {
+    in = open_input_file(path, "training log", kMaxRunTableBytes);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument("--train-log " + name + "=" + e.what());  // "PATH: why"
+  }
   std::string header;
   if (!in || !std::getline(in, header)) throw std::invalid_argument(where + "cannot read it, or it is empty");
   std::vector<std::string> columns;

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "recoil/core/input_file.hpp"
+
 namespace recoil::pipeline {
 
 namespace {
@@ -33,8 +35,8 @@ bool parse_number(const std::string& text, double& value) {
 }  // namespace
 
 std::map<std::string, double> read_job_metrics(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("no eval/metrics.csv");
+  if (!std::filesystem::exists(path)) throw std::runtime_error("no eval/metrics.csv");
+  std::ifstream in = open_input_file(path, "metrics table", kMaxRunTableBytes);
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) lines.push_back(line);
@@ -60,8 +62,8 @@ std::map<std::string, double> read_job_metrics(const std::string& path) {
 
 SweepResults collect_sweep_results(const std::string& sweep_dir) {
   const fs::path list = fs::path(sweep_dir) / "jobs.csv";
-  std::ifstream in(list);
-  if (!in) throw std::runtime_error(list.string() + ": not found: not a sweep folder (`recoil sweep` writes it)");
+  if (!fs::exists(list)) throw std::runtime_error(list.string() + ": not found: not a sweep folder (`recoil sweep` writes it)");
+  std::ifstream in = open_input_file(list.string(), "sweep job list", kMaxRunTableBytes);
   SweepResults results;
   std::string line;
   std::getline(in, line);
@@ -88,7 +90,8 @@ SweepResults collect_sweep_results(const std::string& sweep_dir) {
     try {
       toml::table record;
       try {
-        record = toml::parse_file((job_dir / "job.toml").string());
+        const std::string file = (job_dir / "job.toml").string();
+        record = toml::parse(read_input_file(file, "job record", kMaxScenarioFileBytes), file);
       } catch (const toml::parse_error& e) {
         throw std::runtime_error("job.toml: " + std::string(e.description()));
       }

@@ -69,14 +69,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "force_curve.hpp"
 #include "recoil/checked_config.hpp"
 #include "recoil/sdk.hpp"
 
@@ -147,73 +146,8 @@ std::vector<Profile> parse_profiles(const std::string& text) {
   return profiles;
 }
 
-// A force curve, linear between its points and 0 outside them, divided by its
-// force of largest magnitude (so 1 there): scaled by each shot's drawn peak.
-struct ForceCurve {
-  std::vector<double> time_s, force;  // force: normalised
-
-  double duration_s() const { return time_s.empty() ? 0.0 : time_s.back(); }
-
-  // Exact integral of the normalised curve over [from_s, to_s].
-  double integral(double from_s, double to_s) const {
-    double sum = 0.0;
-    for (size_t i = 0; i + 1 < time_s.size(); ++i) {
-      const double a = std::max(from_s, time_s[i]), b = std::min(to_s, time_s[i + 1]);
-      if (b <= a) continue;
-      const double slope = (force[i + 1] - force[i]) / (time_s[i + 1] - time_s[i]);
-      const double fa = force[i] + slope * (a - time_s[i]), fb = force[i] + slope * (b - time_s[i]);
-      sum += 0.5 * (fa + fb) * (b - a);  // the trapezoid is exact for a linear piece
-    }
-    return sum;
-  }
-};
-
-ForceCurve read_force_curve(const std::string& file, const std::string& base_dir) {
-  if (file.empty())
-    throw std::invalid_argument("config key 'curve_file' must name a CSV file of time_s,force_n for profile \"tabulated\"");
-  std::filesystem::path path(file);
-  if (path.is_relative() && !base_dir.empty()) path = std::filesystem::path(base_dir) / path;
-  const std::string name = path.lexically_normal().string();
-  std::ifstream in(name);
-  if (!in || std::filesystem::is_directory(path))
-    throw std::invalid_argument("config key 'curve_file': cannot read " + name);
-  ForceCurve curve;
-  std::string line;
-  int number = 0;
-  bool header = false;
-  double peak = 0.0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const std::string where = name + ":" + std::to_string(number) + ": ";
-    if (!header) {
-      if (line != "time_s,force_n") throw std::invalid_argument(where + "expected the header 'time_s,force_n'");
-      header = true;
-      continue;
-    }
-    std::istringstream cells(line);
-    double t = 0, f = 0;
-    char comma = 0;
-    std::string rest;
-    if (!(cells >> t >> comma >> f) || comma != ',' || (cells >> rest))
-      throw std::invalid_argument(where + "expected two numbers 'time_s,force_n', got '" + line + "'");
-    if (!std::isfinite(t) || !std::isfinite(f)) throw std::invalid_argument(where + "values must be finite");
-    if (curve.time_s.empty() ? t != 0.0 : t <= curve.time_s.back())
-      throw std::invalid_argument(where + (curve.time_s.empty() ? "the curve must start at time_s = 0"
-                                                                : "time_s must increase strictly"));
-    curve.time_s.push_back(t);
-    curve.force.push_back(f);
-    if (std::abs(f) > std::abs(peak)) peak = f;
-  }
-  if (curve.time_s.size() < 2) throw std::invalid_argument(name + ": a force curve needs at least two points");
-  if (curve.time_s.back() > 1.0) throw std::invalid_argument(name + ": a shot longer than 1 s is not a recoil");
-  if (peak == 0.0) throw std::invalid_argument(name + ": the force is zero throughout");
-  // 1 at the peak: the drawn peak (negative, a push backwards) then sets sign
-  // and size, and a rebound of the other sign keeps its share.
-  for (double& f : curve.force) f /= peak;
-  return curve;
-}
+using recoil::plugins::ForceCurve;
+using recoil::plugins::read_force_curve;
 
 class RecoilImpulse {
  public:

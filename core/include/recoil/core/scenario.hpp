@@ -114,6 +114,9 @@ struct PluginChoice {
   std::string location;      // "file:line: slot.plugin", for messages
 };
 
+// scenario.name: one line of text of at most this many bytes (UTF-8).
+inline constexpr size_t kMaxScenarioNameBytes = 256;
+
 struct Scenario {
   std::string file;      // as given
   std::string base_dir;  // folder of the file, for relative paths
