@@ -26,3 +26,9 @@ add_test(NAME RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefu
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rollout_stop_and_size.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
 set_tests_properties(RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefused PROPERTIES TIMEOUT 120)
+
+# Folders, devices, pipes and files where another kind is due: one line naming it, before the work.
+add_test(NAME Files.HostileFilesAndFoldersAreOneLineNamingThemBeforeTheWork
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/files_and_folders.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${provenance_with_torch})
+set_tests_properties(Files.HostileFilesAndFoldersAreOneLineNamingThemBeforeTheWork PROPERTIES TIMEOUT 240
+  ENVIRONMENT "RECOIL_PLUGIN_PATH=")

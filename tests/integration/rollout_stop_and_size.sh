@@ -33,13 +33,13 @@ status=0
 "$recoil" rollout "$scenario" --out "$dir/huge" --set scenario.envs=1048576 --set scenario.episodes=100 \
   > /dev/null 2> "$dir/err.txt" || status=$?
 test "$status" -eq 1
-grep -q '^recoil rollout: error: .*/huge/timeseries.csv: up to 104857600000 rows (envs × episodes × episode_steps), about 41943.0 GB, but only .* GB are free there$' "$dir/err.txt"
+grep -q '^recoil rollout: error: .*/huge/timeseries.csv: up to 104857600000 rows (envs × episodes × episode_steps), about 41.9 TB, but only [0-9.]* [kMGT]\?B are free there$' "$dir/err.txt"
 # eval: the same check, on policies × episodes × episode_steps, before the work.
 status=0
 "$recoil" eval "$scenario" --policy a=plugin:position_hold --episodes 10000 --set timing.episode_steps=10000000 \
   --out "$dir/huge_eval" > /dev/null 2> "$dir/err_eval.txt" || status=$?
 test "$status" -eq 1
-grep -q '^recoil eval: error: .*/huge_eval/timeseries.csv: up to 100000000000 rows (policies × episodes × episode_steps), about 40000.0 GB, but only .* GB are free there$' "$dir/err_eval.txt"
+grep -q '^recoil eval: error: .*/huge_eval/timeseries.csv: up to 100000000000 rows (policies × episodes × episode_steps), about 40 TB, but only [0-9.]* [kMGT]\?B are free there$' "$dir/err_eval.txt"
 test ! -e "$dir/huge_eval"
 test ! -e "$dir/huge"
 echo "rollout output size: ok"

@@ -104,6 +104,25 @@ TEST(Training, SameSeedGivesTheSameNumbers) {
   EXPECT_EQ(losses[0], losses[1]);
 }
 
+// A policy file travels: it names the scenario it was trained on by its file
+// name, not by where that file was on the training machine.
+TEST(Training, ThePolicyFileNamesItsScenarioByFileNameOnly) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::string dir = test::scratch_folder("where");  // absolute: /tmp/recoil_learning_tests/...
+  TrainOptions options;
+  options.out_dir = dir;
+  options.progress = false;
+  const Scenario scenario = test::learning_scenario(
+      text, {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.epochs=1", "train.threads=2"}, dir);
+  ASSERT_EQ(scenario.file.front(), '/');
+  train(scenario, registry, options);
+  const std::string trained_on = load_policy_file(dir + "/policy.pt").description.trained_on;
+  EXPECT_NE(trained_on.find("(scenario_under_test.toml)"), std::string::npos) << trained_on;
+  EXPECT_EQ(trained_on.find(dir), std::string::npos) << trained_on;
+  EXPECT_EQ(trained_on.find('/'), std::string::npos) << trained_on;
+}
+
 // train.initial_policy + critic_warmup_epochs: during the warm-up the actor
 // is the initial policy's, weight for weight, and its observation statistics
 // are the file's; after it, the actor trains.

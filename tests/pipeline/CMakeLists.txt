@@ -2,4 +2,5 @@ recoil_add_gtest(recoil_pipeline_tests SOURCES
   eval_config_test.cpp
   evaluation_summary_test.cpp
   sweep_report_test.cpp
-  figure_choices_test.cpp)
+  figure_choices_test.cpp
+  input_and_output_files_test.cpp)

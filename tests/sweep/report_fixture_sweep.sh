@@ -30,10 +30,13 @@ grep -q '^4 of 7 jobs; 2 not finished, 1 unreadable left out' "$dir/out.txt"
 grep -q '^recoil report: warning: 4 of 7 jobs; left out: IT_seed3 (not finished), IT_seed4 (not finished), Nominal_seed3 (unreadable: eval/metrics.csv: 3 columns but 4 cells)$' "$dir/err.txt"
 grep -q '4 of 7 jobs (INCOMPLETE)' "$dir/report.md"
 grep -q 'IT_seed4 (not finished)' "$dir/report.md"
-# --require-complete: the same report, and exit 1.
-status=0; "$recoil" report "$dir" --require-complete > /dev/null 2> "$dir/err.txt" || status=$?
+# --require-complete: exit 1, the jobs left out named, and no table written (README, exit codes).
+status=0; "$recoil" report "$dir" --require-complete --out "$dir/strict" > "$dir/strict.txt" 2> "$dir/err.txt" || status=$?
 test "$status" -eq 1
-grep -q '^recoil report: error: .*: incomplete: 4 of 7 jobs finished and readable (--require-complete)$' "$dir/err.txt"
+grep -q '^recoil report: warning: 4 of 7 jobs; left out: IT_seed3 (not finished)' "$dir/err.txt"
+grep -q '^recoil report: error: .*: incomplete: 4 of 7 jobs finished and readable (--require-complete: no report written)$' "$dir/err.txt"
+test ! -e "$dir/strict"  # no report.md, summary.csv or p_norm.png, not even the folder
+test ! -s "$dir/strict.txt"
 # Nominal: p_x mean 0.7, sample std 0.1414; IT: p_x 0.2 ± 0.1414, p_norm 0.3 ± 0.1414
 grep -q '| Nominal | 2 | 0.700 ± 0.141 |.* | 11 of 16 |$' "$dir/report.md"  # crashed episodes summed over seeds
 grep -q '| IT-Policy | 2 | 0.200 ± 0.141 |' "$dir/report.md"

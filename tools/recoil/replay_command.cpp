@@ -27,7 +27,7 @@ int replay(const ReplayArgs& args) {
     std::unique_ptr<OutputFile> recording;
     if (args.mcap) {
       recording = std::make_unique<OutputFile>((std::filesystem::path(page).parent_path() / "episodes.mcap").string());
-      write_episodes_mcap(data, recording->stream());
+      write_episodes_mcap(data, *recording);
     }
     file.commit();
     if (recording) recording->commit();

@@ -25,15 +25,11 @@ int report(const ReportArgs& args) {
     const pipeline::SweepReport r = pipeline::write_sweep_report(
         sweep_dir, out_option,
         [](const std::string& line) { std::fprintf(stderr, "recoil report: warning: %s\n", line.c_str()); },
-        [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+        [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); }, args.require_complete);
     const std::string out_dir = out_option.empty() ? sweep_dir : out_option;
     std::printf("%s\n%s; %zu not finished, %zu unreadable left out -> %s/report.md%s%s\n", r.table.c_str(),
                 r.coverage.c_str(), r.missing, r.unreadable, out_dir.c_str(), r.figure.empty() ? "" : ", ",
                 r.figure.c_str());
-    if (args.require_complete && !r.complete) {
-      print_error("report", sweep_dir + ": incomplete: " + r.coverage + " finished and readable (--require-complete)");
-      return 1;
-    }
     return 0;
   } catch (const std::exception& e) {
     print_error("report", e.what());

@@ -25,7 +25,7 @@ struct SweepArgs {
 
 int sweep(const SweepArgs& args) {
   try {
-    pipeline::SweepPlan plan = pipeline::plan_sweep(args.file, {args.out_dir, args.parallel});
+    pipeline::SweepPlan plan = pipeline::plan_sweep(args.file, {args.out_dir, args.parallel, args.shard});
     const std::string recoil = std::filesystem::read_symlink("/proc/self/exe").string();
     if (args.emit_slurm) {
       const std::string script = pipeline::write_slurm_script(plan, recoil);

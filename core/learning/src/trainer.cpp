@@ -21,6 +21,7 @@
 
 #include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/evaluation.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/provenance.hpp"
@@ -154,6 +155,7 @@ class Trainer {
   }
 
   TrainSummary run() {
+    check_output_folder(options_.out_dir);  // a file there: one line, not a filesystem error
     fs::create_directories(options_.out_dir);
     const std::string checkpoint_path = options_.out_dir + "/checkpoint.pt";
     TrainSummary summary;
@@ -338,7 +340,8 @@ class Trainer {
     double best = -std::numeric_limits<double>::infinity();
     if (fs::exists(best_record)) {  // from before a --resume
       try {
-        best = toml::parse_file(best_record)["eval_return"].value_or(best);
+        best = toml::parse(read_input_file(best_record, "best-policy record", kMaxScenarioFileBytes), best_record)["eval_return"]
+                   .value_or(best);
       } catch (const toml::parse_error&) {
       }
     }
@@ -866,7 +869,8 @@ class Trainer {
     d.policy_dt_s = scenario_.timing.policy_dt_s;
     d.normalize_observation = config_.normalize_observation;
     d.observation_clip = config_.observation_clip;
-    d.trained_on = "scenario '" + scenario_.name + "' (" + scenario_.file + "), disturbance '" +
+    // The scenario's file name only: a shipped policy must not carry where it was trained.
+    d.trained_on = "scenario '" + scenario_.name + "' (" + fs::path(scenario_.file).filename().string() + "), disturbance '" +
                    scenario_.disturbance_names() + "', trigger '" + scenario_.trigger.name_or_path + "', seed " +
                    std::to_string(config_.seed) + ", epoch " + std::to_string(progress_.epoch);
     d.trigger_plugin = scenario_.trigger.name_or_path;
@@ -907,8 +911,8 @@ class Trainer {
   void trim_log(uint32_t epoch) {
     const std::string path = options_.out_dir + "/train_log.csv";
     std::string kept = std::string(kTrainLogColumns) + "\n";
-    if (epoch > 0) {
-      std::ifstream in(path);
+    if (epoch > 0 && fs::exists(path)) {
+      std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
       std::string line;
       bool header = true;
       while (std::getline(in, line)) {

@@ -1,5 +1,8 @@
 #include "recoil/core/mcap_writer.hpp"
 
+#include <cerrno>
+#include <cstring>
+
 #include <algorithm>
 #include <array>
 #include <stdexcept>
@@ -90,7 +93,9 @@ McapWriter::McapWriter(std::ostream& out, std::string_view profile, std::string_
 }
 
 void McapWriter::write_file(std::string_view bytes, bool data_section) {
+  errno = 0;
   out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out_ && first_error_ == 0) first_error_ = errno ? errno : EIO;
   offset_ += bytes.size();
   if (data_section) data_crc_ = crc32_update(data_crc_, bytes.data(), bytes.size());
 }
@@ -280,8 +285,11 @@ void McapWriter::finish() {
   u32(footer, summary_crc);
   write_file(footer, false);
   write_file(std::string_view(kMagic, sizeof kMagic), false);
+  errno = 0;
   out_.flush();
-  if (!out_) throw std::runtime_error("mcap: write failed");
+  if (!out_ && first_error_ == 0) first_error_ = errno ? errno : EIO;
+  // The stream's own errno (a full disk, a file-size limit): the caller adds the file's name.
+  if (!out_) throw std::runtime_error(std::string("mcap: write failed: ") + std::strerror(first_error_));
 }
 
 }  // namespace recoil

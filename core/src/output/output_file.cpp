@@ -3,12 +3,15 @@
 #include "recoil/core/atomic_write.hpp"
 
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/statvfs.h>
 
 #include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstring>
+#include <iterator>
 #include <filesystem>
 #include <stdexcept>
 #include <unistd.h>
@@ -77,8 +80,61 @@ uint64_t free_bytes_at(const std::string& path) {
   std::error_code ec;
   while (!p.empty() && !std::filesystem::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
   struct statvfs info {};
-  if (::statvfs(p.c_str(), &info) != 0) return UINT64_MAX;
+  if (::statvfs(p.c_str(), &info) != 0 || info.f_blocks == 0) return UINT64_MAX;
   return static_cast<uint64_t>(info.f_bavail) * info.f_frsize;
+}
+
+void check_output_folder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(dir, ec);
+  if (fs::exists(status)) {
+    if (!fs::is_directory(status)) throw std::runtime_error(dir + ": exists and is not a folder (give a folder to write into)");
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+      throw std::runtime_error(dir + ": cannot write into this folder: " + std::strerror(errno));
+    return;
+  }
+  // The first missing folder on the way: made and removed again, so that
+  // what mkdir would say (a file in the way, no permission, a pseudo
+  // filesystem) is said now, before the work.
+  fs::path missing = fs::absolute(dir, ec).lexically_normal();
+  if (missing.has_filename() == false) missing = missing.parent_path();
+  while (missing.has_parent_path() && missing.parent_path() != missing && !fs::exists(missing.parent_path(), ec))
+    missing = missing.parent_path();
+  const fs::path parent = missing.parent_path();
+  if (fs::exists(parent, ec) && !fs::is_directory(parent, ec))
+    throw std::runtime_error(dir + ": cannot create the folder: " + parent.string() + " is a file");
+  if (::mkdir(missing.c_str(), 0777) != 0) {
+    if (errno == ENOENT)  // the parent exists: a pseudo filesystem such as /proc
+      throw std::runtime_error(dir + ": cannot create the folder: " + parent.string() + " takes no new folders");
+    throw std::runtime_error(dir + ": cannot create the folder: " + std::strerror(errno));
+  }
+  ::rmdir(missing.c_str());
+}
+
+std::string byte_size_text(uint64_t bytes) {
+  static const char* const units[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB"};
+  double value = static_cast<double>(bytes);
+  size_t unit = 0;
+  while (value >= 999.5 && unit + 1 < std::size(units)) {
+    value /= 1000.0;
+    ++unit;
+  }
+  char text[32];
+  if (unit == 0)
+    std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(bytes));
+  else
+    std::snprintf(text, sizeof text, "%.3g %s", value, units[unit]);
+  return text;
+}
+
+std::string shortfall_text(uint64_t needed_bytes, uint64_t free_bytes) {
+  std::string needed = byte_size_text(needed_bytes), available = byte_size_text(free_bytes);
+  if (needed == available) {
+    needed = std::to_string(needed_bytes) + " bytes";
+    available = std::to_string(free_bytes) + " bytes";
+  }
+  return "about " + needed + ", but only " + available + " are free";
 }
 
 void OutputFile::commit() {

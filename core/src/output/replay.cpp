@@ -16,6 +16,7 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/core/input_file.hpp"
 
 namespace recoil {
 
@@ -30,11 +31,7 @@ namespace {
 const char* const kAssetFiles[] = {"replay.html", "replay.js", "replay.css"};
 
 std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_input_file(path.string(), "replay page asset", kMaxRunTableBytes);
 }
 
 // A JSON string literal; '<' escaped so that no "</script" can close the data block.
@@ -329,10 +326,15 @@ ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, co
 
 ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   const fs::path folder(dir);
-  if (!fs::is_directory(folder)) throw std::runtime_error(dir + ": no such folder");
+  std::error_code ec;
+  if (fs::exists(folder, ec) && !fs::is_directory(folder, ec))
+    throw std::runtime_error(dir + ": is a file, not a run folder (give the folder written by `recoil eval`, `run` or "
+                                   "`rollout`)");
+  if (!fs::is_directory(folder, ec)) throw std::runtime_error(dir + ": no such folder");
   const fs::path csv = folder / "timeseries.csv";
-  if (!fs::is_regular_file(csv))
+  if (!fs::exists(csv, ec))
     throw std::runtime_error(dir + ": no timeseries.csv (a folder written by `recoil eval`, `run` or `rollout`)");
+  check_input_file(csv.string(), "timeseries table", kMaxTimeseriesBytes);
 
   ReplayData data;
   data.title = folder.lexically_normal().filename().string();
@@ -341,9 +343,10 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   std::string policy_plugin = "policy";
   uint64_t episode_steps = 0;
   const fs::path resolved = folder / "scenario.toml";
-  if (fs::is_regular_file(resolved)) {
+  if (fs::exists(resolved, ec)) {
     try {
-      const toml::table t = toml::parse_file(resolved.string());
+      const toml::table t =
+          toml::parse(read_input_file(resolved.string(), "resolved scenario", kMaxScenarioFileBytes), resolved.string());
       data.title = t["scenario"]["name"].value_or(data.title);
       data.dt_s = t["timing"]["policy_dt_s"].value_or(data.dt_s);
       episode_steps = t["timing"]["episode_steps"].value_or<int64_t>(0);
@@ -358,7 +361,7 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   }
 
   // Pass 1: the header, the tracks and their lengths.
-  std::ifstream in(csv);
+  std::ifstream in = open_input_file(csv.string(), "timeseries table", kMaxTimeseriesBytes);
   std::string line;
   if (!std::getline(in, line) || line.empty()) throw std::runtime_error(csv.string() + ": empty file, not even a header");
   const std::string rollout_header = kTimeseriesColumns;
@@ -424,8 +427,8 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   // Lost: episodes.csv says so (eval); else an episode shorter than the time limit, or than the longest one.
   std::map<std::pair<std::string, uint32_t>, bool> crashed;
   const fs::path episodes_csv = folder / "episodes.csv";
-  if (has_policy && fs::is_regular_file(episodes_csv)) {
-    std::ifstream e(episodes_csv);
+  if (has_policy && fs::exists(episodes_csv, ec)) {
+    std::ifstream e = open_input_file(episodes_csv.string(), "episode table", kMaxRunTableBytes);
     std::string header;
     std::getline(e, header);
     split(header, cells);
@@ -512,7 +515,7 @@ ReplayOutputs write_replay_outputs(const ReplayData& data, const std::string& di
   }
   if (mcap) {
     outputs.recording = std::make_unique<OutputFile>(dir + "/episodes.mcap");
-    write_episodes_mcap(data, outputs.recording->stream());
+    write_episodes_mcap(data, *outputs.recording);
   }
   return outputs;
 }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ostream>
+#include <stdexcept>
 
 #include "recoil/core/mcap_writer.hpp"
 #include "recoil/core/replay.hpp"
@@ -268,6 +269,14 @@ std::string shot_update(uint64_t ns, const std::string& frame, const std::array<
 }
 
 }  // namespace
+
+void write_episodes_mcap(const ReplayData& data, OutputFile& file) {
+  try {
+    write_episodes_mcap(data, file.stream());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file.path() + ": " + e.what());  // "PATH: mcap: write failed: No space left on device"
+  }
+}
 
 void write_episodes_mcap(const ReplayData& data, std::ostream& out) {
   McapWriter mcap(out, "", "recoil 0.1.0");

@@ -94,14 +94,12 @@ toml::table resolved_scenario(VecEnv& env) {
 }
 
 void check_timeseries_fits(const std::string& out_dir, uint64_t rows, const std::string& rows_are) {
+  check_output_folder(out_dir);  // a file there, or a folder that cannot be made, is not a lack of space
   const uint64_t estimate = rows * kTimeseriesBytesPerRow;
   const uint64_t free = free_bytes_at(out_dir);
-  if (estimate > free) {
-    char text[320];
-    std::snprintf(text, sizeof text, "%s/timeseries.csv: up to %llu rows (%s), about %.1f GB, but only %.1f GB are free there",
-                  out_dir.c_str(), static_cast<unsigned long long>(rows), rows_are.c_str(), estimate / 1e9, free / 1e9);
-    throw std::runtime_error(text);
-  }
+  if (estimate > free)
+    throw std::runtime_error(out_dir + "/timeseries.csv: up to " + std::to_string(rows) + " rows (" + rows_are + "), " +
+                             shortfall_text(estimate, free) + " there");
 }
 
 void check_rollout_output_fits(const Scenario& scenario, const std::string& out_dir) {

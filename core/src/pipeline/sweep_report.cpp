@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "recoil/core/data_dictionary.hpp"
+#include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/pipeline/figures.hpp"
 
@@ -146,7 +147,7 @@ SweepAbout read_sweep_about(const std::string& sweep_dir) {
   SweepAbout about{fs::path(sweep_dir).filename().string(), {}};
   const fs::path file = fs::path(sweep_dir) / "sweep.toml";
   if (!fs::is_regular_file(file)) return about;
-  const toml::table record = toml::parse_file(file.string());
+  const toml::table record = toml::parse(read_input_file(file.string(), "sweep record", kMaxScenarioFileBytes), file.string());
   about.name = record["name"].value_or(about.name);
   if (const toml::array* o = record["train_overrides"].as_array())
     for (const auto& v : *o) about.shared_overrides.push_back(v.value_or(std::string()));
@@ -165,7 +166,7 @@ std::string spread_cell(const Spread& s, int precision) {
 
 SweepReport write_sweep_report(const std::string& sweep_dir, const std::string& out_option,
                                const std::function<void(const std::string&)>& warning,
-                               const std::function<void(const std::string&)>& note) {
+                               const std::function<void(const std::string&)>& note, bool require_complete) {
   const SweepResults results = collect_sweep_results(sweep_dir);
   const SweepTable table = group_sweep_results(results.finished);
   SweepReport outcome;
@@ -178,11 +179,15 @@ SweepReport write_sweep_report(const std::string& sweep_dir, const std::string& 
   for (const auto& [id, why] : results.unreadable) left_out += (left_out.empty() ? "" : ", ") + id + " (unreadable: " + why + ")";
   outcome.coverage = std::to_string(results.finished.size()) + " of " + std::to_string(results.jobs) + " jobs";
   if (!left_out.empty() && warning) warning(outcome.coverage + "; left out: " + left_out);
+  if (require_complete && !outcome.complete)
+    throw std::runtime_error(sweep_dir + ": incomplete: " + outcome.coverage +
+                             " finished and readable (--require-complete: no report written)");
   if (table.groups.empty())
     throw std::runtime_error(sweep_dir + ": no finished job of " + std::to_string(results.jobs) +
                              " (a job folder with DONE and eval/metrics.csv)");
   const SweepAbout about = read_sweep_about(sweep_dir);
   const std::string out_dir = out_option.empty() ? sweep_dir : out_option;
+  check_output_folder(out_dir);
   fs::create_directories(out_dir);
   OutputFile summary(out_dir + "/summary.csv");
   write_summary_csv(summary.stream(), table);

@@ -52,6 +52,8 @@ SweepPlan plan_sweep(const std::string& file, const SweepRunOptions& options) {
   plan.share = plan.all;
   plan.out_dir = options.out_dir.empty() ? "runs/" + sweep.name : options.out_dir;
   plan.parallel = options.parallel ? options.parallel : sweep.parallel;
+  if (!options.shard.empty()) parse_shard(options.shard);  // a bad --shard writes nothing
+  check_output_folder(plan.out_dir);
   fs::create_directories(plan.out_dir);
   // Renamed into place: the tasks of a job array write it at the same time.
   OutputFile list((fs::path(plan.out_dir) / "jobs.csv").string());

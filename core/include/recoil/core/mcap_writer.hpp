@@ -54,6 +54,7 @@ class McapWriter {
   void close_chunk();
 
   std::ostream& out_;
+  int first_error_ = 0;  // errno of the first failed write, for finish()'s message
   size_t chunk_bytes_;
   uint64_t offset_ = 0;
   uint32_t data_crc_ = 0;

@@ -18,6 +18,7 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
 
   std::ofstream& stream() { return stream_; }
+  const std::string& path() const { return path_; }  // the final name
   void commit();  // flush, close, rename into place; throws on I/O failure
 
  private:
@@ -32,8 +33,22 @@ class OutputFile {
 void remove_partial_outputs_on_stop_signals();
 
 // Free bytes for an unprivileged writer on the filesystem holding `path`
-// (or its nearest existing parent); max() if unknown.
+// (or its nearest existing parent); max() if unknown (a pseudo filesystem
+// such as /proc reports no blocks at all).
 uint64_t free_bytes_at(const std::string& path);
+
+// Throws std::runtime_error "DIR: why" unless `dir` is a folder recoil can
+// write into, or one it can create: a regular file there, a parent that is a
+// file, or a place where mkdir fails (/proc/x, a read-only or forbidden
+// folder) is said before any work. Creates nothing (a trial folder is removed).
+void check_output_folder(const std::string& dir);
+
+// A byte count for people, in the unit that fits: "950 B", "41.2 MB", "3.05 GB".
+std::string byte_size_text(uint64_t bytes);
+
+// "about A, but only B are free": A and B in their own units, and exact
+// byte counts if the rounded texts would read the same.
+std::string shortfall_text(uint64_t needed_bytes, uint64_t free_bytes);
 
 // Shortest text that reads back as the same double (std::to_chars).
 void append_number(std::string& out, double value);

@@ -65,6 +65,8 @@ std::string replay_page(const ReplayData& data);
 // well-known JSON schemas (docs/replay.md lists them); log times are the
 // simulation clock.
 void write_episodes_mcap(const ReplayData& data, std::ostream& out);
+// The same into `file`; a failed write names the file and the reason.
+void write_episodes_mcap(const ReplayData& data, OutputFile& file);
 
 // The episodes `evaluate_policy` kept rows for (PolicyEvaluation::rows).
 ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, const Scenario& scenario,

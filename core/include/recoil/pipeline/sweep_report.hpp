@@ -50,8 +50,10 @@ struct SweepReport {
 // Reads DIR (jobs.csv, each finished job, sweep.toml) and writes
 // report.md, summary.csv, columns.md and p_norm.png into out_dir ("" = DIR).
 // `warning`: jobs left out; `note`: a figure that could not be drawn.
+// require_complete: a sweep with a job not finished or unreadable throws
+// (after `warning` has named them) before anything is written.
 SweepReport write_sweep_report(const std::string& sweep_dir, const std::string& out_dir,
                                const std::function<void(const std::string&)>& warning,
-                               const std::function<void(const std::string&)>& note);
+                               const std::function<void(const std::string&)>& note, bool require_complete = false);
 
 }  // namespace recoil::pipeline

@@ -17,6 +17,7 @@ namespace recoil::pipeline {
 struct SweepRunOptions {
   std::string out_dir;    // "": runs/<sweep name>
   unsigned parallel = 0;  // 0: the sweep file's value
+  std::string shard;      // "I/N" or "" (every job): checked before anything is written
 };
 
 struct SweepPlan {
@@ -28,7 +29,8 @@ struct SweepPlan {
 };
 
 // Reads the sweep file and writes DIR/jobs.csv, DIR/sweep.toml and the
-// provenance; every job in the share, none selected to run yet.
+// provenance; every job in the share, none selected to run yet. A bad
+// --shard or --out throws before anything is written.
 SweepPlan plan_sweep(const std::string& file, const SweepRunOptions& options);
 // This shard's jobs ("I/N", "" for all) and those of them not done yet.
 void select_jobs(SweepPlan& plan, const std::string& shard);
