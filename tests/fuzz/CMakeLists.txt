@@ -3,7 +3,8 @@
 #   cmake -S . -B build-fuzz -DRECOIL_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
 #   cmake --build build-fuzz -j2
 #   tests/fuzz/run_fuzzers.sh build-fuzz 600    # 600 s each (CI: tests/fuzz via the main build)
-# Only the readers are compiled here, from the same sources as the real build.
+# Only the readers are compiled here, from the same sources as the real build:
+# scenarios (with --set), force curves, sweeps, policy files and checkpoints.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "RECOIL_FUZZ=ON needs clang (libFuzzer): -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
 endif()
@@ -21,6 +22,16 @@ target_link_libraries(recoil_fuzz_scenario PUBLIC tomlplusplus::tomlplusplus Eig
 add_executable(scenario_reader_fuzz scenario_reader_fuzz.cpp)
 target_link_libraries(scenario_reader_fuzz PRIVATE recoil_fuzz_scenario -fsanitize=fuzzer)
 
+# recoil_impulse's tabulated force curve reader (curve_file).
+set(recoil_impulse ${PROJECT_SOURCE_DIR}/plugins/disturbance/recoil_impulse)
+add_executable(curve_file_reader_fuzz curve_file_reader_fuzz.cpp ${recoil_impulse}/force_curve.cpp)
+target_include_directories(curve_file_reader_fuzz PRIVATE ${recoil_impulse})
+target_link_libraries(curve_file_reader_fuzz PRIVATE recoil_fuzz_scenario -fsanitize=fuzzer)
+
+# The sweep file reader, the job grid and --shard.
+add_executable(sweep_reader_fuzz sweep_reader_fuzz.cpp ${core}/src/pipeline/sweep.cpp ${core}/src/pipeline/child_process.cpp)
+target_link_libraries(sweep_reader_fuzz PRIVATE recoil_fuzz_scenario -fsanitize=fuzzer)
+
 if(NOT RECOIL_WITH_TORCH)
   return()
 endif()
@@ -29,7 +40,7 @@ endif()
 find_package(Torch REQUIRED)
 add_library(recoil_fuzz_policy STATIC
   ${core}/learning/src/archive_check.cpp ${core}/learning/src/checkpoint.cpp ${core}/learning/src/networks.cpp
-  ${core}/learning/src/policy_file.cpp
+  ${core}/learning/src/policy_file.cpp ${core}/src/config/input_file.cpp
   ${core}/learning/src/running_normalizer.cpp)
 set_target_properties(recoil_fuzz_policy PROPERTIES CXX_STANDARD 17)
 target_include_directories(recoil_fuzz_policy PUBLIC ${core}/include ${core}/learning/include)

@@ -29,6 +29,11 @@ set(run_fuzzers ${CMAKE_CURRENT_LIST_DIR}/run_fuzzers.sh)
 add_test(NAME Fuzz.ScenarioReaderWithSetOverrides
   COMMAND ${run_fuzzers} ${PROJECT_BINARY_DIR}/fuzz ${RECOIL_FUZZ_SECONDS} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil> scenario_reader)
 set_tests_properties(Fuzz.ScenarioReaderWithSetOverrides PROPERTIES TIMEOUT 300)
+add_test(NAME Fuzz.CurveFileReader
+  COMMAND ${run_fuzzers} ${PROJECT_BINARY_DIR}/fuzz ${RECOIL_FUZZ_SECONDS} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil> curve_file_reader)
+add_test(NAME Fuzz.SweepReaderWithShard
+  COMMAND ${run_fuzzers} ${PROJECT_BINARY_DIR}/fuzz ${RECOIL_FUZZ_SECONDS} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil> sweep_reader)
+set_tests_properties(Fuzz.CurveFileReader Fuzz.SweepReaderWithShard PROPERTIES TIMEOUT 300)
 if(RECOIL_WITH_TORCH)
   add_test(NAME Fuzz.PolicyFileAndCheckpointReaders
     COMMAND ${run_fuzzers} ${PROJECT_BINARY_DIR}/fuzz ${RECOIL_FUZZ_SECONDS} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil> policy_file_readers)

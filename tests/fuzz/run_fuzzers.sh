@@ -4,7 +4,7 @@
 # libFuzzer for SECONDS from a seed corpus made of the shipped scenarios and
 # policies, the test fixtures, and a checkpoint of a tiny training.
 #   tests/fuzz/run_fuzzers.sh FUZZ_BUILD SECONDS SOURCE_DIR RECOIL_BINARY TARGET
-# TARGET: scenario_reader | policy_file_readers. A finding is kept in
+# TARGET: scenario_reader | curve_file_reader | sweep_reader | policy_file_readers. A finding is kept in
 # FUZZ_BUILD/findings/<target>/; fix it, then add it to the regressions.
 set -euo pipefail
 build=$1 seconds=$2 source=$3 recoil=$4 target=$5
@@ -27,6 +27,20 @@ case $target in
       { cat "$f"; printf '\0scenario.envs=2\0disturbance.config.duration_s=0.02\0shot.enabled=false\0'
         printf 'observation.history_steps=3\0policy.config.file="x.pt"\0airframe.inertia_kg_m2=[0.1, 0.1, 0.2]'; } \
         > "$corpus/$(basename "$f" .toml).with_set"
+    done
+    ;;
+  curve_file_reader)
+    # The shipped curve, and small ones with comments, CRLF, a rebound and exponents.
+    cp "$source"/scenarios/curves/*.csv "$corpus/"
+    printf '# a triangle\ntime_s,force_n\n0,0\n0.004,-500\n0.01,0\n' > "$corpus/triangle.csv"
+    printf 'time_s,force_n\r\n0,-7\r\n1e-2,-7\r\n' > "$corpus/flat_crlf.csv"
+    printf 'time_s,force_n\n0,0\n2e-3,-1.5e3\n5e-3,2.5e2\n9e-3,0\n' > "$corpus/rebound.csv"
+    ;;
+  sweep_reader)
+    # The shipped sweeps, each also with a --shard after a NUL byte.
+    for f in "$source"/scenarios/sweeps/*.toml; do
+      cp "$f" "$corpus/$(basename "$f")"
+      { cat "$f"; printf '\0'; printf '1/3'; } > "$corpus/$(basename "$f" .toml).with_shard"
     done
     ;;
   policy_file_readers)

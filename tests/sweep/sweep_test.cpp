@@ -116,4 +116,21 @@ TEST(Sweep, BadFilesNameTheProblem) {
   }
 }
 
+// Six axes of ten values: a million jobs, said by the reader instead of
+// expanded until memory runs out (the fuzz tests drive the same reader).
+TEST(Sweep, AGridOfMoreThan100000JobsIsRefusedBeforeItIsExpanded) {
+  std::string text = "[sweep]\ntrain_scenario = \"t.toml\"\neval_scenario = \"e.toml\"\n";
+  for (int axis = 0; axis < 6; ++axis)
+    text += "[[sweep.axis]]\nkey = \"k" + std::to_string(axis) + "\"\nvalues = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]\n";
+  try {
+    recoil::pipeline::parse_sweep(text, "big.toml");
+    FAIL() << "a sweep of a million jobs was accepted";
+  } catch (const recoil::ScenarioError& e) {
+    EXPECT_EQ(e.messages().at(0), "big.toml: sweep.axis: more than 100000 jobs (the product of the axes' value counts)");
+  }
+  // Five axes: 100 000 jobs, the most there may be.
+  text.resize(text.rfind("[[sweep.axis]]"));
+  EXPECT_EQ(recoil::pipeline::expand_sweep(recoil::pipeline::parse_sweep(text, "big.toml")).size(), 100000u);
+}
+
 }  // namespace

@@ -1,5 +1,6 @@
 #include "recoil/pipeline/sweep.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <optional>
@@ -118,6 +119,12 @@ SweepConfig parse_sweep(const std::string& text, const std::string& file) {
   }
   if (!has_scenario_axis && sweep.train_scenario.empty())
     diagnostics.error(r.location("train_scenario") + ": required unless an axis has key = \"scenario\"");
+  // The grid is the product of the axes: said before it is expanded, not when memory runs out.
+  uint64_t jobs = 1;
+  for (const SweepAxis& axis : sweep.axes) jobs = std::min<uint64_t>(jobs * axis.values.size(), kMaxSweepJobs + 1);
+  if (jobs > kMaxSweepJobs)
+    diagnostics.error(file + ": sweep.axis: more than " + std::to_string(kMaxSweepJobs) +
+                      " jobs (the product of the axes' value counts)");
   diagnostics.throw_if_any();
   return sweep;
 }

@@ -39,6 +39,9 @@ struct SweepJob {
   std::vector<std::string> train_overrides;         // --set key=value for the training only
 };
 
+// The most jobs a sweep may expand to (the product of its axes' value counts).
+inline constexpr uint64_t kMaxSweepJobs = 100000;
+
 struct SweepConfig {
   std::string file, base_dir, name;
   std::string train_scenario, eval_scenario;  // absolute
