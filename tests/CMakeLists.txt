@@ -54,5 +54,7 @@ add_subdirectory(sdk)
 # The repository stands alone: no reference outside it, no broken doc link.
 add_test(NAME Docs.NoFileRefersOutsideTheRepositoryAndEveryDocLinkResolves
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME Docs.NoShippedFileUnderScenariosCarriesAnAbsolutePath
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_absolute_paths.sh ${PROJECT_SOURCE_DIR})
 # libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
 include(fuzz/ci.cmake)
