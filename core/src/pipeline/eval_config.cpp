@@ -161,6 +161,8 @@ PolicyChoice* named(std::vector<PolicyChoice>& policies, const std::string& text
 // epochs without a finished episode).
 void check_train_log(const std::string& name, const std::string& path) {
   const std::string where = "--train-log " + name + "=" + path + ": ";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::invalid_argument(where + "no such file");
   std::ifstream in;
   try {
     in = open_input_file(path, "training log", kMaxRunTableBytes);
