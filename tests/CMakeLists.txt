@@ -59,5 +59,7 @@ add_test(NAME Docs.NoFileRefersOutsideTheRepositoryAndEveryDocLinkResolves
 # A licence, a notice, and a changelog whose newest version recoil reports.
 add_test(NAME Docs.LicenceNoticeAndChangelogMatchTheReportedVersion
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/release_files.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil>)
+add_test(NAME Docs.NoShippedFileUnderScenariosCarriesAnAbsolutePath
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_absolute_paths.sh ${PROJECT_SOURCE_DIR})
 # libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
 include(fuzz/ci.cmake)
