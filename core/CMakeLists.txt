@@ -49,6 +49,12 @@ add_library(recoil_core STATIC
   src/output/output_file.cpp
   src/output/provenance.cpp
   src/output/replay.cpp
+  # PX4: ULog flight logs written and read, and what a flight log identifies.
+  src/px4/identify.cpp
+  src/px4/ulog_flight_log.cpp
+  src/px4/ulog_folder.cpp
+  src/px4/ulog_reader.cpp
+  src/px4/ulog_writer.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

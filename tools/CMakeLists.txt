@@ -9,6 +9,7 @@ add_executable(recoil
   recoil/run_command.cpp
   recoil/sweep_command.cpp
   recoil/report_command.cpp
+  recoil/identify_command.cpp
   recoil/tune_command.cpp
 )
 target_link_libraries(recoil PRIVATE recoil_core CLI11::CLI11)

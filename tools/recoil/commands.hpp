@@ -39,6 +39,7 @@ Command register_run(CLI::App& app);
 Command register_replay(CLI::App& app);
 Command register_sweep(CLI::App& app);
 Command register_report(CLI::App& app);
+Command register_identify(CLI::App& app);
 
 struct ScenarioArgs {
   std::string file;

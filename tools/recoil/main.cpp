@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   commands.push_back(register_export(app));
   commands.push_back(register_trim(app));
 #endif
-  for (auto* add : {register_eval, register_run, register_replay, register_sweep, register_report})
+  for (auto* add : {register_eval, register_run, register_replay, register_sweep, register_report, register_identify})
     commands.push_back(add(app));
 
   try {

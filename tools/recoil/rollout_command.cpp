@@ -16,7 +16,8 @@ namespace {
 struct RolloutArgs {
   ScenarioArgs scenario;
   std::string out_dir = "rollout";
-  bool mcap = false;
+  bool mcap = false, ulog = false;
+  double ulog_accelerometer_noise_m_s2 = 0;
 };
 
 int rollout(const RolloutArgs& args) {
@@ -24,7 +25,11 @@ int rollout(const RolloutArgs& args) {
     const Scenario scenario = load_scenario(args.scenario.file, args.scenario.overrides);
     print_warnings("rollout", scenario.warnings);
     PluginRegistry registry(scenario.plugin_search_path);
-    const RolloutResult result = run_rollout(scenario, registry, args.out_dir, {.replay_page = true, .mcap = args.mcap});
+    const RolloutResult result = run_rollout(scenario, registry, args.out_dir, {.replay_page = true,
+                                                                              .mcap = args.mcap,
+                                                                              .ulog = args.ulog,
+                                                                              .ulog_accelerometer_noise_m_s2 =
+                                                                                  args.ulog_accelerometer_noise_m_s2});
     if (!result.replay_note.empty()) std::fprintf(stderr, "recoil rollout: note: %s\n", result.replay_note.c_str());
     double mean_return = 0;
     for (const auto& episode : result.episodes) mean_return += episode.return_sum / result.episodes.size();
@@ -55,6 +60,10 @@ Command register_rollout(CLI::App& app) {
   cmd->add_option("--out", args->out_dir, "Output folder")->capture_default_str();
   add_set_option(*cmd, args->scenario.overrides);
   cmd->add_flag("--mcap", args->mcap, "Also write DIR/episodes.mcap (Foxglove)");
+  cmd->add_flag("--ulog", args->ulog, "Also write DIR/ulog/*.ulg, PX4 flight logs (docs/ulog.md)");
+  cmd->add_option("--ulog-accel-noise", args->ulog_accelerometer_noise_m_s2,
+                  "White noise on the logged accelerometer, sigma in m/s^2")
+      ->check(CLI::Range(0.0, 100.0));
   return {cmd, [args] { return rollout(*args); }, true};
 }
 

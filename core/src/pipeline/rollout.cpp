@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 
 #include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
+#include "recoil/px4/ulog_flight_log.hpp"
 
 namespace recoil {
 
@@ -134,6 +136,20 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
                                    : 0;
   std::vector<std::vector<TimeseriesRow>> kept(keep_tracks);
   std::vector<TimeseriesRow> typed;
+  // The flight logs: each environment's rows of its current episode, written when it ends.
+  std::unique_ptr<px4::FlightLogFolder> ulog;
+  std::vector<std::vector<TimeseriesRow>> flight(options.ulog ? env.num_envs() : 0);
+  const std::string policy_name = std::filesystem::path(scenario.policy.name_or_path).stem().string();
+  if (options.ulog) ulog = std::make_unique<px4::FlightLogFolder>(out_dir);
+  auto write_flight_log = [&](uint32_t e, const std::string& how_it_ended) {
+    if (!ulog || flight[e].empty()) return;
+    const std::string episode = "env" + std::to_string(e) + "_episode" + std::to_string(flight[e].front().episode);
+    const uint64_t seed = scenario.seed * 1000003ull + static_cast<uint64_t>(flight[e].front().episode) * env.num_envs() + e;
+    ulog->write(px4::flight_log_file_stem(policy_name, episode),
+                px4::flight_log_setup(scenario, policy_name, episode, options.ulog_accelerometer_noise_m_s2, seed),
+                flight[e], how_it_ended);
+    flight[e].clear();
+  };
 
   env.reset_all();
   std::vector<uint8_t> done(env.num_envs(), 0);
@@ -144,10 +160,11 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
     env.step();
     ++result.steps;
     typed.clear();
-    recorder.after_step(env, text, keep_tracks ? &typed : nullptr);
+    recorder.after_step(env, text, keep_tracks || ulog ? &typed : nullptr);
     for (const TimeseriesRow& row : typed) {
       const uint64_t track = static_cast<uint64_t>(row.episode) * env.num_envs() + row.env;
       if (track < keep_tracks) kept[track].push_back(row);
+      if (ulog) flight[row.env].push_back(row);
     }
     if (text.size() > (1u << 22)) {
       timeseries.stream() << text;
@@ -157,6 +174,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
       if (ended.episode >= episodes) continue;
       result.episodes.push_back(ended);
       if (ended.end == EpisodeEnd::diverged) result.diverged.push_back(ended);
+      write_flight_log(ended.env, std::string(episode_end_name(ended.end)) + " at t = " + std::to_string(ended.time_s) + " s");
       if (ended.episode + 1 == episodes && !done[ended.env]) {
         done[ended.env] = 1;
         ++envs_done;
@@ -207,9 +225,11 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
       replay = write_replay_outputs(data, out_dir, options.replay_page, options.mcap);
     }
   }
+  for (uint32_t e = 0; e < flight.size(); ++e) write_flight_log(e, "");
   timeseries.commit();
   resolved.commit();
   replay.commit();
+  if (ulog) ulog->commit();
   write_provenance(out_dir, {{"", plugins_in_use(env)}});
   write_data_dictionary(out_dir, {"timeseries.csv"});
   return result;

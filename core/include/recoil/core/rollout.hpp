@@ -45,6 +45,8 @@ struct RolloutOptions {
   bool progress = true;      // a line on stderr every few seconds
   bool replay_page = false;  // out_dir/replay.html (needs the page's files: replay.hpp)
   bool mcap = false;         // out_dir/episodes.mcap
+  bool ulog = false;         // out_dir/ulog/<policy>_env<E>_episode<N>.ulg (docs/ulog.md)
+  double ulog_accelerometer_noise_m_s2 = 0;  // σ of the logged accelerometer's white noise
 };
 
 // A generous size of one timeseries.csv row (28 numbers in shortest
