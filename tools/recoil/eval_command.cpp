@@ -19,7 +19,8 @@ struct EvalArgs {
   std::vector<std::string> policy_sets;  // NAME:key=value, an override of that policy's scenario only
   unsigned episodes = 8;
   std::string out_dir;  // empty: runs/eval-<time>
-  bool no_plots = false, mcap = false;
+  bool no_plots = false, mcap = false, ulog = false;
+  double ulog_accelerometer_noise_m_s2 = 0;
   std::string suite;  // "" or a robustness suite file
 };
 
@@ -29,6 +30,8 @@ int eval(const EvalArgs& args) {
     request.config.episodes = args.episodes;
     request.figures = !args.no_plots;
     request.mcap = args.mcap;
+    request.ulog = args.ulog;
+    request.ulog_accelerometer_noise_m_s2 = args.ulog_accelerometer_noise_m_s2;
     request.config.robustness_suite = args.suite;
     for (const auto& text : args.policies) request.config.policies.push_back(pipeline::parse_policy_choice(text));
     for (const auto& text : args.policy_sets) pipeline::add_policy_setting(request.config.policies, text);
@@ -61,6 +64,9 @@ Command register_eval(CLI::App& app) {
   cmd->add_option("--train-log", args->train_logs, "NAME=train_log.csv for the training-curve figure");
   cmd->add_flag("--no-plots", args->no_plots, "Skip the figures and replay.html");
   cmd->add_flag("--mcap", args->mcap, "Also write episodes.mcap (Foxglove)");
+  cmd->add_flag("--ulog", args->ulog, "Also write ulog/<policy>_episode<N>.ulg, PX4 flight logs (docs/ulog.md)");
+  cmd->add_option("--ulog-accel-noise", args->ulog_accelerometer_noise_m_s2,
+                  "White noise on the logged accelerometer, sigma in m/s^2")->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--suite", args->suite, "Also fly a robustness suite (e.g. scenarios/robustness.toml)");
   add_set_option(*cmd, args->scenario.overrides);
   return {cmd, [args] { return eval(*args); }, true};

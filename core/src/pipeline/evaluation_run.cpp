@@ -17,6 +17,7 @@
 #include "recoil/pipeline/evaluation_summary.hpp"
 #include "recoil/pipeline/figures.hpp"
 #include "recoil/pipeline/robustness.hpp"
+#include "recoil/px4/ulog_flight_log.hpp"
 
 namespace recoil::pipeline {
 
@@ -36,6 +37,7 @@ void remove_earlier_evaluation_outputs(const std::string& out_dir) {
                            "position_error.png", "actions.png", "snapshots.png", "aim_window.png",
                            "training_curves.png"})
     fs::remove(fs::path(out_dir) / file, ec);
+  if (!fs::exists(fs::path(out_dir) / "ulog.partial", ec)) fs::remove_all(fs::path(out_dir) / "ulog", ec);  // flight logs
   std::vector<fs::path> policy_scenarios;  // scenario.<policy>.toml, not a training's scenario.toml
   for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
     const std::string name = entry.path().filename().string();
@@ -155,12 +157,28 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
 
   std::vector<PolicyEvaluation> runs;
   std::vector<std::string> warnings;
+  std::unique_ptr<px4::FlightLogFolder> ulog;  // out_dir/ulog, with request.ulog
   for (const auto& policy : config.policies) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::string> own;
     for (const auto& s : policy.settings) own.push_back(s.given);
-    runs.push_back(evaluate_policy(source.for_policy(policy, config.episodes), policy.name, own, &registry,
-                                   static_cast<uint32_t>(replay_episodes)));
+    const Scenario flown = source.for_policy(policy, config.episodes);
+    // The flight logs need every episode's rows; the replay keeps its first ones after they are written.
+    runs.push_back(evaluate_policy(flown, policy.name, own, &registry,
+                                   request.ulog ? config.episodes : static_cast<uint32_t>(replay_episodes)));
+    if (request.ulog) {
+      if (!ulog) ulog = std::make_unique<px4::FlightLogFolder>(out_dir);
+      PolicyEvaluation& run = runs.back();
+      for (size_t e = 0; e < run.rows.size(); ++e) {
+        const std::string episode = "episode" + std::to_string(e);
+        const EpisodeTrace& trace = run.traces[e];
+        ulog->write(px4::flight_log_file_stem(policy.name, episode),
+                    px4::flight_log_setup(flown, policy.name, episode, request.ulog_accelerometer_noise_m_s2,
+                                          flown.seed * 1000003ull + e),
+                    run.rows[e], trace.crashed ? "lost at t = " + std::to_string(trace.end_time_s) + " s: " + trace.end_detail : "");
+      }
+      run.rows.resize(std::min<size_t>(run.rows.size(), replay_episodes));
+    }
     const std::string w = request.facts.trigger_mismatch && !policy.policy_file().empty()
                               ? request.facts.trigger_mismatch(policy.policy_file(), runs.back())
                               : "";
@@ -286,6 +304,7 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   timeseries.commit();
   report.commit();
   replay.commit();
+  if (ulog) ulog->commit();
   for (auto& file : resolved) file->commit();
   write_provenance(out_dir, groups);
   if (robustness)

@@ -166,7 +166,7 @@ Estimate noise(const UlogFile& log, const std::string& field, double t0, double 
 }
 
 // The rate loop as ω = K·lag_τ(setpoint(t − L)), fitted by grid search on each excited axis and half-window.
-void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag) {
+void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag, double& sample_s) {
   const char* set_fields[2] = {"roll", "pitch"};
   std::string measured_from;
   std::vector<Series> set, meas;
@@ -189,6 +189,7 @@ void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag) {
   std::vector<double> intervals;
   for (size_t i = 1; i < set[0].t_s.size(); ++i) intervals.push_back(set[0].t_s[i] - set[0].t_s[i - 1]);
   const double dt = std::clamp(median(intervals), 0.001, 0.02);
+  sample_s = dt;
   double best_var = -1;
   std::pair<double, double> window;
   for (const auto& span : spans) {
@@ -199,13 +200,16 @@ void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag) {
     if (var > best_var) best_var = var, window = span;
   }
   std::vector<double> latencies, lags;
+  double worst_explained = -2;  // the best share of variance any fit explained; -2: no axis excited
   for (int k = 0; k < 2; ++k)
     for (int half = 0; half < 2; ++half) {
       const double a = window.first + half * (window.second - window.first) / 2, b = a + (window.second - window.first) / 2;
       std::vector<double> s, m;
       for (double t = a; t <= b; t += dt) s.push_back(held(set[k], t)), m.push_back(at(meas[k], t));
       if (s.size() < 20 || stddev(s) < 0.05) continue;  // below 0.05 rad/s the axis is not excited
-      double best = 1e300, best_l = 0, best_tau = 0;
+      double best = 1e300, best_l = 0, best_tau = 0, variance = 0;
+      const double mean_m = mean(m);
+      for (double v : m) variance += (v - mean_m) * (v - mean_m);
       for (size_t l = 0; l * dt <= 0.25 && l < s.size() / 2; ++l)
         for (int j = 0; j <= 40; ++j) {
           const double tau = 0.002 * std::pow(250.0, j / 40.0);  // 2 ms … 0.5 s
@@ -220,10 +224,21 @@ void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag) {
           const double sse = mm - 2 * gain * ym + gain * gain * yy;
           if (sse < best) best = sse, best_l = l * dt, best_tau = tau;
         }
+      // A fit that explains less than half the measured rate's variance is no rate loop at work (on the ground, disarmed).
+      const double explained = variance > 0 ? 1 - best / variance : 0;
+      worst_explained = std::max(worst_explained, explained);
+      if (explained < 0.5) continue;
       latencies.push_back(best_l), lags.push_back(best_tau);
     }
   if (latencies.empty()) {
-    latency.source = lag.source = "the rate set point never moves by 0.05 rad/s (std) in the air";
+    char why[200];
+    std::snprintf(why, sizeof why, "%s in t = %.3f … %.3f s (%s)",
+                  worst_explained < -1 ? "the rate set point never moves by 0.05 rad/s (std)"
+                                       : "the measured rate does not follow the set point",
+                  window.first, window.second,
+                  worst_explained < -1 ? "no excitation" : ("at best " + std::to_string(std::lround(100 * worst_explained)) +
+                                                            " % of its variance explained, under 50 %").c_str());
+    latency.source = lag.source = why;
     return;
   }
   const double grid = dt / 2;
@@ -273,6 +288,15 @@ std::vector<ShotEstimate> shots(const UlogFile& log, const IdentifyOptions& o, d
   return out;
 }
 
+// A TOML float: always with a '.' or an exponent, so that an integral value stays a float.
+std::string toml_float(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  std::string out = text;
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
 std::string window_text(const Estimate& e) {
   char text[64];
   std::snprintf(text, sizeof text, "t = %.3f … %.3f s", e.t_start_s, e.t_end_s);
@@ -302,7 +326,7 @@ Identification identify(const UlogFile& log, const IdentifyOptions& o) {
   if (id.hover_thrust.found) t0 = hover.first, t1 = hover.second, window_is = "the hover window";
   id.gyro_noise_rad_s = noise(log, "gyro_rad", t0, t1, window_is);
   id.accelerometer_noise_m_s2 = noise(log, "accelerometer_m_s2", t0, t1, window_is);
-  rate_response(log, id.rate_latency_s, id.rate_time_constant_s);
+  rate_response(log, id.rate_latency_s, id.rate_time_constant_s, id.rate_sample_s);
   id.shots = shots(log, o, id.accelerometer_noise_m_s2.found ? id.accelerometer_noise_m_s2.value : 0.5);
   if (!id.hover_thrust.found && !id.gyro_noise_rad_s.found && !id.rate_latency_s.found)
     throw UlogError(log.path + ": none of hover thrust, IMU noise and rate response can be had from it (" +
@@ -341,33 +365,34 @@ std::string scenario_fragment(const Identification& id, const IdentifyOptions& o
   std::string out = "# Identified by `recoil identify` from " + id.log +
                     " (docs/ulog.md): each value with its standard error and the log's window.\n";
   char line[512];
-  auto comment = [&](const Estimate& e, const char* what, double scale, const char* unit) {
+  auto comment = [](const Estimate& e, const char* what, double scale, const char* unit) {
+    char line[256];
     std::snprintf(line, sizeof line, "  # %s %.4g ± %.2g %s, %s\n", what, e.value * scale, e.uncertainty * scale, unit,
                   window_text(e).c_str());
     return std::string(line);
   };
   out += "\n[airframe]\n";
   if (o.mass_kg > 0) {
-    std::snprintf(line, sizeof line, "mass_kg = %.6g  # given (--mass)\nmax_rotor_speed_rad_s = %.6g  # given\n", o.mass_kg,
-                  o.max_rotor_speed_rad_s);
-    out += line;
+    out += "mass_kg = " + toml_float(o.mass_kg) + "  # given (--mass)\nmax_rotor_speed_rad_s = " +
+           toml_float(o.max_rotor_speed_rad_s) + "  # given\n";
     if (id.thrust_coefficient.found) {
       std::snprintf(line, sizeof line, "thrust_coefficient = %.6g", id.thrust_coefficient.value);
-      out += line + comment(id.hover_thrust, "from the hover thrust", 1, "");
+      out += std::string(line) + comment(id.hover_thrust, "from the hover thrust", 1, "");
     }
   }
   if (id.rate_time_constant_s.found) {
     std::snprintf(line, sizeof line, "rotor_time_constant_s = %.6g", id.rate_time_constant_s.value);
-    out += line + comment(id.rate_time_constant_s, "the rate loop's lag", 1000, "ms");
+    out += std::string(line) + comment(id.rate_time_constant_s, "the rate loop's lag", 1000, "ms");
   }
   if (id.gyro_noise_rad_s.found) {
     std::snprintf(line, sizeof line, "\n[observation]\nbody_rate_noise_rad_s = %.6g", id.gyro_noise_rad_s.value);
-    out += line + comment(id.gyro_noise_rad_s, "the gyro's σ", 1, "rad/s");
+    out += std::string(line) + comment(id.gyro_noise_rad_s, "the gyro's σ", 1, "rad/s");
   }
   if (id.rate_latency_s.found) {
-    const long steps = std::lround(id.rate_latency_s.value / o.policy_dt_s);
+    // A sampled loop answers one sample after its set point at the earliest: that sample is no latency.
+    const long steps = std::max(0L, std::lround((id.rate_latency_s.value - id.rate_sample_s) / o.policy_dt_s));
     std::snprintf(line, sizeof line, "\n[action]\nlatency_steps = [%ld, %ld]", steps, steps);
-    out += line + comment(id.rate_latency_s, "the rate loop's dead time", 1000, "ms");
+    out += std::string(line) + comment(id.rate_latency_s, "the rate loop's dead time", 1000, "ms");
   }
   return out;
 }

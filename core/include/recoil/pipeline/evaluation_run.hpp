@@ -53,6 +53,8 @@ struct EvalRequest {
   std::string out_dir;
   bool figures = true;  // the figures and replay.html
   bool mcap = false;    // episodes.mcap
+  bool ulog = false;    // ulog/<policy>_episode<N>.ulg, PX4 flight logs (docs/ulog.md)
+  double ulog_accelerometer_noise_m_s2 = 0;  // σ of the logged accelerometer's white noise
   std::string command;     // the command line report.md names
   std::string invoked_as;  // the one the replay page names; "" = command
   PolicyFileFacts facts;

@@ -47,6 +47,7 @@ struct Identification {
   Estimate thrust_coefficient;
   Estimate gyro_noise_rad_s, accelerometer_noise_m_s2;
   Estimate rate_latency_s, rate_time_constant_s;
+  double rate_sample_s = 0;  // the set point's sample interval the fit ran at
   std::vector<ShotEstimate> shots;
 };
 
