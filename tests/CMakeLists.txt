@@ -38,6 +38,7 @@ add_subdirectory(classical)
 add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(replay)
+add_subdirectory(ulog)  # PX4 flight logs: rollout/eval --ulog, the reader, recoil identify
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
   add_subdirectory(plugins)
 endif()

@@ -53,6 +53,13 @@ if ! cmp -s tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-ins
   cp tools/deploy/package-lock.json tools/deploy/node_modules/.recoil-installed-lock
 fi
 
+# The pinned ULog reader of the flight-log tests (tools/ulog/package-lock.json: @foxglove/ulog), again only when the lock changed.
+if ! cmp -s tools/ulog/package-lock.json tools/ulog/node_modules/.recoil-installed-lock 2>/dev/null; then
+  echo "bootstrap: npm ci in tools/ulog"
+  npm ci --prefix tools/ulog --no-audit --no-fund --loglevel=error >/dev/null
+  cp tools/ulog/package-lock.json tools/ulog/node_modules/.recoil-installed-lock
+fi
+
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 # -j2: a libtorch translation unit takes ~1.3 GB and 30 s to compile.
 cmake --build build -j2

@@ -75,15 +75,15 @@ class Parser {
       const uint16_t size = load<uint16_t>(b_ + pos);
       const uint8_t type = b_[pos + 2];
       const size_t start = pos + 3;
-      if (start + size > data_end)
-        fail_at(pos, "truncated: a '" + type_name(type) + "' message of " + std::to_string(size) +
-                         " bytes runs past the end of the file (" + std::to_string(n_) + " bytes)");
       at_ = pos;
-      const uint8_t* p = b_ + start;
       if (!data_section && is_data_type(type)) {
         data_section = true;
         resolve_formats();
       }
+      if (start + size > data_end)
+        fail_at(pos, "truncated: a '" + type_name(type) + "' message of " + std::to_string(size) +
+                         " bytes runs past the end of the file (" + std::to_string(n_) + " bytes)");
+      const uint8_t* p = b_ + start;
       switch (static_cast<UlogType>(type)) {
         case UlogType::flag_bits:
           if (!first) fail("flag bits ('B') after the first message");
@@ -238,9 +238,10 @@ class Parser {
       const uint32_t count = base == item.substr(0, space) ? 1 : length;
       const bool padding = field_name.rfind("_padding", 0) == 0;
       uint32_t element = basic_size(base);
+      const bool basic = element != 0;
       for (uint32_t i = 0; i < count; ++i) {
         const std::string full = prefix + field_name + (length ? "[" + std::to_string(i) + "]" : "");
-        if (element) {
+        if (basic) {
           if (!padding) fields.push_back({full, base, offset + size});
         } else {
           auto nested = out_.formats.find(base);
