@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
+#include "recoil/px4/identify.hpp"
 #include "recoil/px4/ulog_reader.hpp"
 #include "recoil/px4/ulog_writer.hpp"
+#include "test_support.hpp"
 
 using namespace recoil::px4;
 
@@ -130,4 +134,35 @@ TEST(UlogReader, RefusesUnknownIncompatibleFlagsSelfNestingAndUnsubscribedData) 
   put<uint16_t>(short_payload, 0);
   put<uint32_t>(short_payload, 0);
   EXPECT_THROW(parse_ulog(header() + defs + subscribe(0, 0, "x") + message('D', short_payload), "f.ulg"), UlogError);
+}
+
+// A real log with bytes changed at random places (a fixed sequence): every
+// mutant is read or refused with a UlogError, never a crash (run under the
+// sanitizers in the sanitizer build), and the records never outgrow the file.
+TEST(UlogReader, MutatedRealLogIsReadOrRefusedNeverCrashes) {
+  const std::string path = recoil::test::source_path("tests/fixtures/px4_logs/sample_log_small.ulg");
+  std::ifstream in(path, std::ios::binary);
+  const std::string original((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(original.size(), 100000u);
+  const UlogFile clean = parse_ulog(original, path);
+  EXPECT_EQ(clean.topics.size(), 72u);
+  EXPECT_NO_THROW(identify(clean, IdentifyOptions{.mass_kg = 1.5}));
+  uint64_t state = 12345, refused = 0;
+  auto next = [&state] { return (state = state * 6364136223846793005ull + 1442695040888963407ull) >> 33; };
+  for (int k = 0; k < 200; ++k) {
+    std::string mutant = original;
+    for (int b = 0; b < 4; ++b) mutant[next() % (k % 2 ? 200000 : mutant.size())] = static_cast<char>(next());
+    if (k % 5 == 0) mutant.resize(next() % mutant.size());
+    try {
+      const UlogFile f = parse_ulog(mutant, "mutant.ulg");
+      size_t stored = 0;
+      for (const UlogTopic& t : f.topics) stored += t.records.size();
+      EXPECT_LE(stored, mutant.size());
+      if (k % 10 == 1) identify(f, IdentifyOptions{.mass_kg = 2});  // estimates from a damaged log: no crash either
+    } catch (const UlogError& e) {
+      ++refused;
+      EXPECT_EQ(std::string(e.what()).rfind("mutant.ulg: ", 0), 0u) << e.what();
+    }
+  }
+  EXPECT_GT(refused, 0u);
 }

@@ -101,7 +101,8 @@ Estimate hover_thrust(const UlogFile& log, const IdentifyOptions& o, std::pair<d
   for (const auto& [a, b] : airborne(log, u)) {
     const double w = std::min(2.0, b - a);
     if (w < 0.3) continue;
-    for (double s = a; s + w <= b + 1e-9; s += w / 4) {
+    // At most 2000 windows an interval: a corrupt timestamp must not make this a loop without end.
+    for (double s = a; s + w <= b + 1e-9; s += std::max(w / 4, (b - a) / 2000)) {
       std::vector<double> vertical;
       for (size_t i = 0; i < u.t_s.size(); ++i)
         if (u.t_s[i] >= s && u.t_s[i] <= s + w) {
@@ -177,7 +178,7 @@ void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag, double
     if (m.empty()) m = series(log, "sensor_combined", "gyro_rad[" + std::to_string(k) + "]"), measured_from = "sensor_combined.gyro_rad";
     meas.push_back(m);
   }
-  if (set[0].empty() || meas[0].empty()) {
+  if (set[0].empty() || set[1].empty() || meas[0].empty() || meas[1].empty()) {
     latency.source = lag.source = "no vehicle_rates_setpoint with a measured rate (vehicle_angular_velocity or sensor_combined)";
     return;
   }
@@ -199,6 +200,7 @@ void rate_response(const UlogFile& log, Estimate& latency, Estimate& lag, double
     const double var = stddev(x) * (span.second - span.first);
     if (var > best_var) best_var = var, window = span;
   }
+  window.second = std::min(window.second, window.first + 120.0);  // two minutes are plenty, and bound the work
   std::vector<double> latencies, lags;
   double worst_explained = -2;  // the best share of variance any fit explained; -2: no axis excited
   for (int k = 0; k < 2; ++k)
