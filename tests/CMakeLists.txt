@@ -40,6 +40,7 @@ add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(replay)
 add_subdirectory(px4)  # MAVLink 2 and `recoil sitl`
+add_subdirectory(ulog)  # PX4 flight logs: rollout/eval --ulog, the reader, recoil identify
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
   add_subdirectory(plugins)
 endif()

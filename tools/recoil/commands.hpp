@@ -40,6 +40,7 @@ Command register_replay(CLI::App& app);
 Command register_sweep(CLI::App& app);
 Command register_report(CLI::App& app);
 Command register_sitl(CLI::App& app);
+Command register_identify(CLI::App& app);
 
 struct ScenarioArgs {
   std::string file;
