@@ -8,6 +8,7 @@
 //   - two runs give the same bytes;
 //   - the trajectory equals `recoil rollout` of the same loop (the fixture
 //     controller px4_standin) to 1e-6 m;
+//   - with --ulog, the flight log that @foxglove/ulog reads equals timeseries.csv;
 //   - the lockstep speed over real time is printed.
 //   node sitl_standin.mjs RECOIL SOURCE_DIR WORK_DIR
 import fs from 'node:fs'
@@ -114,13 +115,17 @@ console.log(`fields: ${checked} messages decoded by node-mavlink equal recoil's 
 
 // ---- determinism: a second run, answers not held ----
 const second = await flySitl(recoil, source, scenario, path.join(work, 'run2'),
-  [...STANDIN_LOOP, '--trace', path.join(work, 'trace2.jsonl')])
+  [...STANDIN_LOOP, '--trace', path.join(work, 'trace2.jsonl')], { sitlArgs: ['--ulog'] })
 assert.equal(second.code, 0, second.stderr)
 assert.ok(fs.readFileSync(path.join(work, 'run1/timeseries.csv')).equals(fs.readFileSync(path.join(work, 'run2/timeseries.csv'))),
   'two runs differ')
 assert.ok(fs.readFileSync(path.join(work, 'trace1.jsonl')).equals(fs.readFileSync(path.join(work, 'trace2.jsonl'))),
   'two runs sent different messages')
 console.log('deterministic: two runs wrote the same timeseries.csv and sent the same messages')
+
+// ---- the second run's PX4 flight log (--ulog), read by @foxglove/ulog, equals its timeseries.csv ----
+assert.deepEqual(fs.readdirSync(path.join(work, 'run2/ulog')), ['sitl_env0_episode0.ulg'])
+execFileSync(process.execPath, [path.join(source, 'tests/ulog/ulog_values.mjs'), path.join(work, 'run2')], { stdio: 'inherit' })
 
 // ---- the same loop in `recoil rollout` ----
 execFileSync(recoil, ['rollout', scenario, '--out', path.join(work, 'rollout')], { stdio: ['ignore', 'ignore', 'inherit'] })

@@ -18,6 +18,7 @@ struct SitlArgs {
   std::string out_dir;
   double connect_timeout_s = 300, reply_timeout_s = 10;
   int warning_udp_port = 0, offboard_udp_port = 0;
+  bool ulog = false;
 };
 
 int sitl(const SitlArgs& args) {
@@ -38,6 +39,7 @@ int sitl(const SitlArgs& args) {
     const auto recorders = [&](VecEnv& env) {
       std::vector<std::unique_ptr<px4::SitlRecorder>> list;
       if (!args.out_dir.empty()) list.push_back(px4::timeseries_recorder(env, args.out_dir));
+      if (args.ulog) list.push_back(px4::flight_log_recorder(env, args.out_dir));
       return list;
     };
     const px4::SitlResult r = px4::run_sitl(scenario, registry, options, recorders);
@@ -69,6 +71,8 @@ Command register_sitl(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 65535));
   cmd->add_option("--out", args->out_dir, "Also write DIR/timeseries.csv (one row per physics step) and DIR/scenario.toml");
+  cmd->add_flag("--ulog", args->ulog, "Also write DIR/ulog/sitl_env0_episode0.ulg, the flight as a PX4 flight log")
+      ->needs("--out");
   cmd->add_option("--connect-timeout", args->connect_timeout_s, "Seconds to wait for PX4 to connect")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

@@ -11,6 +11,7 @@
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/rollout.hpp"
 #include "recoil/px4/tcp_link.hpp"
+#include "recoil/px4/ulog_flight_log.hpp"
 
 namespace recoil::px4 {
 
@@ -47,6 +48,32 @@ class TimeseriesSitlRecorder final : public SitlRecorder {
   std::string text_;
 };
 
+// The same rows as a PX4 flight log; kept in memory (about 220 bytes a step)
+// and written by commit(), so a failed flight leaves no log.
+class FlightLogSitlRecorder final : public SitlRecorder {
+ public:
+  FlightLogSitlRecorder(VecEnv& env, std::string out_dir) : env_(env), out_dir_(std::move(out_dir)), recorder_(env) {}
+  void before_step(const VecEnv& env) override { recorder_.before_step(env, 1); }
+  void after_step(const VecEnv& env) override {
+    scratch_.clear();
+    recorder_.after_step(env, scratch_, &rows_);
+  }
+  void commit() override {
+    std::filesystem::create_directories(out_dir_);
+    FlightLogFolder folder(out_dir_);
+    folder.write(flight_log_file_stem("sitl", "env0_episode0"), flight_log_setup(env_.scenario(), "sitl", "env0_episode0"),
+                 rows_);
+    folder.commit();
+  }
+
+ private:
+  VecEnv& env_;
+  std::string out_dir_;
+  TimeseriesRecorder recorder_;
+  std::string scratch_;
+  std::vector<TimeseriesRow> rows_;
+};
+
 SitlState state_of(const VecEnv& env, const std::array<double, 3>& previous_velocity, bool first_step) {
   const EnvBuffers& b = env.buffers();
   SitlState s;
@@ -72,6 +99,10 @@ std::string at_time(const SitlState& s, uint64_t step) {
 
 std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir) {
   return std::make_unique<TimeseriesSitlRecorder>(env, out_dir);
+}
+
+std::unique_ptr<SitlRecorder> flight_log_recorder(VecEnv& env, const std::string& out_dir) {
+  return std::make_unique<FlightLogSitlRecorder>(env, out_dir);
 }
 
 Scenario sitl_scenario(const Scenario& scenario) {

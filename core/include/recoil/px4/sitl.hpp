@@ -35,6 +35,10 @@ class SitlRecorder {
 // physics step) and out_dir/scenario.toml.
 std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir);
 
+// out_dir/ulog/sitl_env0_episode0.ulg: the flight as a PX4 flight log, one
+// record per physics step (recoil/px4/ulog_flight_log.hpp), written at the end.
+std::unique_ptr<SitlRecorder> flight_log_recorder(VecEnv& env, const std::string& out_dir);
+
 struct SitlOptions {
   uint16_t port = 4560;             // 0: a free port (told through on_listening)
   double connect_timeout_s = 300;   // PX4 takes a while to start
