@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/core/vec_env.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 
@@ -113,3 +114,36 @@ TEST(ScenarioSource, APolicysOwnSettingWinsOverTheSharedSetAndEachPolicyGetsOneE
 }
 
 }  // namespace
+
+namespace {
+
+// The errors of the policy slot as the evaluation's VecEnv meets them.
+std::vector<std::string> policy_errors(const recoil::Scenario& s) {
+  auto registry = recoil::test::registry();
+  recoil::Diagnostics d;
+  recoil::resolve_plugin(s, registry, s.policy, RECOIL_KIND_POLICY, d);
+  return d.messages();
+}
+
+}  // namespace
+
+TEST(ScenarioSource, EachSettingsMessageNamesTheOptionThatGaveIt) {
+  const std::string file = recoil::test::source_path("scenarios/hover_one_shot.toml");
+  const pipeline::ScenarioSource source(file, {});
+  std::vector<pipeline::PolicyChoice> policies = {pipeline::parse_policy_choice("h=plugin:position_hold")};
+  pipeline::add_policy_setting(policies, "h:observation.history_stepz=2");
+  EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { source.for_policy(policies[0], 2); }),
+                      "--policy-set h: observation.history_stepz: unknown key");
+  const pipeline::PolicyChoice keyed = pipeline::parse_policy_choice("k=plugin:position_hold,position_gian_per_s2=1");
+  EXPECT_SOME_MESSAGE(policy_errors(source.for_policy(keyed, 2)),
+                      "--policy k=plugin:position_hold,position_gian_per_s2=1: policy.config.position_gian_per_s2: unknown key");
+  // [[eval.policy]] set = [...]: the scenario file's line.
+  ScratchDir dir("setting_origins");
+  const std::string with_eval = write(dir, "s.toml",
+                                      "[eval]\nepisodes = 2\n[[eval.policy]]\nname = \"A\"\nfile = \"plugin:position_hold\"\n"
+                                      "set = [\"observation.history_stepz=1\"]\n");
+  const pipeline::ScenarioSource own(with_eval, {});
+  const pipeline::EvalConfig config = pipeline::read_eval_config(own.shared());
+  EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { own.for_policy(config.policies.at(0), 2); }),
+                      with_eval + ":6: observation.history_stepz: unknown key");
+}

@@ -22,14 +22,15 @@ add_executable(plugin_tests
 target_link_libraries(plugin_tests PRIVATE GTest::gtest_main recoil::sdk recoil_plugin_common ${CMAKE_DL_LIBS})
 # The rate controller's allocation header, tested on its own (hot_loop_arithmetic_test.cpp).
 target_include_directories(plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/controller/rate_pid)
-target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(plugin_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           RECOIL_TEST_FIXTURE_PLUGIN_DIR="${RECOIL_TEST_FIXTURE_PLUGIN_DIR}")
 # Test executables stay out of build/bin, where only `recoil` belongs.
 set_target_properties(plugin_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # The tests dlopen these: build them first.
 add_dependencies(plugin_tests
   disturbance_none disturbance_recoil_impulse disturbance_wind
   trigger_none trigger_pulse trigger_countdown trigger_countup
-  controller_rate_pid policy_position_hold)
+  controller_rate_pid policy_position_hold recoil_test_fixtures)
 gtest_discover_tests(plugin_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 # What a division and a square root cost, one at a time and in paired_math.hpp's

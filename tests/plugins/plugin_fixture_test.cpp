@@ -113,3 +113,57 @@ TEST(PluginFixture, ErrorsFromStepCarryThePluginMessage) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string fixture_plugin(const std::string& file) { return std::string(RECOIL_TEST_FIXTURE_PLUGIN_DIR) + "/" + file; }
+
+// The probe reports in action[0] what it was handed: 0.5 every shot pointer,
+// -0.5 none (tests/fixtures/plugins/policy_fact_probe.cpp).
+float probe_reading(PluginFixture& fx) {
+  fx.create();
+  fx.reset_all();
+  fx.step(fx.setup().policy_dt_s);
+  return fx.action[0];
+}
+
+}  // namespace
+
+TEST(PluginFixture, HandsEachKindOnlyItsOwnFieldsWithNullElsewhereAsTheHostDoes) {
+  PluginFixture plain(fixture_plugin("policy_fact_probe.so"), 2);
+  EXPECT_EQ(probe_reading(plain), -0.5f);  // a policy without RECOIL_FLAG_PRIVILEGED gets no shot time or fact
+  PluginFixture privileged(fixture_plugin("policy_privileged_probe.so"), 2);
+  EXPECT_EQ(probe_reading(privileged), 0.5f);
+  PluginFixture every(fixture_plugin("policy_fact_probe.so"), 2);
+  every.hand_every_field = true;  // the opt-out
+  EXPECT_EQ(probe_reading(every), 0.5f);
+
+  PluginFixture trigger(recoil::test::plugin_library("trigger", "pulse"), 1);
+  const recoil_batch view = trigger.batch(0, 1, 0.01);
+  EXPECT_NE(view.fire_time_s, nullptr);
+  EXPECT_NE(view.trigger, nullptr);
+  EXPECT_EQ(view.shot_time_s, nullptr);
+  EXPECT_EQ(view.action, nullptr);
+  EXPECT_EQ(view.force_body_n, nullptr);
+  PluginFixture controller(recoil::test::plugin_library("controller", "rate_pid"), 1);
+  const recoil_batch c = controller.batch(0, 1, 0.01);
+  EXPECT_NE(c.rotor_speed_cmd_rad_s, nullptr);
+  EXPECT_EQ(c.fire_time_s, nullptr);
+  EXPECT_EQ(c.expected_shot_time_s, nullptr);
+  EXPECT_EQ(c.shot_time_s, nullptr);
+  EXPECT_EQ(c.shot_impulse_body_n_s, nullptr);
+  EXPECT_EQ(c.trigger, nullptr);
+  PluginFixture disturbance(recoil::test::plugin_library("disturbance", "none"), 1);
+  const recoil_batch d = disturbance.batch(0, 1, 0.01);
+  EXPECT_NE(d.shot_time_s, nullptr);
+  EXPECT_NE(d.shot_impulse_body_n_s, nullptr);
+  EXPECT_EQ(d.fire_time_s, nullptr);
+  EXPECT_EQ(d.trigger, nullptr);
+  EXPECT_EQ(d.state, nullptr);  // disturbance "none" keeps no state: NULL, as the host passes
+}
+
+TEST(PluginFixture, RefusesAnAbi1PluginNamingTheMigrationGuideAsTheHostDoes) {
+  const std::string message = error_of([] { PluginFixture fx(fixture_plugin("disturbance_abi_v1.so"), 1); });
+  EXPECT_NE(message.find("built for plugin ABI 1"), std::string::npos) << message;
+  EXPECT_NE(message.find("docs/plugins.md, section \"Migrating from ABI 1 to ABI 2\""), std::string::npos) << message;
+}

@@ -6,7 +6,9 @@
 //     timeseries.csv (through window.recoilReplay, which reads the three.js objects);
 //   - the trigger light is on during the warning only, the jet at the shot,
 //     a lost airframe's trail ends where its rows end and the page says so;
-//   - the bookmarks, the slider, play and the side-by-side layout.
+//   - the bookmarks, the slider, play and the side-by-side layout;
+//   - in a browser without WebGL, a message in the view, and the plots and
+//     the slider still working.
 //   node check_page.mjs EVAL_DIR [ROLLOUT_DIR] [--screenshot FILE.png]
 import fs from 'node:fs';
 import os from 'node:os';
@@ -207,8 +209,61 @@ if (rolloutDir) {
   expectPose(rs.policies[0], r, `rollout env ${env}`);
 }
 
+check(s.webgl === true, 'the 3D view has WebGL in the first browser');
 await context.close();
 fs.rmSync(userDataDir, { recursive: true, force: true });
+
+// ---- Without WebGL: the view says so, the plots and the slider still work ----
+const bareDir = fs.mkdtempSync(path.join(os.tmpdir(), 'recoil-chromium-'));
+const bare = await chromium.launchPersistentContext(bareDir, {
+  executablePath: '/usr/bin/chromium', headless: true, offline: true, viewport: { width: 1400, height: 900 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-3d-apis', '--disable-webgl', '--no-first-run'],
+});
+{
+  const p = await bare.newPage();
+  p.on('pageerror', (e) => problems.push(`no WebGL: page error: ${e.message}`));
+  p.on('console', (m) => {
+    if (m.type() === 'error') problems.push(`no WebGL: console error: ${m.text()}`);
+  });
+  await p.goto(`file://${path.resolve(path.join(evalDir, 'replay.html'))}`);
+  await p.waitForFunction(() => window.recoilReplay && window.recoilReplay.ready, null, { timeout: 30000 });
+  const webgl = await p.evaluate(() => !!document.createElement('canvas').getContext('webgl'));
+  check(!webgl, 'the second browser has no WebGL (--disable-3d-apis)');
+  const note = p.locator('#webgl-missing');
+  check(await note.isVisible(), 'without WebGL the view shows a message');
+  check((await note.textContent()).includes('WebGL'), 'the message names WebGL');
+  const t = ref[shot.step].t;
+  await p.fill('#time', String(t));
+  const bs = await p.evaluate(() => window.recoilReplay.state());
+  check(bs.webgl === false, 'state says webgl false');
+  near(bs.time_s, t, 1e-9, 'no WebGL: the slider moves the time');
+  expectPose(bs.policies.find((x) => x.name === flying[0]), ref[shot.step], 'no WebGL: the scene still follows the rows');
+  const plotCanvases = p.locator('.uplot canvas');
+  check((await plotCanvases.count()) >= 3, `no WebGL: ${await plotCanvases.count()} plots`);
+  const plotStats = await (async () => {
+    const png = await plotCanvases.first().screenshot();
+    const q = await bare.newPage();
+    const r = await q.evaluate(async (b64) => {
+      const img = new Image();
+      img.src = `data:image/png;base64,${b64}`;
+      await img.decode();
+      const c = document.createElement('canvas');
+      c.width = img.width;
+      c.height = img.height;
+      const ctx = c.getContext('2d');
+      ctx.drawImage(img, 0, 0);
+      const d = ctx.getImageData(0, 0, c.width, c.height).data;
+      let differ = 0;
+      for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[0]) + Math.abs(d[i + 1] - d[1]) + Math.abs(d[i + 2] - d[2]) > 30) ++differ;
+      return differ / (d.length / 4);
+    }, png.toString('base64'));
+    await q.close();
+    return r;
+  })();
+  check(plotStats > 0.005, `no WebGL: the first plot looks blank (${(100 * plotStats).toFixed(2)} % drawn)`);
+}
+await bare.close();
+fs.rmSync(bareDir, { recursive: true, force: true });
 if (problems.length) {
   console.error(problems.join('\n'));
   process.exit(1);

@@ -21,6 +21,7 @@ struct ReplayArgs {
 int replay(const ReplayArgs& args) {
   try {
     const ReplayData data = read_run_folder(args.run_dir);
+    print_warnings("replay", data.warnings);
     const std::string page = args.out_file.empty() ? args.run_dir + "/replay.html" : args.out_file;
     OutputFile file(page);
     file.stream() << replay_page(data);

@@ -23,17 +23,18 @@ int evaluate(const char* command, const pipeline::ScenarioSource& source, pipeli
   request.facts.training_conditions = learning::policy_training_conditions;
 #endif
   request.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  request.warning = [](const std::string& line) { std::fprintf(stderr, "recoil eval: warning: %s\n", line.c_str()); };
+  // Messages name the command the user typed: "recoil run: ..." or "recoil eval: ...".
+  request.warning = [command](const std::string& line) { std::fprintf(stderr, "recoil %s: warning: %s\n", command, line.c_str()); };
   const pipeline::EvalOutcome outcome = pipeline::run_evaluation(source, request);
-  if (!outcome.replay_note.empty()) std::fprintf(stderr, "recoil eval: note: %s\n", outcome.replay_note.c_str());
+  if (!outcome.replay_note.empty()) std::fprintf(stderr, "recoil %s: note: %s\n", command, outcome.replay_note.c_str());
   std::printf("%s\n%s\n", outcome.table.c_str(), pipeline::kSummaryTableLegend);
   if (!outcome.robustness_table.empty())
     std::printf("\nRobustness, ‖p‖ (m) per condition (robustness.md):\n%s", outcome.robustness_table.c_str());
   std::printf("results in %s\n", request.out_dir.c_str());
-  for (const auto& line : outcome.diverged) std::fprintf(stderr, "recoil eval: %s\n", line.c_str());
+  for (const auto& line : outcome.diverged) std::fprintf(stderr, "recoil %s: %s\n", command, line.c_str());
   if (outcome.diverged.empty()) return 0;
-  std::fprintf(stderr, "recoil eval: %zu episodes diverged; the results and trajectories are kept for inspection\n",
-               outcome.diverged.size());
+  std::fprintf(stderr, "recoil %s: %zu episodes diverged; the results and trajectories are kept for inspection\n",
+               command, outcome.diverged.size());
   return 3;
 }
 

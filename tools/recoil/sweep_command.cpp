@@ -10,6 +10,9 @@
 
 #include "commands.hpp"
 #include "recoil/pipeline/sweep_run.hpp"
+#ifdef RECOIL_WITH_TORCH
+#include "recoil/learning/train_config.hpp"
+#endif
 
 namespace recoil::cli {
 
@@ -21,11 +24,18 @@ struct SweepArgs {
   std::string shard;      // "I/N"
   unsigned parallel = 0;  // 0: the sweep file's value
   bool emit_slurm = false, dry_run = false;
+  bool shard_given = false;  // --shard '' is refused, not read as "every job"
 };
 
 int sweep(const SweepArgs& args) {
   try {
-    pipeline::SweepPlan plan = pipeline::plan_sweep(args.file, {args.out_dir, args.parallel});
+    if (args.shard_given && args.shard.empty()) throw std::invalid_argument("--shard '': expected I/N with 0 <= I < N, e.g. 3/30");
+    pipeline::SweepRunOptions options{args.out_dir, args.parallel, {}};
+#ifdef RECOIL_WITH_TORCH
+    // [train] is read as `recoil train` reads it: a key the jobs' training would refuse fails here.
+    options.check_train = [](const Scenario& scenario) { learning::read_train_config(scenario); };
+#endif
+    pipeline::SweepPlan plan = pipeline::plan_sweep(args.file, options);
     const std::string recoil = std::filesystem::read_symlink("/proc/self/exe").string();
     if (args.emit_slurm) {
       const std::string script = pipeline::write_slurm_script(plan, recoil);
@@ -64,7 +74,8 @@ Command register_sweep(CLI::App& app) {
   auto* cmd = app.add_subcommand("sweep", "Train and evaluate a grid of jobs (kind × seed, H × T_t × seed)");
   cmd->add_option("file", args->file, "Sweep TOML file")->required();
   cmd->add_option("--out", args->out_dir, "Sweep folder (default runs/<name>)");
-  cmd->add_option("--shard", args->shard, "Run share I of N (I/N): job index % N == I");
+  cmd->add_option("--shard", args->shard, "Run share I of N (I/N): job index % N == I")
+      ->each([args](const std::string&) { args->shard_given = true; });
   cmd->add_option("--parallel", args->parallel, "Processes at once (default: the sweep file's)");
   cmd->add_flag("--emit-slurm", args->emit_slurm, "Write DIR/sweep.sbatch, one array task per job");
   cmd->add_flag("--dry-run", args->dry_run, "List the commands of the jobs still to run");

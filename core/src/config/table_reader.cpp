@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace recoil {
@@ -23,6 +24,15 @@ std::string describe_range(Range range) {
   return "must be <= " + format_number(range.max);
 }
 
+// A TOML number as a double. toml++'s value<double>() refuses an integer a
+// double cannot hold exactly (beyond 2^53), which would let it pass unchecked;
+// rounded, it meets the range check like any other number.
+std::optional<double> number_value(const toml::node& node) {
+  if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
+  if (const auto* f = node.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+
 std::string type_name(const toml::node& node) {
   switch (node.type()) {
     case toml::node_type::table: return "a table";
@@ -39,7 +49,9 @@ std::string type_name(const toml::node& node) {
 std::string node_location(const std::string& file, const toml::node& node) {
   const auto line = node.source().begin.line;
   const auto& path = node.source().path;
-  if (line == 0 || (path && *path == "--set")) return "--set";
+  // A value given by an option carries the option as its source (labelled_value).
+  if (line != 0 && path && !path->empty() && *path != file) return *path;
+  if (line == 0) return file;  // a copy, whose line toml++ dropped
   return file + ":" + std::to_string(line);
 }
 
@@ -52,9 +64,15 @@ std::string TableReader::dotted(std::string_view key) const {
   return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
 }
 
+std::string TableReader::where(std::string_view key, const toml::node& node) const {
+  if (origins_)
+    if (const auto it = origins_->find(std::string(key)); it != origins_->end()) return it->second;
+  return node_location(file_, node);
+}
+
 std::string TableReader::location(std::string_view key) const {
   const toml::node* node = table_ ? table_->get(key) : nullptr;
-  if (node) return node_location(file_, *node) + ": " + dotted(key);
+  if (node) return where(key, *node) + ": " + dotted(key);
   if (table_ && table_->source().begin.line != 0)
     return file_ + ":" + std::to_string(table_->source().begin.line) + ": " + dotted(key);
   return file_ + ": " + dotted(key);
@@ -65,10 +83,10 @@ const toml::node* TableReader::lookup(std::string_view key) {
   return table_ ? table_->get(key) : nullptr;
 }
 
-bool TableReader::check_range(std::string_view key, double value, Range range) {
+bool TableReader::check_range(std::string_view key, double value, Range range, const std::string& shown) {
   const bool below = range.min_exclusive ? !(value > range.min) : !(value >= range.min);
   if (!std::isfinite(value) || below || value > range.max) {
-    diagnostics_.error(location(key) + ": " + describe_range(range) + ", got " + format_number(value));
+    diagnostics_.error(location(key) + ": " + describe_range(range) + ", got " + (shown.empty() ? format_number(value) : shown));
     return false;
   }
   return true;
@@ -77,7 +95,7 @@ bool TableReader::check_range(std::string_view key, double value, Range range) {
 double TableReader::number(std::string_view key, double default_value, Range range) {
   double value = default_value;
   if (const toml::node* node = lookup(key)) {
-    if (auto f = node->value<double>(); f && (node->is_floating_point() || node->is_integer())) {
+    if (const auto f = number_value(*node)) {
       value = *f;
       check_range(key, value, range);
     } else {
@@ -93,7 +111,9 @@ int64_t TableReader::integer(std::string_view key, int64_t default_value, Range 
   if (const toml::node* node = lookup(key)) {
     if (node->is_integer()) {
       value = node->as_integer()->get();
-      check_range(key, static_cast<double>(value), range);
+      // Checked as a double (exact up to 2^53; beyond, every range here is
+      // exceeded) and shown exactly.
+      if (!check_range(key, static_cast<double>(value), range, std::to_string(value))) value = default_value;
     } else {
       diagnostics_.error(location(key) + ": expected an integer, got " + type_name(*node));
     }
@@ -141,9 +161,12 @@ std::array<double, 3> TableReader::vec3(std::string_view key, std::array<double,
     if (!ok) {
       diagnostics_.error(location(key) + ": expected an array of 3 numbers");
     } else {
-      for (size_t i = 0; i < 3; ++i) value[i] = *(*array)[i].value<double>();
+      for (size_t i = 0; i < 3; ++i) value[i] = *number_value((*array)[i]);
       for (double v : value)
-        if (!check_range(key, v, range)) break;
+        if (!check_range(key, v, range)) {
+          value = default_value;  // an error: callers never see the value out of range
+          break;
+        }
     }
   }
   resolved_.insert_or_assign(key, toml::array{value[0], value[1], value[2]});
@@ -159,8 +182,10 @@ std::array<double, 2> TableReader::range(std::string_view key, std::array<double
     if (!ok) {
       diagnostics_.error(location(key) + ": expected a range [min, max] of 2 numbers");
     } else {
-      for (size_t i = 0; i < 2; ++i) value[i] = *(*array)[i].value<double>();
-      if (check_range(key, value[0], range) && check_range(key, value[1], range) && value[0] > value[1])
+      for (size_t i = 0; i < 2; ++i) value[i] = *number_value((*array)[i]);
+      if (!check_range(key, value[0], range) || !check_range(key, value[1], range))
+        value = default_value;  // an error: callers never see the value out of range
+      else if (value[0] > value[1])
         diagnostics_.error(location(key) + ": reversed range: min " + std::to_string(value[0]) + " > max " +
                            std::to_string(value[1]));
     }
@@ -220,7 +245,7 @@ void TableReader::finish() {
   for (const auto& [key, node] : *table_) {
     const std::string name(key.str());
     if (std::find(known_keys_.begin(), known_keys_.end(), name) != known_keys_.end()) continue;
-    std::string message = node_location(file_, node) + ": " + dotted(name) + ": unknown key";
+    std::string message = where(name, node) + ": " + dotted(name) + ": unknown key";
     if (const std::string near = closest_match(name, known_keys_); !near.empty())
       message += " (did you mean '" + near + "'?)";
     diagnostics_.error(message);

@@ -425,6 +425,8 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   std::map<std::pair<std::string, uint32_t>, bool> crashed;
   const fs::path episodes_csv = folder / "episodes.csv";
   if (has_policy && fs::is_regular_file(episodes_csv)) {
+    // What it says about lost episodes is what the page marks: a file that
+    // cannot be read is refused, not passed over (the marks would be lost).
     std::ifstream e(episodes_csv);
     std::string header;
     std::getline(e, header);
@@ -433,13 +435,21 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
     auto crashed_column = std::find(cells.begin(), cells.end(), "lost") - cells.begin();
     if (static_cast<size_t>(crashed_column) == cells.size())
       crashed_column = std::find(cells.begin(), cells.end(), "crashed") - cells.begin();
+    if (cells.size() < 2 || cells[0] != "policy" || cells[1] != "episode" ||
+        static_cast<size_t>(crashed_column) == cells.size())
+      throw std::runtime_error(episodes_csv.string() +
+                               ":1: the header is not episodes.csv's (policy,episode,...,lost,...): remove the file to "
+                               "replay without it");
     const size_t header_cells = cells.size();
     uint64_t n = 1;
     while (std::getline(e, line)) {
       ++n;
+      if (line.empty()) continue;
       split(line, cells);
-      if (cells.size() != header_cells || static_cast<size_t>(crashed_column) >= cells.size()) continue;
       const std::string where = episodes_csv.string() + ":" + std::to_string(n);
+      if (cells.size() != header_cells)
+        throw std::runtime_error(where + ": " + std::to_string(cells.size()) + " columns, expected " +
+                                 std::to_string(header_cells));
       crashed[{std::string(cells[0]), static_cast<uint32_t>(to_double(cells[1], where))}] =
           to_double(cells[crashed_column], where) != 0;
     }
@@ -487,6 +497,23 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
                         &r.rotor_speed_rad_s[0], &r.rotor_speed_rad_s[1], &r.rotor_speed_rad_s[2], &r.rotor_speed_rad_s[3]};
     for (size_t k = 0; k < std::size(fields); ++k) *fields[k] = to_double(cells[first + 3 + k], where);
     data.tracks[it->second].rows.push_back(r);
+  }
+  // A position that is not finite cannot be drawn: the track ends before it,
+  // and the page is made with a warning naming the episode and the row.
+  for (const auto& [key, index] : track_of) {
+    ReplayTrack& track = data.tracks[index];
+    for (size_t k = 0; k < track.rows.size(); ++k) {
+      const auto& p = track.rows[k].position_m;
+      if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) continue;
+      data.warnings.push_back(csv.string() + ": " + (has_policy ? "policy " + key.policy + " " : std::string()) +
+                              data.episodes[track.episode] + ": position not finite from step " +
+                              std::to_string(track.rows[k].step) + " (" + std::to_string(track.rows.size() - k) +
+                              " of its " + std::to_string(track.rows.size()) +
+                              " rows); the page draws the episode up to the step before");
+      track.rows.resize(k);
+      track.lost = true;
+      break;
+    }
   }
   if (!fs::is_regular_file(resolved)) {
     // No scenario.toml (an eval folder): the step from the rows.

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil::pipeline {
@@ -17,7 +18,8 @@ namespace fs = std::filesystem;
 Setting parse_setting(const std::string& assignment, const std::string& what) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw std::invalid_argument(what + " " + assignment + ": expected key=value");
-  Setting setting{assignment.substr(0, eq), false, assignment};
+  Setting setting{assignment.substr(0, eq), false, assignment,
+                  what.ends_with(":") ? what.substr(0, what.size() - 1) : what};
   const std::string text = assignment.substr(eq + 1);
   // The hints name the option only when it is --set: a --policy's keys come from its text or its file.
   const bool from_set = what == "--set";
@@ -59,7 +61,7 @@ void apply_setting(toml::table& document, const Setting& setting) {
   toml::table holder;
   std::visit([&](const auto& v) { holder.insert_or_assign("v", v); }, setting.value);
   Diagnostics diagnostics;
-  set_document_key(document, setting.key, *holder.get("v"), diagnostics);
+  set_document_key(document, setting.key, *holder.get("v"), diagnostics, setting.origin);
   if (!diagnostics.empty()) throw std::invalid_argument(diagnostics.messages().front());
 }
 
@@ -108,8 +110,10 @@ PolicyChoice parse_policy_choice(const std::string& text) {
         std::ostringstream v;
         v << toml::toml_formatter(toml::table{{"v", value}});  // "v = <value>"
         const std::string line = v.str();
-        choice.plugin_config.push_back(
-            parse_setting("policy.config." + std::string(name.str()) + "=" + line.substr(line.find('=') + 2), where + ":"));
+        Setting setting =
+            parse_setting("policy.config." + std::string(name.str()) + "=" + line.substr(line.find('=') + 2), where + ":");
+        setting.origin = node_location(what, value);  // the policy file's line
+        choice.plugin_config.push_back(std::move(setting));
       }
     }
   } else {
@@ -120,7 +124,7 @@ PolicyChoice parse_policy_choice(const std::string& text) {
   return choice;
 }
 
-void add_policy_setting(PolicyChoice& policy, const std::string& key_value) {
+void add_policy_setting(PolicyChoice& policy, const std::string& key_value, const std::string& origin) {
   const auto eq = key_value.find('=');
   if (eq == std::string::npos || eq == 0)
     throw std::invalid_argument(policy.name + ": policy override '" + key_value + "': expected dotted.key=value");
@@ -131,7 +135,7 @@ void add_policy_setting(PolicyChoice& policy, const std::string& key_value) {
     if (key.rfind(shared, 0) == 0)
       throw std::invalid_argument(policy.name + ": policy override '" + key_value + "': " + shared +
                                   "* decides the shared episodes; set it for every policy (--set) instead");
-  policy.settings.push_back(parse_setting(key_value, "--set"));
+  policy.settings.push_back(parse_setting(key_value, origin.empty() ? "--policy-set " + policy.name : origin));
 }
 
 namespace {
@@ -250,7 +254,7 @@ void read_policy_entry(const toml::table* entry, const std::string& where, const
   }
   for (const auto& key_value : own) {
     try {
-      add_policy_setting(choice, key_value);
+      add_policy_setting(choice, key_value, node_location(scenario.file, *reader.take("set")));
     } catch (const std::invalid_argument& e) {
       diagnostics.error(reader.location("set") + ": " + e.what());
     }

@@ -179,6 +179,8 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     if (request.progress)
       request.progress("robustness suite " + suite->name + ": " + std::to_string(suite->conditions.size()) +
                        " conditions, " + std::to_string(suite->episodes) + " episodes each");
+    if (request.progress)
+      for (const auto& note : robustness_policy_notes(config.policies, *suite)) request.progress("robustness suite: " + note);
     robustness = run_robustness(source, config.policies, *suite, request.progress);
     char line[128];
     std::snprintf(line, sizeof line, "robustness suite: %.1f s",

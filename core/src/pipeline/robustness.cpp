@@ -33,6 +33,7 @@ void read_suite_policy(const toml::table* entry, const std::string& where, const
     path = (fs::absolute(file).parent_path() / path).lexically_normal().string();
   try {
     suite.policies.push_back(parse_policy_choice(name + "=" + path));
+    suite.policy_locations.push_back(reader.location("name"));
   } catch (const std::invalid_argument& e) {
     diagnostics.error(reader.location("file") + ": " + e.what());
   }
@@ -196,6 +197,16 @@ std::vector<PolicyChoice> robustness_policies(const std::vector<PolicyChoice>& e
     if (std::none_of(evaluated.begin(), evaluated.end(), [&](const PolicyChoice& p) { return same_policy(p, own); }))
       all.push_back(own);
   return all;
+}
+
+std::vector<std::string> robustness_policy_notes(const std::vector<PolicyChoice>& evaluated, const RobustnessSuite& suite) {
+  std::vector<std::string> notes;
+  for (size_t i = 0; i < suite.policies.size(); ++i)
+    if (std::any_of(evaluated.begin(), evaluated.end(), [&](const PolicyChoice& p) { return same_policy(p, suite.policies[i]); }))
+      notes.push_back((i < suite.policy_locations.size() ? suite.policy_locations[i] + ": " : suite.file + ": ") + "'" +
+                      suite.policies[i].name +
+                      "' is flown once: the evaluation flies the same policy (same name, file and settings)");
+  return notes;
 }
 
 RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<PolicyChoice>& policies,

@@ -1,6 +1,8 @@
 #include "recoil/pipeline/sweep.hpp"
 
+#include <algorithm>
 #include <csignal>
+#include <map>
 #include <filesystem>
 #include <optional>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil::pipeline {
@@ -119,7 +122,43 @@ SweepConfig parse_sweep(const std::string& text, const std::string& file) {
   if (!has_scenario_axis && sweep.train_scenario.empty())
     diagnostics.error(r.location("train_scenario") + ": required unless an axis has key = \"scenario\"");
   diagnostics.throw_if_any();
+  // Each job has a folder of its own, named by its labels: two jobs of one
+  // name would share it (and the second find the first's lock).
+  std::map<std::string, uint32_t> first_of;
+  for (const SweepJob& job : expand_sweep(sweep)) {
+    const auto [it, fresh] = first_of.emplace(job.id, job.index);
+    if (!fresh)
+      diagnostics.error(node_location(file, *axes) + ": sweep.axis: jobs " + std::to_string(it->second) + " and " +
+                        std::to_string(job.index) + " are both named '" + job.id +
+                        "' (a value given twice, or labels that read alike in a folder name); each job needs a name of its own");
+  }
+  diagnostics.throw_if_any();
   return sweep;
+}
+
+void check_sweep_jobs(const SweepConfig& sweep, const std::function<void(const Scenario&)>& check_train) {
+  // Every scenario a job reads, with the job's settings; the first problem
+  // of each scenario only, named with the job it came from.
+  Diagnostics diagnostics;
+  std::vector<std::string> seen;
+  auto check = [&](const std::string& file, const std::vector<std::string>& overrides, bool train, const SweepJob& job) {
+    try {
+      const Scenario scenario = load_scenario(file, overrides);
+      if (train && check_train) check_train(scenario);
+    } catch (const std::exception& e) {
+      const std::string message = std::string(e.what());
+      if (std::find(seen.begin(), seen.end(), message) != seen.end()) return;
+      seen.push_back(message);
+      diagnostics.error(message + " (job " + job.id + " of " + sweep.file + ")");
+    }
+  };
+  for (const SweepJob& job : expand_sweep(sweep)) {
+    std::vector<std::string> train = job.train_overrides;
+    train.insert(train.end(), job.overrides.begin(), job.overrides.end());
+    check(job.train_scenario, train, true, job);
+    check(sweep.eval_scenario, job.overrides, false, job);
+  }
+  diagnostics.throw_if_any();
 }
 
 std::vector<SweepJob> expand_sweep(const SweepConfig& sweep) {

@@ -49,6 +49,7 @@ SweepPlan plan_sweep(const std::string& file, const SweepRunOptions& options) {
   SweepPlan plan{load_sweep(file), file, "", {}, {}, {}, 1};
   const SweepConfig& sweep = plan.sweep;
   plan.all = expand_sweep(sweep);
+  check_sweep_jobs(sweep, options.check_train);  // before anything is written: a job must not fail on a cluster
   plan.share = plan.all;
   plan.out_dir = options.out_dir.empty() ? "runs/" + sweep.name : options.out_dir;
   plan.parallel = options.parallel ? options.parallel : sweep.parallel;

@@ -249,7 +249,12 @@ TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double
   e.values = clipped(o, values);
   // Round to what is logged, so that a logged candidate flies again exactly.
   for (double& v : e.values) v = std::stod(number_text(v));
-  const pipeline::PolicyChoice choice = pipeline::parse_policy_choice("candidate=" + tune_policy_spec(o, e.values));
+  pipeline::PolicyChoice choice = pipeline::parse_policy_choice("candidate=" + tune_policy_spec(o, e.values));
+  // Messages name the option that gave each key: --fix, then the --param keys (tune_policy_spec's order).
+  const bool one_setting_each = choice.plugin_config.size() == o.fixed.size() + o.parameters.size();
+  for (size_t i = 0; one_setting_each && i < choice.plugin_config.size(); ++i)
+    choice.plugin_config[i].origin = i < o.fixed.size() ? "recoil tune --fix " + o.fixed[i]
+                                                        : "recoil tune --param " + o.parameters[i - o.fixed.size()].key;
   const pipeline::ScenarioSource source(o.scenario_file, o.overrides);
   const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, o.episodes), choice.name, {}, nullptr, o.episodes);
   e.plugins = run.plugins;

@@ -54,31 +54,6 @@ bool is_suite_document(const std::string& text, const std::string& file) {
   }
 }
 
-// Every scenario a sweep's jobs read, with each job's settings; the first
-// problem of each scenario only, named with the job it came from.
-void check_sweep_scenarios(const SweepConfig& sweep, const TrainSectionCheck& check_train) {
-  Diagnostics diagnostics;
-  std::vector<std::string> seen;
-  auto check = [&](const std::string& file, const std::vector<std::string>& overrides, bool train, const SweepJob& job) {
-    try {
-      const Scenario scenario = load_scenario(file, overrides);
-      if (train && check_train) check_train(scenario);
-    } catch (const std::exception& e) {
-      const std::string message = std::string(e.what());
-      if (std::find(seen.begin(), seen.end(), message) != seen.end()) return;
-      seen.push_back(message);
-      diagnostics.error(message + " (job " + job.id + " of " + sweep.file + ")");
-    }
-  };
-  for (const SweepJob& job : expand_sweep(sweep)) {
-    std::vector<std::string> train = job.train_overrides;
-    train.insert(train.end(), job.overrides.begin(), job.overrides.end());
-    check(job.train_scenario, train, true, job);
-    check(sweep.eval_scenario, job.overrides, false, job);
-  }
-  diagnostics.throw_if_any();
-}
-
 }  // namespace
 
 std::string validate_file(const std::string& file, const std::vector<std::string>& overrides,
@@ -92,7 +67,7 @@ std::string validate_file(const std::string& file, const std::vector<std::string
   }
   if (overrides.empty() && is_sweep_document(text, file)) {
     const SweepConfig sweep = parse_sweep(text, file);
-    check_sweep_scenarios(sweep, check_train);
+    check_sweep_jobs(sweep, check_train);
     return "ok (sweep '" + sweep.name + "', " + std::to_string(expand_sweep(sweep).size()) + " jobs, evaluated on " +
            sweep.eval_scenario + ")";
   }

@@ -12,10 +12,12 @@ recoil_config PluginConfig::view() const {
 }
 
 PluginConfig check_plugin_config(const recoil_plugin& plugin, const toml::table& config, const std::string& file,
-                                 const std::string& slot, const std::string& base_dir, Diagnostics& diagnostics) {
+                                 const std::string& slot, const std::string& base_dir, Diagnostics& diagnostics,
+                                 const std::map<std::string, std::string>* origins) {
   PluginConfig out;
   out.base_dir = base_dir;
   TableReader reader(&config, slot + ".config", file, diagnostics, out.resolved);
+  reader.use_origins(origins);
   for (uint32_t i = 0; i < plugin.config_key_count; ++i) {
     const recoil_config_key& key = plugin.config_keys[i];
     const Range range{key.min_value, key.max_value, false};

@@ -106,8 +106,9 @@ ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry
     diagnostics.error(choice.location + ": " + e.what());
     return resolved;
   }
-  resolved.config = check_plugin_config(resolved.library->descriptor(), choice.config, scenario.file, kind_name(kind),
-                                        scenario.base_dir, diagnostics);
+  resolved.config = check_plugin_config(resolved.library->descriptor(), choice.config, scenario.file,
+                                        choice.slot.empty() ? kind_name(kind) : choice.slot, scenario.base_dir,
+                                        diagnostics, &choice.config_origins);
   return resolved;
 }
 

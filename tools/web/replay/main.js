@@ -1,6 +1,6 @@
 // The replay page: the airframes of every policy over one episode in three.js,
 // with a time slider, bookmarks and three small uPlot plots. The data block
-// (written by recoil, core/src/replay.cpp) holds per policy and episode the
+// (written by recoil, core/src/output/replay.cpp) holds per policy and episode the
 // pose (float32: px py pz qw qx qy qz, world frame, z up, quaternion body →
 // world) and the rest as int16 × a per-channel scale. window.recoilReplay is
 // the hook the browser tests read the page's state through.
@@ -10,6 +10,7 @@ import * as THREE from 'three';
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import './replay.css';
+import { makeRenderer } from './webgl.js';
 
 const data = JSON.parse(document.getElementById('recoil-data').textContent);
 const dt = data.dt_s;
@@ -57,7 +58,7 @@ const state = {
 
 // ---- Scene: recoil's world frame, z up ----
 const view = $('view');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+const renderer = makeRenderer(view);  // without WebGL: a message in the view, and the rest works
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
 view.prepend(renderer.domElement);
 renderer.domElement.tabIndex = 0;
@@ -657,6 +658,7 @@ window.recoilReplay = {
       speed: state.speed,
       followed: state.followed,
       banner: $('banner').hidden ? '' : $('banner').textContent,
+      webgl: renderer.webgl,
       policies: slots.map((s, p) => {
         const g = s.frame.group;
         return {

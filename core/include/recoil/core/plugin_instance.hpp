@@ -1,6 +1,7 @@
 // A created plugin: its library, its checked configuration, its instance.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,9 +24,11 @@ struct PluginConfig {
   recoil_config view() const;
 };
 
-// Errors go to `diagnostics` as "file:line: slot.config.key: message".
+// Errors go to `diagnostics` as "file:line: slot.config.key: message";
+// `origins` (PluginChoice::config_origins) say where each key came from.
 PluginConfig check_plugin_config(const recoil_plugin& plugin, const toml::table& config, const std::string& file,
-                                 const std::string& slot, const std::string& base_dir, Diagnostics& diagnostics);
+                                 const std::string& slot, const std::string& base_dir, Diagnostics& diagnostics,
+                                 const std::map<std::string, std::string>* origins = nullptr);
 
 class PluginInstance {
  public:

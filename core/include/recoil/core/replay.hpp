@@ -37,6 +37,10 @@ struct ReplayData {
   std::vector<std::string> episodes;  // labels of the episodes kept ("episode 3", "env 2 episode 0")
   uint64_t episodes_in_run = 0;       // episodes per policy in the run; more than episodes.size() when decimated
   std::vector<ReplayTrack> tracks;
+  // What the reader left out, for the command to print: an episode whose
+  // positions stop being finite is drawn up to the row before ("file: policy
+  // X episode 3: position not finite from step 120 ...").
+  std::vector<std::string> warnings;
 };
 
 // A page holds at most this many samples (policies × episodes × steps): the

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -112,6 +113,10 @@ struct PluginChoice {
   std::string name_or_path;  // "pulse" or "path/to/trigger_x.so"
   toml::table config;        // the slot's [<slot>.config] table, source lines kept
   std::string location;      // "file:line: slot.plugin", for messages
+  std::string slot;          // "trigger", "disturbance" ([disturbance]), "disturbance.1" ([[disturbance]])
+  // Where each config key came from ("file:line", "--set"), kept when the
+  // choice is copied (a toml++ copy drops source lines).
+  std::map<std::string, std::string> config_origins;
 };
 
 struct Scenario {
@@ -165,7 +170,14 @@ Scenario read_scenario_document(toml::table document, const std::string& file,
 // Sets one dotted key of a scenario document to `value` (an override),
 // creating tables on the way; `disturbance.<i>.…` names an entry of the
 // disturbance list, one past the last adds an entry. Problems go to `diagnostics`.
+// `origin` names where the value came from ("--set", "--policy-set IT",
+// "file.toml:12"): the value carries it as its source, so that every message
+// about it names it. Setting <slot>.plugin to another plugin drops the keys
+// the file gave the old plugin in [<slot>.config] (docs/scenarios.md).
 class Diagnostics;
-void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics);
+void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics,
+                      const std::string& origin = "--set");
+// {v = value} with `origin` as the value's source (toml++ drops a source when it copies a node).
+toml::table labelled_value(const toml::node& value, const std::string& origin);
 
 }  // namespace recoil

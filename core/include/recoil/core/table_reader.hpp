@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -59,12 +60,17 @@ class TableReader {
   void finish();
 
   std::string location(std::string_view key) const;  // "file:line: prefix.key"
+  // Where each key came from ("file:line", "--set"), recorded when the table
+  // was read: for a table that was copied since, which drops its lines.
+  void use_origins(const std::map<std::string, std::string>* origins) { origins_ = origins; }
   const std::string& prefix() const { return prefix_; }
 
  private:
   const toml::node* lookup(std::string_view key);
   std::string dotted(std::string_view key) const;
-  bool check_range(std::string_view key, double value, Range range);
+  std::string where(std::string_view key, const toml::node& node) const;
+  // `shown`: the value as the message prints it ("": the number).
+  bool check_range(std::string_view key, double value, Range range, const std::string& shown = "");
 
   const toml::table* table_;
   std::string prefix_;
@@ -72,9 +78,11 @@ class TableReader {
   Diagnostics& diagnostics_;
   toml::table& resolved_;
   std::vector<std::string> known_keys_;
+  const std::map<std::string, std::string>* origins_ = nullptr;
 };
 
-// "file:line" of a node; "--set" for values given on the command line.
+// "file:line" of a node; the option (\"--set\") for a value an option gave;
+// the file alone for a copied node (toml++ drops the line of a copy).
 std::string node_location(const std::string& file, const toml::node& node);
 
 }  // namespace recoil

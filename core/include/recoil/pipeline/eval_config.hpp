@@ -32,9 +32,13 @@ struct Setting {
   std::string key;  // dotted: "observation.history_steps"
   Value value;
   std::string given;  // "observation.history_steps=10"
+  // Where it came from, for messages: "--set", "--policy-set IT",
+  // "--policy IT=plugin:x,...", "file.toml:12".
+  std::string origin = "--set";
 };
 // "dotted.key=value" → Setting, read as `--set` reads it. Throws
-// std::invalid_argument naming `what` ("--set", "NAME: policy override").
+// std::invalid_argument naming `what` ("--set", "--policy-set IT"), which
+// also becomes the setting's origin.
 Setting parse_setting(const std::string& key_value, const std::string& what);
 // Sets the key in the document, creating tables on the way; throws
 // std::invalid_argument if a part of the path is not a table.
@@ -65,7 +69,8 @@ PolicyChoice parse_policy_choice(const std::string& text);
 // Adds a setting of the policy's own. A key that decides the episodes
 // (scenario.*, initial.*, shot.*, disturbance.*, timing.*, reward.*,
 // airframe.*) is refused: the policies would no longer meet the same episodes.
-void add_policy_setting(PolicyChoice& policy, const std::string& key_value);
+// `origin` names where it was given ("file.toml:12"; "": "--policy-set NAME").
+void add_policy_setting(PolicyChoice& policy, const std::string& key_value, const std::string& origin = "");
 // `--policy-set NAME:key=value`: the setting goes to the policy of that name.
 void add_policy_setting(std::vector<PolicyChoice>& policies, const std::string& name_key_value);
 // `--train-log NAME=path`: the training curve of the policy of that name.

@@ -36,6 +36,7 @@ struct RobustnessSuite {
   uint32_t episodes = 32;
   uint64_t seed = 777;
   std::vector<PolicyChoice> policies;  // [[suite.policy]]
+  std::vector<std::string> policy_locations;  // "file:line: suite.policy[i].name" of each
   std::vector<RobustnessCondition> conditions;
 };
 
@@ -71,6 +72,9 @@ struct RobustnessResult {
 // already (same name, file and settings). A name used twice for different
 // policies stays in, for check_eval_config to report.
 std::vector<PolicyChoice> robustness_policies(const std::vector<PolicyChoice>& evaluated, const RobustnessSuite& suite);
+// One line per suite policy robustness_policies leaves out, for the command
+// to print: "suite.toml:9: suite.policy[0].name: 'position_hold' is flown once: ...".
+std::vector<std::string> robustness_policy_notes(const std::vector<PolicyChoice>& evaluated, const RobustnessSuite& suite);
 
 // Flies robustness_policies(policies, suite) on every condition. `progress` gets
 // one line per condition. Plugins from `registry`, or the scenario's search path.

@@ -17,8 +17,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
+
+namespace recoil {
+struct Scenario;
+}
 
 namespace recoil::pipeline {
 
@@ -47,10 +52,16 @@ struct SweepConfig {
   std::vector<SweepAxis> axes;
 };
 
-// Reads a sweep file; errors name file, line and key (ScenarioError).
+// Reads a sweep file; errors name file, line and key (ScenarioError), and
+// two jobs of one name (folder) are refused.
 SweepConfig load_sweep(const std::string& file);
 // The same from the file's text; `file` names it in messages and anchors relative paths.
 SweepConfig parse_sweep(const std::string& text, const std::string& file);
+// Every scenario the jobs read (each job's training scenario with its
+// settings, then `check_train` on it when given, and the evaluation scenario
+// with its settings), as the jobs will read them: before anything is listed,
+// emitted or run. Throws ScenarioError naming the job of each problem.
+void check_sweep_jobs(const SweepConfig& sweep, const std::function<void(const Scenario&)>& check_train);
 // Every combination of the axes' values, the first axis varying slowest.
 std::vector<SweepJob> expand_sweep(const SweepConfig& sweep);
 // The jobs of shard `index` of `count` (job.index % count == index).

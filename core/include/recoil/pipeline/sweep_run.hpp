@@ -17,6 +17,8 @@ namespace recoil::pipeline {
 struct SweepRunOptions {
   std::string out_dir;    // "": runs/<sweep name>
   unsigned parallel = 0;  // 0: the sweep file's value
+  // Reads [train] as `recoil train` does (validate's TrainSectionCheck); empty: not checked.
+  std::function<void(const Scenario&)> check_train;
 };
 
 struct SweepPlan {
@@ -27,7 +29,7 @@ struct SweepPlan {
   unsigned parallel = 1;
 };
 
-// Reads the sweep file and writes DIR/jobs.csv, DIR/sweep.toml and the
+// Reads the sweep file, checks every job's scenarios (check_sweep_jobs), and only then writes DIR/jobs.csv, DIR/sweep.toml and the
 // provenance; every job in the share, none selected to run yet.
 SweepPlan plan_sweep(const std::string& file, const SweepRunOptions& options);
 // This shard's jobs ("I/N", "" for all) and those of them not done yet.

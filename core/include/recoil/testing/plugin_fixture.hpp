@@ -20,9 +20,12 @@
 // state[n * state_doubles_per_env], with N = setup().rotor_count. Defaults:
 // the paper's X quadrotor (set_rotors() for another), hover at the set point
 // (zeros), identity attitude (also in every observation frame's R), no shot
-// (fire, expected and shot times +inf, facts 0), rng[i] = seed + i. The
-// fixture hands every field to every kind (the host hands each kind only its
-// own: plugin_abi.h).
+// (fire, expected and shot times +inf, facts 0), rng[i] = seed + i. Like the
+// host, the fixture hands each kind only its own fields and NULL for the
+// others (plugin_abi.h: a trigger gets no shot_time_s, a controller no shot
+// time at all, only a RECOIL_FLAG_PRIVILEGED policy the shot facts; state is
+// NULL when the plugin keeps none); `hand_every_field = true` hands every
+// field to every kind instead.
 // step() does not advance time_s: set the inputs, step, read the outputs.
 // Before each step the outputs of the plugin's kind are filled with NaN, so a
 // plugin that leaves an output unwritten fails visibly.
@@ -56,9 +59,7 @@ class PluginFixture {
     if (!handle_) throw std::runtime_error("cannot load plugin '" + library_path + "': " + last_dl_error());
     const auto abi_version = reinterpret_cast<recoil_plugin_abi_version_fn>(symbol("recoil_plugin_abi_version"));
     const uint32_t version = abi_version();
-    if (version != RECOIL_ABI_VERSION)
-      fail_loading("plugin ABI version " + std::to_string(version) + ", host ABI version " +
-                   std::to_string(RECOIL_ABI_VERSION));
+    if (version != RECOIL_ABI_VERSION) fail_loading(abi_refusal(version, "plugin"));
     const auto entry = reinterpret_cast<recoil_plugin_entry_fn>(symbol("recoil_plugin_entry"));
     plugin_ = entry();
     if (!plugin_) fail_loading("recoil_plugin_entry() returned NULL");
@@ -86,6 +87,7 @@ class PluginFixture {
   void set(const std::string& key, double value) { numbers_[key] = value; }
   void set_text(const std::string& key, const std::string& value) { texts_[key] = value; }
   std::string base_dir = ".";  // recoil_config.base_dir
+  bool hand_every_field = false;  // true: no NULL fields, whatever the kind
 
   // The setup given to create(), pre-filled with the paper's airframe.
   recoil_setup& setup() { return setup_; }
@@ -178,6 +180,8 @@ class PluginFixture {
     view.action = action.data() + setup_.action_size * e;
     view.shot_impulse_body_n_s = shot_impulse_body_n_s.data() + 3 * e;
     view.shot_duration_s = shot_duration_s.data() + e;
+    if (plugin_->state_doubles_per_env == 0) view.state = nullptr;  // as the host: no state, no pointer
+    if (!hand_every_field) keep_own_fields(view);
     return view;
   }
 
@@ -251,6 +255,31 @@ class PluginFixture {
     return address;
   }
 
+  // NULL for every field the host does not hand this kind (VecEnv::make_batch, plugin_abi.h).
+  void keep_own_fields(recoil_batch& view) const {
+    const recoil_plugin_kind kind = plugin_->kind;
+    const bool privileged_policy = kind == RECOIL_KIND_POLICY && (plugin_->flags & RECOIL_FLAG_PRIVILEGED);
+    if (kind != RECOIL_KIND_TRIGGER && !privileged_policy) view.fire_time_s = view.expected_shot_time_s = nullptr;
+    if (kind != RECOIL_KIND_DISTURBANCE && !privileged_policy) {
+      view.shot_time_s = nullptr;
+      view.shot_impulse_body_n_s = nullptr;
+      view.shot_duration_s = nullptr;
+    }
+    if (kind != RECOIL_KIND_DISTURBANCE) view.force_body_n = view.torque_body_nm = nullptr;
+    if (kind != RECOIL_KIND_TRIGGER) view.trigger = nullptr;
+    if (kind != RECOIL_KIND_CONTROLLER) view.rotor_speed_cmd_rad_s = nullptr;
+    if (kind != RECOIL_KIND_POLICY) view.action = nullptr;
+  }
+
+  // The host's words (PluginLibrary): an ABI 1 plugin is pointed at the migration guide.
+  std::string abi_refusal(uint32_t version, const char* what) const {
+    if (version == 1)
+      return std::string(what) + " built for plugin ABI 1; this recoil uses ABI " + std::to_string(RECOIL_ABI_VERSION) +
+             ". Rebuild it against this SDK; the changes are in docs/plugins.md, section \"Migrating from ABI 1 to ABI 2\"";
+    return std::string(what) + " ABI version " + std::to_string(version) + ", host ABI version " +
+           std::to_string(RECOIL_ABI_VERSION) + "; rebuild the plugin against this SDK";
+  }
+
   [[noreturn]] void fail_loading(const std::string& message) {
     if (handle_) dlclose(handle_);
     handle_ = nullptr;
@@ -258,9 +287,7 @@ class PluginFixture {
   }
 
   void check_descriptor() {
-    if (plugin_->abi_version != RECOIL_ABI_VERSION)
-      fail_loading("descriptor ABI version " + std::to_string(plugin_->abi_version) + ", host ABI version " +
-                   std::to_string(RECOIL_ABI_VERSION));
+    if (plugin_->abi_version != RECOIL_ABI_VERSION) fail_loading(abi_refusal(plugin_->abi_version, "descriptor"));
     if (plugin_->struct_size != sizeof(recoil_plugin))
       fail_loading("descriptor struct_size " + std::to_string(plugin_->struct_size) + ", host expects " +
                    std::to_string(sizeof(recoil_plugin)));
