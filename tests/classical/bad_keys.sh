@@ -55,4 +55,22 @@ test ! -e "$out/eval4"
 refused "--param pre_acceleration_m_s2=30,1,0,20: initial must lie in [min, max]" \
   "$recoil" tune "$paper" --plugin anticipating_hold --param pre_acceleration_m_s2=30,1,0,20 --log "$out/log.csv"
 test ! -e "$out/log.csv"
+# A candidate's keys are named by the option that gave them, not --set (tune
+# prints what it searches first: one error line among its lines).
+tune_refused() {  # tune_refused <expected text> <command...>
+  local expected=$1
+  shift
+  if "$@" >"$out/stdout" 2>"$out/stderr"; then echo "accepted: $*"; exit 1; fi
+  test "$(grep -c "error:" "$out/stderr")" -eq 1 || { echo "not one error:"; cat "$out/stderr"; exit 1; }
+  grep -qF -- "$expected" "$out/stderr" || { echo "expected '$expected' in:"; cat "$out/stderr"; exit 1; }
+}
+tune_refused "recoil tune --fix pre_acceleratoin_m_s2=5: policy.config.pre_acceleratoin_m_s2: unknown key" \
+  "$recoil" tune "$paper" --plugin anticipating_hold --fix pre_acceleratoin_m_s2=5 \
+  --param pre_acceleration_m_s2=10,1,0,20 --episodes 1 --evaluations 2 --log "$out/log2.csv"
+tune_refused "recoil tune --param start_before_shot_s: policy.config.start_before_shot_s: must be in [0, 5], got 7" \
+  "$recoil" tune "$paper" --plugin anticipating_hold --param start_before_shot_s=7,1,0,10 --episodes 1 \
+  --evaluations 2 --log "$out/log3.csv"
+refused "--policy-set X: observation.history_stepz: unknown key" \
+  "$recoil" eval "$paper" --policy X=plugin:position_hold --policy-set X:observation.history_stepz=1 --episodes 1 \
+  --no-plots --out "$out/eval5"
 echo ok

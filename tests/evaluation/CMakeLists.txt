@@ -16,3 +16,7 @@ add_test(NAME EvalCommand.SuiteWritesTheRobustnessTableAndHeatMapAndRefusesABadC
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_suite_command.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
 set_tests_properties(EvalCommand.SuiteWritesTheRobustnessTableAndHeatMapAndRefusesABadConditionBeforeAnyWork PROPERTIES TIMEOUT 120)
+add_test(NAME RunCommand.NamesItselfInItsMessagesAndSaysWhenASuitePolicyIsFlownOnce
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_command_messages.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
+set_tests_properties(RunCommand.NamesItselfInItsMessagesAndSaysWhenASuitePolicyIsFlownOnce PROPERTIES TIMEOUT 120)

@@ -136,3 +136,38 @@ TEST(PrivilegedFacts, ZeroWhenTheEpisodeHasNoShot) {
 }
 
 }  // namespace
+
+namespace {
+
+// The shot impulses (summed over the entries) of three successive episodes of each environment.
+std::vector<double> drawn_impulses(const std::string& disturbances) {
+  auto registry = recoil::test::registry();
+  VecEnv env(recoil::parse_scenario(scenario_text(disturbances), "streams.toml"), registry);
+  std::vector<double> drawn;
+  for (int episode = 0; episode < 3; ++episode) {
+    env.reset_all();
+    for (uint32_t i = 0; i < env.num_envs(); ++i) drawn.push_back(env.buffers().shot_impulse_body_n_s[3 * i]);
+  }
+  return drawn;
+}
+
+}  // namespace
+
+TEST(StackedDisturbances, AnEntrysDrawsDoNotDependOnTheOtherEntries) {
+  const std::string ranged =
+      "plugin = \"recoil_impulse\"\n[disturbance.config]\npeak_force_min_n = -1100.0\npeak_force_max_n = -900.0\n";
+  // Entries that deliver no shot leave the sum to the recoil: what it drew.
+  const std::string quiet = "plugin = \"none\"\n";
+  const std::string push = kConstant;
+  // The first entry: alone, and with any second entry after it.
+  const std::vector<double> lone = drawn_impulses("[disturbance]\n" + ranged);
+  for (double j : lone) EXPECT_LT(j, -900 * 0.0095);
+  EXPECT_EQ(drawn_impulses("[[disturbance]]\n" + ranged + "[[disturbance]]\n" + quiet), lone);
+  EXPECT_EQ(drawn_impulses("[[disturbance]]\n" + ranged + "[[disturbance]]\n" + push), lone);
+  EXPECT_EQ(drawn_impulses("[[disturbance]]\n" + ranged + "[[disturbance]]\n" + push + "[[disturbance]]\n" + quiet), lone);
+  // The second entry: the same whatever the first is, and whatever follows it.
+  const std::vector<double> second = drawn_impulses("[[disturbance]]\n" + quiet + "[[disturbance]]\n" + ranged);
+  EXPECT_NE(second, lone);  // a stream of its own
+  EXPECT_EQ(drawn_impulses("[[disturbance]]\n" + push + "[[disturbance]]\n" + ranged), second);
+  EXPECT_EQ(drawn_impulses("[[disturbance]]\n" + push + "[[disturbance]]\n" + ranged + "[[disturbance]]\n" + quiet), second);
+}

@@ -20,6 +20,11 @@ add_test(NAME Replay.RecordingReadsBackWithMcapCoreAgainstTheTimeseries
 add_test(NAME Replay.BadInputFailsCleanlyAndLargeRunsAreDecimatedWithANote
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_bad_input.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml ${PROJECT_BINARY_DIR})
+add_test(NAME Replay.AnUnreadableEpisodesCsvIsRefusedAndNonFinitePositionsAreNamed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_checks_its_input.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
+set_tests_properties(Replay.AnUnreadableEpisodesCsvIsRefusedAndNonFinitePositionsAreNamed
+  PROPERTIES TIMEOUT 120 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
 set_tests_properties(Replay.PageInHeadlessChromiumShowsTheTimeseriesPosesWithoutErrors
   Replay.RecordingReadsBackWithMcapCoreAgainstTheTimeseries Replay.BadInputFailsCleanlyAndLargeRunsAreDecimatedWithANote
   PROPERTIES TIMEOUT 240 ENVIRONMENT "RECOIL_PLUGIN_PATH=")

@@ -34,8 +34,9 @@ TEST(IntegerRanges, AnIntegerBeyondWhatADoubleHoldsIsCheckedLikeAnyOther) {
   EXPECT_SOME_MESSAGE(parse_errors("[scenario]\nenvs = 9223372036854775807\n"),
                       "t.toml:2: scenario.envs: must be in [1, 1048576], got 9223372036854775807");
   EXPECT_SOME_MESSAGE(parse_errors("[timing]\nepisode_steps = -9223372036854775808\n"),
-                      "got -9223372036854775808");
-  EXPECT_SOME_MESSAGE(parse_errors("[initial]\nposition_m = [0, 0, 9223372036854775807]\n"), "t.toml:2: initial.position_m");
+                      "t.toml:2: timing.episode_steps: must be in [1, 10000000], got -9223372036854775808");
+  EXPECT_SOME_MESSAGE(parse_errors("[initial]\nposition_m = [0, 0, -9223372036854775807]\n"),
+                      "t.toml:2: initial.position_m: must be >= 0, got -9.22337e+18");
   // In range, the same integers still read.
   EXPECT_EQ(parse_scenario("[action]\nlatency_steps = [0, 3]\n", "t.toml").action.latency_max_steps, 3u);
 }
@@ -106,7 +107,7 @@ TEST(PluginSwap, SettingAnotherPluginDropsTheFilesConfigOfTheOldOne) {
 }
 
 TEST(ValueOrigins, AValueAnotherOptionGaveIsNamedByThatOption) {
-  toml::table document = toml::parse("[disturbance]\nplugin = \"configurable\"\n", "p.toml");
+  toml::table document = toml::parse(std::string_view("[disturbance]\nplugin = \"configurable\"\n"), std::string_view("p.toml"));
   Diagnostics d;
   recoil::set_document_key(document, "disturbance.config.gian_n", toml::value<double>(1.0), d, "--policy-set hold");
   ASSERT_TRUE(d.empty());

@@ -11,3 +11,6 @@ if(RECOIL_WITH_TORCH)  # the jobs train
     COMMAND ${PROJECT_SOURCE_DIR}/tools/slurm-test.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
   set_tests_properties(Slurm.TheEmittedJobArrayOfATinySweepReportsWhatALocalRunReports PROPERTIES TIMEOUT 600)
 endif()
+add_test(NAME SweepCommand.EveryJobIsCheckedBeforeAnythingIsListedEmittedOrWritten
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_checked_before_listing.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          $<IF:$<BOOL:${RECOIL_WITH_TORCH}>,torch,notorch>)

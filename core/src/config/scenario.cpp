@@ -440,7 +440,10 @@ toml::table labelled_value(const toml::node& value, const std::string& origin) {
   else if (auto* number = v.as_floating_point()) *number = value.as_floating_point()->get();
   else if (auto* flag = v.as_boolean()) *flag = value.as_boolean()->get();
   else if (auto* array = v.as_array()) for (const auto& item : *value.as_array()) array->push_back(item);
-  else if (auto* table = v.as_table()) for (const auto& [key, item] : *value.as_table()) table->insert(key, item);
+  else if (auto* table = v.as_table()) {
+    for (const auto& [key, item] : *value.as_table()) table->insert(key, item);
+    table->is_inline(value.as_table()->is_inline());  // parsed as "{}", printed as the value was
+  }
   return holder;
 }
 

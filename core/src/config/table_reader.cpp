@@ -14,14 +14,21 @@ std::string format_number(double value) {
   return out.str();
 }
 
-std::string describe_range(Range range) {
+// An integer key's bounds are shown whole ("[1, 1048576]", not "1.04858e+06").
+std::string format_bound(double value, bool integral) {
+  if (integral && std::abs(value) < 9e15) return std::to_string(static_cast<int64_t>(value));
+  return format_number(value);
+}
+
+std::string describe_range(Range range, bool integral) {
   const bool has_min = std::isfinite(range.min);
   const bool has_max = std::isfinite(range.max);
   if (has_min && has_max)
-    return std::string("must be in ") + (range.min_exclusive ? "(" : "[") + format_number(range.min) + ", " +
-           format_number(range.max) + "]";
-  if (has_min) return std::string("must be ") + (range.min_exclusive ? "> " : ">= ") + format_number(range.min);
-  return "must be <= " + format_number(range.max);
+    return std::string("must be in ") + (range.min_exclusive ? "(" : "[") + format_bound(range.min, integral) + ", " +
+           format_bound(range.max, integral) + "]";
+  if (has_min)
+    return std::string("must be ") + (range.min_exclusive ? "> " : ">= ") + format_bound(range.min, integral);
+  return "must be <= " + format_bound(range.max, integral);
 }
 
 // A TOML number as a double. toml++'s value<double>() refuses an integer a
@@ -86,7 +93,8 @@ const toml::node* TableReader::lookup(std::string_view key) {
 bool TableReader::check_range(std::string_view key, double value, Range range, const std::string& shown) {
   const bool below = range.min_exclusive ? !(value > range.min) : !(value >= range.min);
   if (!std::isfinite(value) || below || value > range.max) {
-    diagnostics_.error(location(key) + ": " + describe_range(range) + ", got " + (shown.empty() ? format_number(value) : shown));
+    diagnostics_.error(location(key) + ": " + describe_range(range, !shown.empty()) + ", got " +
+                       (shown.empty() ? format_number(value) : shown));
     return false;
   }
   return true;

@@ -79,23 +79,24 @@ ScenarioSource ScenarioSource::with_overrides(std::vector<std::string> overrides
 Scenario ScenarioSource::for_policy(const PolicyChoice& policy, uint32_t episodes) const {
   toml::table document = toml::parse(text_, file_);  // parsed again, not read: source lines kept for messages
   for (const Setting& s : overrides_) apply_setting(document, s);
-  auto set = [&](const std::string& key, Setting::Value value) {
-    apply_setting(document, Setting{key, std::move(value), key});
+  const std::string chosen = "--policy " + policy.name + "=" + policy.given;
+  auto set = [&](const std::string& key, Setting::Value value, const std::string& origin) {
+    apply_setting(document, Setting{key, std::move(value), key, origin});
   };
   switch (policy.source) {
     case PolicySource::policy_file:
-      set("policy.plugin", std::string("mlp"));
-      set("policy.config.file", policy.path);
+      set("policy.plugin", std::string("mlp"), chosen);
+      set("policy.config.file", policy.path, chosen);
       break;
     case PolicySource::plugin:
-      set("policy.plugin", policy.path);
+      set("policy.plugin", policy.path, chosen);
       for (const Setting& s : policy.plugin_config) apply_setting(document, s);
       break;
-    case PolicySource::shared_object: set("policy.plugin", policy.path); break;
+    case PolicySource::shared_object: set("policy.plugin", policy.path, chosen); break;
   }
   for (const Setting& s : policy.settings) apply_setting(document, s);
-  set("scenario.envs", int64_t{episodes});
-  set("scenario.episodes", int64_t{1});
+  set("scenario.envs", int64_t{episodes}, "--episodes");
+  set("scenario.episodes", int64_t{1}, "--episodes");
   return read_scenario_document(std::move(document), file_);
 }
 

@@ -137,17 +137,22 @@ SweepConfig parse_sweep(const std::string& text, const std::string& file) {
 }
 
 void check_sweep_jobs(const SweepConfig& sweep, const std::function<void(const Scenario&)>& check_train) {
-  // Every scenario a job reads, with the job's settings; the first problem
-  // of each scenario only, named with the job it came from.
+  // Every scenario a job reads, with the job's settings; each problem once,
+  // named with the first job it came from.
   Diagnostics diagnostics;
   std::vector<std::string> seen;
   auto check = [&](const std::string& file, const std::vector<std::string>& overrides, bool train, const SweepJob& job) {
+    std::vector<std::string> messages;
     try {
       const Scenario scenario = load_scenario(file, overrides);
       if (train && check_train) check_train(scenario);
+    } catch (const ScenarioError& e) {
+      messages = e.messages();
     } catch (const std::exception& e) {
-      const std::string message = std::string(e.what());
-      if (std::find(seen.begin(), seen.end(), message) != seen.end()) return;
+      messages = {e.what()};
+    }
+    for (const std::string& message : messages) {
+      if (std::find(seen.begin(), seen.end(), message) != seen.end()) continue;
       seen.push_back(message);
       diagnostics.error(message + " (job " + job.id + " of " + sweep.file + ")");
     }

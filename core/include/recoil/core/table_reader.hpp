@@ -69,7 +69,7 @@ class TableReader {
   const toml::node* lookup(std::string_view key);
   std::string dotted(std::string_view key) const;
   std::string where(std::string_view key, const toml::node& node) const;
-  // `shown`: the value as the message prints it ("": the number).
+  // `shown`: an integer as the message prints it, its bounds then whole too ("": a number).
   bool check_range(std::string_view key, double value, Range range, const std::string& shown = "");
 
   const toml::table* table_;
