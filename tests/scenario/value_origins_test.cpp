@@ -78,6 +78,16 @@ TEST(ValueOrigins, StackedEntriesAreNamedByIndexFromTheFileAndFromSet) {
   EXPECT_SOME_MESSAGE(disturbance_errors(plain), "--set: disturbance.config.gain_n: must be in [0, 10]");
 }
 
+TEST(ValueOrigins, AStackedEntryWhosePluginRefusesItsSettingsIsNamed) {
+  const recoil::Scenario s = parse_scenario(
+      "[[disturbance]]\nplugin = \"none\"\n[[disturbance]]\nplugin = \"recoil_impulse\"\n[disturbance.config]\n"
+      "peak_force_min_n = -900.0\npeak_force_max_n = -1100.0\n",
+      "p.toml");
+  auto registry = recoil::test::registry();
+  EXPECT_CONTAINS(recoil::test::plugin_error([&] { recoil::VecEnv env(s, registry); }),
+                  "disturbance.1: disturbance plugin 'recoil_impulse'");
+}
+
 TEST(PluginSwap, SettingAnotherPluginDropsTheFilesConfigOfTheOldOne) {
   const std::string file = "[disturbance]\nplugin = \"recoil_impulse\"\n[disturbance.config]\nduration_s = 0.02\n";
   const recoil::Scenario none = parse_scenario(file, "p.toml", {"disturbance.plugin=none"});

@@ -21,11 +21,16 @@ void check_scenario_plugins(const Scenario& scenario) {
   auto resolved = resolve_plugins(scenario, registry, /*with_policy=*/true, diagnostics);
   diagnostics.throw_if_any();
   const recoil_setup setup = make_setup(scenario);
+  size_t disturbance = 0;
   for (auto& [kind, plugin] : resolved) {
+    // Of stacked disturbances, say which entry refused its settings.
+    const bool stacked = kind == RECOIL_KIND_DISTURBANCE && scenario.disturbances.size() > 1;
+    const std::string entry = stacked ? scenario.disturbances[disturbance].slot + ": " : "";
+    if (kind == RECOIL_KIND_DISTURBANCE) ++disturbance;
     try {
       PluginInstance instance(plugin.library, plugin.config, setup);
     } catch (const PluginError& e) {
-      diagnostics.error(scenario.file + ": " + e.what());
+      diagnostics.error(scenario.file + ": " + entry + e.what());
     }
   }
   diagnostics.throw_if_any();

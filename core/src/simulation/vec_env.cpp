@@ -177,7 +177,14 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     const uint32_t index = kind == RECOIL_KIND_DISTURBANCE ? static_cast<uint32_t>(disturbances_.size()) : 0;
     const uint32_t stream = index == 0 ? kPluginStreamBase + static_cast<uint32_t>(kind) : kExtraDisturbanceStreamBase + index;
     for (uint32_t i = 0; i < n; ++i) slot->rng[i] = stream_seed(scenario.seed, stream, i);
-    slot->instance = std::make_unique<PluginInstance>(plugin.library, std::move(plugin.config), setup_);
+    try {
+      slot->instance = std::make_unique<PluginInstance>(plugin.library, std::move(plugin.config), setup_);
+    } catch (const PluginError& e) {
+      // Of stacked disturbances, say which entry refused its settings.
+      if (kind == RECOIL_KIND_DISTURBANCE && scenario_.disturbances.size() > 1)
+        throw PluginError(scenario_.disturbances[index].slot + ": " + e.what());
+      throw;
+    }
     if (kind == RECOIL_KIND_DISTURBANCE) {
       slot->disturbance_index = index;
       if (index > 0) {

@@ -177,6 +177,8 @@ Scenario read_scenario_document(toml::table document, const std::string& file,
 class Diagnostics;
 void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics,
                       const std::string& origin = "--set");
+// The plugin a slot ("disturbance", "trigger", "controller", "policy") flies when the scenario names none.
+std::string default_plugin_name(const std::string& slot);
 // {v = value} with `origin` as the value's source (toml++ drops a source when it copies a node).
 toml::table labelled_value(const toml::node& value, const std::string& origin);
 
