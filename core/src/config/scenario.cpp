@@ -16,6 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+
 // Applies "a.b.c=value" to the document, creating tables on the way.
 void apply_override(toml::table& document, const std::string& assignment, Diagnostics& diagnostics) {
   const auto eq = assignment.find('=');
@@ -36,7 +37,7 @@ void apply_override(toml::table& document, const std::string& assignment, Diagno
   } catch (const toml::parse_error&) {
     holder.insert_or_assign("v", text);  // bare words are strings
   }
-  set_document_key(document, path, *holder.get("v"), diagnostics);
+  set_document_key(document, path, *holder.get("v"), diagnostics, "--set");
 }
 
 // One plugin slot from its table. `source` is the same table in the document,
@@ -51,9 +52,11 @@ PluginChoice read_plugin_entry(TableReader reader, toml::table* source, const st
     // A toml++ copy drops source positions: move the table out so messages
     // about its keys keep their file:line, and leave a copy in the document.
     toml::table& config = *(*source)["config"].as_table();
+    for (const auto& [key, node] : config) choice.config_origins[std::string(key.str())] = node_location(reader.file(), node);
     choice.config = std::move(config);
     config = choice.config;
   }
+  choice.slot = reader.prefix();
   reader.finish();
   return choice;
 }
@@ -69,7 +72,7 @@ std::vector<PluginChoice> read_disturbances(TableReader& root, toml::table& docu
   if (!entries) {
     // Moved in, not copied from an initializer list: a toml++ copy drops the config's source lines.
     std::vector<PluginChoice> one;
-    one.push_back(read_plugin_slot(root, document, "disturbance", "recoil_impulse", diagnostics));
+    one.push_back(read_plugin_slot(root, document, "disturbance", default_plugin_name("disturbance"), diagnostics));
     return one;
   }
   root.take("disturbance");
@@ -82,8 +85,13 @@ std::vector<PluginChoice> read_disturbances(TableReader& root, toml::table& docu
   std::vector<toml::table> resolved(entries->size());
   for (size_t i = 0; i < entries->size(); ++i) {
     toml::table* entry = entries->get(i)->as_table();
-    TableReader reader(entry, "disturbance." + std::to_string(i), root.file(), diagnostics, resolved[i]);
-    choices.push_back(read_plugin_entry(std::move(reader), entry, "recoil_impulse", diagnostics));
+    const std::string slot = "disturbance." + std::to_string(i);
+    // An entry is a plugin of its own: without a name it would silently be a second recoil_impulse.
+    if (!entry->contains("plugin"))
+      diagnostics.error(node_location(root.file(), *entry) + ": " + slot +
+                        ": a [[disturbance]] entry names its plugin (plugin = \"recoil_impulse\", \"none\", ...)");
+    TableReader reader(entry, slot, root.file(), diagnostics, resolved[i]);
+    choices.push_back(read_plugin_entry(std::move(reader), entry, default_plugin_name("disturbance"), diagnostics));
   }
   toml::array out;
   for (auto& table : resolved) out.push_back(std::move(table));
@@ -385,9 +393,9 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     r.finish();
   }
   s.disturbances = read_disturbances(root, document, diagnostics);
-  s.trigger = read_plugin_slot(root, document, "trigger", "pulse", diagnostics);
-  s.controller = read_plugin_slot(root, document, "controller", "rate_pid", diagnostics);
-  s.policy = read_plugin_slot(root, document, "policy", "position_hold", diagnostics);
+  s.trigger = read_plugin_slot(root, document, "trigger", default_plugin_name("trigger"), diagnostics);
+  s.controller = read_plugin_slot(root, document, "controller", default_plugin_name("controller"), diagnostics);
+  s.policy = read_plugin_slot(root, document, "policy", default_plugin_name("policy"), diagnostics);
   {
     TableReader r = root.child("plugins");
     for (const auto& dir : r.text_list("search_path")) {
@@ -416,74 +424,11 @@ std::string parse_error_message(const toml::parse_error& e, const std::string& f
 
 }  // namespace
 
-void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics) {
-  bool holds_table = value.is_table();
-  if (const toml::array* array = value.as_array())
-    for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
-  if (holds_table) {
-    diagnostics.error("--set " + path + ": the value is a table; --set sets one key: " + path + ".<key>=value");
-    return;
-  }
-  toml::table* table = &document;
-  size_t start = 0;
-  while (true) {
-    auto dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (key.empty()) {
-      diagnostics.error("--set " + path + ": empty key in '" + path + "'");
-      return;
-    }
-    if (dot == std::string::npos) {
-      if (const toml::node* existing = table->get(key); existing && existing->is_table()) {
-        diagnostics.error("--set " + path + ": '" + path + "' is a table; --set sets one of its keys: " + path +
-                          ".<key>=value");
-        return;
-      }
-      table->insert_or_assign(key, value);
-      return;
-    }
-    toml::node* next = table->get(key);
-    if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
-    const auto after = path.find('.', dot + 1);
-    const std::string index = path.substr(dot + 1, after == std::string::npos ? std::string::npos : after - dot - 1);
-    const bool numeric = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
-    // The one list of tables a scenario has: a single [disturbance] table
-    // becomes a list when an override names an entry by index.
-    if (table == &document && key == "disturbance" && numeric && after != std::string::npos && next->is_table()) {
-      toml::array list;
-      list.push_back(std::move(*next->as_table()));
-      next = &table->insert_or_assign(key, std::move(list)).first->second;
-    }
-    if (toml::array* entries = next->as_array(); entries && entries->is_array_of_tables() && !entries->empty()) {
-      // [[disturbance]]: entry <i> by index (disturbance.1.config.x), one past the
-      // last adds an entry (disturbance.1.plugin=wind), or the only one without.
-      if (numeric && after != std::string::npos) {
-        const size_t i = std::stoul(index);
-        if (i > entries->size()) {
-          diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
-                            " entries (0 to " + std::to_string(entries->size() - 1) + "; " +
-                            std::to_string(entries->size()) + " adds one)");
-          return;
-        }
-        if (i == entries->size()) entries->push_back(toml::table{});
-        next = entries->get(i);
-        dot = after;
-      } else if (entries->size() == 1) {
-        next = entries->get(0);
-      } else {
-        diagnostics.error("--set " + path + ": '" + key + "' has " + std::to_string(entries->size()) +
-                          " entries; name one by index: " + key + ".<0.." + std::to_string(entries->size() - 1) +
-                          ">." + path.substr(dot + 1));
-        return;
-      }
-    }
-    if (!next->is_table()) {
-      diagnostics.error("--set " + path + ": '" + key + "' is not a table");
-      return;
-    }
-    table = next->as_table();
-    start = dot + 1;
-  }
+std::string default_plugin_name(const std::string& slot) {
+  if (slot == "disturbance") return "recoil_impulse";
+  if (slot == "trigger") return "pulse";
+  if (slot == "controller") return "rate_pid";
+  return "position_hold";
 }
 
 std::string Scenario::disturbance_names() const {

@@ -22,11 +22,16 @@ void check_scenario_plugins(const Scenario& scenario) {
   auto resolved = resolve_plugins(scenario, registry, /*with_policy=*/true, diagnostics);
   diagnostics.throw_if_any();
   const recoil_setup setup = make_setup(scenario);
+  size_t disturbance = 0;
   for (auto& [kind, plugin] : resolved) {
+    // Of stacked disturbances, say which entry refused its settings.
+    const bool stacked = kind == RECOIL_KIND_DISTURBANCE && scenario.disturbances.size() > 1;
+    const std::string entry = stacked ? scenario.disturbances[disturbance].slot + ": " : "";
+    if (kind == RECOIL_KIND_DISTURBANCE) ++disturbance;
     try {
       PluginInstance instance(plugin.library, plugin.config, setup);
     } catch (const PluginError& e) {
-      diagnostics.error(scenario.file + ": " + e.what());
+      diagnostics.error(scenario.file + ": " + entry + e.what());
     }
   }
   diagnostics.throw_if_any();
@@ -55,31 +60,6 @@ bool is_suite_document(const std::string& text, const std::string& file) {
   }
 }
 
-// Every scenario a sweep's jobs read, with each job's settings; the first
-// problem of each scenario only, named with the job it came from.
-void check_sweep_scenarios(const SweepConfig& sweep, const TrainSectionCheck& check_train) {
-  Diagnostics diagnostics;
-  std::vector<std::string> seen;
-  auto check = [&](const std::string& file, const std::vector<std::string>& overrides, bool train, const SweepJob& job) {
-    try {
-      const Scenario scenario = load_scenario(file, overrides);
-      if (train && check_train) check_train(scenario);
-    } catch (const std::exception& e) {
-      const std::string message = std::string(e.what());
-      if (std::find(seen.begin(), seen.end(), message) != seen.end()) return;
-      seen.push_back(message);
-      diagnostics.error(message + " (job " + job.id + " of " + sweep.file + ")");
-    }
-  };
-  for (const SweepJob& job : expand_sweep(sweep)) {
-    std::vector<std::string> train = job.train_overrides;
-    train.insert(train.end(), job.overrides.begin(), job.overrides.end());
-    check(job.train_scenario, train, true, job);
-    check(sweep.eval_scenario, job.overrides, false, job);
-  }
-  diagnostics.throw_if_any();
-}
-
 }  // namespace
 
 std::string validate_file(const std::string& file, const std::vector<std::string>& overrides,
@@ -93,7 +73,7 @@ std::string validate_file(const std::string& file, const std::vector<std::string
   }
   if (overrides.empty() && is_sweep_document(text, file)) {
     const SweepConfig sweep = parse_sweep(text, file);
-    check_sweep_scenarios(sweep, check_train);
+    check_sweep_jobs(sweep, check_train);
     return "ok (sweep '" + sweep.name + "', " + std::to_string(expand_sweep(sweep).size()) + " jobs, evaluated on " +
            sweep.eval_scenario + ")";
   }

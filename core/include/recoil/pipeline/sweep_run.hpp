@@ -18,6 +18,8 @@ struct SweepRunOptions {
   std::string out_dir;    // "": runs/<sweep name>
   unsigned parallel = 0;  // 0: the sweep file's value
   std::string shard;      // "I/N" or "" (every job): checked before anything is written
+  // Reads [train] as `recoil train` does (validate's TrainSectionCheck); empty: not checked.
+  std::function<void(const Scenario&)> check_train;
 };
 
 struct SweepPlan {
@@ -28,9 +30,9 @@ struct SweepPlan {
   unsigned parallel = 1;
 };
 
-// Reads the sweep file and writes DIR/jobs.csv, DIR/sweep.toml and the
-// provenance; every job in the share, none selected to run yet. A bad
-// --shard or --out throws before anything is written.
+// Reads the sweep file, checks every job's scenarios (check_sweep_jobs), and only then writes
+// DIR/jobs.csv, DIR/sweep.toml and the provenance; every job in the share, none selected to run yet.
+// A bad --shard or --out throws before anything is written.
 SweepPlan plan_sweep(const std::string& file, const SweepRunOptions& options);
 // This shard's jobs ("I/N", "" for all) and those of them not done yet.
 void select_jobs(SweepPlan& plan, const std::string& shard);
