@@ -16,7 +16,7 @@ set(core ${PROJECT_SOURCE_DIR}/core)
 # The scenario reader (TOML, --set, every section's checks).
 add_library(recoil_fuzz_scenario STATIC
   ${core}/src/simulation/airframe.cpp ${core}/src/config/diagnostics.cpp ${core}/src/config/input_file.cpp
-  ${core}/src/config/scenario.cpp ${core}/src/config/table_reader.cpp)
+  ${core}/src/config/scenario.cpp ${core}/src/config/scenario_overrides.cpp ${core}/src/config/table_reader.cpp)
 target_include_directories(recoil_fuzz_scenario PUBLIC ${core}/include)
 target_link_libraries(recoil_fuzz_scenario PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen)
 add_executable(scenario_reader_fuzz scenario_reader_fuzz.cpp)
