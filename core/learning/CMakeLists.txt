@@ -25,6 +25,7 @@ add_library(recoil_learning STATIC
   src/ppo_loss.cpp
   src/checkpoint.cpp
   src/trainer.cpp
+  src/best_quality_policy.cpp
   src/train_summary.cpp
   src/privileged_facts.cpp
 )

@@ -11,6 +11,7 @@ add_executable(learning_tests
   checkpoint_test.cpp
   training_test.cpp
   quality_check_test.cpp
+  best_quality_policy_test.cpp
   policy_trigger_test.cpp
   archive_check_test.cpp
   privileged_facts_test.cpp

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "recoil/core/output_file.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/pipeline/figures.hpp"
 
@@ -51,6 +52,9 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
   if (d.quality_checks > 0) {
     std::snprintf(text, sizeof text, "\n  quality check at epoch %u: p_x %.3f m, %u of the episodes lost",
                   d.last_quality_epoch, d.last_quality_p_x_m, d.last_quality_lost);
+    line += text;
+    std::snprintf(text, sizeof text, "\n  policy.pt is the best quality check's policy: epoch %u, p_x %.3f m, %u lost",
+                  d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost);
     line += text;
     if (d.stop_at_p_x_m > 0) {
       if (d.quality_met_epoch > 0)
@@ -117,6 +121,13 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, do
       d.last_quality_epoch = epoch;
       d.last_quality_p_x_m = quality;
       d.last_quality_lost = std::isfinite(lost) ? static_cast<uint32_t>(lost) : 0;
+      const QualityScore check{epoch, quality, d.last_quality_lost};
+      if (d.best_quality_epoch == 0 ||
+          better_quality(check, {d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost})) {
+        d.best_quality_epoch = epoch;
+        d.best_quality_p_x_m = quality;
+        d.best_quality_lost = d.last_quality_lost;
+      }
       if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && quality <= stop_at_p_x_m) {
         d.quality_met_epoch = epoch;
         d.quality_met_wall_s = d.wall_s;
@@ -159,7 +170,9 @@ std::string training_summary_markdown(const TrainingDigest& d) {
       << " (policy_best.pt) |\n";
   if (d.quality_checks > 0) {
     m << "| last quality check (train.quality_scenario) | epoch " << d.last_quality_epoch << ": p_x "
-      << number(d.last_quality_p_x_m, 3) << " m, " << d.last_quality_lost << " episodes lost |\n";
+      << number(d.last_quality_p_x_m, 3) << " m, " << d.last_quality_lost << " episodes lost |\n"
+      << "| shipped policy (policy.pt): the best quality check | epoch " << d.best_quality_epoch << ": p_x "
+      << number(d.best_quality_p_x_m, 3) << " m, " << d.best_quality_lost << " episodes lost |\n";
     if (d.stop_at_p_x_m > 0)
       m << "| time to quality (p_x ≤ " << number(d.stop_at_p_x_m, 3) << " m, none lost) | "
         << (d.quality_met_epoch > 0 ? "epoch " + std::to_string(d.quality_met_epoch) + ", " +
@@ -197,7 +210,13 @@ TrainingDigest write_training_summary(const Scenario& scenario, const std::strin
                                       const std::function<void(const std::string&)>& warning) {
   const TrainConfig config = read_train_config(scenario);
   const double kl_threshold = config.kl_threshold;
-  const TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold, config.stop_at_p_x_m);
+  TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold, config.stop_at_p_x_m);
+  if (const std::optional<QualityScore> best =
+          digest.quality_checks > 0 ? read_best_quality_record(out_dir) : std::nullopt) {
+    digest.best_quality_epoch = best->epoch;
+    digest.best_quality_p_x_m = best->p_x_m;
+    digest.best_quality_lost = best->lost;
+  }
   OutputFile summary_md(out_dir + "/summary.md");
   summary_md.stream() << training_summary_markdown(digest);
   summary_md.commit();

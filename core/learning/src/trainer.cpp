@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <ATen/ATen.h>
@@ -28,6 +29,7 @@
 #include "recoil/core/state_snapshot.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/checkpoint.hpp"
 #include "recoil/learning/gae.hpp"
 #include "recoil/learning/learning_rate_schedule.hpp"
@@ -184,6 +186,7 @@ class Trainer {
       }
       trim_log(0);
     }
+    if (quality_source_) best_quality_.emplace(options_.out_dir, options_.resume ? progress_.epoch : 0);
     if (!config_.teacher_policy_path.empty()) load_teachers();
     write_scenario();
     summary.first_epoch = progress_.epoch;
@@ -202,6 +205,7 @@ class Trainer {
       if (!fs::exists(options_.out_dir + "/policy.pt")) write_policy(true);
       summary.epochs_completed = progress_.epoch;
       summary.quality_met_epoch = progress_.quality_met_epoch;
+      if (best_quality_ && best_quality_->best()) summary.shipped_quality_epoch = best_quality_->best()->epoch;
       return summary;
     }
 
@@ -220,6 +224,9 @@ class Trainer {
         report.quality_lost = static_cast<int64_t>(check.lost);
         if (config_.stop_at_p_x_m > 0 && check.lost == 0 && check.p_x_m <= config_.stop_at_p_x_m)
           progress_.quality_met_epoch = progress_.epoch;
+        if (options_.progress)
+          std::fprintf(stderr, "recoil train:   quality check: p_x %.4f m, %u lost; the best so far: epoch %u\n",
+                       check.p_x_m, check.lost, best_quality_->best()->epoch);
       }
       const double epoch_s = seconds_since(epoch_start);
       progress_.wall_s += epoch_s;
@@ -242,6 +249,7 @@ class Trainer {
     }
     summary.epochs_completed = progress_.epoch;
     summary.quality_met_epoch = progress_.quality_met_epoch;
+    if (best_quality_ && best_quality_->best()) summary.shipped_quality_epoch = best_quality_->best()->epoch;
     return summary;
   }
 
@@ -280,8 +288,6 @@ class Trainer {
     choice.source = pipeline::PolicySource::policy_file;
     choice.path = file;
     const PolicyEvaluation run = evaluate_policy(quality_scenario(choice), choice.name, {}, &registry_);
-    std::error_code ec;
-    fs::remove(file, ec);
     QualityCheck check;
     double sum = 0;
     for (const EpisodeMetrics& episode : run.episodes) {
@@ -289,6 +295,8 @@ class Trainer {
       check.lost += episode.crashed ? 1u : 0u;
     }
     check.p_x_m = sum / static_cast<double>(run.episodes.size());
+    // Kept when it is the best check so far (policy.pt at the end), else removed.
+    best_quality_->offer({progress_.epoch, check.p_x_m, check.lost}, file);
     return check;
   }
 
@@ -893,9 +901,11 @@ class Trainer {
     save_policy_file(path, trimmed.description, trimmed.actor, trimmed.observation_mean, trimmed.observation_variance);
   }
 
+  // Finished with quality checks on: policy.pt is the best check's policy (best_quality_policy.hpp).
   void write_policy(bool finished) {
     const std::string unfinished = options_.out_dir + "/policy_unfinished.pt";
-    save_actor(finished ? options_.out_dir + "/policy.pt" : unfinished);
+    if (!(finished && best_quality_ && best_quality_->ship(options_.out_dir + "/policy.pt")))
+      save_actor(finished ? options_.out_dir + "/policy.pt" : unfinished);
     if (finished) {
       std::error_code ec;
       fs::remove(unfinished, ec);
@@ -982,6 +992,7 @@ class Trainer {
   std::vector<float> teacher_observation_;          // [T·N, obs] the rollout's observations without sensor noise
   std::unique_ptr<VecEnv> eval_env_;               // train.eval_every > 0: the fixed evaluation episodes
   std::unique_ptr<pipeline::ScenarioSource> quality_source_;  // train.quality_scenario, read once
+  std::optional<BestQualityPolicy> best_quality_;             // with quality_source_: the best check's policy
   std::unique_ptr<MlpInference> eval_inference_;
   torch::Tensor eval_normalized_;
   torch::Tensor normalized_observations_;  // [T·N, obs] as the rollout normalised them

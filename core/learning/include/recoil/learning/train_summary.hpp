@@ -37,6 +37,11 @@ struct TrainingDigest {
   uint32_t last_quality_epoch = 0;
   double last_quality_p_x_m = NAN;
   uint32_t last_quality_lost = 0;
+  // The best check (best_quality_policy.hpp: fewest lost, then lowest p_x,
+  // the earlier on a tie): policy.pt is its policy. 0 / NaN: no check.
+  uint32_t best_quality_epoch = 0;
+  double best_quality_p_x_m = NAN;
+  uint32_t best_quality_lost = 0;
   // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
   // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
   double stop_at_p_x_m = 0;
@@ -58,7 +63,8 @@ std::string training_summary_markdown(const TrainingDigest& d);
 
 // After a training that ran epochs: OUT/train_log.csv (a resumed run's
 // whole log) digested with the scenario's train.kl_threshold, written as
-// OUT/summary.md, and OUT/training.png drawn. A figure that cannot be drawn
+// OUT/summary.md, and OUT/training.png drawn. The best quality check is
+// the one OUT/policy_quality_best.toml records (exact, where the log rounds). A figure that cannot be drawn
 // costs no result: `warning` gets why.
 TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
                                       const std::function<void(const std::string&)>& warning);

@@ -6,6 +6,7 @@
 //   train_log.csv   one row per epoch (kTrainLogColumns)
 //   checkpoint.pt   every checkpoint_every epochs, at the end and when stopped
 //   policy.pt       only once train.epochs are done: what the `mlp` plugin flies
+//                   (with quality checks on, the best check's policy: best_quality_policy.hpp)
 //   policy_unfinished.pt  with every checkpoint before that (removed at the end),
 //                   so an interrupted training never looks finished
 //   scenario.toml   the resolved scenario, [train] included
@@ -53,6 +54,7 @@ struct TrainSummary {
   uint32_t epochs_completed = 0;   // after this run
   bool stopped = false;            // ended by a stop request rather than by reaching train.epochs
   uint32_t quality_met_epoch = 0;  // > 0: ended there, a quality check met train.stop_at_p_x_m
+  uint32_t shipped_quality_epoch = 0;  // > 0 (quality checks on): the best check's epoch, policy.pt's once finished
   std::vector<EpochReport> epochs; // this run's
 };
 

@@ -1,0 +1,58 @@
+// The best quality check of a training (train.quality_scenario) and its
+// policy: what `recoil train` ships as policy.pt when quality checks are on.
+//
+// The order of checks: fewer lost episodes first, then the lower mean p_x
+// (a NaN p_x counts as the worst); on a tie the earlier epoch stays. So a
+// check with nothing lost beats every check that lost episodes, and when
+// every check lost some, the one that lost the fewest (then the lowest p_x)
+// is the best. The check that meets train.stop_at_p_x_m is always the best
+// so far: every earlier check with nothing lost had a p_x above the target.
+//
+// Files in the training's folder:
+//   policy_quality_best.pt    the best check's policy, as that check flew it
+//   policy_quality_best.toml  its epoch, p_x (exact, %.17g) and lost episodes
+// No libtorch here: the policy file is moved and copied as a file.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace recoil::learning {
+
+struct QualityScore {
+  uint32_t epoch = 0;
+  double p_x_m = 0;   // mean over the check's episodes
+  uint32_t lost = 0;  // episodes that left the error bound
+};
+
+// True when `candidate` is a better check than `best` (the order above).
+bool better_quality(const QualityScore& candidate, const QualityScore& best);
+
+class BestQualityPolicy {
+ public:
+  // Starts from out_dir's record, if any, when resuming after epoch
+  // `resumed_epoch` (a record of a later epoch, written by a run that did not
+  // reach its next checkpoint, is forgotten: the resumed run checks again);
+  // a fresh training (resumed_epoch 0) forgets any record.
+  BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch);
+
+  // Takes a check and the policy file it flew: kept as the best when it is
+  // better than the best so far (true), else removed.
+  bool offer(const QualityScore& score, const std::string& checked_policy_file);
+
+  const std::optional<QualityScore>& best() const { return best_; }
+
+  // Copies the best check's policy to `policy_file`; false (nothing written) when no check yet.
+  bool ship(const std::string& policy_file) const;
+
+ private:
+  std::string out_dir_;
+  std::optional<QualityScore> best_;
+};
+
+// out_dir/policy_quality_best.toml as recorded; nullopt when there is none.
+// Throws std::runtime_error naming the file when it cannot be read.
+std::optional<QualityScore> read_best_quality_record(const std::string& out_dir);
+
+}  // namespace recoil::learning

@@ -1,0 +1,85 @@
+#include "recoil/learning/best_quality_policy.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+#include "recoil/core/output_file.hpp"
+
+namespace recoil::learning {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string policy_path(const std::string& out_dir) { return out_dir + "/policy_quality_best.pt"; }
+std::string record_path(const std::string& out_dir) { return out_dir + "/policy_quality_best.toml"; }
+
+void forget(const std::string& out_dir) {
+  std::error_code ec;
+  fs::remove(policy_path(out_dir), ec);
+  fs::remove(record_path(out_dir), ec);
+}
+
+}  // namespace
+
+bool better_quality(const QualityScore& candidate, const QualityScore& best) {
+  if (candidate.lost != best.lost) return candidate.lost < best.lost;
+  if (std::isnan(candidate.p_x_m)) return false;
+  if (std::isnan(best.p_x_m)) return true;
+  return candidate.p_x_m < best.p_x_m;
+}
+
+std::optional<QualityScore> read_best_quality_record(const std::string& out_dir) {
+  const std::string path = record_path(out_dir);
+  if (!fs::exists(path)) return std::nullopt;
+  try {
+    const toml::table record = toml::parse_file(path);
+    const auto epoch = record["epoch"].value<int64_t>();
+    const auto p_x = record["quality_p_x_m"].value<double>();
+    const auto lost = record["quality_lost"].value<int64_t>();
+    if (!epoch || !p_x || !lost || *epoch < 1 || *lost < 0)
+      throw std::runtime_error(path + ": needs epoch, quality_p_x_m and quality_lost");
+    return QualityScore{static_cast<uint32_t>(*epoch), *p_x, static_cast<uint32_t>(*lost)};
+  } catch (const toml::parse_error& e) {
+    throw std::runtime_error(path + ": " + std::string(e.description()));
+  }
+}
+
+BestQualityPolicy::BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch) : out_dir_(std::move(out_dir)) {
+  if (resumed_epoch > 0) best_ = read_best_quality_record(out_dir_);
+  if (best_ && (best_->epoch > resumed_epoch || !fs::exists(policy_path(out_dir_)))) best_.reset();
+  if (!best_) forget(out_dir_);
+}
+
+bool BestQualityPolicy::offer(const QualityScore& score, const std::string& checked_policy_file) {
+  if (best_ && !better_quality(score, *best_)) {
+    std::error_code ec;
+    fs::remove(checked_policy_file, ec);
+    return false;
+  }
+  fs::rename(checked_policy_file, policy_path(out_dir_));
+  char p_x[40];
+  std::snprintf(p_x, sizeof p_x, "%.17g", score.p_x_m);
+  OutputFile record(record_path(out_dir_));
+  record.stream() << "# The best quality check so far: policy_quality_best.pt is this epoch's policy, and\n"
+                  << "# policy.pt is it once the training is done (fewest lost episodes, then lowest p_x).\n"
+                  << "epoch = " << score.epoch << "\nquality_p_x_m = " << (std::isnan(score.p_x_m) ? "nan" : p_x)
+                  << "\nquality_lost = " << score.lost << "\n";
+  record.commit();
+  best_ = score;
+  return true;
+}
+
+bool BestQualityPolicy::ship(const std::string& policy_file) const {
+  if (!best_) return false;
+  const std::string partial = policy_file + ".partial";
+  fs::copy_file(policy_path(out_dir_), partial, fs::copy_options::overwrite_existing);
+  fs::rename(partial, policy_file);
+  return true;
+}
+
+}  // namespace recoil::learning

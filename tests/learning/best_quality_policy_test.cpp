@@ -1,0 +1,140 @@
+// With quality checks on (train.quality_scenario), policy.pt is the best
+// check's policy, not the last epoch's: fewest lost episodes, then the lowest
+// mean p_x, the earlier epoch on a tie (best_quality_policy.hpp).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "learning_fixture.hpp"
+#include "recoil/core/evaluation.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
+#include "recoil/learning/policy_file.hpp"
+#include "recoil/learning/train_summary.hpp"
+#include "recoil/learning/trainer.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
+
+namespace recoil::learning {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kSmall = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
+                                         "train.checkpoint_every=1000"};
+
+std::vector<std::string> with(std::vector<std::string> more) {
+  more.insert(more.begin(), kSmall.begin(), kSmall.end());
+  return more;
+}
+
+// What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
+double evaluated_p_x(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
+  PluginRegistry registry = test::test_registry();
+  const pipeline::ScenarioSource source(scenario_file, {});
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.source = pipeline::PolicySource::policy_file;
+  choice.path = policy_file;
+  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
+  double sum = 0;
+  for (const EpisodeMetrics& e : run.episodes) sum += e.p_x;
+  return sum / static_cast<double>(run.episodes.size());
+}
+
+void expect_same_policy(const std::string& a_file, const std::string& b_file) {
+  const PolicyFile a = load_policy_file(a_file), b = load_policy_file(b_file);
+  const std::vector<torch::Tensor> pa = a.actor->parameters(), pb = b.actor->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+  EXPECT_EQ(a.observation_mean, b.observation_mean);
+  EXPECT_EQ(a.observation_variance, b.observation_variance);
+}
+
+TEST(BestQualityPolicy, ChecksOrderByLostEpisodesThenPxAndTiesKeepTheEarlier) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(better_quality({2, 0.05, 0}, {1, 0.06, 0}));
+  EXPECT_FALSE(better_quality({2, 0.06, 0}, {1, 0.05, 0}));
+  EXPECT_FALSE(better_quality({2, 0.05, 0}, {1, 0.05, 0}));  // a tie: the earlier stays
+  EXPECT_TRUE(better_quality({2, 0.30, 0}, {1, 0.01, 1}));   // nothing lost beats any p_x with a loss
+  EXPECT_TRUE(better_quality({2, 0.30, 1}, {1, 0.01, 3}));   // every check lost some: the fewest lost
+  EXPECT_TRUE(better_quality({2, 0.30, 0}, {1, nan, 0}));    // a NaN p_x is the worst
+  EXPECT_FALSE(better_quality({2, nan, 0}, {1, 0.30, 0}));
+}
+
+TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("checked");
+  const std::string quality = dir + "/quality.toml";
+  std::ofstream(quality) << text << "[reward]\nmax_error_m = 20.0\n";
+  constexpr uint32_t kEpochs = 6;
+  options.out_dir = dir;
+  const TrainSummary summary = train(
+      test::learning_scenario(text,
+                              with({"train.epochs=" + std::to_string(kEpochs), "train.quality_scenario=" + quality,
+                                    "train.quality_every=1", "train.quality_episodes=4"}),
+                              dir),
+      registry, options);
+  ASSERT_EQ(summary.epochs.size(), kEpochs);
+
+  // The best check, by hand from the epochs' reports.
+  uint32_t best = 0;
+  for (const EpochReport& r : summary.epochs) {
+    ASSERT_EQ(r.quality_lost, 0) << "epoch " << r.epoch;
+    if (best == 0 || r.quality_p_x_m < summary.epochs[best - 1].quality_p_x_m) best = r.epoch;
+  }
+  ASSERT_NE(best, kEpochs) << "this training's best check is its last: the test shows nothing";
+  EXPECT_EQ(summary.shipped_quality_epoch, best);
+
+  // Epoch `best`'s policy: the same training stopped there, without checks (they change no training).
+  const std::string reference = test::scratch_folder("reference");
+  options.out_dir = reference;
+  train(test::learning_scenario(text, with({"train.epochs=" + std::to_string(best)}), reference), registry, options);
+  expect_same_policy(dir + "/policy.pt", reference + "/policy.pt");
+  EXPECT_EQ(evaluated_p_x(quality, dir + "/policy.pt", 4), summary.epochs[best - 1].quality_p_x_m);
+  EXPECT_NE(load_policy_file(dir + "/policy.pt").description.trained_on.find("epoch " + std::to_string(best)),
+            std::string::npos);
+
+  // The record, the summary and `recoil train`'s lines name that epoch.
+  const std::optional<QualityScore> record = read_best_quality_record(dir);
+  ASSERT_TRUE(record.has_value());
+  EXPECT_EQ(record->epoch, best);
+  EXPECT_EQ(record->p_x_m, summary.epochs[best - 1].quality_p_x_m);
+  const TrainingDigest digest =
+      write_training_summary(test::learning_scenario(text, with({"train.quality_scenario=" + quality}), dir), dir, {});
+  EXPECT_EQ(digest.best_quality_epoch, best);
+  EXPECT_EQ(digest.best_quality_p_x_m, record->p_x_m);
+  const std::string line = describe_training(digest, "s.toml", dir);
+  EXPECT_NE(line.find("policy.pt is the best quality check's policy: epoch " + std::to_string(best)),
+            std::string::npos)
+      << line;
+  std::ifstream summary_md(dir + "/summary.md");
+  const std::string markdown((std::istreambuf_iterator<char>(summary_md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(markdown.find("| shipped policy (policy.pt): the best quality check | epoch " + std::to_string(best)),
+            std::string::npos)
+      << markdown;
+}
+
+// A hand-made log in which every check lost episodes: the digest's best is the fewest lost, then the lowest p_x.
+TEST(BestQualityPolicy, WhenEveryCheckLostEpisodesTheDigestPicksTheFewestLost) {
+  const std::string dir = test::scratch_folder("log");
+  std::ofstream(dir + "/train_log.csv") << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost\n"
+                                        << "1,10,1.5,0,0.01,0.02,3\n"
+                                        << "2,20,3.0,0,0.01,0.09,1\n"
+                                        << "3,30,4.5,0,0.01,0.07,1\n"   // the best: 1 lost, lower p_x
+                                        << "4,40,6.0,0,0.01,0.07,1\n"   // a tie: the earlier stays
+                                        << "5,50,7.5,0,0.01,0.01,2\n";
+  const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016);
+  EXPECT_EQ(d.best_quality_epoch, 3u);
+  EXPECT_DOUBLE_EQ(d.best_quality_p_x_m, 0.07);
+  EXPECT_EQ(d.best_quality_lost, 1u);
+}
+
+}  // namespace
+}  // namespace recoil::learning
