@@ -49,6 +49,7 @@ add_library(recoil_core STATIC
   src/output/output_file.cpp
   src/output/provenance.cpp
   src/output/replay.cpp
+  src/output/replay_airframe.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

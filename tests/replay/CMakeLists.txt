@@ -2,7 +2,7 @@
 # mcap_writer.cpp): unit tests, the page in Debian's headless chromium, the
 # recording read back by @mcap/core, and bad input. The node scripts use the
 # packages of tools/web/node_modules (tools/bootstrap.sh installs them and chromium).
-recoil_add_gtest(recoil_replay_tests SOURCES replay_data_test.cpp)
+recoil_add_gtest(recoil_replay_tests SOURCES replay_data_test.cpp rotor_columns_test.cpp)
 
 find_program(RECOIL_NODE node REQUIRED)
 set(web_modules ${PROJECT_SOURCE_DIR}/tools/web/node_modules)
@@ -20,6 +20,9 @@ add_test(NAME Replay.RecordingReadsBackWithMcapCoreAgainstTheTimeseries
 add_test(NAME Replay.BadInputFailsCleanlyAndLargeRunsAreDecimatedWithANote
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_bad_input.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml ${PROJECT_BINARY_DIR})
+add_test(NAME Replay.PageDrawsTheAirframesOwnRotorsSixForAHexacopter
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rotors_in_browser.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR} ${web_modules})
 set_tests_properties(Replay.PageInHeadlessChromiumShowsTheTimeseriesPosesWithoutErrors
+  Replay.PageDrawsTheAirframesOwnRotorsSixForAHexacopter
   Replay.RecordingReadsBackWithMcapCoreAgainstTheTimeseries Replay.BadInputFailsCleanlyAndLargeRunsAreDecimatedWithANote
   PROPERTIES TIMEOUT 240 ENVIRONMENT "RECOIL_PLUGIN_PATH=")

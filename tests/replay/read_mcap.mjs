@@ -91,7 +91,12 @@ const error = JSON.parse(decoder.decode(messages.find((m) => m.topic === `/${par
 near(error.norm, Math.hypot(row.px, row.py, row.pz), 1e-12, 'error.norm');
 const model = JSON.parse(decoder.decode(messages.find((m) => m.topic === `/${part(policy)}/episode_${episode}/airframe`).data));
 check(model.entities[0].frame_id === pose.child_frame_id && model.entities[0].frame_locked, 'the airframe rides on the body frame');
-check(model.entities[0].cylinders.length === 5 && model.entities[0].cubes.length === 3, 'the airframe: hub, 2 arms, 4 rotors, the cannon');
+check(model.entities[0].cylinders.length === 9 && model.entities[0].cubes.length === 5,
+  'the airframe: hub, 4 arms, 4 rotor discs with 4 spin marks, the cannon');
+// quad_x's rotors in the entity's metadata: rotor 1 front left at (d cos 45°, d sin 45°), spin +1.
+const meta = Object.fromEntries(model.entities[0].metadata.map((kv) => [kv.key, kv.value]));
+check(meta.rotors === '4' && meta.rotor_1 === '0.19799 0.19799 0 spin +1' && meta.rotor_4 === '0.19799 -0.19799 0 spin -1',
+  `the rotors listed: ${JSON.stringify(meta)}`);
 // Log times are the simulation clock: the first pose at the episode's start, one step apart.
 check(poses[0].logTime === 0n && poses[1].logTime === BigInt(Math.round(track[1].t * 1e9)), 'log times from t = 0 by steps');
 

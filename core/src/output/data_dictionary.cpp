@@ -49,11 +49,20 @@ Columns timeseries_columns() {
       {"fd_x", "N", "disturbance force along body x, averaged over the step (the recoil pushes: fd_x < 0)"},
       {"fd_y", "N", "the same along body y"},
       {"fd_z", "N", "the same along body z"},
-      {"rotor_1", "rad/s", "rotor speed at the end of the step; rotor 1 front left (+x, +y)"},
-      {"rotor_2", "rad/s", "rotor 2, rear left (−x, +y)"},
-      {"rotor_3", "rad/s", "rotor 3, rear right (−x, −y)"},
-      {"rotor_4", "rad/s", "rotor 4, front right (+x, −y)"},
   };
+}
+
+// rotor_1..rotor_N after the columns above.
+Columns timeseries_columns(uint32_t rotor_count) {
+  Columns c = timeseries_columns();
+  for (uint32_t k = 1; k <= rotor_count; ++k)
+    c.push_back({"rotor_" + std::to_string(k), "rad/s",
+                 k == 1 ? "speed of rotor 1 at the end of the step; rotors numbered as `airframe.rotors` lists them "
+                          "(quad_x: 1 front left (+x, +y), 2 rear left, 3 rear right, 4 front right; hex_x: k at "
+                          "30° + 60° (k − 1) from body x). In `eval`, a policy flying fewer rotors than the file's "
+                          "columns leaves the extra cells empty"
+                        : "the same for rotor " + std::to_string(k)});
+  return c;
 }
 
 Columns metrics_columns() {
@@ -166,7 +175,7 @@ Columns robustness_columns() {
 }  // namespace
 
 const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name) {
-  static const std::map<std::string, Columns> all = {{"timeseries.csv", timeseries_columns()},
+  static const std::map<std::string, Columns> all = {{"timeseries.csv", timeseries_columns(4)},
                                                      {"metrics.csv", metrics_columns()},
                                                      {"episodes.csv", episodes_columns()},
                                                      {"train_log.csv", train_log_columns()},
@@ -177,14 +186,15 @@ const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name) {
   return it->second;
 }
 
-void write_data_dictionary(const std::string& out_dir, const std::vector<std::string>& file_names) {
+void write_data_dictionary(const std::string& out_dir, const std::vector<std::string>& file_names,
+                           uint32_t rotor_count) {
   OutputFile file(out_dir + "/columns.md");
   std::ostream& out = file.stream();
   out << "# The columns of the CSV files in this folder\n\n"
          "SI units; frames: world z up, body x forward along the cannon, z up along the thrust.\n";
   for (const auto& name : file_names) {
     out << "\n## " << name << "\n\n| column | unit | meaning |\n|---|---|---|\n";
-    for (const auto& c : csv_columns(name))
+    for (const auto& c : name == "timeseries.csv" ? timeseries_columns(rotor_count) : csv_columns(name))
       out << "| `" << c.column << "` | " << (c.unit.empty() ? "—" : c.unit) << " | " << c.meaning << " |\n";
   }
   file.commit();

@@ -16,6 +16,7 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/mixer.hpp"
 
 namespace recoil {
 
@@ -123,14 +124,16 @@ std::string escape_inline(std::string text, const std::string& tag) {
   return text;
 }
 
-// The quantities the aux stream of the page holds, as int16 × a per-page scale.
-constexpr int kAuxChannels = 11;
-const char* const kAuxNames[kAuxChannels] = {"u_thrust", "u_wx",  "u_wy",    "trigger", "fd_x",   "fd_y",
-                                             "fd_z",     "rotor_1", "rotor_2", "rotor_3", "rotor_4"};
-std::array<double, kAuxChannels> aux_values(const TimeseriesRow& r) {
-  return {r.thrust_cmd_n,      r.body_rate_cmd_rad_s[0], r.body_rate_cmd_rad_s[1], r.trigger,
-          r.force_body_n[0],   r.force_body_n[1],        r.force_body_n[2],        r.rotor_speed_rad_s[0],
-          r.rotor_speed_rad_s[1], r.rotor_speed_rad_s[2], r.rotor_speed_rad_s[3]};
+// The quantities the aux stream of the page holds, as int16 × a per-page scale:
+// these, then rotor_1..rotor_N (N: replay_rotor_channels; NaN past a row's own rotors).
+const char* const kAuxNames[] = {"u_thrust", "u_wx", "u_wy", "trigger", "fd_x", "fd_y", "fd_z"};
+constexpr size_t kAuxBeforeRotors = std::size(kAuxNames);
+std::vector<double> aux_values(const TimeseriesRow& r, uint32_t rotors) {
+  std::vector<double> v = {r.thrust_cmd_n,    r.body_rate_cmd_rad_s[0], r.body_rate_cmd_rad_s[1], r.trigger,
+                           r.force_body_n[0], r.force_body_n[1],        r.force_body_n[2]};
+  for (uint32_t k = 0; k < rotors; ++k)
+    v.push_back(k < r.rotor_speed_rad_s.size() ? r.rotor_speed_rad_s[k] : std::numeric_limits<double>::quiet_NaN());
+  return v;
 }
 
 // A shot is on in a step whose mean disturbance force is over this (the
@@ -221,11 +224,13 @@ std::string replay_page(const ReplayData& data) {
   const fs::path dir = replay_asset_dir();
 
   // Every aux channel is stored as int16 × scale, the scale from its largest value.
-  std::array<double, kAuxChannels> scale{};
+  const uint32_t rotors = replay_rotor_channels(data);
+  const size_t kAuxChannels = kAuxBeforeRotors + rotors;
+  std::vector<double> scale(kAuxChannels, 0.0);
   for (const ReplayTrack& track : data.tracks)
     for (const TimeseriesRow& row : track.rows) {
-      const auto v = aux_values(row);
-      for (int c = 0; c < kAuxChannels; ++c)
+      const auto v = aux_values(row, rotors);
+      for (size_t c = 0; c < kAuxChannels; ++c)
         if (std::isfinite(v[c])) scale[c] = std::max(scale[c], std::abs(v[c]));
     }
   for (double& s : scale) s = s > 0 ? s / 32767.0 : 1.0;
@@ -238,6 +243,7 @@ std::string replay_page(const ReplayData& data) {
   append_json_number(json, data.dt_s);
   json += ",\"arm_length_m\":";
   append_json_number(json, data.arm_length_m);
+  append_airframes_json(json, data);
   json += ",\"max_error_m\":";
   append_json_number(json, data.max_error_m);
   json += ",\"episodes_in_run\":" + std::to_string(data.episodes_in_run);
@@ -254,9 +260,12 @@ std::string replay_page(const ReplayData& data) {
     append_json_string(json, data.episodes[i]);
   }
   json += "],\"aux_channels\":[";
-  for (int c = 0; c < kAuxChannels; ++c) json += std::string(c ? "," : "") + "\"" + kAuxNames[c] + "\"";
+  for (size_t c = 0; c < kAuxChannels; ++c)
+    json += std::string(c ? ",\"" : "\"") +
+            (c < kAuxBeforeRotors ? std::string(kAuxNames[c]) : "rotor_" + std::to_string(c - kAuxBeforeRotors + 1)) +
+            "\"";
   json += "],\"aux_scale\":[";
-  for (int c = 0; c < kAuxChannels; ++c) {
+  for (size_t c = 0; c < kAuxChannels; ++c) {
     if (c) json += ',';
     append_json_number(json, scale[c]);
   }
@@ -271,8 +280,8 @@ std::string replay_page(const ReplayData& data) {
     for (const TimeseriesRow& row : track.rows) {
       for (double v : row.position_m) pose.push_back(static_cast<float>(v));
       for (double v : row.attitude_wxyz) pose.push_back(static_cast<float>(v));
-      const auto v = aux_values(row);
-      for (int c = 0; c < kAuxChannels; ++c) {
+      const auto v = aux_values(row, rotors);
+      for (size_t c = 0; c < kAuxChannels; ++c) {
         const double q = std::isfinite(v[c]) ? std::round(v[c] / scale[c]) : 0.0;
         aux.push_back(static_cast<int16_t>(std::clamp(q, -32767.0, 32767.0)));
       }
@@ -315,6 +324,7 @@ ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, co
   for (size_t e = 0; e < kept; ++e) data.episodes.push_back("episode " + std::to_string(e));
   for (size_t p = 0; p < runs.size(); ++p) {
     data.policies.push_back(runs[p].name);
+    data.airframes.push_back(replay_airframe(runs[p].airframe));
     for (size_t e = 0; e < runs[p].rows.size(); ++e) {
       ReplayTrack track;
       track.policy = static_cast<uint32_t>(p);
@@ -348,6 +358,7 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
       data.dt_s = t["timing"]["policy_dt_s"].value_or(data.dt_s);
       episode_steps = t["timing"]["episode_steps"].value_or<int64_t>(0);
       data.arm_length_m = t["airframe"]["arm_length_m"].value_or(data.arm_length_m);
+      data.airframes = {replay_airframe(t, data.arm_length_m)};
       data.max_error_m = t["reward"]["max_error_m"].value_or(data.max_error_m);
       policy_plugin = t["policy"]["plugin"].value_or(policy_plugin);
     } catch (const toml::parse_error& e) {
@@ -361,12 +372,15 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
   std::ifstream in(csv);
   std::string line;
   if (!std::getline(in, line) || line.empty()) throw std::runtime_error(csv.string() + ": empty file, not even a header");
-  const std::string rollout_header = kTimeseriesColumns;
-  const bool has_policy = line == "policy," + rollout_header;
-  if (!has_policy && line != rollout_header)
-    throw std::runtime_error(csv.string() + ": the header is not timeseries.csv's (" + rollout_header + ")");
+  const bool has_policy = line.rfind("policy,", 0) == 0;
+  uint32_t rotor_columns = 0;
+  for (uint32_t n = kMinRotors; n <= kMaxRotors; ++n)
+    if (line.substr(has_policy ? 7 : 0) == timeseries_columns(n)) rotor_columns = n;
+  if (rotor_columns == 0)
+    throw std::runtime_error(csv.string() + ": the header is not timeseries.csv's (" + timeseries_columns(0) +
+                             ",rotor_1,…,rotor_N)");
   const size_t first = has_policy ? 1 : 0;
-  const size_t columns = first + 28;
+  const size_t columns = first + kTimeseriesColumnsBeforeRotors + rotor_columns;
 
   struct Key {
     std::string policy;
@@ -483,9 +497,11 @@ ReplayData read_run_folder(const std::string& dir, uint64_t max_samples) {
                         &r.attitude_wxyz[0], &r.attitude_wxyz[1], &r.attitude_wxyz[2], &r.attitude_wxyz[3],
                         &r.body_rate_rad_s[0], &r.body_rate_rad_s[1], &r.body_rate_rad_s[2],
                         &r.thrust_cmd_n, &r.body_rate_cmd_rad_s[0], &r.body_rate_cmd_rad_s[1], &r.trigger,
-                        &r.force_body_n[0], &r.force_body_n[1], &r.force_body_n[2],
-                        &r.rotor_speed_rad_s[0], &r.rotor_speed_rad_s[1], &r.rotor_speed_rad_s[2], &r.rotor_speed_rad_s[3]};
+                        &r.force_body_n[0], &r.force_body_n[1], &r.force_body_n[2]};
     for (size_t k = 0; k < std::size(fields); ++k) *fields[k] = to_double(cells[first + 3 + k], where);
+    // An airframe of fewer rotors than the file's columns (eval) leaves the rest empty.
+    for (size_t k = first + kTimeseriesColumnsBeforeRotors; k < columns && !cells[k].empty(); ++k)
+      r.rotor_speed_rad_s.push_back(to_double(cells[k], where));
     data.tracks[it->second].rows.push_back(r);
   }
   if (!fs::is_regular_file(resolved)) {

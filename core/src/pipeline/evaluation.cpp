@@ -282,6 +282,8 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
   }
   for (const EpisodeTrace& t : result.traces) result.episodes.push_back(episode_metrics(t));
   result.timeseries_csv = std::move(rows);
+  result.rotor_count = env.rotor_count();
+  result.airframe = scenario.airframe;
   return result;
 }
 

@@ -1,5 +1,6 @@
 #include "recoil/pipeline/evaluation_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -195,8 +196,22 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   OutputFile episodes(out_dir + "/episodes.csv");
   write_episodes_csv(episodes.stream(), runs);
   OutputFile timeseries(out_dir + "/timeseries.csv");
-  timeseries.stream() << "policy," << kTimeseriesColumns << "\n";
-  for (const auto& run : runs) timeseries.stream() << run.timeseries_csv;
+  // Columns for the most rotors any policy's airframe has; the rows of one with fewer end in empty cells.
+  uint32_t rotor_columns = 0;
+  for (const auto& run : runs) rotor_columns = std::max(rotor_columns, run.rotor_count);
+  timeseries.stream() << "policy," << timeseries_columns(rotor_columns) << "\n";
+  for (const auto& run : runs) {
+    const std::string empty_cells(rotor_columns - run.rotor_count, ',');
+    if (empty_cells.empty()) {
+      timeseries.stream() << run.timeseries_csv;
+      continue;
+    }
+    for (size_t start = 0, end; start < run.timeseries_csv.size(); start = end + 1) {
+      end = run.timeseries_csv.find('\n', start);
+      timeseries.stream().write(run.timeseries_csv.data() + start, static_cast<std::streamsize>(end - start));
+      timeseries.stream() << empty_cells << '\n';
+    }
+  }
   EvalOutcome outcome;
   outcome.table = summary_table(summaries, scenario.aim.target_distance_m);
 
@@ -289,9 +304,9 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   for (auto& file : resolved) file->commit();
   write_provenance(out_dir, groups);
   if (robustness)
-    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv", "robustness.csv"});
+    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv", "robustness.csv"}, rotor_columns);
   else
-    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv"});
+    write_data_dictionary(out_dir, {"metrics.csv", "episodes.csv", "timeseries.csv"}, rotor_columns);
   outcome.diverged = diverged_episodes(runs);
   return outcome;
 }

@@ -183,31 +183,49 @@ Json& entity_head(Json& j, uint64_t ns, const std::string& frame, const char* id
   return j;
 }
 
-// The airframe in its body frame: hub, two arms, four rotor discs, the cannon and its axis.
-std::string airframe_update(uint64_t ns, const std::string& frame, double arm_m) {
-  const double d45 = arm_m * std::sqrt(0.5);
-  const double s = std::sin(M_PI / 8), c = std::cos(M_PI / 8);  // ±45° about z
+// The airframe in its body frame: hub, an arm to each rotor, the rotor discs
+// where airframe.rotors puts them (front ones orange; a small ring on each,
+// red for spin +1, clockwise seen from above, blue for −1, counter-clockwise),
+// the cannon and its axis. The entity's metadata lists the rotors.
+std::string airframe_update(uint64_t ns, const std::string& frame, const ReplayAirframe& airframe) {
   Json j;
   j.open().open_array("deletions").close().open_array("entities");
-  entity_head(j, ns, frame, "airframe", 0);
+  j.open().time("timestamp", ns).string("frame_id", frame).string("id", "airframe");
+  j.open("lifetime").integer("sec", 0).integer("nsec", 0).close();
+  j.boolean("frame_locked", true).open_array("metadata");
+  j.open().string("key", "rotors").string("value", std::to_string(airframe.rotor_count())).close();
+  for (uint32_t r = 0; r < airframe.rotor_count(); ++r) {
+    const double* p = &airframe.rotor_position_m[3 * r];
+    char value[96];
+    std::snprintf(value, sizeof value, "%.6g %.6g %.6g spin %+.0f", p[0], p[1], p[2], airframe.rotor_spin[r]);
+    j.open().string("key", "rotor_" + std::to_string(r + 1)).string("value", value).close();
+  }
+  j.close();
   j.open_array("cubes");
   j.open();
   identity_pose(j, 0, 0, 0);
   j.vec3("size", 0.16, 0.16, 0.06).color(0.3, 0.32, 0.36, 1).close();
-  for (double sign : {1.0, -1.0}) {
+  for (uint32_t r = 0; r < airframe.rotor_count(); ++r) {  // the arm: hub to rotor, turned about z
+    const double x = airframe.rotor_position_m[3 * r], y = airframe.rotor_position_m[3 * r + 1];
+    const double half = std::atan2(y, x) / 2;
     j.open();
-    identity_pose(j, 0, 0, 0, c, 0, 0, sign * s);
-    j.vec3("size", 2 * arm_m, 0.025, 0.02).color(0.2, 0.2, 0.22, 1).close();
+    identity_pose(j, x / 2, y / 2, 0, std::cos(half), 0, 0, std::sin(half));
+    j.vec3("size", std::hypot(x, y), 0.025, 0.02).color(0.2, 0.2, 0.22, 1).close();
   }
   j.close();
   j.open_array("cylinders");
-  const double rotor[4][2] = {{d45, d45}, {-d45, d45}, {-d45, -d45}, {d45, -d45}};  // mixer.hpp's numbering
-  for (int r = 0; r < 4; ++r) {
+  for (uint32_t r = 0; r < airframe.rotor_count(); ++r) {
+    const double* p = &airframe.rotor_position_m[3 * r];
+    const bool front = p[0] > 1e-9;
     j.open();
-    identity_pose(j, rotor[r][0], rotor[r][1], 0.03);
-    const bool front = rotor[r][0] > 0;
+    identity_pose(j, p[0], p[1], p[2] + 0.03);
     j.vec3("size", 0.22, 0.22, 0.008).number("bottom_scale", 1).number("top_scale", 1);
     j.color(front ? 0.95 : 0.6, front ? 0.55 : 0.6, front ? 0.2 : 0.65, 0.6).close();
+    const bool clockwise = airframe.rotor_spin[r] > 0;
+    j.open();
+    identity_pose(j, p[0], p[1], p[2] + 0.036);
+    j.vec3("size", 0.06, 0.06, 0.006).number("bottom_scale", 1).number("top_scale", 1);
+    j.color(clockwise ? 0.9 : 0.2, 0.25, clockwise ? 0.2 : 0.9, 0.9).close();
   }
   j.open();  // the cannon barrel along body +x: a cylinder's axis is its z, turned +90° about y
   identity_pose(j, 0.14, 0, -0.03, std::sqrt(0.5), 0, std::sqrt(0.5), 0);
@@ -325,7 +343,7 @@ void write_episodes_mcap(const ReplayData& data, std::ostream& out) {
       j.open().time("timestamp", ns).string("parent_frame_id", "world").string("child_frame_id", frame);
       j.vec3("translation", p[0], p[1], p[2]).quat("rotation", q[0], q[1], q[2], q[3]).close();
       mcap.write_message(pose, ns, j.take());
-      if (k == 0) mcap.write_message(airframe, ns, airframe_update(ns, frame, data.arm_length_m));
+      if (k == 0) mcap.write_message(airframe, ns, airframe_update(ns, frame, airframe_of_policy(data, track.policy)));
       if ((r.trigger > 0) != light_on) {
         light_on = r.trigger > 0;
         mcap.write_message(airframe, ns, trigger_light_update(ns, frame, light_on));

@@ -17,7 +17,14 @@ const char* const kTimeseriesColumns =
     "env,episode,step,t,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,u_thrust,u_wx,u_wy,trigger,fd_x,fd_y,fd_z,"
     "rotor_1,rotor_2,rotor_3,rotor_4";
 
-void append_timeseries_row(std::string& out, const TimeseriesRow& row) {
+std::string timeseries_columns(uint32_t rotor_count) {
+  std::string columns = kTimeseriesColumns;
+  columns.resize(columns.find(",rotor_1"));
+  for (uint32_t k = 1; k <= rotor_count; ++k) columns += ",rotor_" + std::to_string(k);
+  return columns;
+}
+
+void append_timeseries_row(std::string& out, const TimeseriesRow& row, uint32_t empty_rotor_cells) {
   out += std::to_string(row.env);
   out += ',';
   out += std::to_string(row.episode);
@@ -37,6 +44,7 @@ void append_timeseries_row(std::string& out, const TimeseriesRow& row) {
   put(row.trigger);
   for (double v : row.force_body_n) put(v);
   for (double v : row.rotor_speed_rad_s) put(v);
+  out.append(empty_rotor_cells, ',');
   out += '\n';
 }
 
@@ -71,9 +79,9 @@ void TimeseriesRecorder::after_step(const VecEnv& env, std::string& out, std::ve
     if (!recording_[e]) continue;
     TimeseriesRow& row = rows_[e];
     for (int k = 0; k < 3; ++k) row.force_body_n[k] = b.step_force_body_n[3 * e + k];
-    // The timeseries has columns for four rotors: the first four of a larger airframe.
     const uint32_t rotors = env.rotor_count();
-    for (uint32_t k = 0; k < 4; ++k) row.rotor_speed_rad_s[k] = k < rotors ? b.step_rotor_speed_rad_s[rotors * e + k] : 0.0;
+    const double* speed = &b.step_rotor_speed_rad_s[static_cast<size_t>(rotors) * e];
+    row.rotor_speed_rad_s.assign(speed, speed + rotors);
     append_timeseries_row(out, row);
     if (typed) typed->push_back(row);
   }
@@ -121,7 +129,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
 
   RolloutResult result;
   TimeseriesRecorder recorder(env);
-  std::string text = std::string(kTimeseriesColumns) + "\n";
+  std::string text = timeseries_columns(env.rotor_count()) + "\n";
   const uint32_t episodes = scenario.episodes;
   const uint64_t max_steps = static_cast<uint64_t>(episodes) * scenario.timing.episode_steps;
   const auto start = std::chrono::steady_clock::now();
@@ -187,6 +195,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
       data.command = "recoil rollout " + scenario.file;
       data.dt_s = scenario.timing.policy_dt_s;
       data.arm_length_m = scenario.airframe.arm_length_m;
+      data.airframes = {replay_airframe(scenario.airframe)};
       data.max_error_m = scenario.reward.max_error_m;
       data.policies = {std::filesystem::path(scenario.policy.name_or_path).stem().string()};
       data.episodes_in_run = tracks_in_run;
@@ -211,7 +220,7 @@ RolloutResult run_rollout(const Scenario& scenario, PluginRegistry& registry, co
   resolved.commit();
   replay.commit();
   write_provenance(out_dir, {{"", plugins_in_use(env)}});
-  write_data_dictionary(out_dir, {"timeseries.csv"});
+  write_data_dictionary(out_dir, {"timeseries.csv"}, env.rotor_count());
   return result;
 }
 

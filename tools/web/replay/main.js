@@ -87,26 +87,31 @@ function makeSetPoint(color) {
   return g;
 }
 
-// The airframe: hub, arms, rotors (front ones orange), body axes, cannon and its axis,
-// trigger light, the jet and the recoil arrow.
-function makeAirframe(color) {
-  const arm = data.arm_length_m;
-  const d45 = arm * Math.SQRT1_2;
+// The rotors of a policy's airframe, [x, y, z, spin] each in the body frame
+// (data.airframes, from airframe.rotors); a page without them: the X quadrotor.
+function rotorLayout(policy) {
+  const listed = data.airframes && data.airframes[policy] && data.airframes[policy].rotors;
+  if (listed && listed.length) return listed;
+  const d45 = data.arm_length_m * Math.SQRT1_2;
+  return [[d45, d45, 0, 1], [-d45, d45, 0, -1], [-d45, -d45, 0, 1], [d45, -d45, 0, -1]];  // mixer.hpp's numbering
+}
+
+// The airframe: hub, an arm to each rotor, the rotors where airframe.rotors puts them
+// (front ones orange), body axes, cannon and its axis, trigger light, the jet and the recoil arrow.
+function makeAirframe(color, policy) {
   const g = new THREE.Group();
   const bodyMat = new THREE.MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.2 });
   const dark = new THREE.MeshStandardMaterial({ color: '#2a2e35', roughness: 0.7 });
   g.add(new THREE.Mesh(new THREE.BoxGeometry(0.16, 0.16, 0.06), bodyMat));
-  for (const sign of [1, -1]) {
-    const a = new THREE.Mesh(new THREE.BoxGeometry(2 * arm, 0.022, 0.018), dark);
-    a.rotation.z = (sign * Math.PI) / 4;
-    g.add(a);
-  }
   const rotors = [];
-  const positions = [[d45, d45], [-d45, d45], [-d45, -d45], [d45, -d45]];  // mixer.hpp's numbering
-  positions.forEach(([x, y], i) => {
-    const front = x > 0;
+  rotorLayout(policy).forEach(([x, y, z, spin]) => {
+    const a = new THREE.Mesh(new THREE.BoxGeometry(Math.hypot(x, y), 0.022, 0.018), dark);
+    a.position.set(x / 2, y / 2, 0);
+    a.rotation.z = Math.atan2(y, x);
+    g.add(a);
+    const front = x > 1e-9;
     const r = new THREE.Group();
-    r.position.set(x, y, 0.03);
+    r.position.set(x, y, z + 0.03);
     const disc = new THREE.Mesh(new THREE.CylinderGeometry(0.11, 0.11, 0.004, 32),
       new THREE.MeshStandardMaterial({ color: front ? '#ff9a3c' : '#9aa4b0', transparent: true, opacity: 0.28, depthWrite: false }));
     disc.rotation.x = Math.PI / 2;  // a cylinder's axis is its y
@@ -115,7 +120,8 @@ function makeAirframe(color) {
       new THREE.MeshStandardMaterial({ color: front ? '#ff8a1c' : '#c8d0da' }));
     r.add(blades);
     r.add(new THREE.Mesh(new THREE.CylinderGeometry(0.015, 0.015, 0.03, 12).rotateX(Math.PI / 2), dark));
-    r.userData = { blades, spin: i % 2 === 0 ? 1 : -1 };  // rotors 1 and 3 turn one way, 2 and 4 the other
+    // Spin s: the yaw reaction torque on the body is s c_q f, so the rotor turns about −s z.
+    r.userData = { blades, spin };
     g.add(r);
     rotors.push(r);
   });
@@ -166,7 +172,7 @@ const slots = data.policies.map((name, i) => {
   scene.add(root);
   const setPoint = makeSetPoint('#30d070');
   root.add(setPoint);
-  const frame = makeAirframe(color);
+  const frame = makeAirframe(color, i);
   root.add(frame.group);
   const trailGeometry = new THREE.BufferGeometry();
   const trail = new THREE.Line(trailGeometry, new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.9 }));
@@ -494,9 +500,10 @@ function update(now) {
     f.lamp.material = on ? f.lampOn : f.lampOff;
     f.halo.visible = on;
     f.glow.intensity = on ? 2.5 * Math.min(1, trigger) : 0;
-    for (let r = 0; r < 4; ++r) {
+    for (let r = 0; r < f.rotors.length; ++r) {
       const rotor = f.rotors[r];
-      rotor.userData.blades.rotation.z += rotor.userData.spin * auxAt(t, k, `rotor_${r + 1}`) * 0.04 * Math.min(wall, 0.1) * (state.playing ? state.speed : 0.15);
+      const speed = `rotor_${r + 1}` in AUX ? auxAt(t, k, `rotor_${r + 1}`) : 0;
+      rotor.userData.blades.rotation.z -= rotor.userData.spin * speed * 0.04 * Math.min(wall, 0.1) * (state.playing ? state.speed : 0.15);
     }
     let shotStep = -1;
     for (let j = k; j >= 0 && (k - j) * dt <= SHOT_HOLD_S; --j) {
@@ -675,6 +682,9 @@ window.recoilReplay = {
           trigger_light: s.shown.trigger,
           shot_visible: !!s.shown.shot_visible,
           status: s.row.querySelector('.status').textContent,
+          // The rotors drawn, read back from the three.js objects: body-frame position and spin.
+          rotors: s.frame.rotors.map((r) => ({ position_m: [r.position.x, r.position.y, r.position.z - 0.03],
+            spin: r.userData.spin, blade_angle_rad: r.userData.blades.rotation.z })),
         };
       }),
     };

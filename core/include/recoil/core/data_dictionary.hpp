@@ -3,6 +3,7 @@
 // folder explains itself.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,9 @@ struct ColumnDefinition {
 // std::invalid_argument for another name.
 const std::vector<ColumnDefinition>& csv_columns(const std::string& file_name);
 
-// DIR/columns.md: a table per file, in the order given.
-void write_data_dictionary(const std::string& out_dir, const std::vector<std::string>& file_names);
+// DIR/columns.md: a table per file, in the order given; timeseries.csv with
+// rotor_1..rotor_N, N = `rotor_count` (csv_columns lists a quadrotor's four).
+void write_data_dictionary(const std::string& out_dir, const std::vector<std::string>& file_names,
+                           uint32_t rotor_count = 4);
 
 }  // namespace recoil

@@ -123,6 +123,8 @@ struct PolicyEvaluation {
   std::vector<EpisodeMetrics> episodes;
   std::vector<EpisodeTrace> traces;
   std::string timeseries_csv;  // rows with the rollout columns, policy name first
+  uint32_t rotor_count = 4;    // of the airframe flown: the rotor cells of each row
+  AirframeParams airframe;     // the airframe flown (the replay draws its rotors)
   std::vector<std::vector<TimeseriesRow>> rows;  // of the first `keep_rows` episodes, typed (the replay page)
 };
 

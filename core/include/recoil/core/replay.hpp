@@ -27,6 +27,22 @@ struct ReplayTrack {
   bool diverged = false;  // lost because the simulation ran away (a rollout knows; eval counts it as lost)
 };
 
+// The rotors an airframe is drawn with (airframe.rotors): body-frame
+// positions and spins, s = ±1 (yaw reaction torque s c_q f on the body, so
+// the rotor itself turns about −s z: s = +1 clockwise seen from above).
+struct ReplayAirframe {
+  std::vector<double> rotor_position_m;  // [3 N]
+  std::vector<double> rotor_spin;        // [N]
+  uint32_t rotor_count() const { return static_cast<uint32_t>(rotor_spin.size()); }
+};
+ReplayAirframe replay_airframe(const AirframeParams& airframe);
+// An airframe known only by its rotor count and arm: quad_x for 4, hex_x for
+// 6, else N rotors evenly round from 0° with alternating spins.
+ReplayAirframe replay_airframe(uint32_t rotor_count, double arm_length_m);
+// The rotors of a resolved scenario's [airframe] (a layout name or a list of
+// { position_m, spin }); none (the rows' count decides) when it has no rotors key.
+ReplayAirframe replay_airframe(const toml::table& resolved_scenario, double arm_length_m);
+
 struct ReplayData {
   std::string title;    // the scenario's name
   std::string command;  // what made the run
@@ -34,6 +50,7 @@ struct ReplayData {
   double arm_length_m = 0.28;
   double max_error_m = 3.0;           // e_m: a lost airframe left this sphere around the set point
   std::vector<std::string> policies;  // in table order
+  std::vector<ReplayAirframe> airframes;  // per policy; a policy without one is drawn as replay_airframe(N, arm)
   std::vector<std::string> episodes;  // labels of the episodes kept ("episode 3", "env 2 episode 0")
   uint64_t episodes_in_run = 0;       // episodes per policy in the run; more than episodes.size() when decimated
   std::vector<ReplayTrack> tracks;
@@ -65,6 +82,13 @@ std::string replay_page(const ReplayData& data);
 // well-known JSON schemas (docs/replay.md lists them); log times are the
 // simulation clock.
 void write_episodes_mcap(const ReplayData& data, std::ostream& out);
+
+// Policy p's airframe: airframes[p], else one of its rows' rotor count.
+ReplayAirframe airframe_of_policy(const ReplayData& data, uint32_t policy);
+// The most rotors any row holds (the aux channels rotor_1..rotor_N of the page).
+uint32_t replay_rotor_channels(const ReplayData& data);
+// ,"airframes":[{"rotors":[[x, y, z, spin], ...]}, ...] one per policy.
+void append_airframes_json(std::string& json, const ReplayData& data);
 
 // The episodes `evaluate_policy` kept rows for (PolicyEvaluation::rows).
 ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, const Scenario& scenario,

@@ -16,7 +16,12 @@ namespace recoil {
 // at t = k·policy_dt (before the step), the action chosen from it, the trigger
 // the policy saw, the mean disturbance force over the step (body frame) and
 // the rotor speeds at the end of the step.
+// This is the quadrotor's header: rotor_1..rotor_4; timeseries_columns(N)
+// gives any airframe's (rotor_1..rotor_N, N its rotor count).
 extern const char* const kTimeseriesColumns;
+std::string timeseries_columns(uint32_t rotor_count);
+// The number of columns of a row before the rotor speeds (env … fd_z).
+inline constexpr size_t kTimeseriesColumnsBeforeRotors = 24;
 
 // One row of timeseries.csv, typed (SI units, the columns' order).
 struct TimeseriesRow {
@@ -29,10 +34,12 @@ struct TimeseriesRow {
   std::array<double, 2> body_rate_cmd_rad_s{};          // u_wx, u_wy
   double trigger = 0;                                   // o_t the policy saw
   std::array<double, 3> force_body_n{};                 // mean disturbance force over the step, body frame
-  std::array<double, 4> rotor_speed_rad_s{};            // at the end of the step
+  std::vector<double> rotor_speed_rad_s;                // [N] at the end of the step, the airframe's order
 };
-// Appends the row as timeseries.csv text (shortest round-trip numbers, '\n' included).
-void append_timeseries_row(std::string& out, const TimeseriesRow& row);
+// Appends the row as timeseries.csv text (shortest round-trip numbers, '\n'
+// included): its N rotor speeds, then `empty_rotor_cells` empty cells (an
+// `eval` file whose policies fly airframes of more rotors than this one).
+void append_timeseries_row(std::string& out, const TimeseriesRow& row, uint32_t empty_rotor_cells = 0);
 
 struct RolloutResult {
   uint64_t steps = 0;                      // policy steps taken (per env)
@@ -47,7 +54,7 @@ struct RolloutOptions {
   bool mcap = false;         // out_dir/episodes.mcap
 };
 
-// A generous size of one timeseries.csv row (28 numbers in shortest
+// A generous size of one timeseries.csv row (28 numbers of a quadrotor in shortest
 // round-trip form): the measured average on the shipped scenarios is below it.
 inline constexpr uint64_t kTimeseriesBytesPerRow = 400;
 
