@@ -3,6 +3,8 @@
 // page and recording carry the six rotors where airframe.rotors puts them.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -88,14 +90,13 @@ TEST(RotorColumns, AHexReplayCarriesSixRotorsWhereTheLayoutPutsThem) {
     EXPECT_EQ(airframe.rotor_spin[k], k % 2 == 0 ? 1.0 : -1.0) << k;
   }
 
-  // The page's data block: six rotor channels and the six rotors.
-  const std::string page = recoil::replay_page(data);
-  EXPECT_NE(page.find("\"rotor_6\""), std::string::npos);
-  EXPECT_EQ(page.find("\"rotor_7\""), std::string::npos);
-  const size_t airframes = page.find("\"airframes\":[{\"rotors\":[[");
-  ASSERT_NE(airframes, std::string::npos);
-  const std::string rotors = page.substr(airframes, page.find("]]}", airframes) - airframes);
-  EXPECT_EQ(std::count(rotors.begin(), rotors.end(), '['), 2 + 6) << rotors;  // the list, the rotor list, six rotors
+  // The page's data block: six rotor channels and the six rotors, [x, y, z, spin] each.
+  EXPECT_EQ(recoil::replay_rotor_channels(data), 6u);
+  std::string json;
+  recoil::append_airframes_json(json, data);
+  EXPECT_EQ(std::count(json.begin(), json.end(), '['), 2 + 6) << json;  // the list, the rotor list, six rotors
+  EXPECT_EQ(json.rfind(",\"airframes\":[{\"rotors\":[[0.2424871130596428", 0), 0u) << json;
+  EXPECT_NE(json.find(",0,-1]]}]"), std::string::npos) << json;  // rotor 6: z 0, spin −1
 
   // The recording's airframe entity lists six rotors, rotor 6 at −30°, spin −1.
   std::ifstream mcap(dir.str() + "/episodes.mcap", std::ios::binary);
@@ -114,6 +115,7 @@ namespace {
 // an airframe with fewer end in empty cells. The replay draws each its own.
 TEST(RotorColumns, AnEvalOfAQuadrotorAndAHexacopterHasSixRotorColumnsAndEmptyCellsForTheQuadrotor) {
   ScratchDir dir("mixed");
+  ::setenv("RECOIL_PLUGIN_PATH", recoil::test::builtin_plugin_dir().c_str(), 1);  // eval finds its plugins by path
   const recoil::pipeline::ScenarioSource source(recoil::test::source_path("scenarios/hover_one_shot.toml"),
                                                 {"timing.episode_steps=30"});
   recoil::pipeline::EvalRequest request;
