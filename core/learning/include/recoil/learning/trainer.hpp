@@ -10,6 +10,7 @@
 //   policy_unfinished.pt  with every checkpoint before that (removed at the end),
 //                   so an interrupted training never looks finished
 //   scenario.toml   the resolved scenario, [train] included
+//   policy_quality_best.pt, .toml  with quality checks on: the best check's policy and its epoch
 #pragma once
 
 #include <atomic>
