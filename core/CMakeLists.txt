@@ -62,6 +62,7 @@ add_library(recoil_core STATIC
   src/px4/ulog_folder.cpp
   src/px4/ulog_reader.cpp
   src/px4/ulog_writer.cpp
+  src/output/replay_airframe.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
