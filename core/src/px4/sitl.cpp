@@ -22,7 +22,7 @@ namespace {
 class TimeseriesSitlRecorder final : public SitlRecorder {
  public:
   TimeseriesSitlRecorder(VecEnv& env, std::string out_dir)
-      : env_(env), out_dir_(std::move(out_dir)), recorder_(env), text_(std::string(kTimeseriesColumns) + "\n") {}
+      : env_(env), out_dir_(std::move(out_dir)), recorder_(env), text_(timeseries_columns(env.rotor_count()) + "\n") {}
   void before_step(const VecEnv& env) override { recorder_.before_step(env, 1); }
   void after_step(const VecEnv& env) override { recorder_.after_step(env, text_); }
   void commit() override {
@@ -38,7 +38,7 @@ class TimeseriesSitlRecorder final : public SitlRecorder {
     timeseries.commit();
     resolved.commit();
     write_provenance(out_dir_, {{"", plugins_in_use(env_)}});
-    write_data_dictionary(out_dir_, {"timeseries.csv"});
+    write_data_dictionary(out_dir_, {"timeseries.csv"}, env_.rotor_count());
   }
 
  private:

@@ -1,5 +1,6 @@
 #include "recoil/px4/ulog_flight_log.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -197,7 +198,8 @@ void FlightLogWriter::add_step(const TimeseriesRow& row) {
   ActuatorMotors m{};
   m.timestamp = m.timestamp_sample = stamp(row.t_s + setup_.policy_dt_s);
   for (int k = 0; k < 12; ++k) m.control[k] = nan;
-  for (uint32_t k = 0; k < std::min<uint32_t>(setup_.rotor_count, 4); ++k) {
+  const size_t logged_rotors = std::min<size_t>({setup_.rotor_count, 12, row.rotor_speed_rad_s.size()});
+  for (size_t k = 0; k < logged_rotors; ++k) {
     const double s = row.rotor_speed_rad_s[k] / setup_.max_rotor_speed_rad_s;
     m.control[k] = static_cast<float>(s * s);
   }
