@@ -12,6 +12,7 @@ add_library(recoil_core STATIC
   # The simulation: the hot loop (vec_env.cpp), the task (reward, termination),
   # snapshots, Bullet, airframes, threads.
   src/simulation/airframe.cpp
+  src/simulation/plugin_output_checks.cpp
   src/simulation/bullet_world.cpp
   src/simulation/state_snapshot.cpp
   src/simulation/task.cpp
@@ -19,6 +20,7 @@ add_library(recoil_core STATIC
   src/simulation/vec_env.cpp
   src/simulation/vec_env_state.cpp
   # The plugin host: loading, checking and calling plugins.
+  src/plugin_host/plugin_crash.cpp
   src/plugin_host/plugin_instance.cpp
   src/plugin_host/plugin_library.cpp
   # Configuration: the scenario reader and its diagnostics.

@@ -68,9 +68,8 @@ TEST(PluginRuntimeErrors, DisturbanceReturningNaNForceIsNamed) {
   recoil::VecEnv env(
       scenario("[disturbance]\nplugin = \"nan_force\"\n[disturbance.config]\nnan_at_s = 0.05\nenv = 3\n"), registry);
   const std::string m = plugin_error([&] { run(env, 20); });
-  EXPECT_CONTAINS(m, "disturbance plugin 'nan_force'");
-  EXPECT_CONTAINS(m, "non-finite force");
-  EXPECT_CONTAINS(m, "env 3");
+  EXPECT_CONTAINS(m, "disturbance plugin 'nan_force': returned a non-finite force or torque for env 3 at t = 0.05 s: ");
+  EXPECT_CONTAINS(m, "(forces and torques must be finite)");
 }
 
 TEST(PluginRuntimeErrors, TriggerReturningNaNOrAHugeValueIsNamedNotBlamedOnThePolicy) {
@@ -83,9 +82,10 @@ TEST(PluginRuntimeErrors, TriggerReturningNaNOrAHugeValueIsNamedNotBlamedOnThePo
         "trigger.toml");
     recoil::VecEnv env(s, registry);
     const std::string m = plugin_error([&] { run(env, 20); });
-    EXPECT_CONTAINS(m, "trigger plugin 'bad_value': returned");
-    EXPECT_CONTAINS(m, std::string(value) == "1e30" ? "the out-of-range trigger 1e+30" : "a non-finite trigger");
-    EXPECT_CONTAINS(m, "for env 0 at t = 0.05 s");
+    EXPECT_CONTAINS(m, std::string("trigger plugin 'bad_value': returned ") +
+                           (std::string(value) == "1e30" ? "the out-of-range trigger" : "a non-finite trigger") +
+                           " for env 0 at t = 0.05 s: o_t = " +
+                           (std::string(value) == "1e30" ? "1e+30" : value) + " (o_t must be finite and in [-1e6, 1e6])");
   }
   // In range: fine (|o_t| <= 1e6).
   const recoil::Scenario fine = recoil::parse_scenario(
@@ -106,6 +106,82 @@ TEST(PluginRuntimeErrors, PolicyReturningNaNActionIsNamed) {
   EXPECT_CONTAINS(m, "policy plugin 'nan'");
   EXPECT_CONTAINS(m, "non-finite action");
   EXPECT_CONTAINS(m, "env 2");
+}
+
+TEST(PluginRuntimeErrors, PolicyActionOutsideMinusOneToOneIsRefusedLikeNaNWithEnvComponentAndValue) {
+  auto registry = recoil::test::registry();
+  struct Case {
+    const char* value;
+    int component;
+    const char* expected;
+  };
+  for (const Case& c : {Case{"1e30", 0, "returned the out-of-range action for env 2 at t = 0.03 s: action[0] = 1e+30"},
+                        Case{"-1.5", 2, "returned the out-of-range action for env 2 at t = 0.03 s: action[2] = -1.5"},
+                        Case{"1.00001", 1, "action[1] = 1.00001"},
+                        Case{"-inf", 1, "returned a non-finite action for env 2 at t = 0.03 s: action[1] = -inf"}}) {
+    recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n",
+                                std::string("[policy]\nplugin = \"nan\"\n[policy.config]\nnan_at_s = 0.03\nenv = 2\n"
+                                            "value = \"") + c.value + "\"\ncomponent = " + std::to_string(c.component) + "\n"),
+                       registry);
+    const std::string m = plugin_error([&] { run(env, 20); });
+    EXPECT_CONTAINS(m, std::string("policy plugin 'nan': ") + c.expected);
+    EXPECT_CONTAINS(m, "(actions must be finite and in [-1, 1])");
+  }
+  // The bounds themselves, and a float rounding past them by a few ulps (1 + 2^-23), are accepted.
+  for (const char* value : {"1", "-1", "1.00000012", "-1.00000012"}) {
+    recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n",
+                                std::string("[policy]\nplugin = \"nan\"\n[policy.config]\nenv = 1\nvalue = \"") + value +
+                                    "\"\ncomponent = 0\n"),
+                       registry);
+    run(env, 5);
+    EXPECT_EQ(std::abs(env.buffers().command[4 * 1 + 0]), env.scenario().action.max_collective_thrust_n) << value;
+  }
+}
+
+// A controller commanding rotor speeds outside [0, airframe.max_rotor_speed_rad_s]
+// (800 rad/s by default) is refused at the sub-step it does so, on four and six rotors.
+TEST(PluginRuntimeErrors, ControllerRotorSpeedOutsideZeroToMaxIsRefusedLikeNaNWithEnvRotorAndValue) {
+  auto registry = recoil::test::registry();
+  struct Case {
+    const char* value;
+    const char* expected;
+  };
+  for (const char* rotors : {"quad_x", "hex_x"})
+    for (const Case& c : {Case{"1e9", "returned the out-of-range rotor speed for env 3 at t = 0.05 s: rotor 2 = 1e+09 rad/s"},
+                          Case{"-600", "returned the out-of-range rotor speed for env 3 at t = 0.05 s: rotor 2 = -600 rad/s"},
+                          Case{"800.001", "rotor 2 = 800.001 rad/s"},
+                          Case{"nan", "returned a non-finite rotor speed for env 3 at t = 0.05 s: rotor 2 = nan rad/s"},
+                          Case{"inf", "returned a non-finite rotor speed for env 3 at t = 0.05 s: rotor 2 = inf rad/s"}}) {
+      const recoil::Scenario s = recoil::parse_scenario(
+          std::string("[scenario]\nenvs = 4\nthreads = 2\n[timing]\nepisode_steps = 100\n[airframe]\nrotors = \"") +
+              rotors + "\"\n[disturbance]\nplugin = \"none\"\n[trigger]\nplugin = \"none\"\n"
+              "[controller]\nplugin = \"fixed_speed\"\n[controller.config]\nafter_s = 0.05\nrotor = 2\nenv = 3\nvalue = \"" +
+              c.value + "\"\n[policy]\nplugin = \"zero\"\n",
+          "controller.toml");
+      recoil::VecEnv env(s, registry);
+      int steps_done = 0;
+      const std::string m = plugin_error([&] {
+        env.reset_all();
+        for (; steps_done < 20; ++steps_done) {
+          env.act();
+          env.step();
+        }
+      });
+      EXPECT_CONTAINS(m, std::string("controller plugin 'fixed_speed': ") + c.expected) << rotors;
+      EXPECT_CONTAINS(m, "(rotor speeds must be finite and in [0, 800] rad/s, airframe.max_rotor_speed_rad_s)");
+      EXPECT_EQ(steps_done, 5) << rotors << " " << c.value;  // refused in the step that reaches t = 0.05 s
+    }
+  // 0 and the maximum are in range.
+  for (const char* value : {"0", "800"}) {
+    const recoil::Scenario s = recoil::parse_scenario(
+        std::string("[scenario]\nenvs = 2\n[timing]\nepisode_steps = 10\n[disturbance]\nplugin = \"none\"\n"
+                    "[trigger]\nplugin = \"none\"\n[controller]\nplugin = \"fixed_speed\"\n[controller.config]\nvalue = \"") +
+            value + "\"\n[policy]\nplugin = \"zero\"\n",
+        "controller.toml");
+    recoil::VecEnv env(s, registry);
+    run(env, 3);
+    EXPECT_EQ(env.buffers().rotor_speed_rad_s[0], std::stod(value));
+  }
 }
 
 TEST(PluginRuntimeErrors, NaNActionFromATrainerIsRefusedToo) {

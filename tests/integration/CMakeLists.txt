@@ -22,7 +22,24 @@ add_test(NAME DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile
 set_tests_properties(DataDictionary.EveryCsvColumnIsDefinedWithItsUnitBesideTheFile PROPERTIES TIMEOUT 120)
 
 # Ctrl-C and killed runs leave no partial files; too large an output is refused up front.
-add_test(NAME RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefused
+add_test(NAME RolloutCommand.SigintOrSigtermOfRolloutAndEvalExits4LeavesNoPartialFilesAndTooLargeAnOutputIsRefused
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rollout_stop_and_size.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/hover_one_shot.toml)
-set_tests_properties(RolloutCommand.SigintLeavesNoPartialFilesAndTooLargeAnOutputIsRefused PROPERTIES TIMEOUT 120)
+set_tests_properties(RolloutCommand.SigintOrSigtermOfRolloutAndEvalExits4LeavesNoPartialFilesAndTooLargeAnOutputIsRefused PROPERTIES TIMEOUT 120)
+
+# Plugin outputs outside plugin_abi.h's ranges are refused, naming plugin, env, time and value.
+add_test(NAME PluginOutputs.ControllerAndPolicyOutOfRangeAreRefusedByRolloutAndEvalWithExit1
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugin_output_out_of_range.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${RECOIL_TEST_FIXTURE_PLUGIN_DIR})
+set_tests_properties(PluginOutputs.ControllerAndPolicyOutOfRangeAreRefusedByRolloutAndEvalWithExit1 PROPERTIES TIMEOUT 120)
+
+# A plugin that segfaults is named in one line, and the process still ends by the signal.
+if(RECOIL_SANITIZE)
+  set(crash_test_sanitized 1)
+else()
+  set(crash_test_sanitized 0)
+endif()
+add_test(NAME PluginCrash.ASegfaultingTriggerOrPolicyIsNamedInOneLineAndLeavesNoPartialFile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugin_crash_named.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}
+          ${RECOIL_TEST_FIXTURE_PLUGIN_DIR} ${crash_test_sanitized})
+set_tests_properties(PluginCrash.ASegfaultingTriggerOrPolicyIsNamedInOneLineAndLeavesNoPartialFile PROPERTIES TIMEOUT 120)

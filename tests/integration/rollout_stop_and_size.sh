@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `recoil rollout` interrupted by SIGINT leaves no *.partial.* file; a later
+# `recoil rollout` interrupted by SIGINT and `recoil eval` by SIGTERM exit 4
+# (interrupted, as train and sweep) and leave no *.partial.* file; a later
 # rollout removes the ones a killed run left; a rollout whose output cannot
 # fit in the free space is refused before it starts.
 set -euo pipefail
@@ -16,9 +17,25 @@ ls "$dir/run" | grep -q partial || { echo "no partial output to interrupt"; exit
 kill -INT "$pid"
 status=0; wait "$pid" || status=$?
 pid=
-test "$status" -eq 130 || { echo "exit $status, expected death by SIGINT (130)"; exit 1; }
+test "$status" -eq 4 || { echo "exit $status, expected 4 (interrupted, as train and sweep)"; exit 1; }
+grep -qx 'recoil rollout: interrupted by SIGINT: stopped, its temporary files removed' "$dir/err.txt" || { cat "$dir/err.txt"; exit 1; }
 test -z "$(ls "$dir/run")" || { echo "left behind:"; ls -la "$dir/run"; exit 1; }
-echo "SIGINT: nothing left behind"
+echo "SIGINT: exit 4, nothing left behind"
+
+# eval, stopped by SIGTERM while it flies its episodes (~20 s of work): the same.
+"$recoil" eval "$scenario" --policy a=plugin:position_hold --episodes 200 --no-plots --out "$dir/eval" \
+  --set timing.physics_substeps=100 --set scenario.threads=1 > /dev/null 2> "$dir/err.txt" &
+pid=$!
+sleep 2  # it prints nothing until it has flown them all
+kill -0 "$pid" || { echo "eval ended before the signal"; exit 1; }
+kill -TERM "$pid"
+status=0; wait "$pid" || status=$?
+pid=
+test "$status" -eq 4 || { echo "eval: exit $status, expected 4 (interrupted)"; exit 1; }
+grep -qx 'recoil eval: interrupted by SIGTERM: stopped, its temporary files removed' "$dir/err.txt" || { cat "$dir/err.txt"; exit 1; }
+! ls "$dir/eval" 2>/dev/null | grep -q partial || { echo "eval left behind:"; ls -la "$dir/eval"; exit 1; }
+test ! -e "$dir/eval/metrics.csv" || { echo "eval wrote results after SIGTERM"; exit 1; }
+echo "eval SIGTERM: exit 4, no temporary file left behind"
 
 # A killed run's temporary file (its pid no longer runs) goes with the next rollout.
 true & dead=$!; wait "$dead"

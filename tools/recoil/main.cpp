@@ -6,10 +6,12 @@
 
 #include "commands.hpp"
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/plugin_crash.hpp"
 #include "recoil/core/provenance.hpp"
 
 int main(int argc, char** argv) {
   using namespace recoil::cli;
+  recoil::report_plugin_crashes();  // a crash names the plugin that was running
   CLI::App app{"recoil: quadrotors under large predictable disturbances (water-cannon recoil) and the RL "
                "controllers that anticipate them"};
   app.require_subcommand(1);
@@ -41,7 +43,8 @@ int main(int argc, char** argv) {
 
   for (const Command& command : commands) {
     if (!*command.subcommand) continue;
-    if (command.remove_partial_outputs) recoil::remove_partial_outputs_on_stop_signals();
+    if (command.remove_partial_outputs)
+      recoil::remove_partial_outputs_on_stop_signals(command.subcommand->get_name());
     return command.run();
   }
   return 2;

@@ -30,12 +30,12 @@
  *   CONTROLLER   reads command[4] (f_a N without gravity compensation,
  *                ω_ref x,y,z rad/s body), body_rate_rad_s, attitude_wxyz,
  *                rotor_speed_rad_s[N], state
- *                writes rotor_speed_cmd_rad_s[N] in [0, max_rotor_speed]
+ *                writes rotor_speed_cmd_rad_s[N] in [0, max_rotor_speed] (checked: see Outputs)
  *                Called once per physics sub-step. The rotors are the setup's
  *                rotor_position_m / rotor_spin (recoil/mixer.hpp allocates a
  *                wrench to them). Gets NULL for every shot time and fact.
  *   POLICY       reads observation[observation_size], state
- *                writes action[3] in [-1, 1]: collective thrust, ω_ref x, ω_ref y
+ *                writes action[3] in [-1, 1] (checked: see Outputs): collective thrust, ω_ref x, ω_ref y
  *                Called once per policy step with the whole batch, on one thread,
  *                or on disjoint ranges concurrently if it sets RECOIL_FLAG_PARALLEL_POLICY.
  *                Only a policy that sets RECOIL_FLAG_PRIVILEGED (an oracle) gets
@@ -81,6 +81,26 @@
  * Errors: a function that fails returns a non-zero status and writes a
  * one-line, NUL-terminated message into error->message. The host reports it
  * with the plugin's name and stops; it never continues on a failed call.
+ *
+ * Outputs are checked the same way for every kind, after each step(): an
+ * output outside its range above stops the run like a failed call, with the
+ * plugin, the environment, the time and the value ("controller plugin 'x':
+ * returned the out-of-range rotor speed for env 3 at t = 0.5 s: rotor 2 =
+ * 1e+09 rad/s (...)"; `recoil rollout` and `eval` exit 1). NaN and infinities
+ * are outside every range. The ranges:
+ *   DISTURBANCE  force and torque finite (of any size: a state that runs away
+ *                is a diverged episode, exit 3, not a plugin error)
+ *   TRIGGER      o_t finite, |o_t| <= 1e6 (it enters the observation as a float)
+ *   CONTROLLER   every rotor speed in [0, max_rotor_speed_rad_s], to rounding:
+ *                up to 1e-9 * max_rotor_speed_rad_s outside it is clamped, not refused
+ *   POLICY       every action in [-1, 1], to rounding: up to 1e-6 outside it is
+ *                clamped, not refused (a tanh in float may round to 1 + 2^-23)
+ *
+ * Crashes: a plugin runs in the host's process, so a fault in it (SIGSEGV,
+ * SIGBUS, SIGILL, SIGFPE) ends the process. The host first writes one line
+ * naming the plugin, its file and the call, e.g. "recoil: SIGSEGV in the
+ * trigger plugin 'x' (/path/trigger_x.so), in its step()", removes its
+ * temporary output files, and then lets the signal end the process.
  */
 #ifndef RECOIL_PLUGIN_ABI_H
 #define RECOIL_PLUGIN_ABI_H

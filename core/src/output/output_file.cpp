@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <unistd.h>
@@ -35,14 +36,37 @@ void untrack(const char* path) {
   }
 }
 
-extern "C" void remove_partials_and_die(int signal) {
-  for (auto& slot : open_outputs)
-    if (const char* path = slot.load()) ::unlink(path);
-  ::signal(signal, SIG_DFL);
-  ::raise(signal);
+// Whether `path` ends with ".partial.<this process's pid>": the only names
+// the handlers remove, so that even a corrupted registry cannot make them
+// delete anything else. Async-signal-safe.
+bool names_own_partial(const char* path) {
+  char suffix[32] = ".partial.";
+  char digits[16];
+  int n = 0;
+  for (pid_t pid = ::getpid(); pid > 0 && n < 15; pid /= 10) digits[n++] = static_cast<char>('0' + pid % 10);
+  size_t at = 9;
+  while (n > 0) suffix[at++] = digits[--n];
+  suffix[at] = '\0';
+  const size_t length = ::strnlen(path, 4096);
+  return length > at && length < 4096 && std::memcmp(path + length - at, suffix, at) == 0;
+}
+
+// The messages of the stop handler, composed before any signal can come.
+char interrupted_message[3][160];
+
+extern "C" void remove_partials_and_exit(int signal) {
+  remove_partial_outputs_of_this_process();
+  const char* message = interrupted_message[signal == SIGTERM ? 1 : signal == SIGHUP ? 2 : 0];
+  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, message, ::strlen(message));
+  ::_exit(kExitStopped);
 }
 
 }  // namespace
+
+void remove_partial_outputs_of_this_process() noexcept {
+  for (auto& slot : open_outputs)
+    if (const char* path = slot.load(); path && names_own_partial(path)) ::unlink(path);
+}
 
 OutputFile::OutputFile(std::string path)
     : path_(std::move(path)), temporary_path_(path_ + ".partial." + std::to_string(::getpid())) {
@@ -64,12 +88,18 @@ OutputFile::~OutputFile() {
   untrack(temporary_path_.c_str());
 }
 
-void remove_partial_outputs_on_stop_signals() {
+void remove_partial_outputs_on_stop_signals(const std::string& command) {
+  const char* names[3] = {"SIGINT", "SIGTERM", "SIGHUP"};
+  for (int i = 0; i < 3; ++i)
+    std::snprintf(interrupted_message[i], sizeof interrupted_message[i],
+                  "\nrecoil %s: interrupted by %s: stopped, its temporary files removed\n", command.substr(0, 40).c_str(),
+                  names[i]);
   struct sigaction action {};
-  action.sa_handler = remove_partials_and_die;
+  action.sa_handler = remove_partials_and_exit;
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGHUP, &action, nullptr);  // a sweep's eval step whose sweep was killed
 }
 
 uint64_t free_bytes_at(const std::string& path) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "recoil/core/plugin_crash.hpp"
 #include "recoil/core/table_reader.hpp"
 
 namespace recoil {
@@ -44,14 +45,22 @@ PluginInstance::PluginInstance(std::shared_ptr<PluginLibrary> library, PluginCon
   // texts may have moved: point again into our own copy.
   for (size_t i = 0; i < config_.text_pointers.size(); ++i)
     if (config_.text_pointers[i]) config_.text_pointers[i] = config_.texts[i].c_str();
+  const char* calls[] = {"create", "reset", "step", "destroy"};
+  for (int c = 0; c < 4; ++c)
+    crash_lines_[c] = " in the " + label() + " (" + library_path() + "), in its " + calls[c] + "()";
   recoil_error error{};
   const recoil_config view = config_.view();
-  instance_ = descriptor().create(&view, &setup, &error);
+  {
+    const PluginCallMarker marker(crash_lines_[kCreate].c_str());
+    instance_ = descriptor().create(&view, &setup, &error);
+  }
   if (!instance_) throw PluginError(label() + ": " + (error.message[0] ? error.message : "create() failed"));
 }
 
 PluginInstance::~PluginInstance() {
-  if (instance_) descriptor().destroy(instance_);
+  if (!instance_) return;
+  const PluginCallMarker marker(crash_lines_[kDestroy].c_str());
+  descriptor().destroy(instance_);
 }
 
 std::string PluginInstance::label() const {
@@ -61,12 +70,14 @@ std::string PluginInstance::label() const {
 void PluginInstance::reset(const recoil_batch& batch, const uint32_t* env_index, uint32_t n) {
   if (n == 0) return;
   recoil_error error{};
+  const PluginCallMarker marker(crash_lines_[kReset].c_str());
   if (descriptor().reset(instance_, &batch, env_index, n, &error) != 0)
     throw PluginError(label() + ": reset failed: " + (error.message[0] ? error.message : "no message"));
 }
 
 void PluginInstance::step(const recoil_batch& batch) {
   recoil_error error{};
+  const PluginCallMarker marker(crash_lines_[kStep].c_str());
   if (descriptor().step(instance_, &batch, &error) != 0)
     throw PluginError(label() + ": step failed: " + (error.message[0] ? error.message : "no message"));
 }

@@ -117,7 +117,8 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
       observation_size_(scenario.observation_size()),
       rotor_count_(scenario.airframe.rotor_count()),
       setup_(make_setup(scenario_)),
-      mixer_(scenario_.airframe.mixer()) {
+      mixer_(scenario_.airframe.mixer()),
+      rotor_speed_tolerance_(kRotorSpeedRelativeTolerance * scenario.airframe.max_rotor_speed_rad_s) {
   const uint32_t n = num_envs_;
   EnvBuffers& b = buffers_;
   b.time_s.assign(n, 0);
@@ -466,29 +467,15 @@ void VecEnv::act() {
   auto run_policy = [this](uint32_t first, uint32_t count) {
     const recoil_batch batch = make_batch(first, count, scenario_.timing.policy_dt_s, *policy_);
     policy_->instance->step(batch);
+    // The ABI's [-1, 1], to rounding (kActionTolerance); NaN fails the test too.
+    const float* action = buffers_.action.data();
     for (uint32_t i = first * RECOIL_ACTION_SIZE; i < (first + count) * RECOIL_ACTION_SIZE; ++i)
-      if (!std::isfinite(buffers_.action[i]))
-        throw PluginError(policy_->instance->label() + ": returned a non-finite action for env " +
-                          std::to_string(i / RECOIL_ACTION_SIZE));
+      if (!(std::abs(action[i]) <= 1.0f + kActionTolerance)) refuse_action(i / RECOIL_ACTION_SIZE);
   };
   if (policy_->instance->descriptor().flags & RECOIL_FLAG_PARALLEL_POLICY)
     pool_->run([&](uint32_t t) { run_policy(chunks_[t]->first, chunks_[t]->count); });
   else
     run_policy(0, num_envs_);
-}
-
-// o_t goes into the observation as a float: it must be finite and of a size
-// a network can take (kMaxTrigger), checked like every other plugin output.
-void VecEnv::check_trigger(uint32_t first, uint32_t count) const {
-  for (uint32_t e = first; e < first + count; ++e) {
-    const double o = buffers_.trigger[e];
-    if (!std::isfinite(o) || std::abs(o) > kMaxTrigger) {
-      std::ostringstream m;
-      m << trigger_->instance->label() << ": returned " << (std::isfinite(o) ? "the out-of-range trigger " : "a non-finite trigger ")
-        << o << " for env " << e << " at t = " << buffers_.time_s[e] << " s (o_t must be finite, |o_t| <= " << kMaxTrigger << ")";
-      throw PluginError(m.str());
-    }
-  }
 }
 
 // The hot loop: one policy step of a chunk of environments. The buffers'
@@ -532,6 +519,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
 
   // First-order rotor lag (rotor_lag_keep), exact for a command held over the sub-step.
   const double max_speed = air.max_rotor_speed_rad_s;
+  const double rotor_speed_tolerance = rotor_speed_tolerance_;
   const uint32_t substeps = timing.physics_substeps;
   const double* const rotor_speed_cmd = b.rotor_speed_cmd_rad_s.data();
   double* const rotor_speed = b.rotor_speed_rad_s.data();
@@ -552,18 +540,20 @@ void VecEnv::step_chunk(Chunk& chunk) {
     controller_->instance->step(control);
     // One rotor's lag and thrust; inlined twice below, so that the four
     // rotors of a quadrotor unroll.
+    // The ABI's [0, max_speed] (to rounding), NaN and infinities included, in
+    // one test per environment: the commands' summed distance from the range
+    // is 0 inside it, positive outside it and NaN for a NaN.
     const auto spin_up = [&](uint32_t e, uint32_t rotor_count, double* thrust_n) {
-      double non_finite = 0.0;  // x − x: 0 for a finite x, NaN otherwise
-      for (uint32_t r = 0; r < rotor_count; ++r) non_finite += rotor_speed_cmd[rotor_count * e + r] - rotor_speed_cmd[rotor_count * e + r];
-      if (non_finite != 0.0)
-        throw PluginError(controller_->instance->label() + ": returned a non-finite rotor speed for env " +
-                          std::to_string(e));
+      double outside = 0.0;
       for (uint32_t r = 0; r < rotor_count; ++r) {
-        const double target = std::clamp(rotor_speed_cmd[rotor_count * e + r], 0.0, max_speed);
+        const double commanded = rotor_speed_cmd[rotor_count * e + r];
+        const double target = std::clamp(commanded, 0.0, max_speed);
+        outside += std::abs(commanded - target);
         double& speed = rotor_speed[rotor_count * e + r];
         speed = target + (speed - target) * rotor_lag_keep[e];
         thrust_n[r] = thrust_coefficient[e] * speed * speed;
       }
+      if (!(outside <= rotor_speed_tolerance)) refuse_rotor_speed(e);
     };
     // In two passes (the rotors, then the wrench): one loop over both was one
     // long dependency chain per environment.
@@ -583,18 +573,14 @@ void VecEnv::step_chunk(Chunk& chunk) {
         // x − x is 0 for a finite x and NaN otherwise: one test for all six.
         const double non_finite = ((fd[0] - fd[0]) + (fd[1] - fd[1]) + (fd[2] - fd[2])) +
                                   ((td[0] - td[0]) + (td[1] - td[1]) + (td[2] - td[2]));
-        if (non_finite != 0.0)
-          throw PluginError(disturbances_.front()->instance->label() +
-                            ": returned a non-finite force or torque for env " + std::to_string(e));
+        if (non_finite != 0.0) refuse_disturbance(*disturbances_.front(), fd, td, e);
       } else {
         for (PluginSlot* slot : disturbances_) {
           const bool first_slot = slot->disturbance_index == 0;
           const double* f = first_slot ? fd : &slot->force_body_n[3 * e];
           const double* t = first_slot ? td : &slot->torque_body_nm[3 * e];
           for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(f[k]) || !std::isfinite(t[k]))
-              throw PluginError(slot->instance->label() + ": returned a non-finite force or torque for env " +
-                                std::to_string(e));
+            if (!std::isfinite(f[k]) || !std::isfinite(t[k])) refuse_disturbance(*slot, f, t, e);
           if (!first_slot)
             for (int k = 0; k < 3; ++k) {
               fd[k] += f[k];

@@ -26,10 +26,21 @@ class OutputFile {
   bool committed_ = false;
 };
 
-// SIGINT/SIGTERM handlers that remove the temporary files of every OutputFile
-// still open, then end the process by the same signal (for commands without a
-// clean stop of their own: rollout, eval).
-void remove_partial_outputs_on_stop_signals();
+// SIGINT/SIGTERM (and SIGHUP) handlers that remove the temporary files of every OutputFile
+// still open, write "recoil <command>: interrupted by SIGINT: ..." and exit
+// with kExitStopped, the README's "interrupted" (for commands without a clean
+// stop of their own: rollout, eval, run, report, tune). Nothing they would
+// have written is left half-written: files already complete stay.
+void remove_partial_outputs_on_stop_signals(const std::string& command);
+
+// The exit code of a command stopped by SIGINT/SIGTERM (the same 4 as
+// kExitInterrupted, child_process.hpp).
+inline constexpr int kExitStopped = 4;
+
+// Removes the temporary file of every OutputFile of this process still open
+// (only names PATH.partial.<this pid>). Async-signal-safe: for the handlers
+// of the stop and crash signals.
+void remove_partial_outputs_of_this_process() noexcept;
 
 // Free bytes for an unprivileged writer on the filesystem holding `path`
 // (or its nearest existing parent); max() if unknown.

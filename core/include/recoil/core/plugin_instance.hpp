@@ -46,6 +46,9 @@ class PluginInstance {
   std::shared_ptr<PluginLibrary> library_;
   PluginConfig config_;
   void* instance_ = nullptr;
+  // What the crash handler prints while each call runs (plugin_crash.hpp).
+  enum Call { kCreate, kReset, kStep, kDestroy };
+  std::string crash_lines_[4];
 };
 
 }  // namespace recoil

@@ -27,8 +27,16 @@
 
 namespace recoil {
 
-// The largest |o_t| a trigger plugin may return (its values enter the observation).
+// What the host accepts from each kind of plugin (plugin_abi.h); anything
+// else, NaN and infinities included, is a PluginError naming the plugin, the
+// environment, the time and the value:
+//   disturbance  finite force and torque (any size: a run-away state is a diverged episode)
+//   trigger      |o_t| <= kMaxTrigger (its values enter the observation)
+//   controller   rotor speeds in [0, max_rotor_speed], to kRotorSpeedRelativeTolerance × max
+//   policy       actions in [-1, 1], to kActionTolerance
 inline constexpr double kMaxTrigger = 1e6;
+inline constexpr float kActionTolerance = 1e-6f;               // about 8 float ulps at 1
+inline constexpr double kRotorSpeedRelativeTolerance = 1e-9;   // of airframe.max_rotor_speed_rad_s
 
 
 // Per-environment arrays, row-major (index env * width + component).
@@ -194,6 +202,11 @@ class VecEnv {
   void write_observations(uint32_t first, uint32_t count);
   void sample_initial_state(uint32_t env, RigidBodyState& state);
   void check_trigger(uint32_t first, uint32_t count) const;
+  // The PluginErrors for an output outside its range (cold, out of the hot loop).
+  [[noreturn]] void refuse_action(uint32_t env) const;
+  [[noreturn]] void refuse_rotor_speed(uint32_t env) const;
+  [[noreturn]] void refuse_disturbance(const PluginSlot& slot, const double* force_body_n,
+                                       const double* torque_body_nm, uint32_t env) const;
   std::string slot_label(size_t slot) const;
   template <class Env, class F>
   static void for_each_state_array(Env& env, F&& f);
@@ -204,6 +217,7 @@ class VecEnv {
   uint32_t rotor_count_;
   recoil_setup setup_{};
   Mixer mixer_;
+  double rotor_speed_tolerance_;  // rad/s beyond [0, max_rotor_speed] a controller may command (rounding)
   EnvBuffers buffers_;
   std::vector<std::unique_ptr<PluginSlot>> slots_;
   std::vector<PluginSlot*> disturbances_;
