@@ -45,3 +45,9 @@ set_tests_properties(TrainCommand.EvaluationKeepsTheBestPolicyAndLeavesTrainingU
 add_test(NAME TrimCommand.TrimsAShippedPolicyAndRejectsBadInputWithOneLine
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/trim_command.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
 set_tests_properties(TrimCommand.TrimsAShippedPolicyAndRejectsBadInputWithOneLine PROPERTIES TIMEOUT 120)
+
+# A training whose simulation diverges exits 3, as rollout and eval, and writes no policy.
+add_test(NAME TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_diverged.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml
+          ${RECOIL_TEST_FIXTURE_PLUGIN_DIR})
+set_tests_properties(TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy PROPERTIES TIMEOUT 120)

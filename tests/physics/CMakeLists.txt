@@ -11,6 +11,10 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   noise_free_frame_test.cpp
   rotation_test.cpp
   LIBRARIES Eigen3::Eigen)
+# The tests that fly the mlp policy plugin exist only where it is built.
+if(RECOIL_WITH_TORCH)
+  target_compile_definitions(recoil_physics_tests PRIVATE RECOIL_TEST_HAS_MLP_PLUGIN=1)
+endif()
 
 # One part of `recoil bench` alone in its process, for an instruction counter
 # (valgrind cannot run the libtorch-linked recoil binary).

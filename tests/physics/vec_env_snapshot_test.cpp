@@ -40,6 +40,7 @@ std::string stateful_scenario() {
          "[policy]\nplugin = \"position_hold\"\n";
 }
 
+#if RECOIL_TEST_HAS_MLP_PLUGIN  // the mlp plugin is built only with libtorch (RECOIL_WITH_TORCH)
 // The shipped IT-Policy through the mlp plugin (H = 0), the pulse trigger.
 std::string mlp_scenario() {
   return "[scenario]\nenvs = 5\nthreads = 2\nseed = 3\n"
@@ -54,6 +55,7 @@ std::string mlp_scenario() {
          "[policy]\nplugin = \"mlp\"\n[policy.config]\nfile = \"" +
          recoil::test::source_path("scenarios/policies/it_policy.pt") + "\"\nthreads = 1\n";
 }
+#endif
 
 recoil::Scenario scenario(const std::string& text, const std::vector<std::string>& overrides = {}) {
   return recoil::parse_scenario(text, "vec_env_snapshot.toml", overrides);
@@ -113,9 +115,11 @@ TEST(VecEnvSnapshot, RestoredMidShotContinuesByteForByteWithStatefulPluginsHisto
   expect_restored_continues_like_original(stateful_scenario(), 150);
 }
 
+#if RECOIL_TEST_HAS_MLP_PLUGIN
 TEST(VecEnvSnapshot, RestoredMidShotContinuesByteForByteWithTheMlpPolicy) {
   expect_restored_continues_like_original(mlp_scenario(), 100);
 }
+#endif
 
 TEST(VecEnvSnapshot, SnapshotRightAfterResetRestoresToo) {
   auto registry = recoil::test::registry();

@@ -54,6 +54,9 @@ int train(const TrainArgs& args) {
   } catch (const ScenarioError& e) {
     for (const auto& message : e.messages()) print_error("train", message);
     return 1;
+  } catch (const learning::TrainDiverged& e) {
+    print_error("train", e.what());
+    return 3;
   } catch (const std::exception& e) {
     print_error("train", e.what());
     return 1;

@@ -424,6 +424,8 @@ class Trainer {
 
     double return_sum = 0, length_sum = 0;
     uint32_t episodes = 0;
+    uint32_t diverged = 0, ended_episodes = 0;
+    EpisodeSummary first_diverged{};
     std::vector<int64_t> time_limited;
     time_limited.reserve(n);
 
@@ -477,7 +479,9 @@ class Trainer {
       }
       if (!time_limited.empty()) bootstrap_truncated(time_limited, reward, value_mean, value_std, facts);
       for (const EpisodeSummary& episode : env_->ended_episodes()) {
+        if (episode.end == EpisodeEnd::diverged && diverged++ == 0) first_diverged = episode;
         // After a rebuild with staggered starts the first episode is partial: not counted.
+        ++ended_episodes;
         if (config_.stagger_episode_starts && episode.episode == 0) continue;
         return_sum += episode.return_sum;
         length_sum += episode.steps;
@@ -485,6 +489,14 @@ class Trainer {
       }
     }
 
+    if (diverged > 0) {
+      // A run-away state is no experience to learn from: stop before the update.
+      std::ostringstream m;
+      m << "the simulation diverged in " << diverged << " of the " << ended_episodes << " episodes that ended in epoch "
+        << progress_.epoch + 1 << " (the first: env " << first_diverged.env << " at t = " << first_diverged.time_s
+        << " s, " << first_diverged.detail << "); no policy.pt written";
+      throw TrainDiverged(m.str());
+    }
     normalization_.apply(torch::from_blob(env_->buffers().observation.data(), {n, obs}), last_normalized_);
     if (config_.privileged_critic) write_facts(last_privileged_facts_);
     const torch::Tensor& last_value = critic_inference_->run(critic_rollout_input(last_normalized_, last_privileged_facts_));

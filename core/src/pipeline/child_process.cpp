@@ -32,12 +32,22 @@ extern "C" void on_stop_signal(int signal) {
 
 std::atomic<bool> checkpoint_stop_flag{false};
 const char* checkpoint_stop_message = "";
+const char* parent_ended_message = "";
 
 // Async-signal-safe: an atomic store and write(2).
 extern "C" void on_checkpoint_stop_signal(int) {
   checkpoint_stop_flag.store(true);
   [[maybe_unused]] const ssize_t n =
       ::write(STDERR_FILENO, checkpoint_stop_message, std::strlen(checkpoint_stop_message));
+}
+
+// kParentEndedSignal: the sweep that started us ended. It may come several
+// times (once per thread of the sweep that the kernel moves us to as they
+// exit), so every one only asks for the stop, and only the first says so.
+extern "C" void on_parent_ended_signal(int) {
+  if (!checkpoint_stop_flag.exchange(true)) {
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, parent_ended_message, std::strlen(parent_ended_message));
+  }
 }
 
 int claim_slot(pid_t group) {
@@ -105,6 +115,13 @@ const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message)
   action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  parent_ended_message = "\nrecoil train: the process that started this training ended (SIGHUP): stopping after this "
+                         "epoch and writing a checkpoint\n";
+  struct sigaction parent_ended {};
+  parent_ended.sa_handler = on_parent_ended_signal;
+  sigemptyset(&parent_ended.sa_mask);
+  parent_ended.sa_flags = SA_RESTART;
+  sigaction(kParentEndedSignal, &parent_ended, nullptr);
   return checkpoint_stop_flag;
 }
 
@@ -126,7 +143,7 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::string& l
   }
   if (pid == 0) {
     ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    ::prctl(PR_SET_PDEATHSIG, kParentEndedSignal);
     if (::getppid() != parent) ::_exit(127);  // the sweep died before prctl
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);

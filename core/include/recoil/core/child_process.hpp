@@ -2,11 +2,18 @@
 // SIGTERM stops cleanly, and a lock per job folder.
 //
 // Each child runs in its own process group, so a signal reaches the whole
-// command (not just the sweep), and it receives SIGTERM if the sweep dies
-// (PR_SET_PDEATHSIG), so no training is left orphaned. The sweep forwards
-// SIGINT/SIGTERM to every running child and stops starting new ones.
+// command (not just the sweep), and it receives kParentEndedSignal (SIGHUP)
+// if the sweep dies (PR_SET_PDEATHSIG), so no training is left orphaned. The
+// sweep forwards SIGINT/SIGTERM to every running child and stops starting new ones.
+//
+// Why not SIGTERM on the sweep's death: the kernel sends the parent-death
+// signal each time it moves the child to another parent, and a dying sweep
+// passes its children from thread to thread as its threads exit. A training
+// took the second SIGTERM for "Ctrl-C again, abort" and died while writing
+// its checkpoint. SIGHUP means only "stop cleanly", however often it comes.
 #pragma once
 
+#include <signal.h>
 #include <sys/types.h>
 
 #include <atomic>
@@ -19,6 +26,9 @@ namespace recoil {
 // The exit code of a command stopped by SIGINT/SIGTERM that left its work
 // resumable (a training with its checkpoint, a sweep with its job folders).
 inline constexpr int kExitInterrupted = 4;
+
+// What a sweep's child receives when the sweep ends without stopping it (killed).
+inline constexpr int kParentEndedSignal = SIGHUP;
 
 // An exclusive lock on DIR/lock (flock), held while this object lives and by
 // the child processes started with it. The file holds the holder's pid.
@@ -53,7 +63,9 @@ bool stop_requested();
 // For a command that stops cleanly itself (a training, after its epoch):
 // installs SIGINT/SIGTERM handlers whose first signal sets the returned flag
 // and writes `message` (a static string) to stderr; the handlers reset
-// (SA_RESETHAND), so a second signal ends the process at once.
+// (SA_RESETHAND), so a second signal ends the process at once. SIGHUP
+// (kParentEndedSignal: the sweep, or the terminal, is gone) sets the flag
+// too, however often it comes.
 const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message);
 
 // Runs argv[0] with argv in its own process group, stdin from /dev/null and

@@ -61,6 +61,15 @@ class TrainError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The simulation of a training episode diverged (a non-finite or run-away
+// state, task.hpp): the training stops before that epoch updates the
+// networks, writing no policy.pt (`recoil train` exits 3, as rollout and eval
+// do for a diverged episode).
+class TrainDiverged : public TrainError {
+ public:
+  using TrainError::TrainError;
+};
+
 // Throws ScenarioError (bad [train] values), TrainError, CheckpointError, PolicyFileError, PluginError.
 TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options);
 
