@@ -117,7 +117,7 @@ TEST(PluginRuntimeErrors, PolicyActionOutsideMinusOneToOneIsRefusedLikeNaNWithEn
   };
   for (const Case& c : {Case{"1e30", 0, "returned the out-of-range action for env 2 at t = 0.03 s: action[0] = 1e+30"},
                         Case{"-1.5", 2, "returned the out-of-range action for env 2 at t = 0.03 s: action[2] = -1.5"},
-                        Case{"1.00001", 1, "action[1] = 1.00001"},
+                        Case{"1.00001", 1, "returned the out-of-range action for env 2 at t = 0.03 s: action[1] = 1.00001"},
                         Case{"-inf", 1, "returned a non-finite action for env 2 at t = 0.03 s: action[1] = -inf"}}) {
     recoil::VecEnv env(scenario("[disturbance]\nplugin = \"none\"\n",
                                 std::string("[policy]\nplugin = \"nan\"\n[policy.config]\nnan_at_s = 0.03\nenv = 2\n"
@@ -149,7 +149,7 @@ TEST(PluginRuntimeErrors, ControllerRotorSpeedOutsideZeroToMaxIsRefusedLikeNaNWi
   for (const char* rotors : {"quad_x", "hex_x"})
     for (const Case& c : {Case{"1e9", "returned the out-of-range rotor speed for env 3 at t = 0.05 s: rotor 2 = 1e+09 rad/s"},
                           Case{"-600", "returned the out-of-range rotor speed for env 3 at t = 0.05 s: rotor 2 = -600 rad/s"},
-                          Case{"800.001", "rotor 2 = 800.001 rad/s"},
+                          Case{"800.001", "returned the out-of-range rotor speed for env 3 at t = 0.05 s: rotor 2 = 800.001 rad/s"},
                           Case{"nan", "returned a non-finite rotor speed for env 3 at t = 0.05 s: rotor 2 = nan rad/s"},
                           Case{"inf", "returned a non-finite rotor speed for env 3 at t = 0.05 s: rotor 2 = inf rad/s"}}) {
       const recoil::Scenario s = recoil::parse_scenario(
