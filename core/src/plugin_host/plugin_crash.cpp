@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstring>
 
 #include "recoil/core/output_file.hpp"
@@ -38,7 +39,13 @@ const char* crash_signal_name(int signal) {
   }
 }
 
+// Set by the first thread to crash: several threads may fault at once (the
+// same plugin bug on every worker), and one line is what we promise.
+std::atomic<bool> crash_reported{false};
+
 extern "C" void on_crash_signal(int signal) {
+  if (crash_reported.exchange(true))
+    for (;;) ::pause();  // the first crashing thread ends the process
   const char* call = current_plugin_call;
   write_text("\nrecoil: ");
   write_text(crash_signal_name(signal));
