@@ -96,6 +96,21 @@ TEST(SitlConfig, DefaultsFollowTheScenarioAndAWrongChannelListNamesFileLineAndKe
   EXPECT_THROW(px4::read_sitl_config(misspelt), recoil::ScenarioError);
 }
 
+TEST(SitlConfig, TwoRotorsOnOneOutputChannelAreRefusedNamingBoth) {
+  const auto shared = recoil::parse_scenario("[sitl]\nmotor_channels = [1, 2, 2, 4]\n", "s.toml");
+  try {
+    px4::read_sitl_config(shared);
+    FAIL() << "accepted rotors 2 and 3 on one channel";
+  } catch (const recoil::ScenarioError& e) {
+    ASSERT_EQ(e.messages().size(), 1u);
+    EXPECT_NE(e.messages()[0].find("s.toml:2: sitl.motor_channels: rotors 2 and 3 both read output channel 2"),
+              std::string::npos)
+        << e.messages()[0];
+  }
+  const auto permuted = recoil::parse_scenario("[sitl]\nmotor_channels = [4, 3, 2, 1]\n", "s.toml");
+  EXPECT_EQ(px4::read_sitl_config(permuted).motor_channels, (std::vector<uint32_t>{4, 3, 2, 1}));
+}
+
 TEST(SitlScenario, SubStepsBecomeStepsOfTheSameEpisodeLength) {
   auto s = recoil::parse_scenario("[timing]\npolicy_dt_s = 0.02\nphysics_substeps = 5\nepisode_steps = 500\n", "s.toml");
   const auto flown = px4::sitl_scenario(s);

@@ -86,6 +86,16 @@ SitlConfig read_sitl_config(const Scenario& scenario) {
     if (!ok)
       diagnostics.error(r.location("motor_channels") + ": expected " + std::to_string(rotors) +
                         " integers in 1..16, PX4's output channel of each rotor");
+    // Two rotors on one output would fly one motor's command twice and drop another's.
+    for (size_t i = 0; ok && i < c.motor_channels.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (c.motor_channels[i] == c.motor_channels[j]) {
+          diagnostics.error(r.location("motor_channels") + ": rotors " + std::to_string(j + 1) + " and " +
+                            std::to_string(i + 1) + " both read output channel " +
+                            std::to_string(c.motor_channels[i]) + "; each rotor needs its own");
+          ok = false;
+          break;
+        }
   } else if (rotors == 4 && scenario.airframe.rotor_layout == "quad_x") {
     // PX4's quadrotor x: 1 front right, 2 rear left, 3 front left, 4 rear right;
     // recoil's quad_x: 1 front left, 2 rear left, 3 rear right, 4 front right.
