@@ -38,8 +38,7 @@ int sitl(const SitlArgs& args) {
     };
     const auto recorders = [&](VecEnv& env) {
       std::vector<std::unique_ptr<px4::SitlRecorder>> list;
-      if (!args.out_dir.empty()) list.push_back(px4::timeseries_recorder(env, args.out_dir));
-      if (args.ulog) list.push_back(px4::flight_log_recorder(env, args.out_dir));
+      if (!args.out_dir.empty()) list.push_back(px4::timeseries_recorder(env, args.out_dir, args.ulog));
       return list;
     };
     const px4::SitlResult r = px4::run_sitl(scenario, registry, options, recorders);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
@@ -19,12 +20,15 @@ namespace {
 
 // The timeseries kept in memory and written only at the end, so that a
 // flight that fails leaves no file behind (10 s at 1 kHz is about 4 MB).
+// With `flight_log`, the same rows, typed, also become the PX4 flight log
+// (about 220 bytes a step more): the state is recorded once for both.
 class TimeseriesSitlRecorder final : public SitlRecorder {
  public:
-  TimeseriesSitlRecorder(VecEnv& env, std::string out_dir)
-      : env_(env), out_dir_(std::move(out_dir)), recorder_(env), text_(timeseries_columns(env.rotor_count()) + "\n") {}
+  TimeseriesSitlRecorder(VecEnv& env, std::string out_dir, bool flight_log)
+      : env_(env), out_dir_(std::move(out_dir)), flight_log_(flight_log), recorder_(env),
+        text_(timeseries_columns(env.rotor_count()) + "\n") {}
   void before_step(const VecEnv& env) override { recorder_.before_step(env, 1); }
-  void after_step(const VecEnv& env) override { recorder_.after_step(env, text_); }
+  void after_step(const VecEnv& env) override { recorder_.after_step(env, text_, flight_log_ ? &rows_ : nullptr); }
   void commit() override {
     std::filesystem::create_directories(out_dir_);
     OutputFile timeseries(out_dir_ + "/timeseries.csv");
@@ -35,8 +39,15 @@ class TimeseriesSitlRecorder final : public SitlRecorder {
                       << toml::toml_formatter(resolved_scenario(env_), toml::toml_formatter::default_flags |
                                                                            toml::format_flags::relaxed_float_precision)
                       << "\n";
+    std::optional<FlightLogFolder> logs;
+    if (flight_log_) {
+      logs.emplace(out_dir_);
+      logs->write(flight_log_file_stem("sitl", "env0_episode0"),
+                  flight_log_setup(env_.scenario(), "sitl", "env0_episode0"), rows_);
+    }
     timeseries.commit();
     resolved.commit();
+    if (logs) logs->commit();
     write_provenance(out_dir_, {{"", plugins_in_use(env_)}});
     write_data_dictionary(out_dir_, {"timeseries.csv"}, env_.rotor_count());
   }
@@ -44,33 +55,9 @@ class TimeseriesSitlRecorder final : public SitlRecorder {
  private:
   VecEnv& env_;
   std::string out_dir_;
+  bool flight_log_;
   TimeseriesRecorder recorder_;
   std::string text_;
-};
-
-// The same rows as a PX4 flight log; kept in memory (about 220 bytes a step)
-// and written by commit(), so a failed flight leaves no log.
-class FlightLogSitlRecorder final : public SitlRecorder {
- public:
-  FlightLogSitlRecorder(VecEnv& env, std::string out_dir) : env_(env), out_dir_(std::move(out_dir)), recorder_(env) {}
-  void before_step(const VecEnv& env) override { recorder_.before_step(env, 1); }
-  void after_step(const VecEnv& env) override {
-    scratch_.clear();
-    recorder_.after_step(env, scratch_, &rows_);
-  }
-  void commit() override {
-    std::filesystem::create_directories(out_dir_);
-    FlightLogFolder folder(out_dir_);
-    folder.write(flight_log_file_stem("sitl", "env0_episode0"), flight_log_setup(env_.scenario(), "sitl", "env0_episode0"),
-                 rows_);
-    folder.commit();
-  }
-
- private:
-  VecEnv& env_;
-  std::string out_dir_;
-  TimeseriesRecorder recorder_;
-  std::string scratch_;
   std::vector<TimeseriesRow> rows_;
 };
 
@@ -97,12 +84,8 @@ std::string at_time(const SitlState& s, uint64_t step) {
 
 }  // namespace
 
-std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir) {
-  return std::make_unique<TimeseriesSitlRecorder>(env, out_dir);
-}
-
-std::unique_ptr<SitlRecorder> flight_log_recorder(VecEnv& env, const std::string& out_dir) {
-  return std::make_unique<FlightLogSitlRecorder>(env, out_dir);
+std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir, bool flight_log) {
+  return std::make_unique<TimeseriesSitlRecorder>(env, out_dir, flight_log);
 }
 
 Scenario sitl_scenario(const Scenario& scenario) {

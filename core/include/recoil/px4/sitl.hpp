@@ -32,12 +32,10 @@ class SitlRecorder {
 };
 
 // out_dir/timeseries.csv (the columns of `recoil rollout`, one row per
-// physics step) and out_dir/scenario.toml.
-std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir);
-
-// out_dir/ulog/sitl_env0_episode0.ulg: the flight as a PX4 flight log, one
-// record per physics step (recoil/px4/ulog_flight_log.hpp), written at the end.
-std::unique_ptr<SitlRecorder> flight_log_recorder(VecEnv& env, const std::string& out_dir);
+// physics step) and out_dir/scenario.toml; with `flight_log`, also
+// out_dir/ulog/sitl_env0_episode0.ulg, the same rows as a PX4 flight log
+// (recoil/px4/ulog_flight_log.hpp). All written at the end.
+std::unique_ptr<SitlRecorder> timeseries_recorder(VecEnv& env, const std::string& out_dir, bool flight_log = false);
 
 struct SitlOptions {
   uint16_t port = 4560;             // 0: a free port (told through on_listening)
