@@ -27,7 +27,14 @@ add_library(recoil_learning STATIC
   src/ppo_loss.cpp
   src/checkpoint.cpp
   src/trainer.cpp
+  src/rollout_collection.cpp
+  src/ppo_update.cpp
+  src/distillation.cpp
+  src/initial_policy.cpp
+  src/quality_checks.cpp
   src/best_quality_policy.cpp
+  src/best_evaluation_policy.cpp
+  src/train_log.cpp
   src/train_summary.cpp
   src/privileged_facts.cpp
 )

@@ -1,0 +1,78 @@
+// train.quality_scenario: every train.quality_every epochs (and after the
+// last) the epoch's policy flies the quality scenario's episodes through the
+// `mlp` plugin, the numbers `recoil eval` gives for it there, and the best
+// check so far is kept (best_quality_policy.hpp). A check touches neither the
+// training environments nor the torch generator (the mean action needs no
+// noise), so checks change no training. No libtorch here: the caller writes
+// the policy file a check flies.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "recoil/core/plugin_library.hpp"
+#include "recoil/core/scenario.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
+#include "recoil/learning/train_config.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+
+namespace recoil::pipeline {
+class ScenarioSource;
+}
+
+namespace recoil::learning {
+
+struct QualityCheck {
+  double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the episodes
+  uint32_t lost = 0;                                         // episodes that left the error bound
+};
+
+class QualityChecks {
+ public:
+  // Reads train.quality_scenario once, on the training's threads (a sweep
+  // job's share of the cores) and with train.quality_seed. Throws
+  // ScenarioError for the file, TrainError when it flies the policy at
+  // another rate than `training` (said before the first epoch).
+  QualityChecks(const Scenario& training, const TrainConfig& config, PluginRegistry& registry);
+  ~QualityChecks();
+
+  // The best check so far from out_dir, when resuming after `resumed_epoch` (0: a fresh training).
+  void start(const std::string& out_dir, uint32_t resumed_epoch);
+
+  // Whether epoch `epoch` (1-based) ends with a check.
+  bool due(uint32_t epoch, bool last_epoch) const { return last_epoch || epoch % every_ == 0; }
+
+  // Flies the policy `save_policy` writes to the path it is given (after
+  // start): kept as the best check's policy when it is, else removed.
+  QualityCheck check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy);
+
+  // A check with nothing lost and p_x at or below train.stop_at_p_x_m (when set) ends the training.
+  bool meets_stop_target(const QualityCheck& check) const {
+    return stop_at_p_x_m_ > 0 && check.lost == 0 && check.p_x_m <= stop_at_p_x_m_;
+  }
+
+  // The episodes `policy` flies: the quality scenario's, with the training's
+  // history, trigger and action scaling (what `recoil eval` would take as the
+  // policy's own settings), not the file's.
+  Scenario scenario_for(const pipeline::PolicyChoice& policy) const;
+
+  // The best check so far; nullopt before the first (or before start).
+  std::optional<QualityScore> best() const;
+  // Copies the best check's policy to `policy_file`; false (nothing written) when there is none.
+  bool ship(const std::string& policy_file) const;
+
+ private:
+  const Scenario& training_;
+  PluginRegistry& registry_;
+  uint32_t every_, episodes_;
+  double stop_at_p_x_m_;
+  std::unique_ptr<pipeline::ScenarioSource> source_;
+  std::string out_dir_;
+  std::optional<BestQualityPolicy> best_;
+};
+
+}  // namespace recoil::learning
