@@ -65,6 +65,11 @@ add_library(recoil_core STATIC
   src/px4/ulog_reader.cpp
   src/px4/ulog_writer.cpp
   src/output/replay_airframe.cpp
+  # The bound: the best flight found with perfect knowledge (`recoil bound`).
+  src/bound/bound_condition.cpp
+  src/bound/bound_report.cpp
+  src/bound/episode_problem.cpp
+  src/bound/levenberg_marquardt.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

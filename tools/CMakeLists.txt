@@ -10,6 +10,7 @@ add_executable(recoil
   recoil/sweep_command.cpp
   recoil/report_command.cpp
   recoil/identify_command.cpp
+  recoil/bound_command.cpp
   recoil/tune_command.cpp
   recoil/sitl_command.cpp
 )

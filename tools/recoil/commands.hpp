@@ -41,6 +41,7 @@ Command register_sweep(CLI::App& app);
 Command register_report(CLI::App& app);
 Command register_sitl(CLI::App& app);
 Command register_identify(CLI::App& app);
+Command register_bound(CLI::App& app);
 
 struct ScenarioArgs {
   std::string file;

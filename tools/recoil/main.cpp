@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   commands.push_back(register_trim(app));
 #endif
   for (auto* add : {register_eval, register_run, register_replay, register_sweep, register_report, register_sitl,
-                    register_identify})
+                    register_identify, register_bound})
     commands.push_back(add(app));
 
   try {

@@ -1,0 +1,138 @@
+// `recoil bound`'s outputs: the bound beside the controllers in eval's files,
+// the starts per episode, and the controllers' error over the bound.
+#include <filesystem>
+#include <sstream>
+
+#include "recoil/bound/bound.hpp"
+#include "recoil/core/atomic_write.hpp"
+#include "recoil/pipeline/evaluation_summary.hpp"
+#include "recoil/pipeline/figures.hpp"
+#include "recoil/pipeline/robustness.hpp"
+
+namespace recoil::bound {
+
+namespace fs = std::filesystem;
+using pipeline::format_number;
+
+namespace {
+
+std::string csv_text(const std::string& s) {
+  return s.find_first_of(",\"\n") == std::string::npos ? s : "\"" + s + "\"";  // names hold no quotes
+}
+
+// bound.csv: one row per condition, episode and start.
+void append_starts(std::ostringstream& csv, const ConditionBound& c) {
+  for (size_t e = 0; e < c.episodes.size(); ++e)
+    for (size_t s = 0; s < c.episodes[e].starts.size(); ++s) {
+      const StartResult& r = c.episodes[e].starts[s];
+      csv << csv_text(c.condition.empty() ? "protocol" : c.condition) << "," << e << "," << csv_text(r.start) << ","
+          << format_number(r.initial_m, 6) << "," << format_number(r.optimised_m, 6) << "," << r.iterations << ","
+          << (s == c.episodes[e].chosen ? 1 : 0) << "," << format_number(c.episodes[e].validated_m, 6) << "\n";
+    }
+}
+
+// The restarts' spread: the mean over episodes of (worst − best) / best of the optimised values.
+double restart_spread(const ConditionBound& c) {
+  double sum = 0;
+  size_t n = 0;
+  for (const auto& e : c.episodes) {
+    if (e.starts.size() < 2) continue;
+    double lo = INFINITY, hi = 0;
+    for (const auto& s : e.starts) lo = std::min(lo, s.optimised_m), hi = std::max(hi, s.optimised_m);
+    if (lo > 0) sum += (hi - lo) / lo, ++n;
+  }
+  return n ? sum / n : 0;
+}
+
+double optimiser_vs_flight(const ConditionBound& c) {  // the largest |optimiser − validated|, m
+  double worst = 0;
+  for (const auto& e : c.episodes) worst = std::max(worst, std::abs(e.starts[e.chosen].optimised_m - e.validated_m));
+  return worst;
+}
+
+}  // namespace
+
+std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest& request) {
+  fs::create_directories(request.out_dir);
+  const pipeline::EvalConfig config = pipeline::read_eval_config(source.shared(), true);
+  PluginRegistry registry(source.shared().plugin_search_path);
+  std::vector<ConditionBound> results;
+  pipeline::RobustnessSuite suite;
+  std::vector<pipeline::PolicyChoice> policies = config.policies;
+  if (request.suite_file.empty()) {
+    const uint32_t episodes = request.episodes ? request.episodes : config.episodes;
+    results.push_back(bound_condition(source, policies, episodes, request.options, registry));
+  } else {
+    suite = pipeline::load_robustness_suite(request.suite_file);
+    if (request.episodes) suite.episodes = request.episodes;
+    pipeline::check_robustness_suite(source, suite);
+    policies = pipeline::robustness_policies(config.policies, suite);
+    for (const auto& condition : suite.conditions)
+      results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
+                                        request.options, registry, condition.name));
+  }
+  const bool p_x = request.options.p_x;
+  const std::string metric = p_x ? "p_x" : "‖p‖";
+  std::ostringstream starts_csv, md, table;
+  starts_csv << "condition,episode,start,initial_m,optimised_m,iterations,chosen,validated_m\n";
+  for (const auto& c : results) append_starts(starts_csv, c);
+  write_file_atomically((fs::path(request.out_dir) / "bound.csv").string(), starts_csv.str());
+
+  std::vector<std::string> rows, columns;
+  std::vector<std::vector<double>> ratio;
+  std::vector<std::vector<int>> lost;
+  pipeline::RobustnessResult robustness;
+  for (const auto& c : results) {
+    std::vector<pipeline::PolicySummary> summaries;
+    for (const auto& run : c.controllers) summaries.push_back(pipeline::summarize(run));
+    summaries.push_back(pipeline::summarize(c.bound));
+    const double bound_value = p_x ? summaries.back().p_x.mean : summaries.back().p_norm.mean;
+    rows.push_back(c.condition.empty() ? "protocol" : c.condition);
+    ratio.emplace_back();
+    lost.emplace_back();
+    if (columns.empty())
+      for (const auto& run : c.controllers) columns.push_back(run.name);
+    for (size_t i = 0; i + 1 < summaries.size(); ++i) {
+      ratio.back().push_back((p_x ? summaries[i].p_x.mean : summaries[i].p_norm.mean) / bound_value);
+      lost.back().push_back(summaries[i].lost);
+    }
+    table << "\n### " << rows.back() << "\n\n"
+          << pipeline::summary_table(summaries, source.shared().aim.target_distance_m) << "\n"
+          << "Restarts change the optimised " << metric << " by " << format_number(100 * restart_spread(c), 2)
+          << " % on average (worst over best start); optimiser against the flight again: at most "
+          << format_number(optimiser_vs_flight(c), 6) << " m; " << format_number(c.seconds, 1) << " s.\n";
+    for (const auto& line : c.beaten) table << "\n- **beaten**: " << line;
+    if (!c.beaten.empty()) table << "\n";
+    if (results.size() == 1) {
+      std::vector<PolicyEvaluation> runs = c.controllers;
+      runs.push_back(c.bound);
+      std::ostringstream metrics, episodes;
+      pipeline::write_metrics_csv(metrics, summaries);
+      pipeline::write_episodes_csv(episodes, runs);
+      write_file_atomically((fs::path(request.out_dir) / "metrics.csv").string(), metrics.str());
+      write_file_atomically((fs::path(request.out_dir) / "episodes.csv").string(), episodes.str());
+    } else {
+      robustness.policies = columns;
+      robustness.policies.push_back("bound");
+      robustness.conditions.push_back(c.condition);
+      robustness.max_error_m = source.shared().reward.max_error_m;
+      for (size_t i = 0; i < summaries.size(); ++i)
+        robustness.cells.push_back({robustness.policies[i], c.condition, summaries[i]});
+    }
+  }
+  if (results.size() > 1) pipeline::write_robustness(request.out_dir, robustness, suite, request.command, true);
+  pipeline::write_heatmap_plot(request.out_dir, "bound_ratio",
+                               "each controller " + metric + " / bound " + metric + "; ✗ lost episodes", rows, columns, ratio,
+                               lost);
+  md << "# The bound: the best flight found with perfect knowledge\n\n`" << request.command << "`\n\n"
+     << "Objective: " << metric << (request.options.aim_limit_deg >= 0
+                                        ? ", aim error at the shot ≤ " + format_number(request.options.aim_limit_deg, 1) + "°"
+                                        : std::string())
+     << ". A local optimiser's result: the best achievable value found, not a proof that nothing does better "
+        "(docs/bound.md). bound.csv has every episode's starts; bound_ratio.png each controller's "
+     << metric << " over the bound's.\n" << table.str();
+  write_file_atomically((fs::path(request.out_dir) / "bound.md").string(), md.str());
+  return table.str();
+}
+
+}  // namespace recoil::bound
