@@ -1,5 +1,7 @@
 // `recoil bound`'s outputs: the bound beside the controllers in eval's files,
 // the starts per episode, and the controllers' error over the bound.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -31,17 +33,26 @@ void append_starts(std::ostringstream& csv, const ConditionBound& c) {
     }
 }
 
-// The restarts' spread: the mean over episodes of (worst − best) / best of the optimised values.
-double restart_spread(const ConditionBound& c) {
-  double sum = 0;
-  size_t n = 0;
-  for (const auto& e : c.episodes) {
-    if (e.starts.size() < 2) continue;
-    double lo = INFINITY, hi = 0;
-    for (const auto& s : e.starts) lo = std::min(lo, s.optimised_m), hi = std::max(hi, s.optimised_m);
-    if (lo > 0) sum += (hi - lo) / lo, ++n;
-  }
-  return n ? sum / n : 0;
+// Per kind of start ("lq_oracle", "best", "hover"): the mean objective
+// before and after the optimisation, and how often it gave the bound.
+std::string starts_table(const ConditionBound& c) {
+  std::vector<std::string> kinds;
+  std::vector<double> before, after;
+  std::vector<int> count, chosen;
+  for (const auto& e : c.episodes)
+    for (size_t s = 0; s < e.starts.size(); ++s) {
+      const std::string kind = e.starts[s].start.substr(0, e.starts[s].start.find(':'));
+      size_t k = std::find(kinds.begin(), kinds.end(), kind) - kinds.begin();
+      if (k == kinds.size()) kinds.push_back(kind), before.push_back(0), after.push_back(0), count.push_back(0), chosen.push_back(0);
+      before[k] += e.starts[s].initial_m, after[k] += e.starts[s].optimised_m, ++count[k];
+      chosen[k] += s == e.chosen;
+    }
+  std::ostringstream out;
+  out << "| start | episodes | mean before (m) | mean after (m) | gave the bound |\n|---|---|---|---|---|\n";
+  for (size_t k = 0; k < kinds.size(); ++k)
+    out << "| " << kinds[k] << " | " << count[k] << " | " << format_number(before[k] / count[k], 4) << " | "
+        << format_number(after[k] / count[k], 4) << " | " << chosen[k] << " |\n";
+  return out.str();
 }
 
 double optimiser_vs_flight(const ConditionBound& c) {  // the largest |optimiser − validated|, m
@@ -98,9 +109,10 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     }
     table << "\n### " << rows.back() << "\n\n"
           << pipeline::summary_table(summaries, source.shared().aim.target_distance_m) << "\n"
-          << "Restarts change the optimised " << metric << " by " << format_number(100 * restart_spread(c), 2)
-          << " % on average (worst over best start); optimiser against the flight again: at most "
-          << format_number(optimiser_vs_flight(c), 6) << " m; " << format_number(c.seconds, 1) << " s.\n";
+          << "The starts (the objective of each episode, before and after its optimisation):\n\n"
+          << starts_table(c) << "\nThe optimiser's value against the chosen actions flown again in a fresh simulator: "
+          << "at most " << format_number(optimiser_vs_flight(c), 6) << " m apart; " << format_number(c.seconds, 1)
+          << " s.\n";
     for (const auto& line : c.beaten) table << "\n- **beaten**: " << line;
     if (!c.beaten.empty()) table << "\n";
     if (results.size() == 1) {
