@@ -36,6 +36,7 @@ add_subdirectory(host)
 add_subdirectory(integration)
 add_subdirectory(evaluation)
 add_subdirectory(classical)
+add_subdirectory(bound)  # recoil bound: the optimiser and the bound
 add_subdirectory(sweep)
 add_subdirectory(pipeline)
 add_subdirectory(replay)

@@ -1,0 +1,170 @@
+// recoil bound: the optimiser on a free body under one impulse (closed form),
+// its Jacobians against analytic and central differences, and the bound never
+// worse than the controllers it starts from on a small suite.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../../core/src/bound/episode_problem.hpp"
+#include "recoil/bound/bound.hpp"
+#include "recoil/bound/levenberg_marquardt.hpp"
+#include "recoil/core/state_snapshot.hpp"
+#include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation_run.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace recoil::bound;
+
+// A free body on one axis, no gravity, unbounded force: the parameters are the
+// acceleration u_k over each step k, the residuals the positions at the start
+// of steps 1 … N. One impulse Δv lands a fraction f into step s.
+class FreeBody : public BatchResiduals {
+ public:
+  static constexpr int kSteps = 40, kShotStep = 10;
+  static constexpr double kDt = 0.01, kDv = 3.2, kFraction = 0.4;
+  size_t parameter_count() const override { return kSteps; }
+  std::vector<Eigen::VectorXd> evaluate(const std::vector<Eigen::VectorXd>& parameters) override {
+    std::vector<Eigen::VectorXd> out;
+    for (const auto& u : parameters) {
+      Eigen::VectorXd r(kSteps);
+      double p = 0, v = 0;
+      for (int k = 0; k < kSteps; ++k) {
+        p += v * kDt + 0.5 * u[k] * kDt * kDt;
+        v += u[k] * kDt;
+        if (k == kShotStep) p += kDv * (1 - kFraction) * kDt, v += kDv;
+        r[k] = p;
+      }
+      out.push_back(r);
+    }
+    return out;
+  }
+};
+
+TEST(BoundOptimiser, FindsTheClosedFormMinimumOfAFreeBodyUnderOneImpulse) {
+  // With unbounded force every position after the shot can be held at 0: u_k
+  // sets p_{k+1} alone (coefficient dt²/2), so the minimum RMSE is 0, reached
+  // only by u_k = 0 before the shot, u_s = −2 Δv (1 − f) / dt in the shot's
+  // step, then u_{s+1} = −2 v_{s+1} / dt with v_{s+1} = Δv (2 f − 1).
+  FreeBody body;
+  LmOptions options;
+  options.max_iterations = 30;
+  options.relative_tolerance = 0;
+  const LmResult r =
+      levenberg_marquardt(body, Eigen::VectorXd::Zero(FreeBody::kSteps), Eigen::VectorXd::Constant(FreeBody::kSteps, 1e-3), options);
+  EXPECT_GT(r.initial_cost, 1.0);
+  EXPECT_LT(r.cost, 1e-12 * r.initial_cost);
+  const double u_s = -2 * FreeBody::kDv * (1 - FreeBody::kFraction) / FreeBody::kDt;
+  const double u_next = -2 * FreeBody::kDv * (2 * FreeBody::kFraction - 1) / FreeBody::kDt;
+  EXPECT_NEAR(r.parameters[FreeBody::kShotStep], u_s, 1e-4 * std::abs(u_s));
+  EXPECT_NEAR(r.parameters[FreeBody::kShotStep + 1], u_next, 1e-4 * std::abs(u_s));
+  for (int k = 0; k < FreeBody::kShotStep; ++k) EXPECT_NEAR(r.parameters[k], 0.0, 1e-4 * std::abs(u_s)) << k;
+}
+
+// r_i = sin(θ_i θ_{i+1}) + θ_i², its Jacobian by hand.
+class Smooth : public BatchResiduals {
+ public:
+  size_t parameter_count() const override { return 4; }
+  std::vector<Eigen::VectorXd> evaluate(const std::vector<Eigen::VectorXd>& parameters) override {
+    std::vector<Eigen::VectorXd> out;
+    for (const auto& t : parameters) {
+      Eigen::VectorXd r(3);
+      for (int i = 0; i < 3; ++i) r[i] = std::sin(t[i] * t[i + 1]) + t[i] * t[i];
+      out.push_back(r);
+    }
+    return out;
+  }
+};
+
+TEST(BoundOptimiser, ForwardDifferenceJacobianMatchesTheAnalyticOne) {
+  Smooth f;
+  const Eigen::Vector4d t(0.3, -0.7, 1.1, 0.5);
+  Eigen::VectorXd r;
+  const Eigen::MatrixXd j = forward_difference_jacobian(f, t, Eigen::Vector4d(1e-7, -1e-7, 1e-7, -1e-7), r);
+  Eigen::MatrixXd exact = Eigen::MatrixXd::Zero(3, 4);
+  for (int i = 0; i < 3; ++i) {
+    const double c = std::cos(t[i] * t[i + 1]);
+    exact(i, i) = c * t[i + 1] + 2 * t[i];
+    exact(i, i + 1) = c * t[i];
+  }
+  EXPECT_LT((j - exact).norm(), 1e-5 * exact.norm());
+}
+
+recoil::pipeline::ScenarioSource short_paper(std::vector<std::string> more = {}) {
+  std::vector<std::string> o = {"timing.episode_steps=300", "shot.fire_time_min_s=1.0", "shot.fire_time_max_s=1.3"};
+  o.insert(o.end(), more.begin(), more.end());
+  return recoil::pipeline::ScenarioSource(recoil::test::source_path("scenarios/paper.toml"), o);
+}
+
+TEST(BoundEpisodeProblem, ReplaysTheControllersFlightAndItsJacobianAgreesWithCentralDifferences) {
+  auto registry = recoil::test::registry();
+  const auto source = short_paper();
+  const auto oracle =
+      recoil::pipeline::parse_policy_choice("lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml"));
+  const recoil::Scenario scenario = source.for_policy(oracle, 2);
+  const recoil::PolicyEvaluation flown = recoil::evaluate_policy(scenario, "lq_oracle", {}, &registry);
+  recoil::VecEnv start(scenario, registry, false);
+  start.reset_all();
+  const auto snapshot = start.snapshot();
+  std::vector<Action> guess;
+  for (const auto& a : flown.traces[1].action) guess.push_back({float(a[0]), float(a[1]), float(a[2])});
+  const ActionWindow window = episode_window(start.buffers().fire_time_s[1], start.buffers().shot_time_s[1],
+                                             scenario.shot.lead_time_s, 0.01, 300);
+  EpisodeProblem problem(scenario, registry, snapshot, 2, 1, guess, window, {});
+  // The start replayed in copies of the episode is the controller's own flight.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(problem.parameter_count());
+  const Eigen::VectorXd r0 = problem.evaluate({zero})[0];
+  EXPECT_NEAR(std::sqrt((problem.fixed_cost() + r0.squaredNorm()) / 300), flown.episodes[1].p_norm, 1e-12);
+  Eigen::VectorXd r;
+  const Eigen::MatrixXd j = forward_difference_jacobian(problem, zero, problem.signed_steps(1e-4), r);
+  EXPECT_EQ((r - r0).norm(), 0.0);  // one environment alone or among a batch: the same flight
+  const Eigen::VectorXd gradient = j.transpose() * r;
+  // Central differences of the cost, a parameter at a time, in separate flights.
+  const double h = 1e-4;
+  int checked = 0;
+  for (Eigen::Index p = 0; p < gradient.size(); p += 17) {
+    Eigen::VectorXd plus = zero, minus = zero;
+    plus[p] += h;
+    minus[p] -= h;
+    const auto rr = problem.evaluate({plus, minus});
+    const double central = (rr[0].squaredNorm() - rr[1].squaredNorm()) / (2 * h) / 2;  // of ½ Σ r², as Jᵀr
+    // 5 % of the component, or 0.1 % of the largest: a parameter the cost is
+    // symmetric in (a roll rate, with nothing off the x–z plane) has a
+    // central difference of 0 and a forward one of order h.
+    EXPECT_NEAR(gradient[p], central, 0.05 * std::abs(central) + 1e-3 * gradient.cwiseAbs().maxCoeff())
+        << "parameter " << p;
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+}
+
+TEST(Bound, NeverWorseThanTheControllersOnASmallSuite) {
+  auto registry = recoil::test::registry();
+  std::vector<recoil::pipeline::PolicyChoice> policies;
+  for (const std::string& spec : std::vector<std::string>{"position_hold=plugin:position_hold",
+                                 "anticipating_hold=" + recoil::test::source_path("scenarios/policies/anticipating_hold.toml"),
+                                 "lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml")})
+    policies.push_back(recoil::pipeline::parse_policy_choice(spec));
+  BoundOptions options;
+  options.max_iterations = 4;
+  for (const auto& condition : std::vector<std::vector<std::string>>{
+           {}, {"disturbance.config.duration_s=0.02"}, {"variation.mass_scale=[0.85, 0.85]"}}) {
+    const ConditionBound c = bound_condition(short_paper(condition), policies, 2, options, registry);
+    EXPECT_TRUE(c.beaten.empty()) << c.beaten.front();
+    for (size_t e = 0; e < c.episodes.size(); ++e) {
+      const auto& chosen = c.episodes[e].starts[c.episodes[e].chosen];
+      EXPECT_NEAR(chosen.optimised_m, c.episodes[e].validated_m, 1e-9) << "the optimiser's flight is the simulator's";
+      for (const auto& run : c.controllers) {
+        EXPECT_LE(c.bound.episodes[e].p_norm, run.episodes[e].p_norm + 1e-12) << run.name << ", episode " << e;
+        if (!run.episodes[e].crashed) {
+          EXPECT_FALSE(c.bound.episodes[e].crashed) << run.name << ", episode " << e;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
