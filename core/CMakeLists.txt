@@ -67,6 +67,7 @@ add_library(recoil_core STATIC
   src/output/replay_airframe.cpp
   # The bound: the best flight found with perfect knowledge (`recoil bound`).
   src/bound/bound_condition.cpp
+  src/bound/bound_figure.cpp
   src/bound/bound_report.cpp
   src/bound/episode_problem.cpp
   src/bound/levenberg_marquardt.cpp

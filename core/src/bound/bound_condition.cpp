@@ -15,6 +15,12 @@ namespace {
 
 double objective_of(const EpisodeMetrics& m, bool p_x) { return p_x ? m.p_x : m.p_norm; }
 
+// With an aim limit, whether a flight's aim error at the shot is beyond it
+// (by more than 0.01°: the bound meets its penalty to about that).
+bool misses_aim(const EpisodeMetrics& m, double limit_deg) {
+  return limit_deg >= 0 && !std::isnan(m.aim_error_deg) && m.aim_error_deg > limit_deg + 0.01;
+}
+
 // The controller's actions rescaled to the bound's action scaling: the same commands.
 std::vector<Action> guess_from(const EpisodeTrace& trace, const Scenario& bound) {
   const double thrust = trace.max_collective_thrust_n / bound.action.max_collective_thrust_n;
@@ -135,6 +141,8 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
     auto better = [&](const PolicyEvaluation& a, const PolicyEvaluation& b) {
       const EpisodeMetrics &ma = a.episodes[e], &mb = b.episodes[e];
       if (ma.crashed != mb.crashed) return !ma.crashed;
+      const bool aim_a = misses_aim(ma, options.aim_limit_deg), aim_b = misses_aim(mb, options.aim_limit_deg);
+      if (aim_a != aim_b) return !aim_a;
       return objective_of(ma, options.p_x) < objective_of(mb, options.p_x);
     };
     for (const auto& run : out.controllers)
@@ -157,13 +165,17 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
       EpisodeProblem problem(scenario, registry, start_snapshot, episodes, e, guess, window, setup);
       const LmResult r = levenberg_marquardt(problem, Eigen::VectorXd::Zero(problem.parameter_count()),
                                              problem.signed_steps(options.step), lm);
-      const double rmse0 = std::sqrt((problem.fixed_cost() + r.initial_cost) / steps);
-      const double rmse = std::sqrt((problem.fixed_cost() + r.cost) / steps);
+      const auto flights = problem.evaluate({Eigen::VectorXd::Zero(problem.parameter_count()), r.parameters});
+      const double rmse0 = problem.objective_m(flights[0]);
+      double rmse = problem.objective_m(flights[1]);
+      // For p_x the cost also weighs y and z: a result worse on p_x alone than its start is not taken.
+      Eigen::VectorXd parameters = r.parameters;
+      if (rmse > rmse0) rmse = rmse0, parameters.setZero();
       result.starts.push_back({name, rmse0, rmse, r.iterations});
       if (rmse < best_cost) {
         best_cost = rmse;
         result.chosen = result.starts.size() - 1;
-        chosen[e] = problem.actions(r.parameters);
+        chosen[e] = problem.actions(parameters);
       }
       say("episode " + std::to_string(e + 1) + "/" + std::to_string(episodes) + ", start " + name + ": " +
           number(rmse0) + " -> " + number(rmse) + " m (" + std::to_string(r.iterations) + " iterations)");
@@ -178,6 +190,7 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
       const EpisodeMetrics& c = run.episodes[e];
       const std::string where = label + ", episode " + std::to_string(e) + ": " + run.name;
       if (b.crashed && !c.crashed) out.beaten.push_back(where + " keeps the airframe the bound loses");
+      else if (misses_aim(c, options.aim_limit_deg)) continue;  // not held to the same limit
       else if (!c.crashed && objective_of(c, options.p_x) < objective_of(b, options.p_x) - 1e-9)
         out.beaten.push_back(where + "'s " + (options.p_x ? "p_x " : "|p| ") + number(objective_of(c, options.p_x)) +
                              " m is below the bound's " + number(objective_of(b, options.p_x)) + " m");

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "bound_figure.hpp"
 #include "recoil/bound/bound.hpp"
 #include "recoil/core/atomic_write.hpp"
 #include "recoil/pipeline/evaluation_summary.hpp"
@@ -133,9 +134,7 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     }
   }
   if (results.size() > 1) pipeline::write_robustness(request.out_dir, robustness, suite, request.command, true);
-  pipeline::write_heatmap_plot(request.out_dir, "bound_ratio",
-                               "each controller " + metric + " / bound " + metric + "; ✗ lost episodes", rows, columns, ratio,
-                               lost);
+  write_ratio_plot(request.out_dir, metric, rows, columns, ratio, lost);
   md << "# The bound: the best flight found with perfect knowledge\n\n`" << request.command << "`\n\n"
      << "Objective: " << metric << (request.options.aim_limit_deg >= 0
                                         ? ", aim error at the shot ≤ " + format_number(request.options.aim_limit_deg, 1) + "°"

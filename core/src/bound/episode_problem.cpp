@@ -157,6 +157,15 @@ Eigen::VectorXd EpisodeProblem::signed_steps(double size) const {
   return steps;
 }
 
+double EpisodeProblem::objective_m(const Eigen::VectorXd& residual) const {
+  const uint32_t steps = scenario_.timing.episode_steps;
+  double sum = fixed_cost_;
+  const Eigen::Index rows = static_cast<Eigen::Index>(steps - 1 - window_.first_step) * 3;
+  for (Eigen::Index i = 0; i < rows; ++i)
+    if (setup_.objective == Objective::p_norm || i % 3 == 0) sum += residual[i] * residual[i];
+  return std::sqrt(sum / steps);
+}
+
 std::vector<Eigen::VectorXd> EpisodeProblem::evaluate(const std::vector<Eigen::VectorXd>& parameters) {
   std::vector<Eigen::VectorXd> out(parameters.size());
   const bool small = parameters.size() <= trial_->num_envs();
@@ -172,7 +181,8 @@ std::vector<Eigen::VectorXd> EpisodeProblem::evaluate(const std::vector<Eigen::V
 void EpisodeProblem::fly(VecEnv& env, const std::vector<Eigen::VectorXd>& parameters, size_t first, size_t count,
                          std::vector<Eigen::VectorXd>& out) const {
   const uint32_t steps = scenario_.timing.episode_steps;
-  const uint32_t axes = setup_.objective == Objective::p_x ? 1 : 3;
+  const uint32_t axes = 3;
+  const double side = setup_.objective == Objective::p_x ? setup_.side_axis_weight : 1.0;
   const bool aim = setup_.aim_limit_deg >= 0;
   const size_t rows = static_cast<size_t>(steps - 1 - window_.first_step) * axes + (aim ? 1 : 0);
   const double lost_m = scenario_.reward.max_error_m;
@@ -202,7 +212,8 @@ void EpisodeProblem::fly(VecEnv& env, const std::vector<Eigen::VectorXd>& parame
     for (size_t i = 0; i < count; ++i) {
       Eigen::VectorXd& r = out[first + i];
       if (!lost[i] && b.ended[i] != EpisodeEnd::running) lost[i] = 1;
-      for (uint32_t j = 0; j < axes; ++j) r[static_cast<Eigen::Index>(row + j)] = lost[i] ? lost_m : b.position_m[3 * i + j];
+      for (uint32_t j = 0; j < axes; ++j)
+        r[static_cast<Eigen::Index>(row + j)] = (j ? side : 1.0) * (lost[i] ? lost_m : b.position_m[3 * i + j]);
       if (aim && k == shot_step) {
         const double f = std::clamp(shot_time_s_ / scenario_.timing.policy_dt_s - double(shot_step), 0.0, 1.0);
         const double* q = &b.attitude_wxyz[4 * i];

@@ -6,7 +6,8 @@
 // replayed); from the window's first step to the episode's end each action is
 // the start's plus a piecewise-linear correction between knots (dense around
 // the shot, sparse after), clamped to [−1, 1]. The residuals are the position
-// errors the evaluation scores (e_x, or e_x, e_y, e_z) at the start of every
+// errors the evaluation scores (e_x, e_y, e_z; for p_x the y and z ones
+// weighted by side_axis_weight) at the start of every
 // step after the window opens, 20 m (the lost sphere's radius) for every step
 // after an airframe is lost, and, with an aim limit, one residual for the aim
 // error at the shot beyond the limit.
@@ -52,6 +53,9 @@ ActionWindow episode_window(double fire_time_s, double shot_time_s, double lead_
 struct EpisodeProblemSetup {
   Objective objective = Objective::p_norm;
   double aim_limit_deg = -1;     // < 0: no aim constraint
+  // With the p_x objective the y and z errors still count, this much per
+  // metre, so that a flight does not wander off on the axes p_x ignores.
+  double side_axis_weight = 0.1;
   double aim_weight_m_per_deg = 1.0;  // the aim residual per degree beyond the limit
   uint32_t batch_capacity = 0;  // environments of the Jacobian's batch (0: parameters + 1)
   uint32_t trial_capacity = 4;  // environments of the trial steps' batch
@@ -77,6 +81,9 @@ class EpisodeProblem : public BatchResiduals {
   // Σ e² (the objective's axes) over the steps before the window: the part of
   // the cost no parameter changes.
   double fixed_cost() const { return fixed_cost_; }
+  // The episode's objective (p_x or ‖p‖, m) of a flight's residuals: the
+  // objective's axes only, the steps before the window included.
+  double objective_m(const Eigen::VectorXd& residual) const;
   const ActionWindow& window() const { return window_; }
 
  private:
