@@ -41,9 +41,12 @@ std::string write_ratio_plot(const std::string& out_dir, const std::string& metr
       for (size_t c = 0; c < columns.size(); ++c) {
         const double v = ratio[r][c];
         std::ostringstream label;
-        label << std::fixed << std::setprecision(v < 10 ? 2 : 0) << v;
+        if (std::isnan(v))
+          label << "—";
+        else
+          label << std::fixed << std::setprecision(v < 10 ? 2 : 0) << v;
         if (lost[r][c]) label << "\\n✗ " << lost[r][c];
-        out << c << ' ' << r << ' ' << (std::isfinite(v) ? std::clamp(v, 1.0, 1000.0) : 1000.0) << " \"" << label.str()
+        out << c << ' ' << r << ' ' << (std::isnan(v) ? 1.0 : std::isfinite(v) ? std::clamp(v, 1.0, 1000.0) : 1000.0) << " \"" << label.str()
             << "\"\n";
       }
   }

@@ -105,7 +105,9 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     if (columns.empty())
       for (const auto& run : c.controllers) columns.push_back(run.name);
     for (size_t i = 0; i + 1 < summaries.size(); ++i) {
-      ratio.back().push_back((p_x ? summaries[i].p_x.mean : summaries[i].p_norm.mean) / bound_value);
+      // A bound of 0 (a false alarm: hovering is exact) has no ratio: NaN, drawn as "—".
+      ratio.back().push_back(bound_value > 1e-6 ? (p_x ? summaries[i].p_x.mean : summaries[i].p_norm.mean) / bound_value
+                                                : NAN);
       lost.back().push_back(summaries[i].lost);
     }
     table << "\n### " << rows.back() << "\n\n"
