@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "../../core/src/bound/episode_problem.hpp"
+#include "episode_problem.hpp"  // core/src/bound: the problem behind the bound
 #include "recoil/bound/bound.hpp"
 #include "recoil/bound/levenberg_marquardt.hpp"
 #include "recoil/core/state_snapshot.hpp"
@@ -165,6 +165,12 @@ TEST(Bound, NeverWorseThanTheControllersOnASmallSuite) {
       }
     }
   }
+  // p_x, where the y and z errors are weighed in too: p_x alone is still never worse.
+  options.p_x = true;
+  const ConditionBound c = bound_condition(short_paper(), policies, 2, options, registry);
+  EXPECT_TRUE(c.beaten.empty()) << c.beaten.front();
+  for (size_t e = 0; e < c.episodes.size(); ++e)
+    for (const auto& run : c.controllers) EXPECT_LE(c.bound.episodes[e].p_x, run.episodes[e].p_x + 1e-12) << run.name;
 }
 
 }  // namespace
