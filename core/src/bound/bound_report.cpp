@@ -8,6 +8,7 @@
 #include "bound_figure.hpp"
 #include "recoil/bound/bound.hpp"
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/core/provenance.hpp"
 #include "recoil/pipeline/evaluation_summary.hpp"
 #include "recoil/pipeline/figures.hpp"
 #include "recoil/pipeline/robustness.hpp"
@@ -145,6 +146,9 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
         "(docs/bound.md). bound.csv has every episode's starts; bound_ratio.png each controller's "
      << metric << " over the bound's.\n" << table.str();
   write_file_atomically((fs::path(request.out_dir) / "bound.md").string(), md.str());
+  std::vector<PluginGroup> groups;  // the plugin files each controller flew with
+  for (const auto& run : results.front().controllers) groups.push_back({run.name, run.plugins});
+  write_provenance(request.out_dir, groups);
   return table.str();
 }
 
