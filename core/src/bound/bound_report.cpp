@@ -66,7 +66,6 @@ double optimiser_vs_flight(const ConditionBound& c) {  // the largest |optimiser
 }  // namespace
 
 std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest& request) {
-  fs::create_directories(request.out_dir);
   const pipeline::EvalConfig config = pipeline::read_eval_config(source.shared(), true);
   PluginRegistry registry(source.shared().plugin_search_path);
   std::vector<ConditionBound> results;
@@ -84,6 +83,7 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
       results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
                                         request.options, registry, condition.name));
   }
+  fs::create_directories(request.out_dir);  // only now: a refused input leaves no folder behind
   const bool p_x = request.options.p_x;
   const std::string metric = p_x ? "p_x" : "‖p‖";
   std::ostringstream starts_csv, md, table;
