@@ -1,5 +1,5 @@
 // bound_ratio.png: each controller's error over the bound's, per condition,
-// as a heat map drawn by gnuplot from a data file beside it (plot_data/).
+// as a heat map (boxes, which also draw a single row) drawn by gnuplot from a data file beside it (plot_data/).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -62,7 +62,7 @@ std::string write_ratio_plot(const std::string& out_dir, const std::string& metr
   g << ")\nset ytics noenhanced (";
   for (size_t r = 0; r < rows.size(); ++r) g << (r ? ", " : "") << tic(rows[r]) << ' ' << r;
   g << ")\nset tics scale 0\nunset key\nset lmargin at screen " << 220.0 / width << "\n"
-    << "plot " << quoted(data.string()) << " using 1:2:3 with image, '' using 1:2:4 with labels font 'Sans,9' noenhanced\n";
+    << "plot " << quoted(data.string()) << " using 1:2:(0.5):(0.5):3 with boxxyerror fs solid noborder fc palette, '' using 1:2:4 with labels font 'Sans,9' noenhanced\n";
   const fs::path script = data_dir / "bound_ratio.gp";
   std::ofstream(script) << g.str();
   const fs::path log = data_dir / "gnuplot.log";
