@@ -46,8 +46,13 @@ std::string write_ratio_plot(const std::string& out_dir, const std::string& metr
         else
           label << std::fixed << std::setprecision(v < 10 ? 2 : 0) << v;
         if (lost[r][c]) label << "\\n✗ " << lost[r][c];
-        out << c << ' ' << r << ' ' << (std::isnan(v) ? 1.0 : std::isfinite(v) ? std::clamp(v, 1.0, 1000.0) : 1000.0) << " \"" << label.str()
-            << "\"\n";
+        // No ratio (NaN): gnuplot leaves the box out, the label "—" stays.
+        out << c << ' ' << r << ' ';
+        if (std::isnan(v))
+          out << "NaN";
+        else
+          out << (std::isfinite(v) ? std::clamp(v, 1.0, 1000.0) : 1000.0);
+        out << " \"" << label.str() << "\"\n";
       }
   }
   std::ostringstream g;
