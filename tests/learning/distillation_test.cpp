@@ -1,11 +1,20 @@
-// Distillation alone (distillation.hpp): teachers read from policy files
-// whose actors command constants, so targets and ranges follow by hand.
+// Distillation (distillation.hpp): first alone, with teachers read from
+// policy files whose actors command constants, so targets and ranges follow
+// by hand; then in short trainings.
 #include "recoil/learning/distillation.hpp"
 
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include "learning_fixture.hpp"
+#include "mean_action.hpp"
+#include "recoil/core/diagnostics.hpp"
+#include "recoil/learning/train_config.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::learning {
@@ -67,10 +76,13 @@ TEST(Distillation, TheTargetIsTheTeachersClampedActionAndInsideItsClipRange) {
   EXPECT_EQ(values(inside), (std::vector<float>{1, 0, 1, 1}));
   EXPECT_DOUBLE_EQ(distillation.inside_share(), 0.75);
 
-  config.teacher_range = TrainConfig::TeacherRange::teacher_during_warning;  // also o_t ≠ 0
-  distillation.targets(target, inside);
+  TrainConfig warning = config;
+  warning.teacher_range = TrainConfig::TeacherRange::teacher_during_warning;  // also o_t ≠ 0
+  Distillation during_warning(warning, "train.toml", description(), 4);
+  fill(during_warning.observations());
+  during_warning.targets(target, inside);
   EXPECT_EQ(values(inside), (std::vector<float>{0, 0, 1, 0}));
-  EXPECT_DOUBLE_EQ(distillation.inside_share(), 0.25);
+  EXPECT_DOUBLE_EQ(during_warning.inside_share(), 0.25);
 }
 
 TEST(Distillation, TheFallbackTeachesEverySampleTheRangeLeavesOut) {
@@ -85,6 +97,20 @@ TEST(Distillation, TheFallbackTeachesEverySampleTheRangeLeavesOut) {
   EXPECT_EQ(values(target.select(1, 0)), (std::vector<float>{0.5f, -0.25f, 0.5f, 0.5f}));
   EXPECT_EQ(values(inside), (std::vector<float>{1, 1, 1, 1}));
   EXPECT_DOUBLE_EQ(distillation.inside_share(), 0.75);
+}
+
+TEST(Distillation, OutsideTheInitialPolicysRangeIsWhereItsClipRangeEnds) {
+  const std::string folder = test::scratch_folder("teachers");
+  TrainConfig config;
+  config.teacher_policy_path = constant_policy(folder, "teacher", {0.5f, 0.5f, 0.5f});
+  config.initial_policy_path = constant_policy(folder, "initial", {0.0f, 0.0f, 0.0f});  // N(0, 1), clip 2
+  config.teacher_range = TrainConfig::TeacherRange::outside_initial_policy;
+  Distillation distillation(config, "train.toml", description(), 4);
+  fill(distillation.observations());
+  torch::Tensor target, inside;
+  distillation.targets(target, inside);
+  EXPECT_EQ(values(inside), (std::vector<float>{0, 1, 0, 0}));  // only row 1 leaves the initial policy's range
+  EXPECT_DOUBLE_EQ(distillation.inside_share(), 0.25);
 }
 
 TEST(Distillation, TheWeightFadesLinearlyFromTheFirstActorUpdateToTheLastEpoch) {
@@ -133,6 +159,276 @@ TEST(Distillation, InsideTheClipRangeMeansEveryNormalisedEntry) {
   const ObservationNormalization unclipped =
       ObservationNormalization::from_statistics({0.0, 0.0}, {1.0, 1.0}, std::numeric_limits<double>::infinity());
   EXPECT_EQ(values(inside_clip_range(raw, unclipped)), (std::vector<float>{1, 1, 1}));
+}
+
+// ---- in trainings ----------------------------------------------------------
+
+// train.teacher_policy: with a weight that outweighs PPO, a few epochs bring
+// the actor's mean action close to the teacher's on the teacher's own states;
+// without the teacher the same training stays far from it.
+TEST(Distillation, PullsTheActorTowardTheTeacherInsideItsRange) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string teacher_dir = test::scratch_folder("teacher");
+  options.out_dir = teacher_dir;
+  std::vector<std::string> teacher_run = base;
+  teacher_run.insert(teacher_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
+                                         "train.learning_rate=1e-2"});
+  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
+  const PolicyFile teacher = load_policy_file(teacher_dir + "/policy.pt");
+
+  // The teacher's states: its mean plus up to ±1.5 σ.
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(11);
+  const int64_t size = static_cast<int64_t>(teacher.observation_mean.size());
+  torch::Tensor raw = torch::empty({256, size});
+  {
+    auto r = raw.accessor<float, 2>();
+    const torch::Tensor u = torch::rand({256, size}, generator);
+    auto uu = u.accessor<float, 2>();
+    for (int64_t row = 0; row < 256; ++row)
+      for (int64_t k = 0; k < size; ++k)
+        r[row][k] = static_cast<float>(teacher.observation_mean[k] +
+                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(teacher.observation_variance[k]));
+  }
+  const torch::Tensor taught = mean_action(teacher, raw).clamp(-1.0, 1.0);
+
+  double distance[2] = {0, 0};
+  for (const bool with_teacher : {false, true}) {
+    const std::string student = test::scratch_folder(with_teacher ? "taught" : "untaught");
+    options.out_dir = student;
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {"train.epochs=6", "scenario.seed=5"});
+    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000"});
+    train(test::learning_scenario(text, run, student), registry, options);
+    distance[with_teacher] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+  }
+  std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
+  EXPECT_LT(distance[1], 0.25 * distance[0]);
+}
+
+// Samples outside the teacher's range add nothing: a teacher that only knows
+// a level hover at the set point, against a training with every state far
+// from it, leaves the training bit for bit as without the teacher.
+TEST(Distillation, ATeacherOutsideItsRangeChangesNothing) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string teacher_dir = test::scratch_folder("narrow_teacher");
+  options.out_dir = teacher_dir;
+  std::vector<std::string> narrow = base;
+  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
+                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
+  train(test::learning_scenario(text, narrow, teacher_dir), registry, options);
+
+  std::vector<torch::Tensor> actors[2];
+  for (const bool with_teacher : {false, true}) {
+    const std::string student = test::scratch_folder(with_teacher ? "with" : "without");
+    options.out_dir = student;
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {"train.epochs=3", "initial.position_m=[3, 3, 3]", "initial.attitude_rad=[0.5, 0.5, 0.5]"});
+    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000"});
+    train(test::learning_scenario(text, run, student), registry, options);
+    actors[with_teacher] = load_policy_file(student + "/policy.pt").actor->parameters();
+  }
+  ASSERT_EQ(actors[0].size(), actors[1].size());
+  for (size_t i = 0; i < actors[0].size(); ++i) EXPECT_TRUE(torch::equal(actors[0][i], actors[1][i])) << "actor tensor " << i;
+}
+
+// train.fallback_teacher_policy teaches where the first teacher's range does
+// not reach: with a first teacher that knows only a level hover, the actor
+// moves to the fallback's actions.
+TEST(Distillation, TheFallbackTeachesWhereTheTeacherCannot) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string narrow_dir = test::scratch_folder("narrow");
+  options.out_dir = narrow_dir;
+  std::vector<std::string> narrow = base;
+  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
+                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
+  train(test::learning_scenario(text, narrow, narrow_dir), registry, options);
+  const std::string fallback_dir = test::scratch_folder("fallback");
+  options.out_dir = fallback_dir;
+  std::vector<std::string> fallback_run = base;
+  fallback_run.insert(fallback_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
+                                           "train.learning_rate=1e-2"});
+  train(test::learning_scenario(text, fallback_run, fallback_dir), registry, options);
+  const PolicyFile fallback = load_policy_file(fallback_dir + "/policy.pt");
+
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(19);
+  const int64_t size = static_cast<int64_t>(fallback.observation_mean.size());
+  torch::Tensor raw = torch::empty({256, size});
+  {
+    auto r = raw.accessor<float, 2>();
+    const torch::Tensor u = torch::rand({256, size}, generator);
+    auto uu = u.accessor<float, 2>();
+    for (int64_t row = 0; row < 256; ++row)
+      for (int64_t k = 0; k < size; ++k)
+        r[row][k] = static_cast<float>(fallback.observation_mean[k] +
+                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(fallback.observation_variance[k]));
+  }
+  const torch::Tensor taught = mean_action(fallback, raw).clamp(-1.0, 1.0);
+  double distance[2] = {0, 0};
+  for (const bool with_fallback : {false, true}) {
+    const std::string student = test::scratch_folder(with_fallback ? "with_fallback" : "without_fallback");
+    options.out_dir = student;
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {"train.epochs=6", "scenario.seed=5", "train.teacher_policy=" + narrow_dir + "/policy.pt",
+                           "train.teacher_weight=1000"});
+    if (with_fallback) run.push_back("train.fallback_teacher_policy=" + fallback_dir + "/policy.pt");
+    train(test::learning_scenario(text, run, student), registry, options);
+    distance[with_fallback] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+  }
+  std::cout << "mean |action - fallback's|: without it " << distance[0] << ", with it " << distance[1] << "\n";
+  EXPECT_LT(distance[1], 0.5 * distance[0]);
+}
+
+// teacher_range = "teacher_during_warning": without a trigger (o_t = 0
+// throughout) no sample is in the warning, so a teacher that knows these
+// states well still changes nothing; with the plain range it does.
+TEST(Distillation, DuringTheWarningOnlyMeansNothingWithoutAWarning) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string teacher_dir = test::scratch_folder("teacher");
+  options.out_dir = teacher_dir;
+  std::vector<std::string> teacher_run = base;
+  teacher_run.push_back("train.epochs=2");
+  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
+
+  std::vector<torch::Tensor> actors[3];
+  const char* ranges[3] = {"", "teacher_during_warning", "teacher"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string student = test::scratch_folder(std::string("student_") + std::to_string(i));
+    options.out_dir = student;
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {"train.epochs=2", "scenario.seed=5"});
+    if (i > 0)
+      run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000",
+                             std::string("train.teacher_range=") + ranges[i]});
+    train(test::learning_scenario(text, run, student), registry, options);
+    actors[i] = load_policy_file(student + "/policy.pt").actor->parameters();
+  }
+  bool plain_range_moved = false;
+  for (size_t k = 0; k < actors[0].size(); ++k) {
+    EXPECT_TRUE(torch::equal(actors[0][k], actors[1][k])) << "actor tensor " << k;
+    plain_range_moved = plain_range_moved || !torch::equal(actors[0][k], actors[2][k]);
+  }
+  EXPECT_TRUE(plain_range_moved) << "the teacher should act where its range alone decides";
+}
+
+// teacher_range = "outside_initial_policy": the teacher acts where the
+// initial policy is blind. Started from a policy that only knows a level
+// hover, on wide episodes (every sample outside its range), the actor moves
+// to the teacher's actions.
+TEST(Distillation, OutsideTheInitialPolicysRangeTheTeacherTeaches) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string narrow_dir = test::scratch_folder("narrow");
+  options.out_dir = narrow_dir;
+  std::vector<std::string> narrow = base;
+  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
+                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
+  train(test::learning_scenario(text, narrow, narrow_dir), registry, options);
+  const std::string teacher_dir = test::scratch_folder("teacher");
+  options.out_dir = teacher_dir;
+  std::vector<std::string> teacher_run = base;
+  teacher_run.insert(teacher_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
+                                         "train.learning_rate=1e-2"});
+  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
+  const PolicyFile teacher = load_policy_file(teacher_dir + "/policy.pt");
+
+  auto generator = at::make_generator<at::CPUGeneratorImpl>(13);
+  const int64_t size = static_cast<int64_t>(teacher.observation_mean.size());
+  torch::Tensor raw = torch::empty({256, size});
+  {
+    auto r = raw.accessor<float, 2>();
+    const torch::Tensor u = torch::rand({256, size}, generator);
+    auto uu = u.accessor<float, 2>();
+    for (int64_t row = 0; row < 256; ++row)
+      for (int64_t k = 0; k < size; ++k)
+        r[row][k] = static_cast<float>(teacher.observation_mean[k] +
+                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(teacher.observation_variance[k]));
+  }
+  const torch::Tensor taught = mean_action(teacher, raw).clamp(-1.0, 1.0);
+  double distance[2] = {0, 0};
+  for (const bool with_teacher : {false, true}) {
+    const std::string student = test::scratch_folder(with_teacher ? "taught" : "untaught");
+    options.out_dir = student;
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {"train.epochs=6", "train.initial_policy=" + narrow_dir + "/policy.pt",
+                           "train.update_observation_statistics=true"});
+    if (with_teacher)
+      run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000",
+                             "train.teacher_range=outside_initial_policy"});
+    train(test::learning_scenario(text, run, student), registry, options);
+    distance[with_teacher] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+  }
+  std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
+  EXPECT_LT(distance[1], 0.5 * distance[0]);  // measured: 0.35
+}
+
+TEST(Distillation, RefusesAMissingOrIncompatibleTeacher) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.epochs=1"};
+  TrainOptions options;
+  options.progress = false;
+  const std::string with_history = test::scratch_folder("history_teacher");
+  options.out_dir = with_history;
+  std::vector<std::string> history = base;
+  history.push_back("observation.history_steps=1");
+  train(test::learning_scenario(text, history, with_history), registry, options);
+
+  const std::string student = test::scratch_folder("student");
+  options.out_dir = student;
+  for (const auto& [extra, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"observation.history_steps=0", "observation size"},     // another observation than this scenario's
+           {"observation.history_steps=1", "must have no history"}}) {  // the same, but a teacher reads the present
+    std::vector<std::string> run = base;
+    run.insert(run.end(), {extra, "train.teacher_policy=" + with_history + "/policy.pt"});
+    std::filesystem::remove_all(student);
+    try {
+      train(test::learning_scenario(text, run, student), registry, options);
+      FAIL() << "the teacher should be refused (" << extra << ")";
+    } catch (const TrainError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("train.teacher_policy"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    read_train_config(test::learning_scenario(text, {"train.teacher_policy=no_such.pt"}, student));
+    FAIL() << "a missing teacher must be an error";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.messages().front();
+    EXPECT_NE(m.find("train.teacher_policy"), std::string::npos) << m;
+    EXPECT_NE(m.find("no such file"), std::string::npos) << m;
+  }  for (const auto& [key, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"train.teacher_range=inside", "is not a teacher range"},
+           {"train.teacher_range=outside_initial_policy", "needs train.initial_policy"},
+           {"train.initial_observation_statistics=" + with_history + "/policy.pt", "needs train.initial_policy"},
+           {"train.fallback_teacher_policy=" + with_history + "/policy.pt", "needs train.teacher_policy"}}) {
+    try {
+      read_train_config(test::learning_scenario(text, {key}, student));
+      FAIL() << key << " should be refused";
+    } catch (const ScenarioError& e) {
+      const std::string m = e.messages().front();
+      EXPECT_NE(m.find(expected), std::string::npos) << m;
+      EXPECT_NE(m.find(":"), std::string::npos) << m;
+    }
+  }
 }
 
 }  // namespace
