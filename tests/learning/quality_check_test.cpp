@@ -10,6 +10,7 @@
 
 #include "learning_fixture.hpp"
 #include "recoil/core/evaluation.hpp"
+#include "recoil/learning/quality_checks.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
@@ -186,6 +187,46 @@ TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
     EXPECT_NE(std::string(e.what()).find("timing.policy_dt_s"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(other + "/train_log.csv"));
+}
+
+// The checks' schedule, their stop and the episodes they fly, without a training.
+TEST(QualityChecks, AloneTheyFollowTheirScheduleTargetAndTheTrainingsSettings) {
+  const std::string dir = test::scratch_folder("alone");
+  const Scenario training = test::learning_scenario(
+      test::learning_scenario_text(16, 50, "recoil_impulse", "pulse"),
+      {"observation.history_steps=2", "action.max_body_rate_rad_s=5", "scenario.threads=3"}, dir);
+  TrainConfig config;
+  config.quality_scenario_path = write_quality_scenario(dir, test::learning_scenario_text(8, 50));
+  config.quality_every = 10;
+  config.quality_episodes = 6;
+  config.quality_seed = 4242;
+  config.stop_at_p_x_m = 0.05;
+  PluginRegistry registry = test::test_registry();
+  const QualityChecks checks(training, config, registry);
+  EXPECT_TRUE(checks.due(10, false));
+  EXPECT_TRUE(checks.due(20, false));
+  EXPECT_FALSE(checks.due(15, false));
+  EXPECT_TRUE(checks.due(15, true));  // the last epoch is always checked
+  EXPECT_TRUE(checks.meets_stop_target({0.05, 0}));
+  EXPECT_FALSE(checks.meets_stop_target({0.04, 1}));  // an episode lost
+  EXPECT_FALSE(checks.meets_stop_target({0.06, 0}));
+  EXPECT_FALSE(checks.best());  // none before the first check
+
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.path = dir + "/policy.pt";
+  const Scenario flown = checks.scenario_for(choice);
+  EXPECT_EQ(flown.num_envs, 6u);
+  EXPECT_EQ(flown.seed, 4242u);
+  EXPECT_EQ(flown.threads, 3u);
+  EXPECT_EQ(flown.observation.history_steps, 2u);
+  EXPECT_EQ(flown.trigger.name_or_path, "pulse");
+  EXPECT_EQ(flown.action.max_body_rate_rad_s, 5.0);
+  EXPECT_EQ(flown.reward.max_error_m, 20.0);  // the quality file's own
+
+  TrainConfig without_stop = config;
+  without_stop.stop_at_p_x_m = 0;
+  EXPECT_FALSE(QualityChecks(training, without_stop, registry).meets_stop_target({0.0, 0}));
 }
 
 // A hand-made log: time to quality is the first check at or below the target
