@@ -155,13 +155,12 @@ RolloutEpisodes RolloutCollector::collect(VecEnv& env, RolloutBuffer& buffer,
 // critic reads the facts of the step before (`facts`, the environments have
 // restarted since): one policy step early, at the end of an episode whose
 // shot is long past.
-void RolloutCollector::bootstrap_truncated(const VecEnv& env, const std::vector<int64_t>& envs, float* reward,
+void RolloutCollector::bootstrap_truncated(VecEnv& env, const std::vector<int64_t>& envs, float* reward,
                                            ValueScale value_scale, const ObservationNormalization& normalization,
                                            const torch::Tensor& facts) {
   const torch::Tensor index = torch::tensor(envs, torch::kLong);
   const torch::Tensor final_observation =
-      torch::from_blob(const_cast<float*>(env.buffers().final_observation.data()),
-                       {static_cast<int64_t>(envs_), observation_size_})
+      torch::from_blob(env.buffers().final_observation.data(), {static_cast<int64_t>(envs_), observation_size_})
           .index_select(0, index);
   torch::Tensor normalized = torch::empty_like(final_observation);
   normalization.apply(final_observation, normalized);

@@ -59,7 +59,7 @@ class RolloutCollector {
  private:
   void write_facts(const VecEnv& env, torch::Tensor& out) const;
   const torch::Tensor& critic_input(const torch::Tensor& normalized, const torch::Tensor& facts);
-  void bootstrap_truncated(const VecEnv& env, const std::vector<int64_t>& envs, float* reward, ValueScale value_scale,
+  void bootstrap_truncated(VecEnv& env, const std::vector<int64_t>& envs, float* reward, ValueScale value_scale,
                            const ObservationNormalization& normalization, const torch::Tensor& facts);
 
   const TrainConfig& config_;
