@@ -37,6 +37,7 @@ add_library(recoil_core STATIC
   src/pipeline/evaluation_run.cpp
   src/pipeline/evaluation_summary.cpp
   src/pipeline/figures.cpp
+  src/pipeline/policy_world.cpp
   src/pipeline/recording.cpp
   src/pipeline/robustness.cpp
   src/pipeline/rollout.cpp

@@ -13,13 +13,11 @@ paper=$source/scenarios/paper.toml
 "$recoil" train "$train" --out "$out/h2" --seed 3 --set scenario.threads=1 --set scenario.envs=16 \
   --set train.epochs=1 --set train.minibatch_size=512 --set observation.history_steps=2 >/dev/null 2>&1
 
-# Without its own setting the H = 2 policy cannot fly the H = 0 scenario...
-if "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --episodes 2 --out "$out/refused" --no-plots \
-    >/dev/null 2>"$out/refused.err"; then
-  echo "an H = 2 policy flew an H = 0 scenario"; exit 1
-fi
-grep -q "history_steps 2" "$out/refused.err"
-# ...with it, it shares one table with the H = 0 IT-Policy.
+# The H = 2 policy flies the H = 0 scenario with its own history, from its file,
+# and shares one table with the H = 0 IT-Policy; a --policy-set of the same says no more.
+"$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --episodes 2 --out "$out/own_history" --no-plots \
+  >/dev/null 2>"$out/own_history.err" || { cat "$out/own_history.err"; exit 1; }
+grep -q '^observation.history_steps = 2$' <(sed -n '/^\[observation\]/,/^\[/p' "$out/own_history/scenario.H2.toml")
 "$recoil" eval "$paper" --policy IT="$source/scenarios/policies/it_policy.pt" --policy H2="$out/h2/policy.pt" \
   --policy-set H2:observation.history_steps=2 --episodes 2 --out "$out/both" --no-plots >/dev/null 2>"$out/both.err"
 test "$(wc -l < "$out/both/metrics.csv")" -eq 3
@@ -37,18 +35,23 @@ cmp "$out/it.episodes" "$out/h2.episodes"
 grep -q "title 'H2 (trained with recoil_impulse, warned by pulse)' noenhanced" "$out/curves/plot_data/plots.gp"
 grep -q "title 'Nominal (trained without a disturbance, no warning)' noenhanced" "$out/curves/plot_data/plots.gp"
 test -s "$out/curves/training_curves.png"
-# Both fly under the trigger they were trained with (pulse): no warning.
+# Both fly in the world they were trained in (the paper's drone and cannon, pulse): no warning.
 if grep -q "warning" "$out/both.err"; then echo "spurious trigger warning"; cat "$out/both.err"; exit 1; fi
 
 # Flown under another trigger than it was trained with: a warning, in the report too.
 "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:observation.history_steps=2 \
   --policy-set H2:trigger.plugin=countdown --episodes 1 --out "$out/other" --no-plots >/dev/null 2>"$out/other.err"
-grep -q "warning: H2: trained with trigger 'pulse', flies under 'countdown'" "$out/other.err"
-grep -q "\*\*Warning:\*\* H2: trained with trigger 'pulse', flies under 'countdown'" "$out/other/report.md"
+grep -q "warning: H2: flown in another world than it was trained in: trained with trigger 'pulse', flies under 'countdown'" "$out/other.err"
+grep -q "\*\*Warning:\*\* H2: flown in another world than it was trained in: trained with trigger 'pulse', flies under 'countdown'" "$out/other/report.md"
 # Same plugin, another configuration: also a warning.
 "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:observation.history_steps=2 \
   --policy-set H2:trigger.config.level=0.5 --episodes 1 --out "$out/level" --no-plots >/dev/null 2>"$out/level.err"
-grep -q "warning: H2: trained with trigger 'pulse' configured" "$out/level.err"
+grep -q "warning: H2: flown in another world than it was trained in: trained with trigger 'pulse' configured trigger.config.level 1 → 0.5" "$out/level.err"
+# Another drone: the warning names what differs.
+"$recoil" eval "$paper" --set airframe.mass_kg=4.2 --policy H2="$out/h2/policy.pt" --episodes 1 --out "$out/heavy" \
+  --no-plots >/dev/null 2>"$out/heavy.err"
+grep -q "warning: H2: flown in another world than it was trained in: airframe.mass_kg 3.1 → 4.2" "$out/heavy.err"
+grep -q -- "- H2: flown in another world than it was trained in: airframe.mass_kg 3.1 → 4.2" "$out/heavy/report.md"
 
 # An override that decides the episodes is refused, with nothing written.
 if "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --policy-set H2:shot.lead_time_s=1.0 --episodes 1 \
@@ -85,17 +88,13 @@ printf '[[eval.policy]]\nname = "X"\nfile = "plugin:position_hold"\nset = ["init
 if "$recoil" run "$out/bad.toml" --out "$out/run_bad" >/dev/null 2>"$out/run_bad.err"; then echo "bad set accepted"; exit 1; fi
 grep -q "bad.toml:4: eval.policy\[0\].set: X: policy override 'initial.position_m=\[1,1,1\]'" "$out/run_bad.err"
 
-# A policy trained for other body rates (the shipped it_robust: 6 rad/s) is
-# refused by a 3 rad/s scenario with the setting to use; flown with it, the
-# figures show its commands in rad/s by its own scaling, as timeseries.csv does.
+# A policy trained for other body rates (the shipped it_robust: 6 rad/s) flies
+# them by default; the figures show its commands in rad/s by its own scaling, as
+# timeseries.csv does.
 robust=$source/scenarios/policies/it_robust.pt
-if "$recoil" eval "$paper" --policy R="$robust" --episodes 1 --no-plots --out "$out/rate_refused" \
-    >/dev/null 2>"$out/rate_refused.err"; then
-  echo "a 6 rad/s policy flew a 3 rad/s scenario"; exit 1
-fi
-grep -q "action.max_body_rate_rad_s = 6, this scenario has 3 (fly it with action.max_body_rate_rad_s = 6: recoil eval --policy-set NAME:action.max_body_rate_rad_s=6" "$out/rate_refused.err"
-"$recoil" eval "$paper" --policy R="$robust" --policy-set R:action.max_body_rate_rad_s=6 \
-  --policy IT="$source/scenarios/policies/it_policy.pt" --episodes 1 --out "$out/rates" >/dev/null 2>&1
+"$recoil" eval "$paper" --policy R="$robust" --policy IT="$source/scenarios/policies/it_policy.pt" --episodes 1 \
+  --out "$out/rates" >/dev/null 2>&1
+grep -q '^max_body_rate_rad_s = 6' <(sed -n '/^\[action\]/,/^\[/p' "$out/rates/scenario.R.toml")
 for name in R IT; do
   plotted=$(awk '!/^#/ { v = $7 < 0 ? -$7 : $7; if (v > m) m = v } END { printf "%.6f", m }' "$out/rates/plot_data/$name.dat")
   flown=$(awk -F, -v p="$name" 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }

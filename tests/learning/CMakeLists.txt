@@ -13,6 +13,7 @@ add_executable(learning_tests
   quality_check_test.cpp
   best_quality_policy_test.cpp
   policy_trigger_test.cpp
+  policy_world_test.cpp
   archive_check_test.cpp
   privileged_facts_test.cpp
   hover_trim_test.cpp

@@ -60,7 +60,8 @@ Command register_eval(CLI::App& app) {
   cmd->add_option("--episodes", args->episodes, "Episodes per policy")->capture_default_str()->check(CLI::Range(1u, 10000u));
   cmd->add_option("--out", args->out_dir, "Output folder (default runs/eval-<time>)");
   cmd->add_option("--policy-set", args->policy_sets,
-                  "NAME:key=value, a setting of that policy only (observation.history_steps, trigger.*, ...)");
+                  "NAME:key=value, a setting of that policy only (observation.history_steps, trigger.*, ...); "
+                  "wins over the action scaling and history its policy file records");
   cmd->add_option("--train-log", args->train_logs, "NAME=train_log.csv for the training-curve figure");
   cmd->add_flag("--no-plots", args->no_plots, "Skip the figures and replay.html");
   cmd->add_flag("--mcap", args->mcap, "Also write episodes.mcap (Foxglove)");

@@ -17,10 +17,7 @@ namespace recoil::cli {
 int evaluate(const char* command, const pipeline::ScenarioSource& source, pipeline::EvalRequest request) {
   print_warnings(command, source.shared().warnings);
 #ifdef RECOIL_WITH_TORCH
-  request.facts.trigger_mismatch = [](const std::string& file, const PolicyEvaluation& run) {
-    return learning::policy_trigger_mismatch(file, run.trigger_plugin, run.trigger_config_toml);
-  };
-  request.facts.training_conditions = learning::policy_training_conditions;
+  if (!request.facts.read_record) request.facts.read_record = learning::read_policy_record;
 #endif
   request.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   // Messages name the command the user typed: "recoil run: ..." or "recoil eval: ...".

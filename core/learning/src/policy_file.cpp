@@ -15,7 +15,6 @@
 #include "recoil/core/input_file.hpp"
 #include "recoil/learning/archive_check.hpp"
 #include "recoil/learning/fnv_hash.hpp"
-#include "recoil/learning/policy_trigger.hpp"
 #include "recoil/learning/tensor_bounds.hpp"
 #include "recoil/plugin_abi.h"
 
@@ -82,6 +81,8 @@ int64_t content_fingerprint(const PolicyDescription& d, const Mlp& actor, const 
   }
   hash.add(mean);
   hash.add(variance);
+  // Only when recorded: the fingerprint of a file written before the world record stays what it was.
+  if (!d.world_toml.empty()) hash.add_bytes(d.world_toml.data(), d.world_toml.size());
   return static_cast<int64_t>(hash.value());
 }
 
@@ -108,6 +109,7 @@ void save_policy_file(const std::string& path, const PolicyDescription& d, const
     archive.write("trigger_plugin", c10::IValue(d.trigger_plugin));
     archive.write("trigger_config", c10::IValue(d.trigger_config_toml));
     archive.write("disturbance_plugin", c10::IValue(d.disturbance_plugin));
+    if (!d.world_toml.empty()) archive.write("world", c10::IValue(d.world_toml));
     archive.write("observation_mean", to_tensor(observation_mean));
     archive.write("observation_variance", to_tensor(observation_variance));
     torch::serialize::OutputArchive actor_archive;
@@ -182,6 +184,7 @@ PolicyFile load_policy_file(const std::string& path) {
     if (archive.try_read("trigger_plugin", trigger) && trigger.isString()) d.trigger_plugin = trigger.toStringRef();
     if (archive.try_read("trigger_config", trigger) && trigger.isString()) d.trigger_config_toml = trigger.toStringRef();
     if (archive.try_read("disturbance_plugin", trigger) && trigger.isString()) d.disturbance_plugin = trigger.toStringRef();
+    if (archive.try_read("world", trigger) && trigger.isString()) d.world_toml = trigger.toStringRef();
 
     if (d.action_size != RECOIL_ACTION_SIZE)
       throw PolicyFileError(path + ": policy has " + std::to_string(d.action_size) + " actions, recoil uses " +
@@ -237,34 +240,6 @@ PolicyFile load_policy_file(const std::string& path) {
   } catch (const std::exception& e) {
     throw PolicyFileError(path + ": not a valid policy file: " + e.what());
   }
-}
-
-std::string trigger_mismatch(const PolicyDescription& trained, const std::string& flown_plugin,
-                             const std::string& flown_config_toml) {
-  if (!trained.observes_trigger) return "";  // reads o_t = 0 under any trigger
-  if (trained.trigger_plugin.empty())
-    return "the policy file does not record its training trigger; it flies under '" + flown_plugin + "'";
-  if (trained.trigger_plugin != flown_plugin)
-    return "trained with trigger '" + trained.trigger_plugin + "', flies under '" + flown_plugin + "'";
-  if (trained.trigger_config_toml != flown_config_toml)
-    return "trained with trigger '" + trained.trigger_plugin + "' configured {" + trained.trigger_config_toml +
-           "}, flies with {" + flown_config_toml + "}";
-  return "";
-}
-
-std::string policy_trigger_mismatch(const std::string& policy_file, const std::string& flown_plugin,
-                                    const std::string& flown_config_toml) {
-  return trigger_mismatch(load_policy_file(policy_file).description, flown_plugin, flown_config_toml);
-}
-
-std::string policy_training_conditions(const std::string& policy_file) {
-  const PolicyDescription d = load_policy_file(policy_file).description;
-  if (d.disturbance_plugin.empty() && d.trigger_plugin.empty()) return "";
-  const bool recoil = !d.disturbance_plugin.empty() && d.disturbance_plugin != "none";
-  const bool warned = d.observes_trigger && d.trigger_plugin != "none";
-  std::string text = recoil ? "trained with " + d.disturbance_plugin : "trained without a disturbance";
-  text += warned ? ", warned by " + d.trigger_plugin : ", no warning";
-  return text;
 }
 
 ObservationNormalization policy_normalization(const PolicyFile& policy) {

@@ -30,6 +30,7 @@
 #include "recoil/core/state_snapshot.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/policy_world.hpp"
 #include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/checkpoint.hpp"
 #include "recoil/learning/gae.hpp"
@@ -900,6 +901,7 @@ class Trainer {
       config << toml::toml_formatter(trigger->config().resolved);
       d.trigger_config_toml = config.str();
     }
+    d.world_toml = pipeline::world_toml(pipeline::world_of(*env_));  // the world it is trained in
     return d;
   }
 

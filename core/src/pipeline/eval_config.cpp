@@ -114,12 +114,23 @@ PolicyChoice parse_policy_choice(const std::string& text) {
       if (key.str() != "config" || !config)
         throw std::invalid_argument(where + ": [policy] holds only plugin and [policy.config]");
       for (const auto& [name, value] : *config) {
-        std::ostringstream v;
-        v << toml::toml_formatter(toml::table{{"v", value}});  // "v = <value>"
-        const std::string line = v.str();
-        Setting setting =
-            parse_setting("policy.config." + std::string(name.str()) + "=" + line.substr(line.find('=') + 2), where + ":");
-        setting.origin = node_location(what, value);  // the policy file's line
+        // The value as the file typed it, not formatted back to text and read again.
+        const std::string key = "policy.config." + std::string(name.str());
+        Setting setting{key, false, key, node_location(what, value)};  // origin: the policy file's line
+        bool holds_table = value.is_table();
+        if (const toml::array* array = value.as_array()) {
+          for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();
+          setting.value = *array;
+        } else if (const auto* v = value.as_string()) setting.value = v->get();
+        else if (const auto* i = value.as_integer()) setting.value = i->get();
+        else if (const auto* f = value.as_floating_point()) setting.value = f->get();
+        else if (const auto* b = value.as_boolean()) setting.value = b->get();
+        else holds_table = true;  // a date or time: no plugin key takes one
+        if (holds_table)
+          throw std::invalid_argument(setting.origin + ": " + key + ": a plugin's config key takes one value, not a table");
+        std::ostringstream given;  // "v = <value>", for the report and messages only
+        given << toml::toml_formatter(toml::table{{"v", value}});
+        setting.given = key + "=" + given.str().substr(4);
         choice.plugin_config.push_back(std::move(setting));
       }
     }
@@ -147,6 +158,9 @@ void add_policy_setting(PolicyChoice& policy, const std::string& key_value, cons
     if (key.rfind(shared, 0) == 0)
       throw std::invalid_argument(policy.name + ": policy override '" + key_value + "': " + shared +
                                   "* decides the shared episodes; set it for every policy (--set) instead");
+  if (key == "policy.plugin")  // the policy's slot is its --policy (or [[eval.policy]] file)
+    throw std::invalid_argument(policy.name + ": policy override '" + key_value +
+                                "': the policy is chosen by its --policy NAME=... (or file = in [[eval.policy]])");
   policy.settings.push_back(parse_setting(key_value, origin.empty() ? "--policy-set " + policy.name : origin));
 }
 
@@ -223,6 +237,19 @@ void add_train_log(std::vector<PolicyChoice>& policies, const std::string& text)
                                 "' (policies: " + names + ")");
   }
   target->train_log = text.substr(eq + 1);
+}
+
+void attach_policy_records(std::vector<PolicyChoice>& policies, const PolicyRecordReader& read) {
+  std::vector<std::shared_ptr<const PolicyRecord>> read_already;
+  for (PolicyChoice& policy : policies) {
+    if (policy.source != PolicySource::policy_file || policy.record || !read) continue;
+    for (const auto& record : read_already)
+      if (record->file == policy.path) policy.record = record;
+    if (policy.record) continue;
+    PolicyRecord record = read(policy.path);
+    record.file = policy.path;
+    policy.record = read_already.emplace_back(std::make_shared<const PolicyRecord>(std::move(record)));
+  }
 }
 
 void check_eval_config(const EvalConfig& config) {

@@ -15,6 +15,7 @@
 
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/policy_world.hpp"
 
 namespace recoil {
 
@@ -202,9 +203,11 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
   result.trigger_plugin = scenario.trigger.name_or_path;
   result.plugins = plugins_in_use(env);
   {
+    const toml::table flown = resolved_scenario(env);
+    result.world = pipeline::world_of(flown);
     std::ostringstream resolved;
     resolved << "# Resolved by `recoil eval` for policy '" << name << "': every value, defaults included.\n"
-             << toml::toml_formatter(resolved_scenario(env), toml::toml_formatter::default_flags |
+             << toml::toml_formatter(flown, toml::toml_formatter::default_flags |
                                                              toml::format_flags::relaxed_float_precision)
              << "\n";
     result.resolved_scenario_toml = resolved.str();

@@ -86,21 +86,40 @@ Scenario ScenarioSource::for_policy(const PolicyChoice& policy, uint32_t episode
   auto set = [&](const std::string& key, Setting::Value value, const std::string& origin) {
     apply_setting(document, Setting{key, std::move(value), key, origin});
   };
-  switch (policy.source) {
-    case PolicySource::policy_file:
-      set("policy.plugin", std::string("mlp"), chosen);
-      set("policy.config.file", policy.path, chosen);
-      break;
-    case PolicySource::plugin:
-      set("policy.plugin", policy.path, chosen);
-      for (const Setting& s : policy.plugin_config) apply_setting(document, s);
-      break;
-    case PolicySource::shared_object: set("policy.plugin", policy.path, chosen); break;
+  // A policy file flies with the action scaling and history it was trained with; its own settings win.
+  if (const PolicyRecord* record = policy.record.get()) {
+    const std::string origin = policy.name + "'s policy file";
+    set("action.max_collective_thrust_n", record->max_collective_thrust_n, origin);
+    set("action.max_body_rate_rad_s", record->max_body_rate_rad_s, origin);
+    set("observation.history_steps", int64_t{record->history_steps}, origin);
   }
-  for (const Setting& s : policy.settings) apply_setting(document, s);
+  std::vector<const Setting*> slot_settings;  // policy.config.*: the typed slot's, below
+  for (const Setting& s : policy.settings)
+    if (s.key.rfind("policy.config.", 0) == 0) slot_settings.push_back(&s);
+    else apply_setting(document, s);
   set("scenario.envs", int64_t{episodes}, "--episodes");
   set("scenario.episodes", int64_t{1}, "--episodes");
-  return read_scenario_document(std::move(document), file_);
+  Scenario scenario = read_scenario_document(std::move(document), file_);
+
+  // The policy slot, typed: the plugin and its configuration, not written into the document and read back.
+  PluginChoice slot;
+  slot.slot = "policy";
+  slot.location = chosen;
+  slot.name_or_path = policy.source == PolicySource::policy_file ? "mlp" : policy.path;
+  if (slot.name_or_path == scenario.policy.name_or_path) {  // the keys the file gave this plugin stay
+    slot.config = scenario.policy.config;
+    slot.config_origins = scenario.policy.config_origins;
+  }
+  auto configure = [&](const std::string& key, const Setting::Value& value, const std::string& origin) {
+    std::visit([&](const auto& v) { slot.config.insert_or_assign(key, v); }, value);
+    slot.config_origins[key] = origin;
+  };
+  if (policy.source == PolicySource::policy_file) configure("file", policy.path, chosen);
+  for (const Setting& s : policy.plugin_config) configure(s.key.substr(14), s.value, s.origin);
+  for (const Setting* s : slot_settings) configure(s->key.substr(14), s->value, s->origin);
+  scenario.resolved.insert_or_assign("policy", toml::table{{"plugin", slot.name_or_path}, {"config", slot.config}});
+  scenario.policy = std::move(slot);
+  return scenario;
 }
 
 std::string eval_command_line(const ScenarioSource& scenario, const EvalConfig& config) {
@@ -130,18 +149,6 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
   };
   if (config.policies.empty()) throw std::invalid_argument("give at least one --policy NAME=PATH");
   check_eval_config(config);  // before the work: a typo must not cost an evaluation
-  std::vector<TrainingCurve> curves;
-  for (const auto& policy : config.policies)
-    if (!policy.train_log.empty()) {
-      // What the policy was trained with, from its file.
-      const std::string conditions = request.facts.training_conditions && !policy.policy_file().empty()
-                                         ? request.facts.training_conditions(policy.policy_file())
-                                         : "";
-      curves.push_back({policy.name, policy.train_log, conditions});
-    }
-  // Before minutes of work, not when the disk is full.
-  check_timeseries_fits(out_dir, static_cast<uint64_t>(config.policies.size()) * config.episodes * scenario.timing.episode_steps,
-                        "policies × episodes × episode_steps");
   // The suite is read and every condition checked before the work, too.
   std::optional<RobustnessSuite> suite;
   if (!config.robustness_suite.empty()) {
@@ -149,6 +156,22 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     check_robustness_suite(source, *suite);
     check_eval_config(EvalConfig{suite->episodes, robustness_policies(config.policies, *suite), ""});
   }
+  // Each policy file's record, read once for the evaluation and the suite: what it flies by default, and its world.
+  std::vector<PolicyChoice> policies = config.policies;
+  {
+    std::vector<PolicyChoice> all = policies;
+    if (suite) all.insert(all.end(), suite->policies.begin(), suite->policies.end());
+    attach_policy_records(all, request.facts.read_record);
+    std::copy_n(all.begin(), policies.size(), policies.begin());
+    if (suite) std::copy(all.begin() + static_cast<std::ptrdiff_t>(policies.size()), all.end(), suite->policies.begin());
+  }
+  std::vector<TrainingCurve> curves;
+  for (const auto& policy : policies)
+    if (!policy.train_log.empty())  // what the policy was trained with, from its file
+      curves.push_back({policy.name, policy.train_log, policy.record ? training_conditions(*policy.record) : ""});
+  // Before minutes of work, not when the disk is full.
+  check_timeseries_fits(out_dir, static_cast<uint64_t>(config.policies.size()) * config.episodes * scenario.timing.episode_steps,
+                        "policies × episodes × episode_steps");
   PluginRegistry registry(scenario.plugin_search_path);
   const bool replay_page = request.figures;
   if (replay_page) check_replay_assets();  // before the work, not after
@@ -158,9 +181,9 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
           : 0;
 
   std::vector<PolicyEvaluation> runs;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings, world_notes;
   std::unique_ptr<px4::FlightLogFolder> ulog;  // out_dir/ulog, with request.ulog
-  for (const auto& policy : config.policies) {
+  for (const auto& policy : policies) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::string> own;
     for (const auto& s : policy.settings) own.push_back(s.given);
@@ -181,12 +204,17 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
       }
       run.rows.resize(std::min<size_t>(run.rows.size(), replay_episodes));
     }
-    const std::string w = request.facts.trigger_mismatch && !policy.policy_file().empty()
-                              ? request.facts.trigger_mismatch(policy.policy_file(), runs.back())
-                              : "";
-    if (!w.empty()) {
-      warn(policy.name + ": " + w);
-      warnings.push_back(policy.name + ": " + w);
+    if (policy.record) {  // its training world against the one it flew
+      const std::string w = world_mismatch(*policy.record, runs.back().world);
+      if (!w.empty()) {
+        warn(policy.name + ": " + w);
+        warnings.push_back(policy.name + ": " + w);
+      }
+      world_notes.push_back(policy.name + ": " + (w.empty() ? "flown in the world it was trained in" : w) +
+                            (policy.record->world.empty()
+                                 ? " (its file, older than the world record, carries only its action scaling, "
+                                   "policy rate, history and trigger)"
+                                 : ""));
     }
     char line[256];
     std::snprintf(line, sizeof line, "eval: %s, %u episodes, %.1f s", policy.name.c_str(), config.episodes,
@@ -200,8 +228,8 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
       request.progress("robustness suite " + suite->name + ": " + std::to_string(suite->conditions.size()) +
                        " conditions, " + std::to_string(suite->episodes) + " episodes each");
     if (request.progress)
-      for (const auto& note : robustness_policy_notes(config.policies, *suite)) request.progress("robustness suite: " + note);
-    robustness = run_robustness(source, config.policies, *suite, request.progress);
+      for (const auto& note : robustness_policy_notes(policies, *suite)) request.progress("robustness suite: " + note);
+    robustness = run_robustness(source, policies, *suite, request.progress);
     char line[128];
     std::snprintf(line, sizeof line, "robustness suite: %.1f s",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -284,6 +312,12 @@ EvalOutcome run_evaluation(const ScenarioSource& source, const EvalRequest& requ
     r << "\n";
   }
   for (const auto& w : warnings) r << "**Warning:** " << w << "\n\n";
+  if (!world_notes.empty()) {
+    r << "Each policy file flies with the action scaling and history it records, unless its own settings say "
+         "otherwise; its training world against this one (airframe, cannon, trigger, lead time, action, timing):\n\n";
+    for (const auto& note : world_notes) r << "- " << note << "\n";
+    r << "\n";
+  }
   r << paper_table2_section(summaries);
   if (replay.page)
     r << "The 3D replay of the episodes: [replay.html](replay.html)"

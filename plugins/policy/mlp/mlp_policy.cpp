@@ -9,8 +9,11 @@
 // c10::InferenceMode and into buffers allocated once. Observations are
 // normalised with the statistics stored in the file. A policy trained without
 // a trigger reads o_t as 0 whatever the scenario's trigger says (policy_file.hpp).
-// Refuses a file whose observation size, action scaling or policy rate differ
-// from the scenario's: the same numbers would mean something else.
+// Refuses a file whose observation size or policy rate differ from the
+// scenario's: the same numbers would mean something else. Another action
+// scaling than the file's is flown (the actions then command other rates and
+// thrusts): `recoil eval` flies a policy with its own scaling unless told
+// otherwise, and warns when it is told otherwise.
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -67,8 +70,6 @@ class MlpPolicy {
                                   " (observation.history_steps " +
                                   std::to_string(setup.observation_size / RECOIL_OBS_FRAME_SIZE - 1) + ")");
     if (setup.action_size != RECOIL_ACTION_SIZE) throw std::invalid_argument("setup.action_size must be 3");
-    check_same(path_, "action.max_collective_thrust_n", d.max_collective_thrust_n, setup.max_collective_thrust_n);
-    check_same(path_, "action.max_body_rate_rad_s", d.max_body_rate_rad_s, setup.max_body_rate_rad_s);
     check_same(path_, "timing.policy_dt_s", d.policy_dt_s, setup.policy_dt_s);
 
     const int64_t threads = recoil::plugins::checked_integer(config, kKeys, "threads");

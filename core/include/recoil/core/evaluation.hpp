@@ -119,6 +119,7 @@ struct PolicyEvaluation {
   std::string trigger_plugin;              // the trigger this evaluation flew, after the overrides
   std::string trigger_config_toml;         // its resolved configuration
   std::string resolved_scenario_toml;      // the scenario this policy flew, every value resolved
+  toml::table world;                       // its world sections (pipeline/policy_world.hpp world_of)
   std::vector<PluginUse> plugins;          // the plugin files it flew with
   std::vector<EpisodeMetrics> episodes;
   std::vector<EpisodeTrace> traces;

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <toml++/toml.h>
 
 #include "recoil/core/scenario.hpp"
+#include "recoil/pipeline/policy_world.hpp"
 
 namespace recoil::pipeline {
 
@@ -58,6 +60,10 @@ struct PolicyChoice {
   std::vector<Setting> settings;       // the policy's own (history, trigger, ...) on the shared scenario
   std::string train_log;               // "" or a train_log.csv, for the training-curve figure
   std::string given;                   // what followed NAME= as given, for the command line
+  // What its policy.pt records of its training (attach_policy_records); null
+  // for a plugin, or before it is attached. Flown by default with the action
+  // scaling and history it records; its own settings win.
+  std::shared_ptr<const PolicyRecord> record;
   // The policy.pt it flies, "" for a plugin.
   std::string policy_file() const { return source == PolicySource::policy_file ? path : ""; }
 };
@@ -75,6 +81,10 @@ void add_policy_setting(PolicyChoice& policy, const std::string& key_value, cons
 void add_policy_setting(std::vector<PolicyChoice>& policies, const std::string& name_key_value);
 // `--train-log NAME=path`: the training curve of the policy of that name.
 void add_train_log(std::vector<PolicyChoice>& policies, const std::string& name_path);
+
+// Reads each policy file's record once (one read for a file named twice) and
+// attaches it to every choice flying that file. Throws what `read` throws.
+void attach_policy_records(std::vector<PolicyChoice>& policies, const PolicyRecordReader& read);
 
 struct EvalConfig {
   uint32_t episodes = 8;

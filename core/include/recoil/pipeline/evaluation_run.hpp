@@ -39,13 +39,11 @@ class ScenarioSource {
   Scenario shared_;
 };
 
-// Facts only the learning library (libtorch) can read from a policy.pt;
-// empty functions in builds without it.
+// What only the learning library (libtorch) can read from a policy.pt: its
+// record (policy_world.hpp), read once per file and evaluation. Empty in
+// builds without it: then a policy file flies the scenario's settings as they are.
 struct PolicyFileFacts {
-  // "" if the policy flies under the trigger it was trained with, else one line.
-  std::function<std::string(const std::string& policy_file, const PolicyEvaluation& run)> trigger_mismatch;
-  // What it was trained with, for the training-curve legend; "" unknown.
-  std::function<std::string(const std::string& policy_file)> training_conditions;
+  PolicyRecordReader read_record;
 };
 
 struct EvalRequest {

@@ -5,7 +5,8 @@
 //   observes_trigger, the action scaling and policy rate it was trained with,
 //   normalize_observation, observation_mean / observation_variance (float64)
 //   and observation_clip,
-//   the actor MLP's weights ("actor").
+//   the actor MLP's weights ("actor"),
+//   and, since recoil 0.2, "world": the training world as TOML (policy_world.hpp).
 // The plugin flies the deterministic mean action. A policy trained without a
 // trigger (trigger "none": o_t = 0 throughout) reads o_t as 0 whatever the
 // scenario's trigger does, so every policy can fly the same evaluation.
@@ -48,6 +49,9 @@ struct PolicyDescription {
   // (TOML); "" when not recorded (files written before recoil recorded it).
   std::string trigger_plugin, trigger_config_toml;
   std::string disturbance_plugin;  // what it was trained against ("" when not recorded)
+  // The world it was trained in (pipeline/policy_world.hpp world_of) as TOML;
+  // "" in files written before recoil recorded it.
+  std::string world_toml;
 };
 
 struct PolicyFile {
@@ -62,11 +66,6 @@ void save_policy_file(const std::string& path, const PolicyDescription& descript
 
 // Reads and checks a policy file; every problem is a PolicyFileError naming the file.
 PolicyFile load_policy_file(const std::string& path);
-
-// "" if the policy flies under the trigger it was trained with (or never
-// observes one); else one line saying how they differ, for a warning.
-std::string trigger_mismatch(const PolicyDescription& trained, const std::string& flown_plugin,
-                             const std::string& flown_config_toml);
 
 // The normalisation the policy was trained with, o_t masked if it never saw a trigger.
 ObservationNormalization policy_normalization(const PolicyFile& policy);

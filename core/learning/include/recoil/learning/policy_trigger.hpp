@@ -1,19 +1,19 @@
-// Whether a policy file flies under the trigger it was trained with. A header
-// without libtorch, for the commands that only need this answer.
+// What a policy file records of its training, for the pipeline (policy_world.hpp).
+// A header without libtorch, for the commands that only need this record.
 #pragma once
 
 #include <string>
 
+#include "recoil/pipeline/policy_world.hpp"
+
 namespace recoil::learning {
 
-// "" if the policy in `policy_file` was trained with `flown_plugin` and the
-// same resolved configuration (TOML), or never observes a trigger; else one
-// line saying how they differ. Throws PolicyFileError for a bad file.
-std::string policy_trigger_mismatch(const std::string& policy_file, const std::string& flown_plugin,
-                                    const std::string& flown_config_toml);
+// The record of the policy in `policy_file`: its action scaling, history,
+// trigger and training world. Throws PolicyFileError for a bad file.
+pipeline::PolicyRecord read_policy_record(const std::string& policy_file);
 
-// "trained with recoil_impulse, warned by pulse", "trained without a
-// disturbance, no warning", ...: for figure legends; "" when not recorded.
-std::string policy_training_conditions(const std::string& policy_file);
+// How many times read_policy_record has read a file in this process (tests:
+// an evaluation reads each policy file's record once).
+long policy_record_reads();
 
 }  // namespace recoil::learning
