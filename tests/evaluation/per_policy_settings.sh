@@ -17,7 +17,7 @@ paper=$source/scenarios/paper.toml
 # and shares one table with the H = 0 IT-Policy; a --policy-set of the same says no more.
 "$recoil" eval "$paper" --policy H2="$out/h2/policy.pt" --episodes 2 --out "$out/own_history" --no-plots \
   >/dev/null 2>"$out/own_history.err" || { cat "$out/own_history.err"; exit 1; }
-grep -q '^observation.history_steps = 2$' <(sed -n '/^\[observation\]/,/^\[/p' "$out/own_history/scenario.H2.toml")
+grep -q '^history_steps = 2$' <(sed -n '/^\[observation\]/,/^\[/p' "$out/own_history/scenario.H2.toml")
 "$recoil" eval "$paper" --policy IT="$source/scenarios/policies/it_policy.pt" --policy H2="$out/h2/policy.pt" \
   --policy-set H2:observation.history_steps=2 --episodes 2 --out "$out/both" --no-plots >/dev/null 2>"$out/both.err"
 test "$(wc -l < "$out/both/metrics.csv")" -eq 3
