@@ -725,7 +725,9 @@ TEST(MlpPlugin, RefusesAPolicyForAnotherObservationSize) {
   const Scenario scaled =
       test::learning_scenario(text, {"policy.plugin=mlp", "policy.config.file=policy.pt",
                                      "action.max_body_rate_rad_s=5.0"}, dir);
-  EXPECT_THROW(VecEnv(scaled, registry, true), std::exception);
+  // Another action scaling is flown, by the user's choice (recoil eval flies a
+  // policy file with its own unless its own setting says otherwise, and warns).
+  EXPECT_NO_THROW(VecEnv(scaled, registry, true));
   // The relative path resolves against the scenario's folder.
   const Scenario fine = test::learning_scenario(text, {"policy.plugin=mlp", "policy.config.file=policy.pt"}, dir);
   VecEnv env(fine, registry, true);
