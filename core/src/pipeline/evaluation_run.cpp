@@ -117,7 +117,8 @@ Scenario ScenarioSource::for_policy(const PolicyChoice& policy, uint32_t episode
   if (policy.source == PolicySource::policy_file) configure("file", policy.path, chosen);
   for (const Setting& s : policy.plugin_config) configure(s.key.substr(14), s.value, s.origin);
   for (const Setting* s : slot_settings) configure(s->key.substr(14), s->value, s->origin);
-  scenario.resolved.insert_or_assign("policy", toml::table{{"plugin", slot.name_or_path}, {"config", slot.config}});
+  // As the reader resolves a slot: its plugin; the plugin's resolved config joins it once loaded (resolved_scenario).
+  scenario.resolved.insert_or_assign("policy", toml::table{{"plugin", slot.name_or_path}});
   scenario.policy = std::move(slot);
   return scenario;
 }
