@@ -127,7 +127,8 @@ PolicyChoice parse_policy_choice(const std::string& text) {
         else if (const auto* b = value.as_boolean()) setting.value = b->get();
         else holds_table = true;  // a date or time: no plugin key takes one
         if (holds_table)
-          throw std::invalid_argument(setting.origin + ": " + key + ": a plugin's config key takes one value, not a table");
+          throw std::invalid_argument(where + ": " + key + ": the value is a table; a plugin's config key takes one value (" +
+                                      setting.origin + ")");
         std::ostringstream given;  // "v = <value>", for the report and messages only
         given << toml::toml_formatter(toml::table{{"v", value}});
         setting.given = key + "=" + given.str().substr(4);
