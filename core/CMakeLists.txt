@@ -18,7 +18,11 @@ add_library(recoil_core STATIC
   src/simulation/task.cpp
   src/simulation/thread_pool.cpp
   src/simulation/vec_env.cpp
+  src/simulation/vec_env_observation.cpp
   src/simulation/vec_env_state.cpp
+  src/simulation/episode_draws.cpp
+  src/simulation/plugin_resolution.cpp
+  src/simulation/plugin_bench.cpp
   # The plugin host: loading, checking and calling plugins.
   src/plugin_host/plugin_crash.cpp
   src/plugin_host/plugin_instance.cpp

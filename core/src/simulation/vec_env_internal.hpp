@@ -1,14 +1,29 @@
-// VecEnv's private parts, shared by vec_env.cpp (the step) and
-// vec_env_state.cpp (snapshots and episode clocks).
+// VecEnv's private parts, shared by vec_env.cpp (the step), episode_draws.cpp
+// (each episode's random schedule), vec_env_observation.cpp, plugin_bench.cpp
+// and vec_env_state.cpp (snapshots and episode clocks).
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
 #include "recoil/core/vec_env.hpp"
 
 namespace recoil {
+
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Plugin slot k's stream is kPluginStreamBase + kind; the disturbances after
+// the first take kExtraDisturbanceStreamBase + index (the first keeps its
+// stream, so a scenario with one disturbance draws what it always drew).
+enum StreamSlot : uint32_t {
+  kInitialStream = 0,
+  kNoiseStream = 1,
+  kPluginStreamBase = 2,
+  kExtraDisturbanceStreamBase = 64,
+  kEpisodeVariationStream = 1024  // faults, the real airframe, the latency: docs/scenarios.md
+};
 
 struct VecEnv::PluginSlot {
   std::unique_ptr<PluginInstance> instance;
