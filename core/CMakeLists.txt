@@ -31,6 +31,7 @@ add_library(recoil_core STATIC
   src/config/diagnostics.cpp
   src/config/input_file.cpp
   src/config/scenario.cpp
+  src/config/mission_keys.cpp
   src/config/scenario_overrides.cpp
   src/config/table_reader.cpp
   # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning, bench.

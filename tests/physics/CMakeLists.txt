@@ -7,6 +7,7 @@ recoil_add_gtest(recoil_physics_tests SOURCES
   airframe_layouts_test.cpp
   vec_env_snapshot_test.cpp
   episode_variation_test.cpp
+  mission_and_tank_test.cpp
   task_test.cpp
   noise_free_frame_test.cpp
   rotation_test.cpp

@@ -9,6 +9,7 @@
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/table_reader.hpp"
+#include "mission_keys.hpp"
 
 namespace recoil {
 
@@ -328,6 +329,12 @@ Scenario read_document(toml::table document, const std::string& file, const std:
       w << r.location("fire_time_max_s") << ": shots can land up to " << latest_s << " s, after the episode ends at "
         << episode_s << " s (timing.episode_steps): some episodes have no shot";
     if (!w.str().empty()) s.warnings.push_back(w.str());
+    read_mission_keys(r, s, diagnostics);
+    r.finish();
+  }
+  {
+    TableReader r = root.child("payload");
+    read_payload(r, s, diagnostics);
     r.finish();
   }
   {

@@ -42,8 +42,10 @@ void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
   uint64_t* variation_rng = &episode_variation_rng_[env];
   const double fault = recoil_rng_uniform(variation_rng);
   const double lead_error_s = recoil_rng_range(variation_rng, shot.lead_error_s.min, shot.lead_error_s.max);
+  double first_fire_s = kInfinity;  // pressed, announced or not: a mission's further shots follow it
   if (shot.enabled) {
     const double fire = recoil_rng_range(rng, shot.fire_time_min_s, shot.fire_time_max_s);
+    first_fire_s = fire;
     const double delta = recoil_rng_range(rng, -shot.jitter_s, shot.jitter_s);
     const bool false_alarm = fault < shot.false_alarm_probability;
     const bool unannounced = !false_alarm && fault < shot.false_alarm_probability + shot.unannounced_probability;
@@ -71,6 +73,144 @@ void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
   b.action_latency_steps[env] = std::min(act.latency_max_steps, static_cast<uint32_t>(latency));
   std::fill_n(&b.action_queue[static_cast<size_t>(action_queue_rows()) * RECOIL_ACTION_SIZE * env],
               action_queue_rows() * RECOIL_ACTION_SIZE, 0.f);
+  b.water_mass_kg[env] = scenario_.payload.water_mass_kg;  // a full tank, within mass_kg
+  if (mission_) draw_mission(env, rng, variation_rng, first_fire_s);
+}
+
+namespace {
+
+// Of a mission's times (+inf: none), the latest before `time_s` (at or
+// before, with `inclusive`), else the earliest; kMaxMissionShots if none.
+// The finite times are in increasing order ([shot] gap_min_s sees to it).
+uint32_t mission_shot(const double* times, double time_s, bool inclusive) {
+  uint32_t latest = kMaxMissionShots, earliest = kMaxMissionShots;
+  for (uint32_t k = 0; k < kMaxMissionShots; ++k) {
+    if (!(times[k] < kInfinity)) continue;
+    if (earliest == kMaxMissionShots) earliest = k;
+    if (inclusive ? times[k] <= time_s : times[k] < time_s) latest = k;
+  }
+  return latest != kMaxMissionShots ? latest : earliest;
+}
+
+}  // namespace
+
+// After every draw of the single shot, so that a mission's first shot is the
+// shot the scenario always drew. The count first (only when it can vary), then
+// for each further shot k = 1 .. shots_max − 1, whatever the count (so that the
+// count changes no other draw): its fault and lead error from the variation
+// stream, its gap since shot k − 1's press and its jitter from the initial stream.
+void VecEnv::draw_mission(uint32_t env, uint64_t* rng, uint64_t* variation_rng, double first_fire_s) {
+  const ShotParams& shot = scenario_.shot;
+  EnvBuffers& b = buffers_;
+  const size_t row = static_cast<size_t>(kMaxMissionShots) * env;
+  double* fire = &b.mission_fire_time_s[row];
+  double* expected = &b.mission_expected_shot_time_s[row];
+  double* landing = &b.mission_shot_time_s[row];
+  std::fill_n(fire, kMaxMissionShots, kInfinity);
+  std::fill_n(expected, kMaxMissionShots, kInfinity);
+  std::fill_n(landing, kMaxMissionShots, kInfinity);
+  fire[0] = b.fire_time_s[env];
+  expected[0] = b.expected_shot_time_s[env];
+  landing[0] = b.shot_time_s[env];
+  uint32_t count = shot.shots_min;
+  if (shot.enabled && shot.shots_max > shot.shots_min)
+    count = std::min(shot.shots_max, shot.shots_min + static_cast<uint32_t>(recoil_rng_uniform(rng) *
+                                                                            (shot.shots_max - shot.shots_min + 1)));
+  double nominal_fire_s = first_fire_s;
+  for (uint32_t k = 1; k < shot.shots_max; ++k) {
+    const double fault = recoil_rng_uniform(variation_rng);
+    const double lead_error_s = recoil_rng_range(variation_rng, shot.lead_error_s.min, shot.lead_error_s.max);
+    if (!shot.enabled) continue;
+    nominal_fire_s += recoil_rng_range(rng, shot.gap_min_s, shot.gap_max_s);
+    const double delta = recoil_rng_range(rng, -shot.jitter_s, shot.jitter_s);
+    if (k >= count) continue;
+    // Each shot's own fault, as the single shot's (ShotParams).
+    const bool false_alarm = fault < shot.false_alarm_probability;
+    const bool unannounced = !false_alarm && fault < shot.false_alarm_probability + shot.unannounced_probability;
+    fire[k] = unannounced ? kInfinity : nominal_fire_s;
+    expected[k] = unannounced ? kInfinity : nominal_fire_s + shot.lead_time_s;
+    landing[k] = false_alarm ? kInfinity : nominal_fire_s + shot.lead_time_s - delta + lead_error_s;
+  }
+  // What the plugins see as the episode starts (time_s is set to 0 after the draws).
+  const uint32_t announced = mission_shot(fire, 0.0, true);
+  b.fire_time_s[env] = announced < kMaxMissionShots ? fire[announced] : kInfinity;
+  b.expected_shot_time_s[env] = announced < kMaxMissionShots ? expected[announced] : kInfinity;
+  const uint32_t lands = mission_shot(landing, scenario_.timing.physics_dt_s(), false);
+  b.shot_time_s[env] = lands < kMaxMissionShots ? landing[lands] : kInfinity;
+}
+
+
+// The trigger is evaluated at time_s: it sees the shot whose warning opened
+// last, so each warning runs its own window [fire, expected).
+void VecEnv::show_fired_shots(uint32_t first, uint32_t count) {
+  EnvBuffers& b = buffers_;
+  for (uint32_t e = first; e < first + count; ++e) {
+    const size_t row = static_cast<size_t>(kMaxMissionShots) * e;
+    const uint32_t k = mission_shot(&b.mission_fire_time_s[row], b.time_s[e], true);
+    b.fire_time_s[e] = k < kMaxMissionShots ? b.mission_fire_time_s[row + k] : kInfinity;
+    b.expected_shot_time_s[e] = k < kMaxMissionShots ? b.mission_expected_shot_time_s[row + k] : kInfinity;
+  }
+}
+
+// A disturbance sees a shot from the sub-step it lands in until the next one
+// lands: the whole of a burst that ends before the next shot lands.
+void VecEnv::show_landed_shots(uint32_t first, uint32_t count, double dt_s) {
+  EnvBuffers& b = buffers_;
+  for (uint32_t e = first; e < first + count; ++e) {
+    const size_t row = static_cast<size_t>(kMaxMissionShots) * e;
+    const uint32_t k = mission_shot(&b.mission_shot_time_s[row], b.time_s[e] + dt_s, false);
+    b.shot_time_s[e] = k < kMaxMissionShots ? b.mission_shot_time_s[row + k] : kInfinity;
+  }
+}
+
+// The water leaves with the jet: a shot of impulse J expels J / v_jet. J is
+// the force of the disturbances that state a shot this episode (a non-zero
+// shot_impulse_body_n_s at reset; a wind states none), integrated sub-step by
+// sub-step: |F| dt, F the sub-step's average force, exact for any step. A
+// shot is its water: when less is left than the sub-step expels, the shot's
+// force and torque shrink to what the rest carries (water × v_jet), and an
+// empty tank's shots push nothing. The real body gets lighter at once; the
+// controller and the policy keep the nominal mass.
+void VecEnv::drain_tank(Chunk& chunk, double dt_s) {
+  EnvBuffers& b = buffers_;
+  const double jet_speed_m_s = scenario_.payload.jet_speed_m_s;
+  const auto shot_slot = [](const PluginSlot& slot, uint32_t e) {
+    const double* stated = &slot.shot_impulse_body_n_s[3 * e];
+    return stated[0] != 0.0 || stated[1] != 0.0 || stated[2] != 0.0;
+  };
+  const auto output = [&](PluginSlot& slot, std::vector<double>& host, std::vector<double>& own, uint32_t e) {
+    return slot.disturbance_index == 0 ? &host[3 * e] : &own[3 * e];
+  };
+  for (uint32_t local = 0; local < chunk.count; ++local) {
+    const uint32_t e = chunk.first + local;
+    double force_n[3] = {0.0, 0.0, 0.0};
+    for (PluginSlot* slot : disturbances_) {
+      if (!shot_slot(*slot, e)) continue;
+      const double* f = output(*slot, b.force_body_n, slot->force_body_n, e);
+      for (int k = 0; k < 3; ++k) force_n[k] += f[k];
+    }
+    const double impulse_n_s =
+        std::sqrt(force_n[0] * force_n[0] + force_n[1] * force_n[1] + force_n[2] * force_n[2]) * dt_s;
+    if (!(impulse_n_s > 0.0)) continue;  // no shot now (NaN too: the force check refuses it next)
+    const double needed_kg = impulse_n_s / jet_speed_m_s;
+    const double water_out_kg = std::min(b.water_mass_kg[e], needed_kg);
+    if (water_out_kg < needed_kg) {
+      const double carried = water_out_kg / needed_kg;  // in [0, 1)
+      for (PluginSlot* slot : disturbances_) {
+        if (!shot_slot(*slot, e)) continue;
+        double* f = output(*slot, b.force_body_n, slot->force_body_n, e);
+        double* t = output(*slot, b.torque_body_nm, slot->torque_body_nm, e);
+        for (int k = 0; k < 3; ++k) {
+          f[k] *= carried;
+          t[k] *= carried;
+        }
+      }
+    }
+    if (!(water_out_kg > 0.0)) continue;
+    b.water_mass_kg[e] -= water_out_kg;
+    b.mass_kg[e] -= water_out_kg;
+    chunk.world->set_mass_properties(static_cast<int>(local), b.mass_kg[e], &b.inertia_kg_m2[3 * e]);
+  }
 }
 
 void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {

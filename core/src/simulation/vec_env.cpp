@@ -26,6 +26,12 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
   b.shot_time_s.assign(n, kInfinity);
   b.shot_impulse_body_n_s.assign(3 * n, 0);
   b.shot_duration_s.assign(n, 0);
+  mission_ = scenario.shot.shots_max > 1;
+  drains_ = scenario.payload.water_mass_kg > 0;
+  if (mission_)
+    for (auto* times : {&b.mission_fire_time_s, &b.mission_expected_shot_time_s, &b.mission_shot_time_s})
+      times->assign(kMaxMissionShots * n, kInfinity);
+  b.water_mass_kg.assign(n, scenario.payload.water_mass_kg);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
   b.mass_kg.assign(n, scenario.airframe.mass_kg);
@@ -186,6 +192,7 @@ void VecEnv::reset_all() {
     std::vector<uint32_t> all(chunk.count);
     for (uint32_t i = 0; i < chunk.count; ++i) all[i] = i;
     reset_envs(chunk, all);
+    if (mission_) show_fired_shots(chunk.first, chunk.count);
     const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.policy_dt_s, *trigger_);
     trigger_->instance->step(batch);
     check_trigger(chunk.first, chunk.count);
@@ -271,10 +278,12 @@ void VecEnv::step_chunk(Chunk& chunk) {
   double* const torque_world_nm = chunk.torque_world_nm.data();
   const bool one_disturbance = disturbances_.size() == 1;
   for (uint32_t sub = 0; sub < substeps; ++sub) {
+    if (mission_) show_landed_shots(first, count, dt_s);
     for (PluginSlot* slot : disturbances_) {
       const recoil_batch disturbance = make_batch(first, count, dt_s, *slot);
       slot->instance->step(disturbance);
     }
+    if (drains_) drain_tank(chunk, dt_s);
     if (!host_rotor_commands_) {
       const recoil_batch control = make_batch(first, count, dt_s, *controller_);
       controller_->instance->step(control);
@@ -394,6 +403,7 @@ void VecEnv::step_chunk(Chunk& chunk) {
     b.episode_index[e] += 1;
   }
   reset_envs(chunk, chunk.ended_local);
+  if (mission_) show_fired_shots(first, count);
   const recoil_batch trigger = make_batch(first, count, timing.policy_dt_s, *trigger_);
   trigger_->instance->step(trigger);
   check_trigger(first, count);

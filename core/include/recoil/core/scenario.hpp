@@ -66,6 +66,26 @@ struct ShotParams {
   double false_alarm_probability = 0;
   double unannounced_probability = 0;
   DrawRange lead_error_s{0, 0};
+  // A mission of several announced shots (docs/scenarios.md, "Several shots"):
+  // the count drawn uniformly in [shots_min, shots_max] per episode; shot k ≥ 1
+  // is fired gap_k ~ U(gap_min_s, gap_max_s) after shot k − 1, with its own
+  // warning, jitter, fault and lead error. One shot (the default) draws what
+  // the single shot always drew.
+  uint32_t shots_min = 1, shots_max = 1;
+  double gap_min_s = 0.8, gap_max_s = 0.8;
+};
+
+// The most shots a mission may have ([shot] shots_max).
+inline constexpr uint32_t kMaxMissionShots = 5;
+
+// A water tank that drains at every shot (docs/model.md §2, "The tank"): the
+// water that leaves is the shot's impulse over the jet speed, |F| dt / v_jet
+// per sub-step. airframe.mass_kg is the take-off mass with a full tank; the
+// controller and the policy keep it as the nominal mass while the real mass
+// drops. The tank sits at the centre of mass: its water adds no inertia.
+struct PayloadParams {
+  double water_mass_kg = 0.0;   // 0: no tank
+  double jet_speed_m_s = 110.0;
 };
 
 // The real airframe of each episode, drawn per episode around [airframe]:
@@ -137,6 +157,7 @@ struct Scenario {
   ObservationParams observation;
   InitialStateParams initial;
   ShotParams shot;
+  PayloadParams payload;
   VariationParams variation;
   RewardParams reward;
   AimParams aim;

@@ -46,6 +46,15 @@ struct EnvBuffers {
   // Privileged facts of the episode, summed over the disturbances at reset.
   std::vector<double> shot_impulse_body_n_s;   // [3] N s, body frame
   std::vector<double> shot_duration_s;         // [1] s, the longest first shot; 0 if none
+  // A mission of several shots ([shot] shots_max > 1; empty otherwise): every
+  // shot's fire, expected and landing time, +inf past the episode's count or
+  // for a fault. fire_time_s, expected_shot_time_s and shot_time_s above then
+  // hold the shot the plugins see now: the trigger the latest whose warning
+  // has opened, the disturbances the latest that has landed (before either,
+  // the first one with that time).
+  std::vector<double> mission_fire_time_s, mission_expected_shot_time_s, mission_shot_time_s;  // [kMaxMissionShots]
+  // The water left in the tank ([payload]), kg; mass_kg drops with it.
+  std::vector<double> water_mass_kg;
   std::vector<uint32_t> step_in_episode, episode_index;
   // The real airframe of the episode (scenario [variation]; the nominal one by default).
   std::vector<double> mass_kg, inertia_kg_m2;  // [1], [3] principal, body frame
@@ -84,6 +93,10 @@ constexpr void for_each_env_buffer(Buffers& b, F&& f) {
   f("shot_time_s", b.shot_time_s);
   f("shot_impulse_body_n_s", b.shot_impulse_body_n_s);
   f("shot_duration_s", b.shot_duration_s);
+  f("mission_fire_time_s", b.mission_fire_time_s);
+  f("mission_expected_shot_time_s", b.mission_expected_shot_time_s);
+  f("mission_shot_time_s", b.mission_shot_time_s);
+  f("water_mass_kg", b.water_mass_kg);
   f("step_in_episode", b.step_in_episode);
   f("episode_index", b.episode_index);
   f("mass_kg", b.mass_kg);
@@ -205,6 +218,14 @@ class VecEnv {
   void write_observation(uint32_t env, bool fill_history);
   void write_observations(uint32_t first, uint32_t count);
   void sample_initial_state(uint32_t env, RigidBodyState& state);
+  // A mission's further shots (episode_draws.cpp), after the first shot's draws.
+  void draw_mission(uint32_t env, uint64_t* rng, uint64_t* variation_rng, double first_fire_s);
+  // The mission shot the trigger sees at each environment's time_s, and the one
+  // the disturbances see over [time_s, time_s + dt_s).
+  void show_fired_shots(uint32_t first, uint32_t count);
+  void show_landed_shots(uint32_t first, uint32_t count, double dt_s);
+  // The water this sub-step's shots expel, |F| dt / jet speed, leaves the tank and the body.
+  void drain_tank(Chunk& chunk, double dt_s);
   void check_trigger(uint32_t first, uint32_t count) const;
   // The PluginErrors for an output outside its range (cold, out of the hot loop).
   [[noreturn]] void refuse_action(uint32_t env) const;
@@ -237,6 +258,8 @@ class VecEnv {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<EpisodeSummary> ended_;
   bool host_rotor_commands_ = false;
+  bool mission_ = false;  // [shot] shots_max > 1
+  bool drains_ = false;   // [payload] water_mass_kg > 0
 };
 
 // Builds the recoil_setup handed to plugins; its rotor arrays point into
