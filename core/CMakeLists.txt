@@ -9,7 +9,7 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 
 # The simulation core: world, airframes, vector environment, plugin host, scenario.
 add_library(recoil_core STATIC
-  # The simulation: the hot loop (vec_env.cpp), the task (reward, termination),
+  # The simulation: the hot loop (vec_env.cpp), the episode draws, the task (reward, termination),
   # snapshots, Bullet, airframes, threads.
   src/simulation/airframe.cpp
   src/simulation/plugin_output_checks.cpp
