@@ -159,3 +159,19 @@ TEST(StepAllocation, AStepThatEndsEpisodesStillEndsThem) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(StepAllocation, AMissionOfSeveralShotsAndADrainingTankAllocateNothing) {
+  // Three announced shots 0.7 s apart from 0.1–0.4 s and a tank: every counted
+  // step moves the shot views on and drains the tank at each shot.
+  uint32_t counted = 0;
+  EXPECT_EQ(worst_step_allocations(paper_like(2, 2, 0,
+                                              {"shot.shots_min=3", "shot.shots_max=3", "shot.gap_min_s=0.7",
+                                               "shot.lead_time_s=0.3", "payload.water_mass_kg=0.2", "reward.max_error_m=100.0"}),
+                                   true, &counted),
+            0u);
+  EXPECT_EQ(counted, 300u);
+}
+
+}  // namespace
