@@ -331,3 +331,37 @@ TEST(Tank, ASnapshotMidMissionContinuesWithTheScheduleAndTheWaterLeft) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Mission, APrivilegedPolicyReadsTheNextShotOnceThePreviousIsOver) {
+  auto registry = recoil::test::registry();
+  VecEnv env(recoil::parse_scenario("[scenario]\nenvs = 3\nthreads = 1\nseed = 5\n[policy]\nplugin = \"privileged_probe\"\n"
+                                    "[reward]\nmax_error_m = 1000.0\n[trigger]\nplugin = \"pulse\"\n"
+                                    "[controller]\nplugin = \"hover_hold\"\n"
+                                    "[shot]\nfire_time_min_s = 0.2\nfire_time_max_s = 0.4\nlead_time_s = 0.2\njitter_s = 0.02\n"
+                                    "shots_min = 3\nshots_max = 3\ngap_min_s = 0.5\ngap_max_s = 0.7\n" +
+                                        rectangular_shot(-100.0),
+                                    "mission.toml"),
+             registry);
+  env.reset_all();
+  const auto& b = env.buffers();
+  const std::vector<double> landing(b.mission_shot_time_s);
+  for (int n = 0; n < 250; ++n) {
+    env.act();  // the privileged batch is made here, at time_s
+    for (uint32_t e = 0; e < 3; ++e) {
+      const double* shot = &landing[kMaxMissionShots * e];
+      const double t = b.time_s[e], duration = b.shot_duration_s[e];
+      ASSERT_DOUBLE_EQ(duration, 0.01);
+      const double next = t < shot[0] + duration ? shot[0] : t < shot[1] + duration ? shot[1] : shot[2];
+      EXPECT_EQ(b.privileged_shot_time_s[e], next) << "env " << e << " at t = " << t;
+      // The disturbances' view, as of the last sub-step [t − dt, t): the latest
+      // shot landing before t (before the first, the first).
+      const double landed = t > shot[2] ? shot[2] : t > shot[1] ? shot[1] : shot[0];
+      if (n > 0) EXPECT_EQ(b.shot_time_s[e], landed) << "env " << e << " at t = " << t;
+    }
+    env.step();
+  }
+}
+
+}  // namespace

@@ -163,6 +163,23 @@ void VecEnv::show_landed_shots(uint32_t first, uint32_t count, double dt_s) {
   }
 }
 
+// A privileged policy prepares for the next shot: the first whose landing
+// plus its duration is still ahead of time_s, else the latest landed (the
+// disturbances' view), so that an oracle previews every shot of a mission.
+void VecEnv::show_next_shots(uint32_t first, uint32_t count) {
+  EnvBuffers& b = buffers_;
+  for (uint32_t e = first; e < first + count; ++e) {
+    const double* landing = &b.mission_shot_time_s[static_cast<size_t>(kMaxMissionShots) * e];
+    double shown = b.shot_time_s[e];
+    for (uint32_t k = 0; k < kMaxMissionShots; ++k)
+      if (landing[k] < kInfinity && landing[k] + b.shot_duration_s[e] > b.time_s[e]) {
+        shown = landing[k];
+        break;
+      }
+    b.privileged_shot_time_s[e] = shown;
+  }
+}
+
 // The water leaves with the jet: a shot of impulse J expels J / v_jet. J is
 // the force of the disturbances that state a shot this episode (a non-zero
 // shot_impulse_body_n_s at reset; a wind states none), integrated sub-step by

@@ -31,6 +31,7 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
   if (mission_)
     for (auto* times : {&b.mission_fire_time_s, &b.mission_expected_shot_time_s, &b.mission_shot_time_s})
       times->assign(kMaxMissionShots * n, kInfinity);
+  if (mission_) b.privileged_shot_time_s.assign(n, kInfinity);
   b.water_mass_kg.assign(n, scenario.payload.water_mass_kg);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
@@ -176,9 +177,10 @@ recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, Plu
   } else {
     batch.action = b.action.data() + RECOIL_ACTION_SIZE * first;
     if (slot.instance->descriptor().flags & RECOIL_FLAG_PRIVILEGED) {
+      if (mission_) show_next_shots(first, count);
       batch.fire_time_s = b.fire_time_s.data() + first;
       batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
-      batch.shot_time_s = b.shot_time_s.data() + first;
+      batch.shot_time_s = (mission_ ? b.privileged_shot_time_s : b.shot_time_s).data() + first;
       batch.shot_impulse_body_n_s = b.shot_impulse_body_n_s.data() + 3 * first;
       batch.shot_duration_s = b.shot_duration_s.data() + first;
     }

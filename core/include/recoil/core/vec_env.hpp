@@ -53,6 +53,9 @@ struct EnvBuffers {
   // has opened, the disturbances the latest that has landed (before either,
   // the first one with that time).
   std::vector<double> mission_fire_time_s, mission_expected_shot_time_s, mission_shot_time_s;  // [kMaxMissionShots]
+  // The shot_time_s a privileged policy reads in a mission: the next shot not
+  // yet over (landing + shot_duration_s ahead), else the latest landed.
+  std::vector<double> privileged_shot_time_s;  // [1]
   // The water left in the tank ([payload]), kg; mass_kg drops with it.
   std::vector<double> water_mass_kg;
   std::vector<uint32_t> step_in_episode, episode_index;
@@ -96,6 +99,7 @@ constexpr void for_each_env_buffer(Buffers& b, F&& f) {
   f("mission_fire_time_s", b.mission_fire_time_s);
   f("mission_expected_shot_time_s", b.mission_expected_shot_time_s);
   f("mission_shot_time_s", b.mission_shot_time_s);
+  f("privileged_shot_time_s", b.privileged_shot_time_s);
   f("water_mass_kg", b.water_mass_kg);
   f("step_in_episode", b.step_in_episode);
   f("episode_index", b.episode_index);
@@ -224,6 +228,7 @@ class VecEnv {
   // the disturbances see over [time_s, time_s + dt_s).
   void show_fired_shots(uint32_t first, uint32_t count);
   void show_landed_shots(uint32_t first, uint32_t count, double dt_s);
+  void show_next_shots(uint32_t first, uint32_t count);
   // The water this sub-step's shots expel, |F| dt / jet speed, leaves the tank and the body.
   void drain_tank(Chunk& chunk, double dt_s);
   void check_trigger(uint32_t first, uint32_t count) const;
