@@ -9,7 +9,7 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 
 # The simulation core: world, airframes, vector environment, plugin host, scenario.
 add_library(recoil_core STATIC
-  # The simulation: the hot loop (vec_env.cpp), the task (reward, termination),
+  # The simulation: the hot loop (vec_env.cpp), the episode draws, the task (reward, termination),
   # snapshots, Bullet, airframes, threads.
   src/simulation/airframe.cpp
   src/simulation/plugin_output_checks.cpp
@@ -18,7 +18,11 @@ add_library(recoil_core STATIC
   src/simulation/task.cpp
   src/simulation/thread_pool.cpp
   src/simulation/vec_env.cpp
+  src/simulation/vec_env_observation.cpp
   src/simulation/vec_env_state.cpp
+  src/simulation/episode_draws.cpp
+  src/simulation/plugin_resolution.cpp
+  src/simulation/plugin_bench.cpp
   # The plugin host: loading, checking and calling plugins.
   src/plugin_host/plugin_crash.cpp
   src/plugin_host/plugin_instance.cpp
@@ -27,6 +31,7 @@ add_library(recoil_core STATIC
   src/config/diagnostics.cpp
   src/config/input_file.cpp
   src/config/scenario.cpp
+  src/config/mission_keys.cpp
   src/config/scenario_overrides.cpp
   src/config/table_reader.cpp
   # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning, bench.

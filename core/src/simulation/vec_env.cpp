@@ -1,116 +1,14 @@
 #include "recoil/core/vec_env.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
-#include <limits>
-#include <sstream>
-
-#include <Eigen/Geometry>
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/rotation.hpp"
 #include "vec_env_internal.hpp"
 
 namespace recoil {
-
-namespace {
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-// Plugin slot k's stream is kPluginStreamBase + kind; the disturbances after
-// the first take kExtraDisturbanceStreamBase + index (the first keeps its
-// stream, so a scenario with one disturbance draws what it always drew).
-enum StreamSlot : uint32_t {
-  kInitialStream = 0,
-  kNoiseStream = 1,
-  kPluginStreamBase = 2,
-  kExtraDisturbanceStreamBase = 64,
-  kEpisodeVariationStream = 1024  // faults, the real airframe, the latency: docs/scenarios.md
-};
-
-double gaussian(uint64_t* rng) {
-  // Box–Muller; 1 − u keeps the logarithm finite.
-  const double u1 = 1.0 - recoil_rng_uniform(rng);
-  const double u2 = recoil_rng_uniform(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
-}  // namespace
-
-uint64_t stream_seed(uint64_t seed, uint32_t slot, uint32_t env) {
-  uint64_t s = seed * 0x9E3779B97F4A7C15ull;
-  recoil_rng_next(&s);
-  s ^= (static_cast<uint64_t>(slot) << 32) ^ env;
-  recoil_rng_next(&s);
-  return recoil_rng_next(&s);
-}
-
-recoil_setup make_setup(const Scenario& scenario) {
-  recoil_setup s{};
-  s.struct_size = sizeof(recoil_setup);
-  s.num_envs = scenario.num_envs;
-  const AirframeParams& a = scenario.airframe;
-  s.mass_kg = a.mass_kg;
-  for (int i = 0; i < 3; ++i) s.inertia_kg_m2[i] = a.inertia_kg_m2[i];
-  s.arm_length_m = a.arm_length_m;
-  s.thrust_coefficient = a.thrust_coefficient;
-  s.yaw_torque_per_thrust_m = a.yaw_torque_per_thrust_m;
-  s.max_rotor_speed_rad_s = a.max_rotor_speed_rad_s;
-  s.gravity_m_s2 = a.gravity_m_s2;
-  s.policy_dt_s = scenario.timing.policy_dt_s;
-  s.physics_dt_s = scenario.timing.physics_dt_s();
-  s.lead_time_s = scenario.shot.lead_time_s;
-  s.observation_size = scenario.observation_size();
-  s.action_size = RECOIL_ACTION_SIZE;
-  s.max_collective_thrust_n = scenario.action.max_collective_thrust_n;
-  s.max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
-  s.rotor_count = a.rotor_count();
-  s.rotor_position_m = a.rotor_position_m.data();
-  s.rotor_spin = a.rotor_spin.data();
-  return s;
-}
-
-ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, recoil_plugin_kind kind,
-                              Diagnostics& diagnostics) {
-  const PluginChoice& choice = kind == RECOIL_KIND_DISTURBANCE ? scenario.disturbances.at(0)
-                               : kind == RECOIL_KIND_TRIGGER   ? scenario.trigger
-                               : kind == RECOIL_KIND_CONTROLLER ? scenario.controller
-                                                                : scenario.policy;
-  return resolve_plugin(scenario, registry, choice, kind, diagnostics);
-}
-
-std::vector<std::pair<recoil_plugin_kind, ResolvedPlugin>> resolve_plugins(const Scenario& scenario,
-                                                                           PluginRegistry& registry, bool with_policy,
-                                                                           Diagnostics& diagnostics) {
-  std::vector<std::pair<recoil_plugin_kind, ResolvedPlugin>> resolved;
-  for (const PluginChoice& choice : scenario.disturbances)
-    resolved.emplace_back(RECOIL_KIND_DISTURBANCE,
-                          resolve_plugin(scenario, registry, choice, RECOIL_KIND_DISTURBANCE, diagnostics));
-  for (auto kind : {RECOIL_KIND_TRIGGER, RECOIL_KIND_CONTROLLER, RECOIL_KIND_POLICY})
-    if (kind != RECOIL_KIND_POLICY || with_policy)
-      resolved.emplace_back(kind, resolve_plugin(scenario, registry, kind, diagnostics));
-  return resolved;
-}
-
-ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry, const PluginChoice& choice,
-                              recoil_plugin_kind kind, Diagnostics& diagnostics) {
-  ResolvedPlugin resolved;
-  std::string name_or_path = choice.name_or_path;
-  const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".so");
-  if (is_path && name_or_path.front() != '/') name_or_path = scenario.base_dir + "/" + name_or_path;
-  try {
-    resolved.library = registry.find(kind, name_or_path);
-  } catch (const PluginError& e) {
-    diagnostics.error(choice.location + ": " + e.what());
-    return resolved;
-  }
-  resolved.config = check_plugin_config(resolved.library->descriptor(), choice.config, scenario.file,
-                                        choice.slot.empty() ? kind_name(kind) : choice.slot, scenario.base_dir,
-                                        diagnostics, &choice.config_origins);
-  return resolved;
-}
 
 VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_policy)
     : scenario_(scenario),
@@ -128,6 +26,13 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
   b.shot_time_s.assign(n, kInfinity);
   b.shot_impulse_body_n_s.assign(3 * n, 0);
   b.shot_duration_s.assign(n, 0);
+  mission_ = scenario.shot.shots_max > 1;
+  drains_ = scenario.payload.water_mass_kg > 0;
+  if (mission_)
+    for (auto* times : {&b.mission_fire_time_s, &b.mission_expected_shot_time_s, &b.mission_shot_time_s})
+      times->assign(kMaxMissionShots * n, kInfinity);
+  if (mission_) b.privileged_shot_time_s.assign(n, kInfinity);
+  b.water_mass_kg.assign(n, scenario.payload.water_mass_kg);
   b.step_in_episode.assign(n, 0);
   b.episode_index.assign(n, 0);
   b.mass_kg.assign(n, scenario.airframe.mass_kg);
@@ -272,181 +177,15 @@ recoil_batch VecEnv::make_batch(uint32_t first, uint32_t count, double dt_s, Plu
   } else {
     batch.action = b.action.data() + RECOIL_ACTION_SIZE * first;
     if (slot.instance->descriptor().flags & RECOIL_FLAG_PRIVILEGED) {
+      if (mission_) show_next_shots(first, count);
       batch.fire_time_s = b.fire_time_s.data() + first;
       batch.expected_shot_time_s = b.expected_shot_time_s.data() + first;
-      batch.shot_time_s = b.shot_time_s.data() + first;
+      batch.shot_time_s = (mission_ ? b.privileged_shot_time_s : b.shot_time_s).data() + first;
       batch.shot_impulse_body_n_s = b.shot_impulse_body_n_s.data() + 3 * first;
       batch.shot_duration_s = b.shot_duration_s.data() + first;
     }
   }
   return batch;
-}
-
-void VecEnv::sample_initial_state(uint32_t env, RigidBodyState& s) {
-  uint64_t* rng = &initial_rng_[env];
-  const InitialStateParams& init = scenario_.initial;
-  for (int k = 0; k < 3; ++k) s.position_m[k] = recoil_rng_range(rng, -init.position_m[k], init.position_m[k]);
-  for (int k = 0; k < 3; ++k) s.velocity_m_s[k] = recoil_rng_range(rng, -init.velocity_m_s[k], init.velocity_m_s[k]);
-  double euler[3];
-  for (int k = 0; k < 3; ++k) euler[k] = recoil_rng_range(rng, -init.attitude_rad[k], init.attitude_rad[k]);
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(euler[2], Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(euler[1], Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(euler[0], Eigen::Vector3d::UnitX());
-  s.attitude_wxyz = {q.w(), q.x(), q.y(), q.z()};
-  for (int k = 0; k < 3; ++k)
-    s.body_rate_rad_s[k] = recoil_rng_range(rng, -init.body_rate_rad_s[k], init.body_rate_rad_s[k]);
-
-  EnvBuffers& b = buffers_;
-  const ShotParams& shot = scenario_.shot;
-  // The faults and the real airframe come from a stream of their own, the
-  // same number of draws every episode, so that turning one on changes
-  // neither the initial states nor the other draws.
-  uint64_t* variation_rng = &episode_variation_rng_[env];
-  const double fault = recoil_rng_uniform(variation_rng);
-  const double lead_error_s = recoil_rng_range(variation_rng, shot.lead_error_s.min, shot.lead_error_s.max);
-  if (shot.enabled) {
-    const double fire = recoil_rng_range(rng, shot.fire_time_min_s, shot.fire_time_max_s);
-    const double delta = recoil_rng_range(rng, -shot.jitter_s, shot.jitter_s);
-    const bool false_alarm = fault < shot.false_alarm_probability;
-    const bool unannounced = !false_alarm && fault < shot.false_alarm_probability + shot.unannounced_probability;
-    b.fire_time_s[env] = unannounced ? kInfinity : fire;
-    b.expected_shot_time_s[env] = unannounced ? kInfinity : fire + shot.lead_time_s;
-    b.shot_time_s[env] = false_alarm ? kInfinity : fire + shot.lead_time_s - delta + lead_error_s;
-  } else {
-    b.fire_time_s[env] = b.expected_shot_time_s[env] = b.shot_time_s[env] = kInfinity;
-  }
-
-  const VariationParams& var = scenario_.variation;
-  const AirframeParams& air = scenario_.airframe;
-  auto draw = [&](const DrawRange& range) { return recoil_rng_range(variation_rng, range.min, range.max); };
-  const double mass_scale = draw(var.mass_scale), inertia_scale = draw(var.inertia_scale);
-  const double thrust_scale = draw(var.thrust_coefficient_scale);
-  const double rotor_time_constant_s = air.rotor_time_constant_s + draw(var.extra_rotor_time_constant_s);
-  const ActionParams& act = scenario_.action;
-  const double latency = recoil_rng_range(variation_rng, act.latency_min_steps, act.latency_max_steps + 1.0);
-  // A factor of exactly 1 keeps the nominal value bit for bit.
-  b.mass_kg[env] = mass_scale == 1.0 ? air.mass_kg : air.mass_kg * mass_scale;
-  for (int k = 0; k < 3; ++k)
-    b.inertia_kg_m2[3 * env + k] = inertia_scale == 1.0 ? air.inertia_kg_m2[k] : air.inertia_kg_m2[k] * inertia_scale;
-  b.thrust_coefficient[env] = thrust_scale == 1.0 ? air.thrust_coefficient : air.thrust_coefficient * thrust_scale;
-  b.rotor_lag_keep[env] = rotor_time_constant_s > 0 ? std::exp(-scenario_.timing.physics_dt_s() / rotor_time_constant_s) : 0.0;
-  b.action_latency_steps[env] = std::min(act.latency_max_steps, static_cast<uint32_t>(latency));
-  std::fill_n(&b.action_queue[static_cast<size_t>(action_queue_rows()) * RECOIL_ACTION_SIZE * env],
-              action_queue_rows() * RECOIL_ACTION_SIZE, 0.f);
-}
-
-void VecEnv::reset_envs(Chunk& chunk, const std::vector<uint32_t>& local_envs) {
-  if (local_envs.empty()) return;
-  EnvBuffers& b = buffers_;
-  const uint32_t rotors = rotor_count_;
-  for (uint32_t local : local_envs) {
-    const uint32_t env = chunk.first + local;
-    RigidBodyState s;
-    sample_initial_state(env, s);
-    chunk.world->set_mass_properties(static_cast<int>(local), b.mass_kg[env], &b.inertia_kg_m2[3 * env]);
-    chunk.world->set_state(static_cast<int>(local), s);
-    std::copy(s.position_m.begin(), s.position_m.end(), &b.position_m[3 * env]);
-    std::copy(s.velocity_m_s.begin(), s.velocity_m_s.end(), &b.velocity_m_s[3 * env]);
-    std::copy(s.attitude_wxyz.begin(), s.attitude_wxyz.end(), &b.attitude_wxyz[4 * env]);
-    std::copy(s.body_rate_rad_s.begin(), s.body_rate_rad_s.end(), &b.body_rate_rad_s[3 * env]);
-    for (uint32_t r = 0; r < rotors; ++r)
-      b.rotor_speed_rad_s[rotors * env + r] = b.rotor_speed_cmd_rad_s[rotors * env + r] = hover_rotor_speed_rad_s_[r];
-    b.time_s[env] = 0;
-    b.step_in_episode[env] = 0;
-    b.episode_return[env] = 0;
-  }
-  // Each disturbance states its shot's impulse and duration for the new
-  // episode (0 unless it writes them); the host sums them for an oracle.
-  for (uint32_t local : local_envs) {
-    const uint32_t env = chunk.first + local;
-    for (PluginSlot* slot : disturbances_) {
-      std::fill_n(&slot->shot_impulse_body_n_s[3 * env], 3, 0.0);
-      slot->shot_duration_s[env] = 0.0;
-    }
-  }
-  for (PluginSlot* slot : disturbances_) {
-    const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.physics_dt_s(), *slot);
-    slot->instance->reset(batch, local_envs.data(), static_cast<uint32_t>(local_envs.size()));
-  }
-  for (uint32_t local : local_envs) {
-    const uint32_t env = chunk.first + local;
-    double impulse[3] = {0, 0, 0}, duration = 0;
-    for (PluginSlot* slot : disturbances_) {
-      for (int k = 0; k < 3; ++k) impulse[k] += slot->shot_impulse_body_n_s[3 * env + k];
-      duration = std::max(duration, slot->shot_duration_s[env]);
-    }
-    std::copy_n(impulse, 3, &b.shot_impulse_body_n_s[3 * env]);
-    b.shot_duration_s[env] = duration;
-  }
-  for (PluginSlot* slot : {trigger_, controller_}) {
-    const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.physics_dt_s(), *slot);
-    slot->instance->reset(batch, local_envs.data(), static_cast<uint32_t>(local_envs.size()));
-  }
-}
-
-void VecEnv::write_observation(uint32_t env, bool fill_history) {
-  EnvBuffers& b = buffers_;
-  float* obs = &b.observation[static_cast<size_t>(observation_size_) * env];
-  constexpr uint32_t frame = RECOIL_OBS_FRAME_SIZE;
-  if (!fill_history && observation_size_ > frame)  // age the history by one step
-    std::memmove(obs + frame, obs, sizeof(float) * (observation_size_ - frame));
-  const ObservationParams& noise = scenario_.observation;
-  uint64_t* rng = &noise_rng_[env];
-  // n values into out, each with Gaussian noise of sigma when sigma > 0 (the
-  // test once per group: without noise the values are only narrowed to float).
-  auto put = [&](float* out, const double* values, int n, double sigma) {
-    if (sigma > 0)
-      for (int k = 0; k < n; ++k) out[k] = static_cast<float>(values[k] + sigma * gaussian(rng));
-    else
-      for (int k = 0; k < n; ++k) out[k] = static_cast<float>(values[k]);
-  };
-  put(obs, &b.position_m[3 * env], 3, noise.position_noise_m);
-  put(obs + 3, &b.velocity_m_s[3 * env], 3, noise.velocity_noise_m_s);
-  double rotation[9];  // row-major R, body to world
-  rotation_matrix_row_major(&b.attitude_wxyz[4 * env], rotation);
-  put(obs + 6, rotation, 9, noise.attitude_noise);
-  put(obs + 15, &b.body_rate_rad_s[3 * env], 3, noise.body_rate_noise_rad_s);
-  obs[18] = static_cast<float>(b.trigger[env]);
-  if (fill_history)
-    for (uint32_t f = frame; f < observation_size_; f += frame) std::memcpy(obs + f, obs, sizeof(float) * frame);
-}
-
-// Every environment's observation after a step (a new episode's fills its
-// history; a running one's ages it by a frame). Without noise or history,
-// the frame is written straight from the buffers: the same narrowing to
-// float as write_observation(), without its per-environment call and tests.
-void VecEnv::write_observations(uint32_t first, uint32_t count) {
-  EnvBuffers& b = buffers_;
-  const ObservationParams& noise = scenario_.observation;
-  const bool noise_free = !(noise.position_noise_m > 0) && !(noise.velocity_noise_m_s > 0) &&
-                          !(noise.attitude_noise > 0) && !(noise.body_rate_noise_rad_s > 0);
-  if (!noise_free || observation_size_ != RECOIL_OBS_FRAME_SIZE) {
-    for (uint32_t e = first; e < first + count; ++e) write_observation(e, b.ended[e] != EpisodeEnd::running);
-    return;
-  }
-  float* const observation = b.observation.data();
-  const double* const position = b.position_m.data();
-  const double* const velocity = b.velocity_m_s.data();
-  const double* const attitude = b.attitude_wxyz.data();
-  const double* const body_rate = b.body_rate_rad_s.data();
-  const double* const trigger = b.trigger.data();
-  for (uint32_t e = first; e < first + count; ++e) {
-    float* obs = observation + static_cast<size_t>(RECOIL_OBS_FRAME_SIZE) * e;
-    for (int k = 0; k < 3; ++k) obs[k] = static_cast<float>(position[3 * e + k]);
-    for (int k = 0; k < 3; ++k) obs[3 + k] = static_cast<float>(velocity[3 * e + k]);
-    rotation_matrix_row_major(attitude + 4 * e, obs + 6);
-    for (int k = 0; k < 3; ++k) obs[15 + k] = static_cast<float>(body_rate[3 * e + k]);
-    obs[18] = static_cast<float>(trigger[e]);
-  }
-}
-
-void VecEnv::noise_free_frame(uint32_t env, float* out) const {
-  const EnvBuffers& b = buffers_;
-  std::copy_n(&b.position_m[3 * env], 3, out);  // narrowed to float, as write_observation does
-  std::copy_n(&b.velocity_m_s[3 * env], 3, out + 3);
-  rotation_matrix_row_major(&b.attitude_wxyz[4 * env], out + 6);
-  std::copy_n(&b.body_rate_rad_s[3 * env], 3, out + 15);
-  out[18] = static_cast<float>(b.trigger[env]);
 }
 
 void VecEnv::reset_all() {
@@ -455,6 +194,7 @@ void VecEnv::reset_all() {
     std::vector<uint32_t> all(chunk.count);
     for (uint32_t i = 0; i < chunk.count; ++i) all[i] = i;
     reset_envs(chunk, all);
+    if (mission_) show_fired_shots(chunk.first, chunk.count);
     const recoil_batch batch = make_batch(chunk.first, chunk.count, scenario_.timing.policy_dt_s, *trigger_);
     trigger_->instance->step(batch);
     check_trigger(chunk.first, chunk.count);
@@ -540,10 +280,12 @@ void VecEnv::step_chunk(Chunk& chunk) {
   double* const torque_world_nm = chunk.torque_world_nm.data();
   const bool one_disturbance = disturbances_.size() == 1;
   for (uint32_t sub = 0; sub < substeps; ++sub) {
+    if (mission_) show_landed_shots(first, count, dt_s);
     for (PluginSlot* slot : disturbances_) {
       const recoil_batch disturbance = make_batch(first, count, dt_s, *slot);
       slot->instance->step(disturbance);
     }
+    if (drains_) drain_tank(chunk, dt_s);
     if (!host_rotor_commands_) {
       const recoil_batch control = make_batch(first, count, dt_s, *controller_);
       controller_->instance->step(control);
@@ -663,34 +405,11 @@ void VecEnv::step_chunk(Chunk& chunk) {
     b.episode_index[e] += 1;
   }
   reset_envs(chunk, chunk.ended_local);
+  if (mission_) show_fired_shots(first, count);
   const recoil_batch trigger = make_batch(first, count, timing.policy_dt_s, *trigger_);
   trigger_->instance->step(trigger);
   check_trigger(first, count);
   write_observations(first, count);
-}
-
-std::vector<VecEnv::PluginCost> VecEnv::time_plugins(uint32_t calls) {
-  std::vector<PluginCost> costs;
-  for (const auto& slot : slots_) {
-    const bool policy = slot.get() == policy_;
-    const recoil_batch batch = make_batch(0, num_envs_, policy || slot.get() == trigger_ ? scenario_.timing.policy_dt_s
-                                                                                         : scenario_.timing.physics_dt_s(),
-                                          *slot);
-    // Every call from the same plugin state, so that each does the loop's
-    // work (a controller's integrators would otherwise wind up call by call).
-    const std::vector<double> state = slot->state;
-    const std::vector<uint64_t> rng = slot->rng;
-    double s = 0;
-    for (uint32_t k = 0; k <= calls; ++k) {
-      std::copy(state.begin(), state.end(), slot->state.begin());
-      std::copy(rng.begin(), rng.end(), slot->rng.begin());
-      const auto start = std::chrono::steady_clock::now();
-      slot->instance->step(batch);
-      if (k > 0) s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();  // the first warms up
-    }
-    costs.push_back({slot->instance->label(), 1e9 * s / (static_cast<double>(calls) * num_envs_)});
-  }
-  return costs;
 }
 
 void VecEnv::step() {
