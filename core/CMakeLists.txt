@@ -29,6 +29,7 @@ add_library(recoil_core STATIC
   src/config/scenario.cpp
   src/config/scenario_overrides.cpp
   src/config/table_reader.cpp
+  src/config/world.cpp
   # The pipeline: rollouts, evaluation and its report, sweeps and theirs, figures, tuning, bench.
   src/pipeline/bench.cpp
   src/pipeline/child_process.cpp

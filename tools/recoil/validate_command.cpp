@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "recoil/core/scenario.hpp"
 #include "recoil/pipeline/validation.hpp"
 #ifdef RECOIL_WITH_TORCH
 #include "recoil/learning/train_config.hpp"
@@ -30,6 +31,10 @@ void print_warnings(const std::string& command, const std::vector<std::string>& 
 
 void add_set_option(CLI::App& subcommand, std::vector<std::string>& overrides) {
   subcommand.add_option("--set", overrides, "Override a key: dotted.key=value")->take_all();
+  // Defined after --set, so that it adds to what --set gave (the reader applies the world first).
+  subcommand.add_option_function<std::string>(
+      "--world", [&overrides](const std::string& file) { overrides.push_back(world_override(file)); },
+      "Fly this world file (airframe, cannon, trigger, action, timing) instead of the scenario's");
 }
 
 namespace {

@@ -16,29 +16,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+}  // namespace
 
-// Applies "a.b.c=value" to the document, creating tables on the way.
-void apply_override(toml::table& document, const std::string& assignment, Diagnostics& diagnostics) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    diagnostics.error("--set " + assignment + ": expected key=value");
-    return;
-  }
-  const std::string path = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
-  if (text.find_first_of("\r\n") != std::string::npos) {
-    // TOML would read the next line as another key and drop it from view.
-    diagnostics.error("--set " + path + ": the value has a line break; --set sets one key to a one-line value");
-    return;
-  }
-  toml::table holder;
-  try {
-    holder = toml::parse("v = " + text, std::string_view("--set"));
-  } catch (const toml::parse_error&) {
-    holder.insert_or_assign("v", text);  // bare words are strings
-  }
-  set_document_key(document, path, *holder.get("v"), diagnostics, "--set");
-}
+void merge_own_world(toml::table& document, const std::string& file);  // world.cpp
+std::string world_file_of(const toml::table& document);                 // world.cpp
+
+namespace {
+
 
 // One plugin slot from its table. `source` is the same table in the document,
 // from which the config table is moved to keep its source lines.
@@ -204,12 +188,21 @@ void check_scenario_name(TableReader& r, std::string& name, Diagnostics& diagnos
   }
 }
 
-Scenario read_document(toml::table document, const std::string& file, const std::vector<std::string>& overrides) {
-  Diagnostics diagnostics;
-  for (const auto& assignment : overrides) apply_override(document, assignment, diagnostics);
+Scenario read_document(toml::table document, const std::string& file, const std::vector<ScenarioPatch>& patches,
+                       Diagnostics diagnostics = {}) {
+  // The world first: the file's own, replaced by a "world" patch (--world), then every other patch on top.
+  const bool world_replaced =
+      std::any_of(patches.begin(), patches.end(), [](const ScenarioPatch& p) { return p.key == "world"; });
+  if (world_replaced && document["world"].is_string()) document.erase("world");  // not read: replaced
+  merge_own_world(document, file);
+  for (const auto& patch : patches)
+    if (patch.key == "world") apply_scenario_patch(document, patch, diagnostics);
+  for (const auto& patch : patches)
+    if (patch.key != "world") apply_scenario_patch(document, patch, diagnostics);
 
   Scenario s;
   s.file = file;
+  s.world_file = world_file_of(document);
   s.base_dir = fs::absolute(fs::path(file)).parent_path().string();
   TableReader root(&document, "", file, diagnostics, s.resolved);
 
@@ -411,16 +404,14 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   }
   // Sections owned by other commands; each checks its own keys.
   for (const char* section : {"train", "eval", "sweep", "sitl"}) root.accept(section);
+  // The world's values are in their sections: the resolved scenario stands alone (s.world_file names the file).
+  root.take("world");
   root.finish();
   diagnostics.throw_if_any();
   s.document = std::move(document);
   return s;
 }
 
-std::string parse_error_message(const toml::parse_error& e, const std::string& file) {
-  return file + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
-         ": malformed TOML: " + std::string(e.description());
-}
 
 }  // namespace
 
@@ -437,29 +428,60 @@ std::string Scenario::disturbance_names() const {
   return names;
 }
 
+namespace {
+// The string overloads: each override parsed once into a patch; a bad one is
+// reported with the scenario's own problems.
+std::vector<ScenarioPatch> patches_of(const std::vector<std::string>& overrides, Diagnostics& diagnostics) {
+  std::vector<ScenarioPatch> patches;
+  for (const auto& assignment : overrides) try {
+      patches.push_back(parse_scenario_patch(assignment, "--set"));
+    } catch (const ScenarioError& e) {
+      for (const auto& m : e.messages()) diagnostics.error(m);
+    }
+  return patches;
+}
+}  // namespace
+
+Scenario parse_scenario_with_patches(const std::string& text, const std::string& file,
+                                     const std::vector<ScenarioPatch>& patches) {
+  return read_document(parse_scenario_document(text, file), file, patches);
+}
+
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
-  toml::table document;
-  try {
-    document = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError({parse_error_message(e, file)});
-  }
-  return read_document(std::move(document), file, overrides);
+  toml::table document = parse_scenario_document(text, file);
+  Diagnostics diagnostics;
+  const auto patches = patches_of(overrides, diagnostics);
+  return read_document(std::move(document), file, patches, std::move(diagnostics));
+}
+
+Scenario read_scenario_document_with_patches(toml::table document, const std::string& file,
+                                             const std::vector<ScenarioPatch>& patches) {
+  return read_document(std::move(document), file, patches);
 }
 
 Scenario read_scenario_document(toml::table document, const std::string& file,
                                 const std::vector<std::string>& overrides) {
-  return read_document(std::move(document), file, overrides);
+  Diagnostics diagnostics;
+  const auto patches = patches_of(overrides, diagnostics);
+  return read_document(std::move(document), file, patches, std::move(diagnostics));
 }
 
-Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
-  std::string text;
+namespace {
+std::string read_scenario_file(const std::string& file) {
   try {
-    text = read_input_file(file, "scenario file");
+    return read_input_file(file, "scenario file");
   } catch (const std::runtime_error& e) {
     throw ScenarioError({e.what()});
   }
-  return parse_scenario(text, file, overrides);
+}
+}  // namespace
+
+Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
+  return parse_scenario(read_scenario_file(file), file, overrides);
+}
+
+Scenario load_scenario_with_patches(const std::string& file, const std::vector<ScenarioPatch>& patches) {
+  return parse_scenario_with_patches(read_scenario_file(file), file, patches);
 }
 
 }  // namespace recoil

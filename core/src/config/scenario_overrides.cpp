@@ -1,6 +1,8 @@
 // Setting one dotted key of a scenario document (an override), with the
 // value labelled by where it came from, and the plugin swap that drops the
 // old plugin's file config.
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,78 @@ toml::table labelled_value(const toml::node& value, const std::string& origin) {
   return holder;
 }
 
+std::string world_file_of(const toml::table& document);   // world.cpp
+void apply_world_patch(toml::table& document, const ScenarioPatch& patch);  // world.cpp
+
+ScenarioPatch scenario_patch(const std::string& key, const toml::node& value, const std::string& origin) {
+  ScenarioPatch patch;
+  patch.key = key;
+  patch.holder.insert_or_assign("v", value);
+  patch.origin = origin;
+  std::ostringstream given;  // "v = <value>": for reports only, never read back
+  given << toml::toml_formatter(toml::table{{"v", value}});
+  const std::string line = given.str();
+  patch.given = key + "=" + line.substr(line.find('=') + 2);
+  return patch;
+}
+
+namespace {
+// "key=value" → a patch, or a problem in `diagnostics` (nothing returned).
+std::optional<ScenarioPatch> read_patch(const std::string& assignment, const std::string& origin,
+                                        Diagnostics& diagnostics) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    diagnostics.error(origin + " " + assignment + ": expected key=value");
+    return std::nullopt;
+  }
+  ScenarioPatch patch;
+  patch.key = assignment.substr(0, eq);
+  patch.origin = origin;
+  patch.given = assignment;
+  const std::string text = assignment.substr(eq + 1);
+  if (text.find_first_of("\r\n") != std::string::npos) {
+    // TOML would read the next line as another key and drop it from view.
+    diagnostics.error(origin + " " + patch.key + ": the value has a line break; --set sets one key to a one-line value");
+    return std::nullopt;
+  }
+  // The one parse of the value: from here on it is a typed TOML value.
+  try {
+    patch.holder = toml::parse("v = " + text, std::string_view(origin));
+  } catch (const toml::parse_error&) {
+    patch.holder.insert_or_assign("v", text);  // bare words are strings
+  }
+  return patch;
+}
+}  // namespace
+
+ScenarioPatch parse_scenario_patch(const std::string& assignment, const std::string& origin) {
+  Diagnostics diagnostics;
+  auto patch = read_patch(assignment, origin, diagnostics);
+  diagnostics.throw_if_any();
+  return std::move(*patch);
+}
+
+std::vector<ScenarioPatch> parse_scenario_patches(const std::vector<std::string>& assignments, const std::string& origin) {
+  Diagnostics diagnostics;
+  std::vector<ScenarioPatch> patches;
+  for (const auto& assignment : assignments)
+    if (auto patch = read_patch(assignment, origin, diagnostics)) patches.push_back(std::move(*patch));
+  diagnostics.throw_if_any();
+  return patches;
+}
+
+void apply_scenario_patch(toml::table& document, const ScenarioPatch& patch, Diagnostics& diagnostics) {
+  if (patch.key == "world") {
+    try {
+      apply_world_patch(document, patch);
+    } catch (const ScenarioError& e) {
+      for (const auto& m : e.messages()) diagnostics.error(m);
+    }
+    return;
+  }
+  set_document_key(document, patch.key, patch.value(), diagnostics, patch.origin);
+}
+
 namespace {
 // A plugin slot's document table: "disturbance", "trigger", "controller",
 // "policy", or one [[disturbance]] entry.
@@ -53,9 +127,11 @@ void drop_file_config_on_swap(const toml::table& document, toml::table& slot, co
   // The file's keys were the old plugin's; keys given by an option stay (they
   // name the new plugin's keys, whatever their order on the command line).
   const auto& file = document.source().path;
+  const std::string world = world_file_of(document);  // the world file's keys are the file's too
   std::vector<std::string> from_file;
   for (const auto& [key, node] : *config)
-    if (file && node.source().path && *node.source().path == *file && node.source().begin.line != 0)
+    if (node.source().path && node.source().begin.line != 0 &&
+        ((file && *node.source().path == *file) || (!world.empty() && *node.source().path == world)))
       from_file.emplace_back(key.str());
   for (const auto& key : from_file) config->erase(key);
 }
@@ -63,6 +139,14 @@ void drop_file_config_on_swap(const toml::table& document, toml::table& slot, co
 
 void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics,
                       const std::string& origin) {
+  if (path == "world") {  // not a key: the world replaced (a policy's or a condition's setting of it)
+    ScenarioPatch patch;
+    patch.key = path;
+    patch.holder.insert_or_assign("v", value);
+    patch.origin = origin;
+    apply_scenario_patch(document, patch, diagnostics);
+    return;
+  }
   bool holds_table = value.is_table();
   if (const toml::array* array = value.as_array())
     for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();

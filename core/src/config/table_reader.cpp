@@ -57,6 +57,9 @@ std::string node_location(const std::string& file, const toml::node& node) {
   const auto line = node.source().begin.line;
   const auto& path = node.source().path;
   // A value given by an option carries the option as its source (labelled_value).
+  // A world file's value (its path ends in .toml; an option's label starts with "--"): its own file and line.
+  if (line != 0 && path && path->ends_with(".toml") && !path->starts_with("--") && *path != file)
+    return *path + ":" + std::to_string(line);
   if (line != 0 && path && !path->empty() && *path != file) return *path;
   if (line == 0) return file;  // a copy, whose line toml++ dropped
   return file + ":" + std::to_string(line);

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "recoil/core/data_dictionary.hpp"
+#include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/replay.hpp"
@@ -34,7 +35,7 @@ namespace {
 // mistake for this run's. Nothing else in the folder is touched.
 void remove_earlier_evaluation_outputs(const std::string& out_dir) {
   std::error_code ec;
-  for (const char* file : {"robustness.csv", "robustness.md", "robustness.png", "replay.html", "episodes.mcap",
+  for (const char* file : {"robustness.csv", "robustness.md", "robustness.png", "robustness_scenarios.toml", "replay.html", "episodes.mcap",
                            "position_error.png", "actions.png", "snapshots.png", "aim_window.png",
                            "training_curves.png"})
     fs::remove(fs::path(out_dir) / file, ec);
@@ -66,22 +67,46 @@ std::string read_scenario_text(const std::string& file) {
 }  // namespace
 
 ScenarioSource::ScenarioSource(std::string file, std::vector<std::string> overrides)
-    : ScenarioSource(file, read_scenario_text(file), std::move(overrides)) {}
+    : ScenarioSource(file, read_scenario_text(file), std::move(overrides), {}) {}
 
-ScenarioSource::ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides)
-    : file_(std::move(file)), text_(std::move(text)), override_text_(std::move(overrides)),
-      shared_(parse_scenario(text_, file_, override_text_)) {
-  // The overrides passed the scenario's own checks above: typed once here.
-  for (const auto& o : override_text_) overrides_.push_back(parse_setting(o, "--set"));
+ScenarioSource::ScenarioSource(std::string file, std::vector<std::string> overrides, std::vector<ScenarioPatch> patches)
+    : ScenarioSource(file, read_scenario_text(file), std::move(overrides), std::move(patches)) {}
+
+namespace {
+// Each override parsed once (ScenarioError on a bad one), then the patches.
+std::vector<ScenarioPatch> all_patches(std::vector<ScenarioPatch> patches, const std::vector<std::string>& overrides) {
+  std::vector<ScenarioPatch> all = parse_scenario_patches(overrides);
+  for (auto& patch : patches) all.push_back(std::move(patch));
+  return all;
 }
+}  // namespace
+
+ScenarioSource::ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides,
+                               std::vector<ScenarioPatch> patches)
+    : file_(std::move(file)), text_(std::move(text)), override_text_(std::move(overrides)),
+      patches_(all_patches(std::move(patches), override_text_)), shared_(parse_scenario_with_patches(text_, file_, patches_)) {}
 
 ScenarioSource ScenarioSource::with_overrides(std::vector<std::string> overrides) const {
-  return ScenarioSource(file_, text_, std::move(overrides));
+  return ScenarioSource(file_, text_, std::move(overrides), given_patches());
+}
+
+std::vector<ScenarioPatch> ScenarioSource::given_patches() const {
+  return {patches_.begin() + static_cast<std::ptrdiff_t>(override_text_.size()), patches_.end()};
+}
+
+ScenarioSource ScenarioSource::with_patches(std::vector<std::string> overrides, std::vector<ScenarioPatch> patches) const {
+  return ScenarioSource(file_, text_, std::move(overrides), std::move(patches));
 }
 
 Scenario ScenarioSource::for_policy(const PolicyChoice& policy, uint32_t episodes) const {
-  toml::table document = toml::parse(text_, file_);  // parsed again, not read: source lines kept for messages
-  for (const Setting& s : overrides_) apply_setting(document, s);
+  // Parsed again, not read: source lines kept for messages; the world merged in.
+  toml::table document = parse_scenario_document(text_, file_);
+  {
+    Diagnostics diagnostics;
+    for (const auto& p : patches_) if (p.key == "world") apply_scenario_patch(document, p, diagnostics);
+    for (const auto& p : patches_) if (p.key != "world") apply_scenario_patch(document, p, diagnostics);
+    diagnostics.throw_if_any();
+  }
   const std::string chosen = "--policy " + policy.name + "=" + policy.given;
   auto set = [&](const std::string& key, Setting::Value value, const std::string& origin) {
     apply_setting(document, Setting{key, std::move(value), key, origin});

@@ -125,6 +125,9 @@ inline constexpr size_t kMaxScenarioNameBytes = 256;
 struct Scenario {
   std::string file;      // as given
   std::string base_dir;  // folder of the file, for relative paths
+  // The world file flown (`world = "..."` in the file, or --world), as the
+  // reader found it; "" when the file holds its world itself.
+  std::string world_file;
   std::string name = "unnamed";
   uint64_t seed = 1;
   uint32_t num_envs = 16;
@@ -157,6 +160,46 @@ struct Scenario {
   std::string disturbance_names() const;
 };
 
+// One scenario key set to one typed value: a `--set key=value`, a suite
+// condition's `set` entry. Parsed from text once, where the text is read
+// (the command line, the file), and applied to the document as the value it
+// holds, never turned into text again.
+struct ScenarioPatch {
+  std::string key;     // dotted: "action.max_body_rate_rad_s", "disturbance.1.plugin"; "world": the world
+  toml::table holder;  // {v = value}: the value, typed (an integer stays an integer)
+  std::string origin = "--set";  // where it came from, for messages: "--set", "robustness.toml:40"
+  std::string given;             // as written, "action.max_body_rate_rad_s=6", for reports and command lines
+  const toml::node& value() const { return *holder.get("v"); }
+};
+// "dotted.key=value" → a patch: the value parsed as TOML, taken as a string
+// if it is not TOML (a bare word). Throws ScenarioError naming `origin`.
+ScenarioPatch parse_scenario_patch(const std::string& assignment, const std::string& origin = "--set");
+std::vector<ScenarioPatch> parse_scenario_patches(const std::vector<std::string>& assignments,
+                                                  const std::string& origin = "--set");
+// A patch of `key` to `value`, typed as given.
+ScenarioPatch scenario_patch(const std::string& key, const toml::node& value, const std::string& origin);
+
+// ---- the world (docs/scenarios.md, "The world") ----------------------------
+// The world describes the drone and its cannon, apart from any protocol:
+// [airframe], [disturbance] / [[disturbance]], [trigger], [controller],
+// [action], [payload], timing.policy_dt_s, timing.physics_substeps,
+// observation.history_steps and shot.lead_time_s. A scenario names its
+// world with `world = "worlds/x.toml"` (relative to the scenario); a
+// scenario that names a world holds none of these keys itself (an error
+// naming both lines). A world file holds only these keys.
+bool is_world_key(const std::string& dotted_key);
+// The world a scenario flew, every value resolved: the world sections of
+// `scenario.resolved`. A patch of key "world" with this table as its value
+// flies another protocol in this world (the training's quality check).
+toml::table world_of(const Scenario& scenario);
+ScenarioPatch world_patch(const Scenario& scenario, const std::string& origin);
+// `--world FILE`: the text of the override that replaces a scenario's world
+// by FILE (made absolute, relative to the working folder).
+std::string world_override(const std::string& world_file);
+// A scenario's text parsed, with its world (its own `world = ...`) merged in:
+// the document every override applies to. ScenarioError on bad TOML or a bad world.
+toml::table parse_scenario_document(const std::string& text, const std::string& file);
+
 // Reads and checks a scenario. `overrides` are "dotted.key=value" strings; the
 // value is parsed as TOML and taken as a string if that fails. Throws
 // ScenarioError with every problem found, each "file:line: key: message".
@@ -170,6 +213,14 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 Scenario read_scenario_document(toml::table document, const std::string& file,
                                 const std::vector<std::string>& overrides = {});
 
+// The same with typed patches, applied in order (a "world" patch first).
+// (Named apart: a braced list of strings would also match a vector of patches.)
+Scenario load_scenario_with_patches(const std::string& file, const std::vector<ScenarioPatch>& patches);
+Scenario parse_scenario_with_patches(const std::string& text, const std::string& file,
+                                     const std::vector<ScenarioPatch>& patches);
+Scenario read_scenario_document_with_patches(toml::table document, const std::string& file,
+                                             const std::vector<ScenarioPatch>& patches);
+
 // Sets one dotted key of a scenario document to `value` (an override),
 // creating tables on the way; `disturbance.<i>.…` names an entry of the
 // disturbance list, one past the last adds an entry. Problems go to `diagnostics`.
@@ -180,6 +231,9 @@ Scenario read_scenario_document(toml::table document, const std::string& file,
 class Diagnostics;
 void set_document_key(toml::table& document, const std::string& path, const toml::node& value, Diagnostics& diagnostics,
                       const std::string& origin = "--set");
+// The same for a patch; key "world" replaces the document's world by the
+// patch's (a file name, or a world table from world_of).
+void apply_scenario_patch(toml::table& document, const ScenarioPatch& patch, Diagnostics& diagnostics);
 // The plugin a slot ("disturbance", "trigger", "controller", "policy") flies when the scenario names none.
 std::string default_plugin_name(const std::string& slot);
 // {v = value} with `origin` as the value's source (toml++ drops a source when it copies a node).

@@ -22,20 +22,29 @@ class ScenarioSource {
  public:
   // Reads and checks the file (ScenarioError, as load_scenario).
   ScenarioSource(std::string file, std::vector<std::string> overrides);
+  // The same with typed patches applied after the overrides (a "world"
+  // patch, applied first whatever its place: another scenario's world,
+  // world_patch; a robustness condition's settings).
+  ScenarioSource(std::string file, std::vector<std::string> overrides, std::vector<ScenarioPatch> patches);
   const Scenario& shared() const { return shared_; }
   const std::string& file() const { return file_; }
   const std::vector<std::string>& overrides() const { return override_text_; }
   // The same file, not read again, with other overrides (ScenarioError, as the constructor).
   ScenarioSource with_overrides(std::vector<std::string> overrides) const;
+  // The same file, not read again, with these overrides and patches.
+  ScenarioSource with_patches(std::vector<std::string> overrides, std::vector<ScenarioPatch> patches) const;
+  // The typed patches given (not the overrides).
+  std::vector<ScenarioPatch> given_patches() const;
   // What `policy` flies: the shared scenario with the policy slot and the
   // policy's own settings applied, one environment per episode.
   Scenario for_policy(const PolicyChoice& policy, uint32_t episodes) const;
 
  private:
-  ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides);
+  ScenarioSource(std::string file, std::string text, std::vector<std::string> overrides,
+                 std::vector<ScenarioPatch> patches);
   std::string file_, text_;
   std::vector<std::string> override_text_;
-  std::vector<Setting> overrides_;
+  std::vector<ScenarioPatch> patches_;  // the overrides, each parsed once here, then the patches given
   Scenario shared_;
 };
 
