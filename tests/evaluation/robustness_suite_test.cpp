@@ -55,7 +55,7 @@ TEST(RobustnessSuite, FliesEveryPolicyOnEveryConditionAndMarksTheLostCells) {
   EXPECT_NE(result.cell(0, 0).summary.p_norm.mean, result.cell(0, 1).summary.p_norm.mean);
 
   const auto files = write_robustness((dir.path() / "out").string(), result, suite, "recoil eval test");
-  ASSERT_EQ(files.size(), 3u);
+  ASSERT_EQ(files.size(), 4u);  // and robustness_scenarios.toml
   const std::string csv = recoil::test::read_file(files[0]);
   EXPECT_NE(csv.find("policy,condition,episodes,p_x_m"), std::string::npos);
   EXPECT_NE(csv.find("stiff,\"huge shot, 50 ms\",3,"), std::string::npos) << "a name with a comma is quoted";
@@ -132,3 +132,67 @@ TEST(RobustnessSuite, AThirdConditionOfTheSameNameIsReportedOnceAndKeysAreChecke
 }
 
 }  // namespace
+
+namespace {
+
+const char* kScaledSuite =
+    "[suite]\nepisodes = 1\n"
+    "[[condition]]\nname = \"stronger, longer, heavier\"\nforce_scale = 1.3\nduration_scale = 2.0\nmass_scale = 1.15\n";
+
+std::string write_world_scenario(const recoil::test::ScratchDir& dir, double peak_min_n, double peak_max_n,
+                                 double duration_s) {
+  const std::string path = (dir.path() / ("eval_" + std::to_string(int(-peak_min_n)) + ".toml")).string();
+  std::ofstream(path) << "[timing]\nepisode_steps = 200\n[shot]\nfire_time_min_s = 0.5\nfire_time_max_s = 1.0\n"
+                         "[disturbance]\nplugin = \"recoil_impulse\"\n[disturbance.config]\npeak_force_min_n = "
+                      << peak_min_n << "\npeak_force_max_n = " << peak_max_n << "\nduration_s = " << duration_s
+                      << "\nshots = 1\n";
+  return path;
+}
+
+double config_number(const recoil::Scenario& s, const char* key) {
+  return s.disturbances.at(0).config[key].value_or(std::nan(""));
+}
+
+}  // namespace
+
+// "+30 %" means +30 % of the cannon the scenario flies: hand-computed,
+// 1400 N ± 5 % (−1470 … −1330 N) × 1.3 = −1911 … −1729 N, a mean of 1820 N;
+// 12 ms × 2 = 24 ms; the real mass drawn × 1.15. On the paper's cannon the
+// same condition is −1365 … −1235 N and 20 ms.
+TEST(RobustnessSuite, ARelativeConditionScalesWithTheScenariosWorld) {
+  recoil::test::ScratchDir dir("robustness");
+  const RobustnessSuite suite = parse_robustness_suite(kScaledSuite, (dir.path() / "suite.toml").string());
+  ASSERT_EQ(suite.conditions.size(), 1u);
+  EXPECT_DOUBLE_EQ(suite.conditions[0].force_scale, 1.3);
+
+  const ScenarioSource heavy(write_world_scenario(dir, -1470.0, -1330.0, 0.012), {});
+  const recoil::Scenario on_heavy = condition_source(heavy, suite, suite.conditions[0]).shared();
+  EXPECT_NEAR(config_number(on_heavy, "peak_force_min_n"), -1911.0, 1e-9);
+  EXPECT_NEAR(config_number(on_heavy, "peak_force_max_n"), -1729.0, 1e-9);
+  EXPECT_NEAR(-(config_number(on_heavy, "peak_force_min_n") + config_number(on_heavy, "peak_force_max_n")) / 2, 1820.0, 1e-9);
+  EXPECT_NEAR(config_number(on_heavy, "duration_s"), 0.024, 1e-15);
+  EXPECT_EQ(on_heavy.disturbances.at(0).config["shots"].value_or(int64_t{0}), 1);  // no unit: not scaled
+  EXPECT_DOUBLE_EQ(on_heavy.variation.mass_scale.min, 1.15);
+  EXPECT_DOUBLE_EQ(on_heavy.variation.mass_scale.max, 1.15);
+  EXPECT_EQ(on_heavy.seed, suite.seed);
+
+  const ScenarioSource paper(write_world_scenario(dir, -1050.0, -950.0, 0.01), {});
+  const recoil::Scenario on_paper = condition_source(paper, suite, suite.conditions[0]).shared();
+  // Exactly the absolute values the suite used to state for the paper's cannon.
+  EXPECT_EQ(config_number(on_paper, "peak_force_min_n"), -1365.0);
+  EXPECT_EQ(config_number(on_paper, "peak_force_max_n"), -1235.0);
+  EXPECT_EQ(config_number(on_paper, "duration_s"), 0.02);
+}
+
+TEST(RobustnessSuite, AScaleWithNothingToScaleIsRefusedAtTheCondition) {
+  recoil::test::ScratchDir dir("robustness");
+  const std::string file = (dir.path() / "suite.toml").string();
+  const RobustnessSuite suite = parse_robustness_suite(kScaledSuite, file);
+  const ScenarioSource defaults(write_scenario(dir), {});  // the cannon's forces are the plugin's defaults
+  EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { check_robustness_suite(defaults, suite); }),
+                      file + ":3: condition 'stronger, longer, heavier': force_scale", "states no such value");
+  EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] {
+                        parse_robustness_suite("[[condition]]\nname = \"x\"\nforce_scale = -1.0\n", file);
+                      }),
+                      "condition[0].force_scale");
+}

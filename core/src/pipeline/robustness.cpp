@@ -111,7 +111,20 @@ RobustnessSuite parse_robustness_suite(const std::string& text, const std::strin
     condition.location = node_location(file, *entry);
     condition.name = r.text("name", "");
     condition.settings = r.text_list("set");
+    for (const char* key : {"force_scale", "duration_scale", "mass_scale"}) {
+      const double scale = r.number(key, 1.0, {0.0, 10.0, true});
+      (std::string(key) == "force_scale" ? condition.force_scale
+       : std::string(key) == "duration_scale" ? condition.duration_scale
+                                              : condition.mass_scale) = scale;
+    }
     r.finish();
+    // Each setting parsed once, here; its messages name the condition's line.
+    // Labelled "--set" as the values of --set are: at_condition puts the condition's line in its place.
+    for (const auto& setting : condition.settings) try {
+        condition.patches.push_back(parse_scenario_patch(setting, "--set"));
+      } catch (const ScenarioError& e) {
+        for (const auto& m : at_condition(condition, e.messages())) diagnostics.error(m);
+      }
     if (condition.name.empty()) diagnostics.error(condition.location + ": every [[condition]] needs a name");
     for (const auto& other : suite.conditions)
       if (other.name == condition.name) {
@@ -135,13 +148,48 @@ RobustnessSuite load_robustness_suite(const std::string& file) {
   return parse_robustness_suite(text, file);
 }
 
+std::vector<ScenarioPatch> condition_scale_patches(const Scenario& world, const RobustnessCondition& condition) {
+  std::vector<ScenarioPatch> patches;
+  const std::string origin = "--set";  // as the condition's settings: at_condition names the condition
+  const bool listed = world.document["disturbance"].is_array();
+  auto scale_config = [&](double scale, const char* what, auto matches) {
+    if (scale == 1) return;
+    size_t scaled = 0;
+    for (size_t i = 0; i < world.disturbances.size(); ++i) {
+      const std::string slot = listed ? "disturbance." + std::to_string(i) : "disturbance";
+      for (const auto& [key, value] : world.disturbances[i].config) {
+        const std::string name(key.str());
+        if (!matches(name) || !value.is_number()) continue;
+        patches.push_back(scenario_patch(slot + ".config." + name, toml::value<double>(value.value_or(0.0) * scale), origin));
+        ++scaled;
+      }
+    }
+    if (scaled == 0)
+      throw ScenarioError({std::string(what) + ": the world's cannon states no such value (" + world.disturbance_names() +
+                           "'s config); state it in the world file, the plugin's default is not scaled"});
+  };
+  scale_config(condition.force_scale, "force_scale (keys ending in _n)",
+               [](const std::string& k) { return k.ends_with("_n"); });
+  scale_config(condition.duration_scale, "duration_scale (keys duration…_s)",
+               [](const std::string& k) { return k.starts_with("duration") && k.ends_with("_s"); });
+  if (condition.mass_scale != 1) {
+    toml::array range{world.variation.mass_scale.min * condition.mass_scale,
+                      world.variation.mass_scale.max * condition.mass_scale};
+    patches.push_back(scenario_patch("variation.mass_scale", range, origin));
+  }
+  return patches;
+}
+
 ScenarioSource condition_source(const ScenarioSource& base, const RobustnessSuite& suite,
                                 const RobustnessCondition& condition) {
-  std::vector<std::string> overrides = base.overrides();
-  overrides.push_back("scenario.seed=" + std::to_string(suite.seed));
-  overrides.insert(overrides.end(), condition.settings.begin(), condition.settings.end());
   try {
-    return base.with_overrides(std::move(overrides));
+    // Typed all the way: the base's own patches, the suite's seed, the scales
+    // of the base's world, then the condition's settings.
+    std::vector<ScenarioPatch> patches = base.given_patches();
+    patches.push_back(scenario_patch("scenario.seed", toml::value<int64_t>(static_cast<int64_t>(suite.seed)), suite.file));
+    for (auto& p : condition_scale_patches(base.shared(), condition)) patches.push_back(std::move(p));
+    patches.insert(patches.end(), condition.patches.begin(), condition.patches.end());
+    return base.with_patches(base.overrides(), std::move(patches));
   } catch (const ScenarioError& e) {
     throw ScenarioError(at_condition(condition, e.messages()));
   } catch (const std::invalid_argument& e) {
@@ -153,7 +201,7 @@ void check_robustness_suite_keys(const RobustnessSuite& suite) {
   std::vector<std::string> problems;
   for (const auto& condition : suite.conditions) {
     try {
-      parse_scenario("", "(the built-in defaults)", condition.settings);
+      parse_scenario_with_patches("", "(the built-in defaults)", condition.patches);
     } catch (const ScenarioError& e) {
       const auto messages = at_condition(condition, e.messages());
       problems.insert(problems.end(), messages.begin(), messages.end());
@@ -225,6 +273,7 @@ RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<Po
     const ScenarioSource source = condition_source(base, suite, condition);
     result.conditions.push_back(condition.name);
     result.max_error_m = source.shared().reward.max_error_m;
+    result.condition_scenarios.push_back(source.shared().resolved);
     std::string line = "  [" + std::to_string(c + 1) + "/" + std::to_string(suite.conditions.size()) + "] " +
                        condition.name + ":";
     for (const auto& policy : all) {
@@ -289,12 +338,26 @@ std::vector<std::string> write_robustness(const std::string& out_dir, const Robu
        << robustness_table(result) << "\n## The conditions\n\n| condition | settings |\n|---|---|\n";
     for (const auto& condition : suite.conditions) {
       std::string settings;
+      for (const auto& [key, scale] : {std::pair<const char*, double>{"force_scale", condition.force_scale},
+                                       {"duration_scale", condition.duration_scale}, {"mass_scale", condition.mass_scale}})
+        if (scale != 1) settings += (settings.empty() ? "`" : ", `") + std::string(key) + " = " + format_number(scale, 3) + "`";
       for (const auto& s : condition.settings) settings += (settings.empty() ? "`" : ", `") + s + "`";
       md << "| " << condition.name << " | " << (settings.empty() ? "(the scenario as it is)" : settings) << " |\n";
     }
     write_file_atomically(md_path, md.str());
   }
-  if (!figure) return {csv_path, md_path};
+  // The scenario each condition flew, every value resolved: its world and protocol.
+  const std::string scenarios_path = (fs::path(out_dir) / "robustness_scenarios.toml").string();
+  {
+    toml::array conditions;
+    for (size_t c = 0; c < result.condition_scenarios.size() && c < result.conditions.size(); ++c)
+      conditions.push_back(toml::table{{"name", result.conditions[c]}, {"scenario", result.condition_scenarios[c]}});
+    std::ostringstream text;
+    text << "# The scenario each condition of the suite '" << suite.name << "' flew, every value resolved.\n"
+         << toml::table{{"condition", std::move(conditions)}} << "\n";
+    write_file_atomically(scenarios_path, text.str());
+  }
+  if (!figure) return {csv_path, md_path, scenarios_path};
   std::vector<std::vector<double>> p_norm(result.conditions.size());
   std::vector<std::vector<int>> lost(result.conditions.size());
   for (size_t c = 0; c < result.conditions.size(); ++c)
@@ -304,7 +367,7 @@ std::vector<std::string> write_robustness(const std::string& out_dir, const Robu
     }
   const std::string png = write_heatmap_plot(out_dir, "robustness", "‖p‖ (m) by condition and policy; ✗ lost episodes",
                                              result.conditions, result.policies, p_norm, lost);
-  return {csv_path, md_path, png};
+  return {csv_path, md_path, png, scenarios_path};
 }
 
 }  // namespace recoil::pipeline

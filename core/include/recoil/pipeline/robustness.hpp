@@ -12,6 +12,11 @@
 //   [[condition]]
 //   name = "false alarm"
 //   set = ["shot.false_alarm_probability=1"]   # scenario keys, as --set
+//   [[condition]]
+//   name = "peak force +30 %"
+//   force_scale = 1.3      # relative to the scenario's world (docs/scenarios.md):
+//                          # every cannon config key ending in _n × 1.3;
+//                          # duration_scale: keys duration…_s; mass_scale: variation.mass_scale
 #pragma once
 
 #include <cstdint>
@@ -27,9 +32,20 @@ namespace recoil::pipeline {
 
 struct RobustnessCondition {
   std::string name;
-  std::vector<std::string> settings;  // "key=value", as --set
-  std::string location;               // "file:line" of the entry, for messages
+  std::vector<std::string> settings;  // "key=value", as --set, as written (the report's table)
+  std::vector<ScenarioPatch> patches;  // the same, typed once when the file is read
+  // Relative to the scenario's world (1 = as it is): every disturbance config
+  // value whose key ends in _n (a force, N) × force_scale; every one whose
+  // key starts with "duration" and ends in _s × duration_scale; the real
+  // airframe's mass (variation.mass_scale) × mass_scale.
+  double force_scale = 1, duration_scale = 1, mass_scale = 1;
+  std::string location;  // "file:line" of the entry, for messages
 };
+
+// A condition's scales as patches on `world` (the scenario the condition
+// starts from): the values it states, multiplied. ScenarioError when a scale
+// has nothing to scale (a cannon that states no force).
+std::vector<ScenarioPatch> condition_scale_patches(const Scenario& world, const RobustnessCondition& condition);
 
 struct RobustnessSuite {
   std::string file, name = "robustness";
@@ -65,6 +81,7 @@ struct RobustnessResult {
   std::vector<std::string> policies, conditions;  // in order: the table's columns and rows
   std::vector<RobustnessCell> cells;              // condition-major
   double max_error_m = 20;                        // "lost": left this sphere (reward.max_error_m)
+  std::vector<toml::table> condition_scenarios;   // per condition: the scenario flown, every value resolved
   const RobustnessCell& cell(size_t condition, size_t policy) const { return cells[condition * policies.size() + policy]; }
 };
 
