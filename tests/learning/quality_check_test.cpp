@@ -171,21 +171,15 @@ TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
   EXPECT_EQ(summary.epochs[0].quality_p_x_m,
             evaluated_p_x(quality, dir + "/policy.pt", 4, {"observation.history_steps=2", "trigger.plugin=pulse"}));
 
-  // A check that could not fly the policy at all (another policy rate) stops the training before its first epoch.
+  // A quality file of another policy rate: the check flies the training's world, its rate included.
   const std::string other = test::scratch_folder("other_rate");
   std::string slow = test::learning_scenario_text(16, 50);
   slow.replace(slow.find("[timing]\n"), 9, "[timing]\npolicy_dt_s = 0.02\n");
   std::ofstream(other + "/quality.toml") << slow;
   options.out_dir = other;
-  try {
-    train(test::learning_scenario(text, with({"train.epochs=1", "train.quality_scenario=" + other + "/quality.toml"}),
-                                  other),
-          registry, options);
-    FAIL() << "a quality scenario of another policy rate was accepted";
-  } catch (const TrainError& e) {
-    EXPECT_NE(std::string(e.what()).find("timing.policy_dt_s"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(other + "/train_log.csv"));
+  train(test::learning_scenario(text, with({"train.epochs=1", "train.quality_scenario=" + other + "/quality.toml"}), other),
+        registry, options);
+  EXPECT_DOUBLE_EQ(load_scenario(other + "/quality_scenario.toml").timing.policy_dt_s, 0.01);
 }
 
 // A hand-made log: time to quality is the first check at or below the target
@@ -228,6 +222,58 @@ TEST(QualityChecks, AStopWithoutChecksOrAMissingScenarioIsAnErrorWithItsLine) {
   EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
   const std::string negative = first_message({"train.stop_at_p_x_m=-1"});
   EXPECT_NE(negative.find("train.stop_at_p_x_m"), std::string::npos) << negative;
+}
+
+}  // namespace
+}  // namespace recoil::learning
+
+namespace recoil::learning {
+namespace {
+
+// The mean p_x of `policy_file` flown on `quality_file`'s episodes with `overrides` (recoil eval's numbers).
+double p_x_in(const std::string& quality_file, const std::vector<std::string>& overrides, const std::string& policy_file,
+              uint32_t episodes) {
+  PluginRegistry registry = test::test_registry();
+  const pipeline::ScenarioSource source(quality_file, overrides);
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.path = policy_file;
+  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
+  double sum = 0;
+  for (const EpisodeMetrics& e : run.episodes) sum += e.p_x;
+  return sum / static_cast<double>(run.episodes.size());
+}
+
+// The quality file holds its own world (the default 3.1 kg airframe, no
+// cannon); a training of a 4.5 kg airframe with a recoil cannon checks its
+// policy on the quality file's protocol in ITS world: the resolved quality
+// scenario says 4.5 kg and recoil_impulse, and the check's p_x is what
+// `recoil eval` gives in that world, not in the file's own.
+TEST(QualityChecks, TheQualityCheckFliesTheTrainingsWorldNotItsFilesOwn) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("heavy");
+  const std::string quality = write_quality_scenario(dir, text);
+  options.out_dir = dir;
+  const std::vector<std::string> heavy_world = {"airframe.mass_kg=4.5", "disturbance.plugin=recoil_impulse"};
+  std::vector<std::string> overrides = with({"train.epochs=1", "train.quality_scenario=" + quality,
+                                             "train.quality_every=1", "train.quality_episodes=4"});
+  overrides.insert(overrides.end(), heavy_world.begin(), heavy_world.end());
+  const TrainSummary summary = train(test::learning_scenario(text, overrides, dir), registry, options);
+  ASSERT_EQ(summary.epochs.size(), 1u);
+
+  const Scenario flown = load_scenario(dir + "/quality_scenario.toml");
+  EXPECT_DOUBLE_EQ(flown.airframe.mass_kg, 4.5);
+  EXPECT_EQ(flown.disturbance_names(), "recoil_impulse");
+  EXPECT_EQ(flown.timing.episode_steps, 50u);   // the quality file's protocol
+  EXPECT_DOUBLE_EQ(flown.reward.max_error_m, 20.0);
+  EXPECT_EQ(flown.num_envs, 4u);                // quality_episodes, one environment each
+
+  const double check_p_x = summary.epochs[0].quality_p_x_m;
+  EXPECT_EQ(check_p_x, p_x_in(quality, heavy_world, dir + "/policy.pt", 4));
+  EXPECT_NE(check_p_x, p_x_in(quality, {}, dir + "/policy.pt", 4)) << "the quality file's own world flies otherwise";
 }
 
 }  // namespace

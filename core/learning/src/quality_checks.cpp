@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "recoil/core/evaluation.hpp"
+#include "recoil/core/output_file.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
@@ -16,12 +17,10 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       stop_at_p_x_m_(config.stop_at_p_x_m) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
-  source_ = std::make_unique<pipeline::ScenarioSource>(config.quality_scenario_path, overrides);
-  const double check_dt_s = source_->shared().timing.policy_dt_s;
-  if (check_dt_s != training.timing.policy_dt_s)
-    throw TrainError(config.quality_scenario_path + ": train.quality_scenario flies the policy every " +
-                     std::to_string(check_dt_s) + " s (timing.policy_dt_s), this training every " +
-                     std::to_string(training.timing.policy_dt_s) + " s");
+  // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
+  source_ = std::make_unique<pipeline::ScenarioSource>(
+      config.quality_scenario_path, overrides,
+      std::vector<ScenarioPatch>{world_patch(training, "the world of " + training.file)});
 }
 
 QualityChecks::~QualityChecks() = default;
@@ -29,15 +28,19 @@ QualityChecks::~QualityChecks() = default;
 void QualityChecks::start(const std::string& out_dir, uint32_t resumed_epoch) {
   out_dir_ = out_dir;
   best_.emplace(out_dir, resumed_epoch);
+  // The scenario every check flies, every value resolved: the quality protocol in this training's world.
+  pipeline::PolicyChoice choice;
+  choice.name = "quality check";
+  choice.path = std::filesystem::absolute(out_dir_ + "/quality_check.pt").lexically_normal().string();
+  OutputFile file(out_dir_ + "/quality_scenario.toml");
+  file.stream() << "# The quality check's scenario (train.quality_scenario in this training's world), resolved.\n"
+                << toml::toml_formatter(scenario_for(choice).resolved) << "\n";
+  file.commit();
 }
 
 Scenario QualityChecks::scenario_for(const pipeline::PolicyChoice& policy) const {
-  Scenario s = source_->for_policy(policy, episodes_);
-  s.observation.history_steps = training_.observation.history_steps;
-  s.trigger = training_.trigger;
-  s.action.max_collective_thrust_n = training_.action.max_collective_thrust_n;
-  s.action.max_body_rate_rad_s = training_.action.max_body_rate_rad_s;
-  return s;
+  // The training's history, trigger and action scaling come with its world.
+  return source_->for_policy(policy, episodes_);
 }
 
 QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy) {

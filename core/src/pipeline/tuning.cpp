@@ -416,6 +416,11 @@ TuneResult tune_with_log(const TuneOptions& o, const std::string& log_file,
   log.commit();
   const std::filesystem::path folder = std::filesystem::path(log_file).parent_path();
   write_provenance(folder.empty() ? "." : folder.string(), {{"", result.evaluations.front().plugins}});
+  // The scenario the search flew (its world and protocol), every value resolved.
+  OutputFile scenario((folder.empty() ? std::string(".") : folder.string()) + "/tune_scenario.toml");
+  scenario.stream() << "# The scenario `recoil tune` flew (before each candidate's policy settings), resolved.\n"
+                    << load_scenario(o.scenario_file, o.overrides).resolved << "\n";
+  scenario.commit();
   return result;
 }
 

@@ -34,9 +34,9 @@ struct QualityCheck {
 class QualityChecks {
  public:
   // Reads train.quality_scenario once, on the training's threads (a sweep
-  // job's share of the cores) and with train.quality_seed. Throws
-  // ScenarioError for the file, TrainError when it flies the policy at
-  // another rate than `training` (said before the first epoch).
+  // job's share of the cores), with train.quality_seed and in the world of
+  // `training` (world_of: its rate too). Throws ScenarioError for the file
+  // (said before the first epoch).
   QualityChecks(const Scenario& training, const TrainConfig& config, PluginRegistry& registry);
   ~QualityChecks();
 
@@ -55,9 +55,9 @@ class QualityChecks {
     return stop_at_p_x_m_ > 0 && check.lost == 0 && check.p_x_m <= stop_at_p_x_m_;
   }
 
-  // The episodes `policy` flies: the quality scenario's, with the training's
-  // history, trigger and action scaling (what `recoil eval` would take as the
-  // policy's own settings), not the file's.
+  // The episodes `policy` flies: the quality scenario's protocol in the
+  // training's world (its airframe, cannon, trigger, action scaling, timing
+  // and history, every value as the training resolved it), not the file's.
   Scenario scenario_for(const pipeline::PolicyChoice& policy) const;
 
   // The best check so far; nullopt before the first (or before start).
