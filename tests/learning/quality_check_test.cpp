@@ -257,7 +257,8 @@ TEST(QualityChecks, TheQualityCheckFliesTheTrainingsWorldNotItsFilesOwn) {
   const std::string dir = test::scratch_folder("heavy");
   const std::string quality = write_quality_scenario(dir, text);
   options.out_dir = dir;
-  const std::vector<std::string> heavy_world = {"airframe.mass_kg=4.5", "disturbance.plugin=recoil_impulse"};
+  const std::vector<std::string> heavy_world = {"airframe.mass_kg=4.5", "disturbance.plugin=recoil_impulse",
+                                                "disturbance.config.duration_s=0.02"};
   std::vector<std::string> overrides = with({"train.epochs=1", "train.quality_scenario=" + quality,
                                              "train.quality_every=1", "train.quality_episodes=4"});
   overrides.insert(overrides.end(), heavy_world.begin(), heavy_world.end());
@@ -267,6 +268,7 @@ TEST(QualityChecks, TheQualityCheckFliesTheTrainingsWorldNotItsFilesOwn) {
   const Scenario flown = load_scenario(dir + "/quality_scenario.toml");
   EXPECT_DOUBLE_EQ(flown.airframe.mass_kg, 4.5);
   EXPECT_EQ(flown.disturbance_names(), "recoil_impulse");
+  EXPECT_DOUBLE_EQ(flown.disturbances.at(0).config["duration_s"].value_or(0.0), 0.02);  // the training's cannon
   EXPECT_EQ(flown.timing.episode_steps, 50u);   // the quality file's protocol
   EXPECT_DOUBLE_EQ(flown.reward.max_error_m, 20.0);
   EXPECT_EQ(flown.num_envs, 4u);                // quality_episodes, one environment each

@@ -168,6 +168,7 @@ TEST(ScenarioPatch, AWorldOfAResolvedScenarioFliesAnotherProtocol) {
   EXPECT_DOUBLE_EQ(protocol.airframe.mass_kg, 4.2);
   EXPECT_EQ(protocol.airframe.rotor_count(), 6u);
   EXPECT_DOUBLE_EQ(protocol.shot.lead_time_s, 0.4);
+  EXPECT_DOUBLE_EQ(protocol.disturbances.at(0).config["duration_s"].value_or(0.0), 0.012);  // the cannon's config too
   EXPECT_EQ(protocol.timing.episode_steps, 77u);
   EXPECT_EQ(protocol.world_file, "the world of heavy.toml");
 }

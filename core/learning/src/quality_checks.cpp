@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/learning/trainer.hpp"
@@ -34,7 +35,9 @@ void QualityChecks::start(const std::string& out_dir, uint32_t resumed_epoch) {
   choice.path = std::filesystem::absolute(out_dir_ + "/quality_check.pt").lexically_normal().string();
   OutputFile file(out_dir_ + "/quality_scenario.toml");
   file.stream() << "# The quality check's scenario (train.quality_scenario in this training's world), resolved.\n"
-                << toml::toml_formatter(scenario_for(choice).resolved) << "\n";
+                << toml::toml_formatter(resolved_with_plugin_configs(scenario_for(choice)),
+                                         toml::toml_formatter::default_flags | toml::format_flags::relaxed_float_precision)
+                << "\n";
   file.commit();
 }
 

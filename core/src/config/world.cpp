@@ -9,7 +9,8 @@
 
 #include <toml++/toml.h>
 
-#include "recoil/core/diagnostics.hpp"
+#include "recoil/core/resolved_scenario.hpp"
+#include "recoil//core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
@@ -132,12 +133,30 @@ bool is_world_key(const std::string& dotted_key) {
   return false;
 }
 
+toml::table resolved_with_plugin_configs(const Scenario& scenario) {
+  toml::table resolved = scenario.resolved;
+  auto add_config = [](toml::node* slot, const PluginChoice& choice) {
+    if (toml::table* table = slot ? slot->as_table() : nullptr; table && !choice.config.empty())
+      table->insert_or_assign("config", choice.config);
+  };
+  if (toml::array* entries = resolved["disturbance"].as_array())
+    for (size_t i = 0; i < entries->size() && i < scenario.disturbances.size(); ++i)
+      add_config(entries->get(i), scenario.disturbances[i]);
+  else if (!scenario.disturbances.empty())
+    add_config(resolved.get("disturbance"), scenario.disturbances[0]);
+  add_config(resolved.get("trigger"), scenario.trigger);
+  add_config(resolved.get("controller"), scenario.controller);
+  add_config(resolved.get("policy"), scenario.policy);
+  return resolved;
+}
+
 toml::table world_of(const Scenario& scenario) {
+  const toml::table resolved = resolved_with_plugin_configs(scenario);
   toml::table world;
   for (const char* s : kWorldSections)
-    if (const toml::node* node = scenario.resolved.get(s)) world.insert_or_assign(s, *node);
+    if (const toml::node* node = resolved.get(s)) world.insert_or_assign(s, *node);
   for (const auto& k : kWorldKeys)
-    if (const toml::node* node = node_at(scenario.resolved, std::string(k.section) + "." + k.key)) {
+    if (const toml::node* node = node_at(resolved, std::string(k.section) + "." + k.key)) {
       if (!world[k.section].as_table()) world.insert_or_assign(k.section, toml::table{});
       world[k.section].as_table()->insert_or_assign(k.key, *node);
     }

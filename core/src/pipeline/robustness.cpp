@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/atomic_write.hpp"
@@ -273,7 +274,7 @@ RobustnessResult run_robustness(const ScenarioSource& base, const std::vector<Po
     const ScenarioSource source = condition_source(base, suite, condition);
     result.conditions.push_back(condition.name);
     result.max_error_m = source.shared().reward.max_error_m;
-    result.condition_scenarios.push_back(source.shared().resolved);
+    result.condition_scenarios.push_back(resolved_with_plugin_configs(source.shared()));
     std::string line = "  [" + std::to_string(c + 1) + "/" + std::to_string(suite.conditions.size()) + "] " +
                        condition.name + ":";
     for (const auto& policy : all) {
@@ -354,7 +355,9 @@ std::vector<std::string> write_robustness(const std::string& out_dir, const Robu
       conditions.push_back(toml::table{{"name", result.conditions[c]}, {"scenario", result.condition_scenarios[c]}});
     std::ostringstream text;
     text << "# The scenario each condition of the suite '" << suite.name << "' flew, every value resolved.\n"
-         << toml::table{{"condition", std::move(conditions)}} << "\n";
+         << toml::toml_formatter(toml::table{{"condition", std::move(conditions)}},
+                                 toml::toml_formatter::default_flags | toml::format_flags::relaxed_float_precision)
+         << "\n";
     write_file_atomically(scenarios_path, text.str());
   }
   if (!figure) return {csv_path, md_path, scenarios_path};

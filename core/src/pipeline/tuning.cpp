@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/pipeline/eval_config.hpp"
@@ -419,7 +420,9 @@ TuneResult tune_with_log(const TuneOptions& o, const std::string& log_file,
   // The scenario the search flew (its world and protocol), every value resolved.
   OutputFile scenario((folder.empty() ? std::string(".") : folder.string()) + "/tune_scenario.toml");
   scenario.stream() << "# The scenario `recoil tune` flew (before each candidate's policy settings), resolved.\n"
-                    << load_scenario(o.scenario_file, o.overrides).resolved << "\n";
+                    << toml::toml_formatter(resolved_with_plugin_configs(load_scenario(o.scenario_file, o.overrides)),
+                                           toml::toml_formatter::default_flags | toml::format_flags::relaxed_float_precision)
+                    << "\n";
   scenario.commit();
   return result;
 }
