@@ -45,6 +45,7 @@ add_library(recoil_core STATIC
   src/pipeline/sweep_results.cpp
   src/pipeline/sweep_run.cpp
   src/pipeline/tuning.cpp
+  src/pipeline/tuning_files.cpp
   src/pipeline/validation.cpp
   # Outputs: files written atomically, provenance, data dictionary, replay, MCAP.
   src/output/data_dictionary.cpp

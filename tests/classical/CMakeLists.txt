@@ -10,3 +10,8 @@ endif()
 add_test(NAME ClassicalPolicies.BadKeyValuesAreRefusedNamingTheKey
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_keys.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
 set_tests_properties(ClassicalPolicies.BadKeyValuesAreRefusedNamingTheKey PROPERTIES TIMEOUT 300)
+
+# `recoil tune`: a constraint honoured (and kept when the winner flies again), the tuned policy file flown by eval.
+add_test(NAME ClassicalPolicies.TuneHonoursItsConstraintAndItsPolicyFileFlies
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tune_constraint_and_policy_file.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR})
+set_tests_properties(ClassicalPolicies.TuneHonoursItsConstraintAndItsPolicyFileFlies PROPERTIES TIMEOUT 300)

@@ -1,11 +1,15 @@
 // The search of `recoil tune` (recoil/core/tuning.hpp): Nelder–Mead on
-// functions whose minimum is known, the grid start and the restarts on
-// functions flown without the simulation, the aim angles by hand, bad input.
+// functions whose minimum is known, the grid start, the restarts and the
+// constraints on functions flown without the simulation, the aim angles by
+// hand, bad input, the tuned policy file.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <toml++/toml.h>
 
 #include "recoil/core/tuning.hpp"
 
@@ -79,7 +83,7 @@ TEST(TuneOptions, RefusesAnUnknownObjectiveAndATooSmallBudget) {
   recoil::TuneOptions o;
   o.plugin = "anticipating_hold";
   o.parameters = {recoil::parse_tune_parameter("a=1,1,0,2"), recoil::parse_tune_parameter("b=1,1,0,2")};
-  o.objective = "p_y";
+  o.objective = "p_w";
   EXPECT_THROW(recoil::check_tune_options(o), std::invalid_argument);
   o.objective = "p_x";
   o.max_evaluations = 2;
@@ -197,11 +201,147 @@ TEST(TuneGrid, RefusesBadAxesNamingThem) {
 TEST(TuneLog, EveryRowEndsWithItsPhase) {
   auto o = synthetic_options();
   EXPECT_EQ(recoil::tune_log_header(o).substr(recoil::tune_log_header(o).size() - 15), ",refused,phase\n");
+  // The columns added after `lost` leave the earlier ones where they were.
+  EXPECT_NE(recoil::tune_log_header(o).find(",lost,p_y_m,p_z_m,violation,refused,phase\n"), std::string::npos);
   recoil::TuneEvaluation e;
   e.values = {1, 2};
   e.phase = "restart 1";
   const std::string row = recoil::tune_log_row(e);
   EXPECT_EQ(row.substr(row.size() - 12), ",,restart 1\n");
+}
+
+TEST(TuneConstraint, ParsesMetricAndLimitAndRefusesBadTextNamingIt) {
+  const auto c = recoil::parse_tune_constraint(" p_z <= 0.05 ");
+  EXPECT_EQ(c.metric, "p_z");
+  EXPECT_DOUBLE_EQ(c.max, 0.05);
+  EXPECT_EQ(recoil::parse_tune_constraint("aim<=3").metric, "aim");
+  EXPECT_DOUBLE_EQ(recoil::parse_tune_constraint("lost<=0").max, 0.0);
+  for (const std::string bad : {"p_z<0.05", "p_q<=1", "p_z<=", "p_z<=x", "<=1", "p_z<=1,2"}) {
+    try {
+      recoil::parse_tune_constraint(bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--constraint " + bad), std::string::npos) << e.what();
+    }
+  }
+  auto o = synthetic_options();
+  o.constraints = {recoil::parse_tune_constraint("p_z<=1"), recoil::parse_tune_constraint("p_z<=2")};
+  EXPECT_THROW(recoil::check_tune_options(o), std::invalid_argument);
+}
+
+TEST(TuneConstraint, ViolationIsTheRelativeExcessSummedAndAbsoluteForALimitOfZero) {
+  auto o = synthetic_options();
+  o.constraints = {recoil::parse_tune_constraint("p_z<=0.05"), recoil::parse_tune_constraint("aim<=3"),
+                   recoil::parse_tune_constraint("lost<=0")};
+  recoil::TuneEvaluation e;
+  e.p_z = 0.04;
+  e.max_aim_error_deg = 3;
+  EXPECT_DOUBLE_EQ(recoil::tune_violation(o, e), 0.0);
+  e.p_z = 0.075;             // (0.075 − 0.05) / 0.05 = 0.5
+  e.max_aim_error_deg = 6;   // (6 − 3) / 3 = 1
+  e.lost = 2;                // 2 − 0
+  EXPECT_NEAR(recoil::tune_violation(o, e), 3.5, 1e-12);
+}
+
+TEST(TuneConstraint, AFeasibleCandidateOutranksEveryInfeasibleOneHoweverGoodItsObjective) {
+  recoil::TuneEvaluation feasible, infeasible, refused;
+  feasible.objective = 30;  // e.g. every episode lost: 10 m of penalty, and more
+  infeasible.objective = 0.001;
+  infeasible.violation = 1e-9;
+  refused.objective = recoil::kRefusedObjective;
+  refused.refused = "no";
+  refused.violation = INFINITY;
+  EXPECT_LT(recoil::tune_score(feasible), recoil::tune_score(infeasible));
+  EXPECT_LT(recoil::tune_score(infeasible), recoil::tune_score(refused));
+  infeasible.violation = 1e300;  // still better than a candidate that never flew
+  EXPECT_LT(recoil::tune_score(infeasible), recoil::tune_score(refused));
+  EXPECT_DOUBLE_EQ(recoil::tune_score(feasible), 30.0);
+}
+
+// One key a in [0, 4]: p_x = (a − 3)² + 0.01 is best at a = 3, but p_z = 0.1 a
+// there is 0.3; under p_z ≤ 0.1 the optimum is the boundary a = 1 (p_x 4.01).
+recoil::TuneOptions trade_options() {
+  recoil::TuneOptions o;
+  o.plugin = "synthetic";
+  o.parameters = {recoil::parse_tune_parameter("a=2,0.5,0,4")};
+  o.max_evaluations = 60;
+  return o;
+}
+recoil::TuneEvaluation trade_flight(const std::vector<double>& v) {
+  recoil::TuneEvaluation e;
+  e.p_x = (v[0] - 3) * (v[0] - 3) + 0.01;
+  e.p_z = 0.1 * v[0];
+  e.objective = e.p_x;
+  return e;
+}
+
+TEST(TuneConstraint, PxAloneTradesPzAwayAndTheConstraintHoldsItAtItsBoundary) {
+  auto free = recoil::tune(trade_options(), trade_flight, nullptr);
+  EXPECT_NEAR(free.best.values[0], 3.0, 0.05);
+  EXPECT_GT(free.best.p_z, 0.29);  // the trade: p_x alone lets p_z grow
+  EXPECT_TRUE(free.feasible());
+
+  auto o = trade_options();
+  o.constraints = {recoil::parse_tune_constraint("p_z<=0.1")};
+  const auto bound = recoil::tune(o, trade_flight, nullptr);
+  ASSERT_TRUE(bound.feasible());
+  EXPECT_LE(bound.best.p_z, 0.1);
+  EXPECT_EQ(bound.best.violation, 0.0);
+  EXPECT_NEAR(bound.best.values[0], 1.0, 0.05);
+  EXPECT_NEAR(bound.best.p_x, 4.01, 0.2);
+  // Flown again, the winner keeps the constraint (the search kept what it flew).
+  EXPECT_LE(trade_flight(bound.best.values).p_z, 0.1);
+  for (const auto& e : bound.evaluations)
+    if (e.violation == 0) {
+      EXPECT_GE(e.p_x, bound.best.p_x);  // the best feasible one
+    }
+  const auto report = recoil::tune_constraint_report(o, bound.best);
+  ASSERT_EQ(report.size(), 1u);
+  EXPECT_NE(report[0].find("p_z ≤ 0.1: "), std::string::npos) << report[0];
+  EXPECT_NE(report[0].find("(kept)"), std::string::npos) << report[0];
+}
+
+TEST(TuneConstraint, WithNoFeasibleCandidateTheLeastInfeasibleIsBestAndSaidSo) {
+  auto o = trade_options();
+  o.constraints = {recoil::parse_tune_constraint("p_z<=-1")};  // p_z ≥ 0 everywhere
+  const auto r = recoil::tune(o, trade_flight, nullptr);
+  EXPECT_FALSE(r.feasible());
+  EXPECT_NEAR(r.best.values[0], 0.0, 0.05);  // p_z smallest at a = 0
+  EXPECT_NE(recoil::tune_constraint_report(o, r.best)[0].find("(broken)"), std::string::npos);
+}
+
+TEST(TuneValues, AWholeValueFliesAsATomlIntegerAnyOtherAsAFloat) {
+  EXPECT_TRUE(std::holds_alternative<int64_t>(recoil::tune_value(-1.0)));
+  EXPECT_EQ(std::get<int64_t>(recoil::tune_value(6.0)), 6);
+  EXPECT_TRUE(std::holds_alternative<double>(recoil::tune_value(6.70874)));
+  EXPECT_EQ(recoil::tune_number_text(6.708741234), "6.70874");
+  const auto fixed = recoil::parse_tune_fixed("level_until_after_shot_s=-1");
+  EXPECT_EQ(fixed.key, "policy.config.level_until_after_shot_s");
+  EXPECT_EQ(std::get<int64_t>(fixed.value), -1);
+  EXPECT_EQ(fixed.origin, "recoil tune --fix level_until_after_shot_s=-1");
+}
+
+TEST(TunedPolicyFile, HoldsThePluginTheFixedKeysAndTheValuesAsFlown) {
+  auto o = synthetic_options();
+  o.plugin = "anticipating_hold";
+  o.fixed = {recoil::parse_tune_fixed("level_until_after_shot_s=-1"), recoil::parse_tune_fixed("mode=fast")};
+  o.constraints = {recoil::parse_tune_constraint("p_z<=0.05")};
+  recoil::TuneEvaluation best;
+  best.values = {6.70874, 2};
+  best.p_z = 0.031;
+  const std::string text = recoil::tuned_policy_toml(o, best, "runs/tune/log.csv");
+  const toml::table file = toml::parse(text);
+  EXPECT_EQ(file["policy"]["plugin"].value_or(std::string()), "anticipating_hold");
+  const toml::table& config = *file["policy"]["config"].as_table();
+  EXPECT_EQ(config.size(), 4u);
+  EXPECT_EQ(config["level_until_after_shot_s"].value_or<int64_t>(0), -1);
+  EXPECT_EQ(config["mode"].value_or(std::string()), "fast");
+  EXPECT_TRUE(config["a"].is_floating_point());
+  EXPECT_EQ(config["a"].value_or(0.0), 6.70874);
+  EXPECT_TRUE(config["b"].is_integer());
+  EXPECT_NE(text.find("# constraint p_z <= 0.05: 0.031\n"), std::string::npos) << text;
+  // Only [policy]: what `recoil eval --policy NAME=FILE.toml` accepts.
+  EXPECT_EQ(file.size(), 1u);
 }
 
 }  // namespace

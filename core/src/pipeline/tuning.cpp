@@ -4,13 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
 #include "recoil/core/evaluation.hpp"
-#include "recoil/core/output_file.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
@@ -107,22 +106,32 @@ AimAngles aim_angles(const std::array<double, 4>& q) {
   return a;
 }
 
+namespace {
+
+// "v1,v2,..." as finite numbers; throws naming `what` ("--param key=...") and the bad part.
+std::vector<double> number_list(const std::string& list, const std::string& what) {
+  std::vector<double> numbers;
+  std::stringstream parts(list);
+  std::string part;
+  while (std::getline(parts, part, ',')) {
+    double v = 0;
+    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec != std::errc() || end != part.data() + part.size() || !std::isfinite(v))
+      throw std::invalid_argument(what + ": '" + part + "' is not a number");
+    numbers.push_back(v);
+  }
+  return numbers;
+}
+
+}  // namespace
+
 TuneParameter parse_tune_parameter(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw std::invalid_argument("--param " + text + ": expected key=initial,step,min,max");
   TuneParameter p;
   p.key = text.substr(0, eq);
-  std::vector<double> numbers;
-  std::stringstream parts(text.substr(eq + 1));
-  std::string part;
-  while (std::getline(parts, part, ',')) {
-    double v = 0;
-    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (ec != std::errc() || end != part.data() + part.size() || !std::isfinite(v))
-      throw std::invalid_argument("--param " + text + ": '" + part + "' is not a number");
-    numbers.push_back(v);
-  }
+  const std::vector<double> numbers = number_list(text.substr(eq + 1), "--param " + text);
   if (numbers.size() != 4) throw std::invalid_argument("--param " + text + ": expected key=initial,step,min,max");
   p.initial = numbers[0];
   p.step = numbers[1];
@@ -134,30 +143,35 @@ TuneParameter parse_tune_parameter(const std::string& text) {
   return p;
 }
 
-namespace {
-std::string number_text(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
-}  // namespace
-
 TuneGridAxis parse_tune_grid_axis(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw std::invalid_argument("--grid " + text + ": expected key=v1,v2,...");
-  TuneGridAxis axis;
-  axis.key = text.substr(0, eq);
-  std::stringstream parts(text.substr(eq + 1));
-  std::string part;
-  while (std::getline(parts, part, ',')) {
-    double v = 0;
-    const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (ec != std::errc() || end != part.data() + part.size() || !std::isfinite(v))
-      throw std::invalid_argument("--grid " + text + ": '" + part + "' is not a number");
-    axis.values.push_back(v);
-  }
-  return axis;
+  return {text.substr(0, eq), number_list(text.substr(eq + 1), "--grid " + text)};
+}
+
+const std::vector<std::string>& tune_constraint_metrics() {
+  static const std::vector<std::string> names = {"p_x", "p_y", "p_z", "p_norm", "aim", "elevation", "lost"};
+  return names;
+}
+
+TuneConstraint parse_tune_constraint(const std::string& text) {
+  std::string compact;
+  for (char c : text)
+    if (c != ' ' && c != '\t') compact += c;
+  const auto at = compact.find("<=");
+  const auto& metrics = tune_constraint_metrics();
+  std::string known;
+  for (const auto& m : metrics) known += (known.empty() ? "" : ", ") + m;
+  if (at == std::string::npos || at == 0)
+    throw std::invalid_argument("--constraint " + text + ": expected metric<=max, the metric one of " + known);
+  TuneConstraint c{compact.substr(0, at), 0};
+  if (std::find(metrics.begin(), metrics.end(), c.metric) == metrics.end())
+    throw std::invalid_argument("--constraint " + text + ": unknown metric '" + c.metric + "' (one of " + known + ")");
+  const std::vector<double> limit = number_list(compact.substr(at + 2), "--constraint " + text);
+  if (limit.size() != 1) throw std::invalid_argument("--constraint " + text + ": expected one number after <=");
+  c.max = limit[0];
+  return c;
 }
 
 size_t tune_grid_size(const TuneOptions& o) {
@@ -166,36 +180,11 @@ size_t tune_grid_size(const TuneOptions& o) {
   return size;
 }
 
-std::string tune_plan(const TuneOptions& o) {
-  std::string plan = o.plugin + " on " + o.scenario_file + ", " + std::to_string(o.episodes) + " episodes, objective " +
-                     o.objective;
-  if (std::isfinite(o.max_aim_error_deg))
-    plan += ", " + o.aim_constraint + " ≤ " + number_text(o.max_aim_error_deg) + " deg at the shot in every episode";
-  plan += ", at most " + std::to_string(o.max_evaluations) + " evaluations";
-  if (!o.grid.empty() || o.restarts > 0)
-    plan += "\na grid of " + std::to_string(tune_grid_size(o)) + " candidates first, then Nelder–Mead and up to " +
-            std::to_string(o.restarts) + " restarts";
-  return plan;
-}
-
-std::string tune_evaluation_line(const TuneOptions& o, const TuneEvaluation& e) {
-  char text[256];
-  if (!e.refused.empty()) {
-    std::snprintf(text, sizeof text, "%3d  refused: ", e.index);
-    return text + e.refused;
-  }
-  std::snprintf(text, sizeof text,
-                "%3d  %-9s objective %.4f  p_x %.4f  ‖p‖ %.4f  aim error max %.2f, |elevation| max %.2f deg  lost %d  ",
-                e.index, e.phase.c_str(), e.objective, e.p_x, e.p_norm, e.max_aim_error_deg, e.max_abs_elevation_deg,
-                e.lost);
-  return text + tune_policy_spec(o, e.values);
-}
-
 void check_tune_options(const TuneOptions& o) {
   if (o.plugin.empty()) throw std::invalid_argument("--plugin: a policy plugin name is required");
   if (o.parameters.empty()) throw std::invalid_argument("--param: at least one parameter to tune is required");
-  if (o.objective != "p_x" && o.objective != "p_norm")
-    throw std::invalid_argument("--objective " + o.objective + ": expected p_x or p_norm");
+  if (o.objective != "p_x" && o.objective != "p_y" && o.objective != "p_z" && o.objective != "p_norm")
+    throw std::invalid_argument("--objective " + o.objective + ": expected p_x, p_y, p_z or p_norm");
   if (o.episodes == 0) throw std::invalid_argument("--episodes must be at least 1");
   if (o.max_evaluations < static_cast<int>(o.parameters.size()) + 1)
     throw std::invalid_argument("--evaluations must be at least the parameter count + 1 (the first simplex)");
@@ -206,6 +195,10 @@ void check_tune_options(const TuneOptions& o) {
     for (size_t j = i + 1; j < o.parameters.size(); ++j)
       if (o.parameters[i].key == o.parameters[j].key)
         throw std::invalid_argument("--param " + o.parameters[i].key + " given twice");
+  for (size_t i = 0; i < o.constraints.size(); ++i)
+    for (size_t j = i + 1; j < o.constraints.size(); ++j)
+      if (o.constraints[i].metric == o.constraints[j].metric)
+        throw std::invalid_argument("--constraint " + o.constraints[i].metric + " given twice");
   if (o.restarts < 0) throw std::invalid_argument("--restarts must be >= 0");
   for (size_t a = 0; a < o.grid.size(); ++a) {
     const TuneGridAxis& axis = o.grid[a];
@@ -217,8 +210,9 @@ void check_tune_options(const TuneOptions& o) {
     if (axis.values.empty()) throw std::invalid_argument("--grid " + axis.key + ": no values");
     for (double v : axis.values)
       if (!(p->min <= v && v <= p->max))
-        throw std::invalid_argument("--grid " + axis.key + ": " + number_text(v) + " is outside its --param range [" +
-                                    number_text(p->min) + ", " + number_text(p->max) + "]");
+        throw std::invalid_argument("--grid " + axis.key + ": " + tune_number_text(v) +
+                                    " is outside its --param range [" + tune_number_text(p->min) + ", " +
+                                    tune_number_text(p->max) + "]");
   }
   // The grid's candidates, then a simplex whose first vertex flies the best of them again.
   const size_t grid = o.grid.empty() ? 0 : tune_grid_size(o);
@@ -229,76 +223,154 @@ void check_tune_options(const TuneOptions& o) {
                                 std::to_string(o.parameters.size() + 1));
 }
 
+double tune_metric(const TuneEvaluation& e, const std::string& metric) {
+  if (metric == "p_x") return e.p_x;
+  if (metric == "p_y") return e.p_y;
+  if (metric == "p_z") return e.p_z;
+  if (metric == "p_norm") return e.p_norm;
+  if (metric == "aim") return e.max_aim_error_deg;
+  if (metric == "elevation") return e.max_abs_elevation_deg;
+  if (metric == "lost") return e.lost;
+  throw std::invalid_argument("tune: unknown metric '" + metric + "'");
+}
+
+double tune_violation(const TuneOptions& o, const TuneEvaluation& e) {
+  double violation = 0;
+  for (const TuneConstraint& c : o.constraints) {
+    const double value = tune_metric(e, c.metric);
+    if (std::isnan(value)) return std::numeric_limits<double>::infinity();
+    if (value > c.max) violation += c.max > 0 ? (value - c.max) / c.max : value - c.max;
+  }
+  return violation;
+}
+
+double tune_score(const TuneEvaluation& e) {
+  if (!e.refused.empty()) return kRefusedObjective;
+  if (e.violation > 0) return kInfeasibleScore + std::min(e.violation, 1e5);
+  return e.objective;
+}
+
 namespace {
+
 std::vector<double> clipped(const TuneOptions& o, const std::vector<double>& values) {
   std::vector<double> out(values.size());
   for (size_t i = 0; i < values.size(); ++i) out[i] = std::clamp(values[i], o.parameters[i].min, o.parameters[i].max);
   return out;
 }
+
+// A value rounded to the 6 significant digits it is shown with, so that a
+// logged or printed candidate flies again exactly.
+double rounded_as_shown(double v) {
+  char text[32];
+  const auto shown = std::to_chars(text, text + sizeof text, v, std::chars_format::general, 6);
+  double rounded = v;
+  std::from_chars(text, shown.ptr, rounded);
+  return rounded;
+}
+
+// What every candidate shares, typed once: the scenario (read once), the
+// --fix settings, the plugin. A candidate is then the plugin choice with its
+// values as typed TOML settings, nothing formatted and parsed again.
+class CandidateFlight {
+ public:
+  explicit CandidateFlight(const TuneOptions& o) : o_(o), source_(o.scenario_file, o.overrides) {}
+
+  TuneEvaluation operator()(const std::vector<double>& values) const {
+    TuneEvaluation e;
+    e.values = clipped(o_, values);
+    for (double& v : e.values) v = rounded_as_shown(v);
+    pipeline::PolicyChoice choice;
+    choice.name = "candidate";
+    choice.source = pipeline::PolicySource::plugin;
+    choice.path = o_.plugin;
+    choice.given = tune_policy_spec(o_, e.values);  // for messages about the plugin itself
+    choice.plugin_config = o_.fixed;
+    for (size_t i = 0; i < e.values.size(); ++i) {
+      // Messages name the option that gave each key.
+      const std::string& key = o_.parameters[i].key;
+      choice.plugin_config.push_back({"policy.config." + key, tune_value(e.values[i]),
+                                      key + "=" + tune_number_text(e.values[i]), "recoil tune --param " + key});
+    }
+    const PolicyEvaluation run =
+        evaluate_policy(source_.for_policy(choice, o_.episodes), choice.name, {}, nullptr, o_.episodes);
+    fill_metrics(run, e);
+    return e;
+  }
+
+ private:
+  void fill_metrics(const PolicyEvaluation& run, TuneEvaluation& e) const {
+    e.plugins = run.plugins;
+    const size_t n = run.episodes.size();
+    size_t with_shot = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const EpisodeMetrics& m = run.episodes[k];
+      e.p_x += m.p_x / n;
+      e.p_y += m.p_y / n;
+      e.p_z += m.p_z / n;
+      e.p_norm += m.p_norm / n;
+      if (!std::isnan(m.pitch_at_shot_deg)) {
+        e.mean_pitch_at_shot_deg += m.pitch_at_shot_deg;  // divided below: over the episodes with a shot
+        ++with_shot;
+      }
+      e.lost += m.crashed;
+      const EpisodeTrace& trace = run.traces[k];
+      double aim = 0, elevation = 0;
+      if (std::isfinite(trace.shot_time_s) && k < run.rows.size()) {
+        const size_t shot_step = static_cast<size_t>(std::floor(trace.shot_time_s / trace.dt_s + 1e-9));
+        const auto& rows = run.rows[k];
+        // The rows go on into the next episode of an environment that ended early.
+        if (shot_step < trace.position_m.size() && shot_step < rows.size() && rows[shot_step].step == shot_step) {
+          const AimAngles angles = aim_angles(rows[shot_step].attitude_wxyz);
+          aim = angles.error_deg;
+          elevation = std::abs(angles.elevation_deg);
+        } else {
+          aim = elevation = 180.0;  // lost before its shot
+        }
+      }
+      e.mean_aim_error_deg += aim / n;
+      e.max_aim_error_deg = std::max(e.max_aim_error_deg, aim);
+      e.max_abs_elevation_deg = std::max(e.max_abs_elevation_deg, elevation);
+    }
+    e.mean_pitch_at_shot_deg = with_shot > 0 ? e.mean_pitch_at_shot_deg / with_shot : NAN;
+    e.objective = tune_metric(e, o_.objective) + o_.lost_penalty_m * e.lost / std::max<size_t>(n, 1);
+    if (std::isfinite(o_.max_aim_error_deg))
+      e.objective +=
+          o_.aim_penalty_m_per_deg *
+          std::max(0.0, (o_.aim_constraint == "elevation" ? e.max_abs_elevation_deg : e.max_aim_error_deg) -
+                            o_.max_aim_error_deg);
+  }
+
+  const TuneOptions& o_;
+  pipeline::ScenarioSource source_;
+};
+
 }  // namespace
 
-std::string tune_policy_spec(const TuneOptions& o, const std::vector<double>& values) {
-  std::string spec = "plugin:" + o.plugin;
-  for (const auto& kv : o.fixed) spec += "," + kv;
-  for (size_t i = 0; i < values.size(); ++i) spec += "," + o.parameters[i].key + "=" + number_text(values[i]);
-  return spec;
+bool tune_value_is_integer(double v) {
+  // 2^53: every whole double below it is an exact int64.
+  return v == std::trunc(v) && std::abs(v) < 9007199254740992.0;
+}
+
+pipeline::Setting::Value tune_value(double v) {
+  if (tune_value_is_integer(v)) return static_cast<int64_t>(v);
+  return v;
+}
+
+pipeline::Setting parse_tune_fixed(const std::string& text) {
+  pipeline::Setting fixed = pipeline::parse_setting("policy.config." + text, "recoil tune --fix");
+  fixed.given = text;
+  fixed.origin = "recoil tune --fix " + text;  // messages name the option that gave the key
+  return fixed;
 }
 
 TuneEvaluation evaluate_candidate(const TuneOptions& o, const std::vector<double>& values) {
-  TuneEvaluation e;
-  e.values = clipped(o, values);
-  // Round to what is logged, so that a logged candidate flies again exactly.
-  for (double& v : e.values) v = std::stod(number_text(v));
-  pipeline::PolicyChoice choice = pipeline::parse_policy_choice("candidate=" + tune_policy_spec(o, e.values));
-  // Messages name the option that gave each key: --fix, then the --param keys (tune_policy_spec's order).
-  const bool one_setting_each = choice.plugin_config.size() == o.fixed.size() + o.parameters.size();
-  for (size_t i = 0; one_setting_each && i < choice.plugin_config.size(); ++i)
-    choice.plugin_config[i].origin = i < o.fixed.size() ? "recoil tune --fix " + o.fixed[i]
-                                                        : "recoil tune --param " + o.parameters[i - o.fixed.size()].key;
-  const pipeline::ScenarioSource source(o.scenario_file, o.overrides);
-  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, o.episodes), choice.name, {}, nullptr, o.episodes);
-  e.plugins = run.plugins;
-  const size_t n = run.episodes.size();
-  size_t with_shot = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const EpisodeMetrics& m = run.episodes[k];
-    e.p_x += m.p_x / n;
-    e.p_norm += m.p_norm / n;
-    if (!std::isnan(m.pitch_at_shot_deg)) {
-      e.mean_pitch_at_shot_deg += m.pitch_at_shot_deg;  // divided below: over the episodes with a shot
-      ++with_shot;
-    }
-    e.lost += m.crashed;
-    const EpisodeTrace& trace = run.traces[k];
-    double aim = 0, elevation = 0;
-    if (std::isfinite(trace.shot_time_s) && k < run.rows.size()) {
-      const size_t shot_step = static_cast<size_t>(std::floor(trace.shot_time_s / trace.dt_s + 1e-9));
-      const auto& rows = run.rows[k];
-      // The rows go on into the next episode of an environment that ended early.
-      if (shot_step < trace.position_m.size() && shot_step < rows.size() && rows[shot_step].step == shot_step) {
-        const AimAngles angles = aim_angles(rows[shot_step].attitude_wxyz);
-        aim = angles.error_deg;
-        elevation = std::abs(angles.elevation_deg);
-      } else {
-        aim = elevation = 180.0;  // lost before its shot
-      }
-    }
-    e.mean_aim_error_deg += aim / n;
-    e.max_aim_error_deg = std::max(e.max_aim_error_deg, aim);
-    e.max_abs_elevation_deg = std::max(e.max_abs_elevation_deg, elevation);
-  }
-  e.mean_pitch_at_shot_deg = with_shot > 0 ? e.mean_pitch_at_shot_deg / with_shot : NAN;
-  const double base = o.objective == "p_x" ? e.p_x : e.p_norm;
-  e.objective = base + o.lost_penalty_m * e.lost / std::max<size_t>(n, 1);
-  if (std::isfinite(o.max_aim_error_deg))
-    e.objective += o.aim_penalty_m_per_deg *
-                   std::max(0.0, (o.aim_constraint == "elevation" ? e.max_abs_elevation_deg : e.max_aim_error_deg) -
-                                     o.max_aim_error_deg);
-  return e;
+  return CandidateFlight(o)(values);
 }
 
 TuneResult tune(const TuneOptions& o, const std::function<void(const TuneEvaluation&)>& on_evaluation) {
-  return tune(o, [&](const std::vector<double>& values) { return evaluate_candidate(o, values); }, on_evaluation);
+  check_tune_options(o);
+  const CandidateFlight fly(o);
+  return tune(o, [&](const std::vector<double>& values) { return fly(values); }, on_evaluation);
 }
 
 TuneResult tune(const TuneOptions& o, const TuneFlight& fly,
@@ -310,7 +382,7 @@ TuneResult tune(const TuneOptions& o, const TuneFlight& fly,
   auto flown = [&](const std::vector<double>& values) {
     TuneEvaluation e;
     std::vector<double> rounded = clipped(o, values);
-    for (double& v : rounded) v = std::stod(number_text(v));
+    for (double& v : rounded) v = rounded_as_shown(v);
     if (result.evaluations.empty()) {
       e = fly(rounded);  // the starting point must fly: a bad key stops the search here
     } else {
@@ -328,10 +400,11 @@ TuneResult tune(const TuneOptions& o, const TuneFlight& fly,
     e.values = rounded;
     e.index = static_cast<int>(result.evaluations.size());
     e.phase = phase;
+    e.violation = e.refused.empty() ? tune_violation(o, e) : std::numeric_limits<double>::infinity();
     result.evaluations.push_back(e);
-    if (result.evaluations.size() == 1 || e.objective < result.best.objective) result.best = e;
+    if (result.evaluations.size() == 1 || tune_score(e) < tune_score(result.best)) result.best = e;
     if (on_evaluation) on_evaluation(e);
-    return e.objective;
+    return tune_score(e);
   };
 
   // Grid: every combination (the first axis slowest), the other keys at their initial values.
@@ -369,53 +442,6 @@ TuneResult tune(const TuneOptions& o, const TuneFlight& fly,
     for (size_t i = 0; i < n; ++i) x0[i] = from[i] / o.parameters[i].step;
     nelder_mead(f, x0, unit, left, 1e-5, 0.02);
   }
-  return result;
-}
-
-std::string tune_log_header(const TuneOptions& o) {
-  std::string header = "evaluation";
-  for (const auto& p : o.parameters) header += "," + p.key;
-  return header + ",objective,p_x_m,p_norm_m,mean_aim_error_deg,max_aim_error_deg,max_abs_elevation_deg,"
-                  "mean_pitch_at_shot_deg,lost,refused,phase\n";
-}
-
-std::string tune_log_row(const TuneEvaluation& e) {
-  std::string row = std::to_string(e.index);
-  for (double v : e.values) {
-    row += ',';
-    append_number(row, v);
-  }
-  for (double v : {e.objective, e.p_x, e.p_norm, e.mean_aim_error_deg, e.max_aim_error_deg, e.max_abs_elevation_deg,
-                   e.mean_pitch_at_shot_deg}) {
-    row += ',';
-    append_number(row, v);
-  }
-  row += ',';
-  row += std::to_string(e.lost);
-  row += ',';
-  if (!e.refused.empty()) {
-    row += '"';
-    row += e.refused;
-    row += '"';
-  }
-  row += ',';
-  row += e.phase;
-  return row + '\n';
-}
-
-TuneResult tune_with_log(const TuneOptions& o, const std::string& log_file,
-                         const std::function<void(const TuneEvaluation&)>& on_evaluation) {
-  check_tune_options(o);
-  if (log_file.empty()) throw std::invalid_argument("--log: a file for the search's log is required");
-  OutputFile log(log_file);
-  log.stream() << tune_log_header(o);
-  const TuneResult result = tune(o, [&](const TuneEvaluation& e) {
-    log.stream() << tune_log_row(e);
-    if (on_evaluation) on_evaluation(e);
-  });
-  log.commit();
-  const std::filesystem::path folder = std::filesystem::path(log_file).parent_path();
-  write_provenance(folder.empty() ? "." : folder.string(), {{"", result.evaluations.front().plugins}});
   return result;
 }
 

@@ -1,10 +1,12 @@
 // Parameter search for policy plugins with recoil itself: Nelder–Mead over
 // some of a policy plugin's config keys, each candidate flown by the
 // evaluation protocol (evaluate_policy: the same episodes for every candidate)
-// on a scenario, scored by an objective from its episode metrics.
+// on a scenario, scored by an objective from its episode metrics and ranked
+// feasible first under hard constraints on other metrics.
 //
 // Objective of a candidate (lower is better), over its episodes:
-//   mean p_x (objective "p_x") or mean ‖p‖ ("p_norm")
+//   mean p_x, p_y, p_z or ‖p‖ (objective "p_x", "p_y", "p_z", "p_norm"; ‖p‖
+//   is the one that cannot trade one axis for another)
 //   + lost_penalty_m · (episodes lost) / episodes
 //   + aim_penalty_m_per_deg · max(0, max_e a_e − max_aim_error_deg)
 // with a_e, at the start of the step in which episode e's shot lands (the
@@ -13,9 +15,20 @@
 // "error") or |elevation| of body x (aim_constraint "elevation", the default:
 // the part a policy controls; no policy steers yaw, ω_ref z comes from the
 // mission, so under a scenario that randomises the initial yaw, as the
-// training scenarios do by ±0.2 rad, the full error cannot be held to 3°). Nelder–Mead works on the parameters
-// scaled by their steps; a candidate outside a parameter's [min, max] is
-// clipped onto it before it is flown (the clipped value is what is logged).
+// training scenarios do by ±0.2 rad, the full error cannot be held to 3°).
+//
+// Constraints ("p_z<=0.05", "aim<=3": metric ≤ limit, see TuneConstraint) are
+// hard: a candidate that breaks one is never ranked above one that keeps them
+// all. Its violation is Σ over the broken constraints of (value − limit) /
+// limit (value − limit for a limit ≤ 0); the search minimises the score
+//   objective                          every constraint kept
+//   kInfeasibleScore + violation       some broken (violation capped at 1e5)
+//   kRefusedObjective                  the plugin refused the candidate
+// so feasible candidates rank by objective, infeasible ones by how far they
+// are from feasible, and Nelder–Mead is driven back into the feasible set.
+// Nelder–Mead works on the parameters scaled by their steps; a candidate
+// outside a parameter's [min, max] is clipped onto it before it is flown (the
+// clipped value is what is logged).
 //
 // The search, in up to three phases, all within max_evaluations:
 //   grid      (optional, `grid`): every combination of the listed values of
@@ -36,6 +49,7 @@
 #include <vector>
 
 #include "recoil/core/provenance.hpp"
+#include "recoil/pipeline/eval_config.hpp"
 
 namespace recoil {
 
@@ -74,13 +88,39 @@ struct TuneGridAxis {
 // "key=v1,v2,..."; throws std::invalid_argument naming the text.
 TuneGridAxis parse_tune_grid_axis(const std::string& text);
 
+// A hard constraint on a metric of a candidate: metric ≤ max.
+//   p_x, p_y, p_z, p_norm  mean over the episodes, m
+//   aim                    the largest aim error at the shot, deg (the full angle)
+//   elevation              the largest |elevation| of body x at the shot, deg
+//   lost                   episodes lost
+struct TuneConstraint {
+  std::string metric;
+  double max = 0;
+};
+// The metrics a constraint may name, in the order above.
+const std::vector<std::string>& tune_constraint_metrics();
+// "metric<=max" (spaces allowed); throws std::invalid_argument naming the text.
+TuneConstraint parse_tune_constraint(const std::string& text);
+
+// "key=value" of `--fix`: a config key of the plugin held fixed, typed as
+// `--set` types it; messages about it name "recoil tune --fix key=value".
+pipeline::Setting parse_tune_fixed(const std::string& text);
+
+// A candidate's value as it flies: a whole number is a TOML integer (a
+// plugin's integer keys take only those; its number keys take them as well),
+// any other a float.
+bool tune_value_is_integer(double v);
+pipeline::Setting::Value tune_value(double v);
+// A value as candidates are shown, "%.6g": each is rounded to these 6 significant digits before it flies.
+std::string tune_number_text(double v);
+
 struct TuneOptions {
   std::string scenario_file;
   std::vector<std::string> overrides;  // --set, on the scenario
   std::string plugin;                  // policy plugin name
-  std::vector<std::string> fixed;      // "key=value" config keys held fixed
+  std::vector<pipeline::Setting> fixed;  // config keys held fixed (parse_tune_fixed)
   std::vector<TuneParameter> parameters;
-  std::string objective = "p_x";       // "p_x" or "p_norm"
+  std::string objective = "p_x";       // "p_x", "p_y", "p_z" or "p_norm"
   uint32_t episodes = 64;
   int max_evaluations = 60;
   double max_aim_error_deg = std::numeric_limits<double>::infinity();
@@ -89,6 +129,7 @@ struct TuneOptions {
   double lost_penalty_m = 10.0;
   std::vector<TuneGridAxis> grid;  // the grid phase's axes (keys among parameters)
   int restarts = 0;                // Nelder–Mead runs after the first
+  std::vector<TuneConstraint> constraints;  // hard: ranked feasible first
 };
 // The number of candidates of the grid phase (1 without a grid: the initial point).
 size_t tune_grid_size(const TuneOptions& options);
@@ -99,10 +140,11 @@ struct TuneEvaluation {
   int index = 0;
   std::vector<double> values;  // the parameters flown, clipped
   double objective = 0;
-  double p_x = 0, p_norm = 0;  // means over the episodes
+  double p_x = 0, p_y = 0, p_z = 0, p_norm = 0;  // means over the episodes
   double mean_aim_error_deg = 0, max_aim_error_deg = 0, mean_pitch_at_shot_deg = 0;
   double max_abs_elevation_deg = 0;  // of body x at the shot
   int lost = 0;
+  double violation = 0;  // by how much it breaks the constraints (0: keeps them all); set by tune
   std::string refused;  // non-empty: the plugin refused this combination (objective kRefusedObjective)
   std::string phase;    // "grid", "search" or "restart N" (set by tune)
   std::vector<PluginUse> plugins;  // the plugin files it flew with (none when refused)
@@ -110,17 +152,30 @@ struct TuneEvaluation {
 // The objective of a candidate the plugin refuses (after the starting point,
 // which must fly): worse than any flight.
 inline constexpr double kRefusedObjective = 1e6;
-// The policy spec of a candidate: "plugin:<name>,k=v,...".
+// The score of a candidate that breaks a constraint, before its violation:
+// above any objective of a flight (a mean error below e_m, the lost and aim
+// penalties: tens of metres at most), below a refused one.
+inline constexpr double kInfeasibleScore = 1e3;
+// A metric of a flown candidate by its constraint name (tune_constraint_metrics).
+double tune_metric(const TuneEvaluation& e, const std::string& metric);
+// Σ over the constraints it breaks of (value − max) / max (value − max for max ≤ 0); 0 when it keeps them all.
+double tune_violation(const TuneOptions& options, const TuneEvaluation& e);
+// What the search minimises (the header above): the objective, or worse for a
+// candidate that breaks a constraint or was refused.
+double tune_score(const TuneEvaluation& e);
+// The policy spec of a candidate, for people: "plugin:<name>,k=v,...".
 std::string tune_policy_spec(const TuneOptions& options, const std::vector<double>& values);
 // For people: what the search will do (one or two lines), and one candidate's line.
 std::string tune_plan(const TuneOptions& options);
 std::string tune_evaluation_line(const TuneOptions& options, const TuneEvaluation& e);
-// Flies one candidate.
+// Flies one candidate (reading the scenario; tune reads it once for all).
 TuneEvaluation evaluate_candidate(const TuneOptions& options, const std::vector<double>& values);
 
 struct TuneResult {
   std::vector<TuneEvaluation> evaluations;
-  TuneEvaluation best;
+  TuneEvaluation best;  // the lowest score
+  // The best keeps every constraint (always true without constraints).
+  bool feasible() const { return best.refused.empty() && best.violation == 0; }
 };
 // on_evaluation is called after every candidate (progress, the log).
 TuneResult tune(const TuneOptions& options, const std::function<void(const TuneEvaluation&)>& on_evaluation);
@@ -134,10 +189,24 @@ TuneResult tune(const TuneOptions& options, const TuneFlight& fly,
 // The search's log (CSV): the header, and one row per candidate.
 std::string tune_log_header(const TuneOptions& options);
 std::string tune_log_row(const TuneEvaluation& evaluation);
-// tune() writing its log to log_file (in place only when the search ends)
-// and provenance.toml beside it (the build, the command line, the plugin
-// files of the starting point).
-TuneResult tune_with_log(const TuneOptions& options, const std::string& log_file,
+// The constraints and the best's value of each, for people:
+// "p_z ≤ 0.05: 0.031 (kept)", one per constraint.
+std::vector<std::string> tune_constraint_report(const TuneOptions& options, const TuneEvaluation& e);
+
+// The tuned controller as a policy file (scenarios/policies/*.toml): comment
+// lines saying how it was found and how it flew, then [policy] plugin and
+// [policy.config] with the --fix keys and the candidate's values, as flown.
+std::string tuned_policy_toml(const TuneOptions& options, const TuneEvaluation& best, const std::string& log_file);
+
+struct TuneFiles {
+  std::string log;     // the search's log (CSV); its folder is made if missing
+  std::string policy;  // the tuned policy file; "": policy.toml beside the log
+  std::string policy_file() const;
+};
+// tune() writing its log (in place only when the search ends), provenance.toml
+// beside it (the build, the command line, the plugin files of the starting
+// point) and, when the best keeps every constraint, the tuned policy file.
+TuneResult tune_with_log(const TuneOptions& options, const TuneFiles& files,
                          const std::function<void(const TuneEvaluation&)>& on_evaluation);
 
 }  // namespace recoil
