@@ -10,8 +10,7 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 # The simulation core: world, airframes, vector environment, plugin host, scenario.
 add_library(recoil_core STATIC
   # The simulation: the hot loop (vec_env.cpp), the task (reward, termination),
-  # snapshots, Bullet, airframes, threads.
-  src/simulation/airframe.cpp
+  # snapshots, Bullet, threads.
   src/simulation/plugin_output_checks.cpp
   src/simulation/bullet_world.cpp
   src/simulation/state_snapshot.cpp
@@ -23,7 +22,8 @@ add_library(recoil_core STATIC
   src/plugin_host/plugin_crash.cpp
   src/plugin_host/plugin_instance.cpp
   src/plugin_host/plugin_library.cpp
-  # Configuration: the scenario reader and its diagnostics.
+  # Configuration: the scenario reader and its diagnostics, the airframe's parameters.
+  src/config/airframe_params.cpp
   src/config/diagnostics.cpp
   src/config/input_file.cpp
   src/config/scenario.cpp

@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/bullet_world.hpp"
 
 namespace {

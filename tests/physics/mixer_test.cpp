@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/mixer.hpp"
 
 namespace {

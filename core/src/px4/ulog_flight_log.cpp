@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 
 namespace recoil::px4 {
 

@@ -12,7 +12,7 @@
 
 #include <toml++/toml.h>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 
 namespace recoil {
 

@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/bullet_world.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/scenario.hpp"

@@ -9,7 +9,7 @@
 
 #include <cstdint>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/vec_env.hpp"
 
 namespace recoil::learning {

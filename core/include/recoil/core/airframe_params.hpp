@@ -1,4 +1,5 @@
-// Airframe parameters (docs/model.md §1). Defaults are the paper's quadrotor.
+// Airframe parameters (docs/model.md §1): what [airframe] resolves to, read by
+// the configuration and flown by the simulation. Defaults are the paper's quadrotor.
 #pragma once
 
 #include <array>

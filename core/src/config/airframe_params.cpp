@@ -1,4 +1,4 @@
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 
 #include <cmath>
 #include <numbers>
