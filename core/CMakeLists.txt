@@ -37,7 +37,7 @@ add_library(recoil_core STATIC
   src/pipeline/evaluation_run.cpp
   src/pipeline/evaluation_summary.cpp
   src/pipeline/figures.cpp
-  src/pipeline/recording.cpp
+  src/pipeline/replay_input.cpp
   src/pipeline/robustness.cpp
   src/pipeline/rollout.cpp
   src/pipeline/sweep.cpp
@@ -49,9 +49,11 @@ add_library(recoil_core STATIC
   src/pipeline/validation.cpp
   # Outputs: files written atomically, provenance, data dictionary, replay, MCAP.
   src/output/data_dictionary.cpp
+  src/output/json_writer.cpp
   src/output/mcap_writer.cpp
   src/output/output_file.cpp
   src/output/provenance.cpp
+  src/output/recording.cpp
   src/output/replay.cpp
   # PX4: MAVLink 2 (our codec and its message table) and `recoil sitl`.
   src/px4/mavlink.cpp

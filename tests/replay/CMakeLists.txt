@@ -1,8 +1,8 @@
-# The replay page and the recording (core/src/output/replay.cpp, core/src/pipeline/recording.cpp,
+# The replay page and the recording (core/src/output/replay.cpp, recording.cpp, json_writer.cpp,
 # mcap_writer.cpp): unit tests, the page in Debian's headless chromium, the
 # recording read back by @mcap/core, and bad input. The node scripts use the
 # packages of tools/web/node_modules (tools/bootstrap.sh installs them and chromium).
-recoil_add_gtest(recoil_replay_tests SOURCES replay_data_test.cpp rotor_columns_test.cpp)
+recoil_add_gtest(recoil_replay_tests SOURCES replay_data_test.cpp rotor_columns_test.cpp json_writer_test.cpp)
 
 find_program(RECOIL_NODE node REQUIRED)
 set(web_modules ${PROJECT_SOURCE_DIR}/tools/web/node_modules)

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "recoil/core/mcap_writer.hpp"
-#include "recoil/core/replay.hpp"
+#include "recoil/pipeline/replay_input.hpp"
 #include "test_support.hpp"
 
 namespace {

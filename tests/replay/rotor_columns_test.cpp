@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "recoil/core/replay.hpp"
+#include "recoil/pipeline/replay_input.hpp"
 #include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"

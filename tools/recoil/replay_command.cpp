@@ -7,7 +7,7 @@
 
 #include "commands.hpp"
 #include "recoil/core/output_file.hpp"
-#include "recoil/core/replay.hpp"
+#include "recoil/pipeline/replay_input.hpp"
 
 namespace recoil::cli {
 

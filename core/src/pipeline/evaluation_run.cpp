@@ -17,6 +17,7 @@
 #include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/evaluation_summary.hpp"
 #include "recoil/pipeline/figures.hpp"
+#include "recoil/pipeline/replay_input.hpp"
 #include "recoil/pipeline/robustness.hpp"
 #include "recoil/px4/ulog_flight_log.hpp"
 

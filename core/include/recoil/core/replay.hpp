@@ -2,7 +2,8 @@
 // file with three.js and uPlot inlined, opened from disk) and the recording
 // for Foxglove (episodes.mcap). `recoil eval`, `run` and `rollout` write them
 // beside their results; `recoil replay DIR` makes them from a run folder.
-// docs/replay.md describes both.
+// docs/replay.md describes both. What they show comes in as ReplayData:
+// recoil/pipeline/replay_input.hpp makes it from evaluations or a run folder.
 #pragma once
 
 #include <cstdint>
@@ -11,12 +12,13 @@
 #include <string>
 #include <vector>
 
+#include <toml++/toml.h>
+
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/output_file.hpp"
-#include "recoil/core/rollout.hpp"
+#include "recoil/core/timeseries_row.hpp"
 
 namespace recoil {
-
-struct PolicyEvaluation;
 
 // One policy flying one episode: a row per policy step, in step order.
 struct ReplayTrack {
@@ -95,16 +97,6 @@ ReplayAirframe airframe_of_policy(const ReplayData& data, uint32_t policy);
 uint32_t replay_rotor_channels(const ReplayData& data);
 // ,"airframes":[{"rotors":[[x, y, z, spin], ...]}, ...] one per policy.
 void append_airframes_json(std::string& json, const ReplayData& data);
-
-// The episodes `evaluate_policy` kept rows for (PolicyEvaluation::rows).
-ReplayData replay_from_evaluations(const std::vector<PolicyEvaluation>& runs, const Scenario& scenario,
-                                   uint64_t episodes_in_run, const std::string& command);
-
-// Reads a finished run folder: timeseries.csv of `recoil eval` (a policy
-// column first) or of `recoil rollout`, and episodes.csv and scenario.toml
-// when there. Throws std::runtime_error on a folder without them or without
-// rows. Keeps the first episodes that fit `max_samples`.
-ReplayData read_run_folder(const std::string& dir, uint64_t max_samples = kReplayMaxSamples);
 
 // DIR/replay.html and DIR/episodes.mcap as temporary files, for the caller to
 // commit with its other results.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "recoil/core/scenario.hpp"
+#include "recoil/core/timeseries_row.hpp"
 #include "recoil/core/vec_env.hpp"
 
 namespace recoil {
@@ -23,19 +24,6 @@ std::string timeseries_columns(uint32_t rotor_count);
 // The number of columns of a row before the rotor speeds (env … fd_z).
 inline constexpr size_t kTimeseriesColumnsBeforeRotors = 24;
 
-// One row of timeseries.csv, typed (SI units, the columns' order).
-struct TimeseriesRow {
-  uint32_t env = 0, episode = 0, step = 0;
-  double t_s = 0;
-  std::array<double, 3> position_m{}, velocity_m_s{};  // world frame, position relative to the set point
-  std::array<double, 4> attitude_wxyz{};                // body → world
-  std::array<double, 3> body_rate_rad_s{};
-  double thrust_cmd_n = 0;                              // u_thrust: commanded collective thrust without gravity
-  std::array<double, 2> body_rate_cmd_rad_s{};          // u_wx, u_wy
-  double trigger = 0;                                   // o_t the policy saw
-  std::array<double, 3> force_body_n{};                 // mean disturbance force over the step, body frame
-  std::vector<double> rotor_speed_rad_s;                // [N] at the end of the step, the airframe's order
-};
 // Appends the row as timeseries.csv text (shortest round-trip numbers, '\n'
 // included): its N rotor speeds, then `empty_rotor_cells` empty cells (an
 // `eval` file whose policies fly airframes of more rotors than this one).

@@ -14,6 +14,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "recoil/core/json_writer.hpp"
 #include "recoil/core/mcap_writer.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
@@ -74,87 +75,7 @@ const char* const kActionSchema = R"j({"title":"recoil.Action","description":"Th
 const char* const kTriggerSchema = R"j({"title":"recoil.Trigger","description":"o_t the policy saw, and the disturbance force over the step (N, body frame)","type":"object","properties":{"value":{"type":"number"},"force_body_n":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}}},"required":["value","force_body_n"]})j";
 const char* const kRunSchema = R"j({"title":"recoil.Run","description":"What made the recording","type":"object","properties":{"title":{"type":"string"},"command":{"type":"string"},"policies":{"type":"array","items":{"type":"string"}},"episodes":{"type":"array","items":{"type":"string"}},"episodes_in_run":{"type":"integer"},"note":{"type":"string"}}})j";
 
-// A small JSON builder: fields in order, numbers shortest round-trip, non-finite as null.
-class Json {
- public:
-  Json& open(const char* key = nullptr) { return begin(key, '{'); }
-  Json& open_array(const char* key = nullptr) { return begin(key, '['); }
-  Json& close() {
-    trim();
-    text_ += closers_.back();
-    closers_.pop_back();
-    text_ += ',';
-    return *this;
-  }
-  Json& number(const char* key, double v) {
-    name(key);
-    if (std::isfinite(v))
-      recoil::append_number(text_, v);
-    else
-      text_ += "null";
-    text_ += ',';
-    return *this;
-  }
-  Json& integer(const char* key, long long v) {
-    name(key);
-    text_ += std::to_string(v) + ',';
-    return *this;
-  }
-  Json& boolean(const char* key, bool v) {
-    name(key);
-    text_ += v ? "true," : "false,";
-    return *this;
-  }
-  Json& string(const char* key, const std::string& v) {
-    name(key);
-    text_ += '"';
-    for (unsigned char c : v) {
-      if (c == '"' || c == '\\') {
-        text_ += '\\';
-        text_ += static_cast<char>(c);
-      } else if (c < 0x20) {
-        char buffer[8];
-        std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-        text_ += buffer;
-      } else {
-        text_ += static_cast<char>(c);
-      }
-    }
-    text_ += "\",";
-    return *this;
-  }
-  Json& vec3(const char* key, double x, double y, double z) { return open(key).number("x", x).number("y", y).number("z", z).close(); }
-  Json& quat(const char* key, double w, double x, double y, double z) {
-    return open(key).number("x", x).number("y", y).number("z", z).number("w", w).close();
-  }
-  Json& color(double r, double g, double b, double a) { return open("color").number("r", r).number("g", g).number("b", b).number("a", a).close(); }
-  Json& time(const char* key, uint64_t ns) { return open(key).integer("sec", ns / 1000000000).integer("nsec", ns % 1000000000).close(); }
-  std::string take() {
-    trim();
-    std::string out = std::move(text_);
-    text_.clear();
-    return out;
-  }
-
- private:
-  Json& begin(const char* key, char bracket) {
-    name(key);
-    text_ += bracket;
-    closers_.push_back(bracket == '{' ? '}' : ']');
-    return *this;
-  }
-  void name(const char* key) {
-    if (!key) return;
-    text_ += '"';
-    text_ += key;
-    text_ += "\":";
-  }
-  void trim() {  // the comma after the last value
-    if (!text_.empty() && text_.back() == ',') text_.pop_back();
-  }
-  std::string text_;
-  std::string closers_;
-};
+using Json = JsonWriter;
 
 std::string topic_part(std::string s) {
   for (char& c : s)
