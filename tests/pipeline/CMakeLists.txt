@@ -3,4 +3,5 @@ recoil_add_gtest(recoil_pipeline_tests SOURCES
   evaluation_summary_test.cpp
   sweep_report_test.cpp
   figure_choices_test.cpp
-  input_and_output_files_test.cpp)
+  input_and_output_files_test.cpp
+  child_process_test.cpp)

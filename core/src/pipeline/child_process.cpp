@@ -4,11 +4,14 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <stdexcept>
 
 namespace recoil {
@@ -95,34 +98,49 @@ std::string ChildResult::describe() const {
   return signal ? "killed by " + signal_name(signal) : "exit " + std::to_string(exit_code);
 }
 
+namespace {
+void handle(std::initializer_list<int> signals, void (*handler)(int), int flags) {
+  struct sigaction action {};
+  action.sa_handler = handler;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = flags;
+  for (int signal : signals) sigaction(signal, &action, nullptr);
+}
+}  // namespace
+
 void forward_stop_signals_to_children(const char* message) {
   stop_message = message;
-  struct sigaction action {};
-  action.sa_handler = on_stop_signal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESTART;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  handle({SIGINT, SIGTERM}, on_stop_signal, SA_RESTART);
 }
 
 bool stop_requested() { return stop_flag.load(); }
 
 const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message) {
   checkpoint_stop_message = message;
-  struct sigaction action {};
-  action.sa_handler = on_checkpoint_stop_signal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  handle({SIGINT, SIGTERM}, on_checkpoint_stop_signal, SA_RESETHAND);
   parent_ended_message = "\nrecoil train: the process that started this training ended (SIGHUP): stopping after this "
                          "epoch and writing a checkpoint\n";
-  struct sigaction parent_ended {};
-  parent_ended.sa_handler = on_parent_ended_signal;
-  sigemptyset(&parent_ended.sa_mask);
-  parent_ended.sa_flags = SA_RESTART;
-  sigaction(kParentEndedSignal, &parent_ended, nullptr);
+  handle({kParentEndedSignal}, on_parent_ended_signal, SA_RESTART);
   return checkpoint_stop_flag;
+}
+
+std::string find_on_path(const std::string& program) {
+  const auto runnable = [](const std::string& path) {
+    struct stat info {};
+    return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode) && ::access(path.c_str(), X_OK) == 0;
+  };
+  if (program.empty()) return "";
+  if (program.find('/') != std::string::npos) return runnable(program) ? program : "";
+  const char* path = std::getenv("PATH");
+  const std::string dirs = path ? path : "/usr/local/bin:/usr/bin:/bin";
+  for (size_t start = 0;;) {
+    const size_t colon = dirs.find(':', start);
+    const std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + program;  // an empty entry is the current folder
+    if (runnable(candidate)) return candidate;
+    if (colon == std::string::npos) return "";
+    start = colon + 1;
+  }
 }
 
 ChildResult run_child(const std::vector<std::string>& argv, const std::string& log_path, int inherit_fd) {

@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
+
+#include "recoil/core/child_process.hpp"
 
 namespace recoil::pipeline {
 
@@ -28,13 +29,16 @@ std::string line_style(size_t i) { return "lc rgb '" + colour(i) + "' dt " + std
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 // Writes the script, runs gnuplot on it (its messages in gnuplot.log beside
-// the script) and checks that every expected figure came out non-empty.
+// the script, this run's only) and checks that every expected figure came out non-empty.
 void run_gnuplot(const fs::path& script, const std::string& text, const std::vector<std::string>& expected) {
   std::ofstream(script) << text;
   const fs::path log = script.parent_path() / "gnuplot.log";
-  const std::string command = "gnuplot " + quoted(script.string()) + " 2> " + quoted(log.string());
+  std::ofstream(log, std::ios::trunc).close();  // run_child appends
+  const std::string gnuplot = find_on_path("gnuplot");
   std::string problem;
-  if (std::system(command.c_str()) != 0) problem = "gnuplot failed on " + script.string() + " (see " + log.string() + ")";
+  if (gnuplot.empty()) problem = "gnuplot failed on " + script.string() + ": no gnuplot on the PATH";
+  else if (!run_child({gnuplot, script.string()}, log.string()).ok())
+    problem = "gnuplot failed on " + script.string() + " (see " + log.string() + ")";
   for (const auto& file : expected)
     if (problem.empty() && (!fs::exists(file) || fs::file_size(file) == 0)) problem = "plot not written: " + file;
   if (!problem.empty()) {

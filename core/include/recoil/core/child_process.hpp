@@ -1,5 +1,6 @@
-// Running the steps of a sweep job as child processes that a Ctrl-C or a
-// SIGTERM stops cleanly, and a lock per job folder.
+// Running other programs as child processes that a Ctrl-C or a SIGTERM stops
+// cleanly (the steps of a sweep job, gnuplot for the figures), and a lock
+// per job folder.
 //
 // Each child runs in its own process group, so a signal reaches the whole
 // command (not just the sweep), and it receives kParentEndedSignal (SIGHUP)
@@ -73,5 +74,9 @@ const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message)
 // FolderLock) stays open in the child. Waits for it. Throws std::runtime_error
 // if it cannot be started.
 ChildResult run_child(const std::vector<std::string>& argv, const std::string& log_path, int inherit_fd = -1);
+
+// The file a shell would run for `program` (a name looked up in $PATH, or a
+// path with a '/' as it is): an executable regular file; "" when there is none.
+std::string find_on_path(const std::string& program);
 
 }  // namespace recoil
