@@ -7,6 +7,7 @@
 # through the one bounded reader of input files, input_file.cpp).
 add_library(recoil_policy_model STATIC
   src/archive_check.cpp
+  src/pickle_walk.cpp
   src/networks.cpp
   src/policy_file.cpp
   src/hover_trim.cpp

@@ -15,7 +15,7 @@ set(core ${PROJECT_SOURCE_DIR}/core)
 
 # The scenario reader (TOML, --set, every section's checks).
 add_library(recoil_fuzz_scenario STATIC
-  ${core}/src/simulation/airframe.cpp ${core}/src/config/diagnostics.cpp ${core}/src/config/input_file.cpp
+  ${core}/src/config/airframe_params.cpp ${core}/src/config/diagnostics.cpp ${core}/src/config/input_file.cpp
   ${core}/src/config/scenario.cpp ${core}/src/config/scenario_overrides.cpp ${core}/src/config/table_reader.cpp)
 target_include_directories(recoil_fuzz_scenario PUBLIC ${core}/include)
 target_link_libraries(recoil_fuzz_scenario PUBLIC tomlplusplus::tomlplusplus Eigen3::Eigen)
@@ -39,7 +39,8 @@ endif()
 # libtorch's headers (these sources are kept C++17-clean for it).
 find_package(Torch REQUIRED)
 add_library(recoil_fuzz_policy STATIC
-  ${core}/learning/src/archive_check.cpp ${core}/learning/src/checkpoint.cpp ${core}/learning/src/networks.cpp
+  ${core}/learning/src/archive_check.cpp ${core}/learning/src/pickle_walk.cpp ${core}/learning/src/checkpoint.cpp
+  ${core}/learning/src/networks.cpp
   ${core}/learning/src/policy_file.cpp ${core}/src/config/input_file.cpp
   ${core}/learning/src/running_normalizer.cpp)
 set_target_properties(recoil_fuzz_policy PROPERTIES CXX_STANDARD 17)
