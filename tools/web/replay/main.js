@@ -1,48 +1,20 @@
 // The replay page: the airframes of every policy over one episode in three.js,
-// with a time slider, bookmarks and three small uPlot plots. The data block
-// (written by recoil, core/src/output/replay.cpp) holds per policy and episode the
-// pose (float32: px py pz qw qx qy qz, world frame, z up, quaternion body →
-// world) and the rest as int16 × a per-channel scale. window.recoilReplay is
-// the hook the browser tests read the page's state through.
+// with a time slider, bookmarks and three small uPlot plots. The page's
+// modules: data.js (the data block recoil writes, decoded), airframe.js (the
+// objects of the scene), camera.js (the orbit), plots.js (uPlot), webgl.js
+// (the renderer, or a message without WebGL); this one holds the page's state,
+// the controls and the drawing of a moment. window.recoilReplay is the hook
+// the browser tests read the page's state through.
 /*! recoil's replay page. It bundles three.js 0.187.0 (MIT License, Copyright 2010-2026 Three.js Authors)
     and uPlot 1.6.32 (MIT License, Copyright (c) 2025 Leon Sorokin). */
 import * as THREE from 'three';
-import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import './replay.css';
+import { makeAirframe, makeSetPoint } from './airframe.js';
+import { makeOrbit } from './camera.js';
+import { $, AUX, COLORS, auxAt, data, dt, fmt, track, tracks } from './data.js';
+import { makePlots } from './plots.js';
 import { makeRenderer } from './webgl.js';
-
-const data = JSON.parse(document.getElementById('recoil-data').textContent);
-const dt = data.dt_s;
-const AUX = Object.fromEntries(data.aux_channels.map((name, i) => [name, i]));
-const AUXN = data.aux_channels.length;
-// Policy colours keep clear of the jet's blue, the trigger's red, the set point's green and the cannon axis's yellow.
-const COLORS = ['#ff8c42', '#b388ff', '#2ed3c6', '#ff6fa8', '#d9e36a', '#9ad0ff', '#c8a27a', '#e0e0e0'];
-const $ = (id) => document.getElementById(id);
-
-function decode(b64, Type) {
-  const bin = atob(b64);
-  const bytes = new Uint8Array(bin.length);
-  for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
-  return new Type(bytes.buffer);
-}
-
-// ---- The tracks: policy × episode ----
-const tracks = data.tracks.map((t) => ({
-  ...t,
-  pose: decode(t.pose, Float32Array),
-  aux: decode(t.aux, Int16Array),
-  end_s: t.t0_s + t.n * dt,  // a lost airframe is gone from here on
-}));
-const trackOf = new Map(tracks.map((t) => [`${t.policy}/${t.episode}`, t]));
-const track = (policy, episode) => trackOf.get(`${policy}/${episode}`);
-const auxAt = (t, k, name) => t.aux[k * AUXN + AUX[name]] * data.aux_scale[AUX[name]];
-function pitchDeg(t, k) {
-  const o = k * 7 + 3, w = t.pose[o], x = t.pose[o + 1], y = t.pose[o + 2], z = t.pose[o + 3];
-  const r20 = 2 * (x * z - w * y);  // the ZYX pitch, as the evaluation computes it
-  return (Math.asin(Math.max(-1, Math.min(1, -r20))) * 180) / Math.PI;
-}
-const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '–');
 
 // ---- Page state ----
 const state = {
@@ -76,95 +48,6 @@ const grid = new THREE.GridHelper(20, 40, '#3a4250', '#262c35');
 grid.rotation.x = Math.PI / 2;  // GridHelper lies in x–z; ours in x–y
 grid.position.z = -1;
 scene.add(grid);
-
-function makeSetPoint(color) {
-  const g = new THREE.Group();
-  const ring = new THREE.Mesh(new THREE.TorusGeometry(0.09, 0.006, 8, 40), new THREE.MeshBasicMaterial({ color }));
-  g.add(ring);
-  const pts = [[-0.14, 0, 0], [0.14, 0, 0], [0, -0.14, 0], [0, 0.14, 0], [0, 0, -1], [0, 0, 0]].map((p) => new THREE.Vector3(...p));
-  const cross = new THREE.LineSegments(new THREE.BufferGeometry().setFromPoints(pts),
-    new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.6 }));
-  g.add(cross);
-  return g;
-}
-
-// The rotors of a policy's airframe, [x, y, z, spin] each in the body frame
-// (data.airframes, from airframe.rotors); a page without them: the X quadrotor.
-function rotorLayout(policy) {
-  const listed = data.airframes && data.airframes[policy] && data.airframes[policy].rotors;
-  if (listed && listed.length) return listed;
-  const d45 = data.arm_length_m * Math.SQRT1_2;
-  return [[d45, d45, 0, 1], [-d45, d45, 0, -1], [-d45, -d45, 0, 1], [d45, -d45, 0, -1]];  // mixer.hpp's numbering
-}
-
-// The airframe: hub, an arm to each rotor, the rotors where airframe.rotors puts them
-// (front ones orange), body axes, cannon and its axis, trigger light, the jet and the recoil arrow.
-function makeAirframe(color, policy) {
-  const g = new THREE.Group();
-  const bodyMat = new THREE.MeshStandardMaterial({ color, roughness: 0.55, metalness: 0.2 });
-  const dark = new THREE.MeshStandardMaterial({ color: '#2a2e35', roughness: 0.7 });
-  g.add(new THREE.Mesh(new THREE.BoxGeometry(0.16, 0.16, 0.06), bodyMat));
-  const rotors = [];
-  rotorLayout(policy).forEach(([x, y, z, spin]) => {
-    const a = new THREE.Mesh(new THREE.BoxGeometry(Math.hypot(x, y), 0.022, 0.018), dark);
-    a.position.set(x / 2, y / 2, 0);
-    a.rotation.z = Math.atan2(y, x);
-    g.add(a);
-    const front = x > 1e-9;
-    const r = new THREE.Group();
-    r.position.set(x, y, z + 0.03);
-    const disc = new THREE.Mesh(new THREE.CylinderGeometry(0.11, 0.11, 0.004, 32),
-      new THREE.MeshStandardMaterial({ color: front ? '#ff9a3c' : '#9aa4b0', transparent: true, opacity: 0.28, depthWrite: false }));
-    disc.rotation.x = Math.PI / 2;  // a cylinder's axis is its y
-    r.add(disc);
-    const blades = new THREE.Mesh(new THREE.BoxGeometry(0.2, 0.018, 0.004),
-      new THREE.MeshStandardMaterial({ color: front ? '#ff8a1c' : '#c8d0da' }));
-    r.add(blades);
-    r.add(new THREE.Mesh(new THREE.CylinderGeometry(0.015, 0.015, 0.03, 12).rotateX(Math.PI / 2), dark));
-    // Spin s: the yaw reaction torque on the body is s c_q f, so the rotor turns about −s z.
-    r.userData = { blades, spin };
-    g.add(r);
-    rotors.push(r);
-  });
-  const axes = new THREE.AxesHelper(0.32);
-  axes.setColors(new THREE.Color('#ff5050'), new THREE.Color('#50e050'), new THREE.Color('#5090ff'));
-  axes.material.depthTest = false;
-  axes.renderOrder = 2;
-  g.add(axes);
-  const barrel = new THREE.Mesh(new THREE.CylinderGeometry(0.018, 0.024, 0.2, 16),
-    new THREE.MeshStandardMaterial({ color: '#2a5cc8', roughness: 0.4, metalness: 0.5 }));
-  barrel.rotation.z = -Math.PI / 2;  // its y axis onto body +x
-  barrel.position.set(0.14, 0, -0.03);
-  g.add(barrel);
-  const axisLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(0.24, 0, -0.03), new THREE.Vector3(1.6, 0, -0.03)]),
-    new THREE.LineDashedMaterial({ color: '#ffd84a', dashSize: 0.05, gapSize: 0.035, transparent: true, opacity: 0.85 }));
-  axisLine.computeLineDistances();
-  g.add(axisLine);
-  const lampOff = new THREE.MeshStandardMaterial({ color: '#402a28', emissive: '#000000' });
-  const lampOn = new THREE.MeshStandardMaterial({ color: '#ff2a1a', emissive: '#ff2a1a', emissiveIntensity: 2.5 });
-  const lamp = new THREE.Mesh(new THREE.SphereGeometry(0.03, 16, 12), lampOff);
-  lamp.position.set(0, 0, 0.06);
-  g.add(lamp);
-  const halo = new THREE.Mesh(new THREE.SphereGeometry(0.09, 16, 12),
-    new THREE.MeshBasicMaterial({ color: '#ff3020', transparent: true, opacity: 0.35, depthWrite: false, blending: THREE.AdditiveBlending }));
-  halo.position.copy(lamp.position);
-  halo.visible = false;
-  g.add(halo);
-  const glow = new THREE.PointLight('#ff3020', 0, 1.2, 1.5);
-  glow.position.set(0, 0, 0.1);
-  g.add(glow);
-  // The jet: a beam from the nozzle along the cannon axis.
-  const jet = new THREE.Mesh(new THREE.CylinderGeometry(0.012, 0.035, 4, 16, 1, true).translate(0, 2, 0).rotateZ(-Math.PI / 2),
-    new THREE.MeshBasicMaterial({ color: '#58b8ff', transparent: true, opacity: 0.7, depthWrite: false, side: THREE.DoubleSide }));
-  jet.position.set(0.24, 0, -0.03);
-  jet.visible = false;
-  g.add(jet);
-  const recoil = new THREE.ArrowHelper(new THREE.Vector3(-1, 0, 0), new THREE.Vector3(0, 0, 0), 1, '#ff4030', 0.18, 0.09);
-  recoil.visible = false;
-  recoil.line.material.linewidth = 2;
-  g.add(recoil);
-  return { group: g, rotors, lamp, lampOn, lampOff, halo, glow, jet, recoil };
-}
 
 // One slot per policy: its airframe, trail, set point and name tag.
 const slots = data.policies.map((name, i) => {
@@ -210,140 +93,14 @@ function applyLayout() {
   for (const b of $('layout').querySelectorAll('button')) b.classList.toggle('on', b.dataset.layout === state.layout);
 }
 
-// ---- Camera: orbit around a target that follows the airframe ----
-const orbit = { azimuth: -1.05, elevation: 0.32, distance: 2.4, target: new THREE.Vector3() };
+// ---- Camera ----
 function defaultDistance() {
   return state.layout === 'side' ? Math.max(2.4, sideSpacing * slots.length * 0.9) : 2.4;
 }
-function resetView() {
-  orbit.azimuth = -1.05;
-  orbit.elevation = 0.32;
-  orbit.distance = defaultDistance();
-  orbit.target.set(0, 0, 0);
-}
-function placeCamera() {
-  const c = Math.cos(orbit.elevation);
-  camera.position.set(orbit.target.x + orbit.distance * c * Math.cos(orbit.azimuth),
-    orbit.target.y + orbit.distance * c * Math.sin(orbit.azimuth), orbit.target.z + orbit.distance * Math.sin(orbit.elevation));
-  camera.lookAt(orbit.target);
-}
-{
-  const el = renderer.domElement;
-  let drag = null;
-  el.addEventListener('contextmenu', (e) => e.preventDefault());
-  el.addEventListener('pointerdown', (e) => {
-    drag = { x: e.clientX, y: e.clientY, pan: e.button === 2 || e.shiftKey };
-    el.setPointerCapture(e.pointerId);
-  });
-  el.addEventListener('pointermove', (e) => {
-    if (!drag) return;
-    const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
-    drag.x = e.clientX;
-    drag.y = e.clientY;
-    if (drag.pan) {
-      const scale = orbit.distance / el.clientHeight;
-      const right = new THREE.Vector3().setFromMatrixColumn(camera.matrix, 0);
-      const up = new THREE.Vector3().setFromMatrixColumn(camera.matrix, 1);
-      orbit.target.addScaledVector(right, -dx * scale).addScaledVector(up, dy * scale);
-      state.follow = false;
-      $('follow').checked = false;
-    } else {
-      orbit.azimuth -= dx * 0.008;
-      orbit.elevation = Math.max(-1.4, Math.min(1.5, orbit.elevation + dy * 0.008));
-    }
-  });
-  el.addEventListener('pointerup', () => (drag = null));
-  el.addEventListener('wheel', (e) => {
-    e.preventDefault();
-    orbit.distance = Math.max(0.4, Math.min(60, orbit.distance * Math.exp(e.deltaY * 0.001)));
-  }, { passive: false });
-}
+const { orbit, resetView, placeCamera } = makeOrbit(camera, renderer.domElement, { state, defaultDistance });
 
-// ---- Plots: e_x, pitch and commanded thrust of the episode, a cursor at the time shown ----
-const plotDefs = [
-  { id: 'plot-ex', title: 'e_x (m)', value: (t, k) => t.pose[k * 7] },
-  { id: 'plot-pitch', title: 'pitch (deg)', value: (t, k) => pitchDeg(t, k) },
-  { id: 'plot-thrust', title: 'commanded thrust u_thrust (N)', value: (t, k) => auxAt(t, k, 'u_thrust') },
-];
-let plots = [];
-function cursorPlugin() {
-  return {
-    hooks: {
-      draw: [(u) => {
-        const ctx = u.ctx;
-        const followed = track(state.followed, state.episode);
-        const line = (t, color, dash) => {
-          const x = u.valToPos(t, 'x', true);
-          if (!Number.isFinite(x)) return;
-          ctx.save();
-          ctx.strokeStyle = color;
-          ctx.lineWidth = 1.5 * devicePixelRatio;
-          ctx.setLineDash(dash);
-          ctx.beginPath();
-          ctx.moveTo(x, u.bbox.top);
-          ctx.lineTo(x, u.bbox.top + u.bbox.height);
-          ctx.stroke();
-          ctx.restore();
-        };
-        if (followed && followed.warning >= 0) {
-          const x0 = u.valToPos(followed.t0_s + followed.warning * dt, 'x', true);
-          const off = followed.shot >= 0 ? followed.shot : followed.warning;
-          const x1 = u.valToPos(followed.t0_s + off * dt, 'x', true);
-          ctx.save();
-          ctx.fillStyle = 'rgba(255, 60, 40, 0.12)';
-          ctx.fillRect(x0, u.bbox.top, Math.max(1, x1 - x0), u.bbox.height);
-          ctx.restore();
-        }
-        if (followed && followed.shot >= 0) line(followed.t0_s + followed.shot * dt, '#58b8ff', [4, 3]);
-        line(state.time, '#ffffff', []);
-      }],
-    },
-  };
-}
-function buildPlots() {
-  for (const p of plots) p.destroy();
-  plots = [];
-  const n = Math.max(...data.policies.map((_, p) => (track(p, state.episode) || { n: 0 }).n), 1);
-  const x = Array.from({ length: n }, (_, k) => k * dt);
-  for (const def of plotDefs) {
-    const el = $(def.id);
-    const series = [{}];
-    const columns = [x];
-    data.policies.forEach((name, p) => {
-      const t = track(p, state.episode);
-      const column = new Array(n).fill(null);
-      if (t) for (let k = 0; k < t.n; ++k) column[k] = def.value(t, k);
-      columns.push(column);
-      series.push({ label: name, stroke: slots[p].color, width: 1.5, show: state.visible[p], value: (u, v) => (v == null ? '–' : v.toFixed(3)) });
-    });
-    // As in the figures, a lost policy does not set the range: its curve leaves the plot.
-    const keep = data.policies.map((_, p) => track(p, state.episode)).filter((t) => t && !t.lost);
-    let lo = Infinity, hi = -Infinity;
-    for (const t of keep.length ? keep : data.policies.map((_, p) => track(p, state.episode)).filter(Boolean))
-      for (let k = 0; k < t.n; ++k) {
-        const v = def.value(t, k);
-        if (Number.isFinite(v)) (lo = Math.min(lo, v)), (hi = Math.max(hi, v));
-      }
-    const pad = Math.max(1e-3, 0.08 * (hi - lo));
-    const range = Number.isFinite(lo) ? [lo - pad, hi + pad] : [-1, 1];
-    const u = new uPlot({
-      title: def.title,
-      width: Math.max(200, el.clientWidth),
-      height: 150,
-      series,
-      scales: { x: { time: false }, y: { range: () => range } },
-      axes: [
-        { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, label: 't (s)', labelSize: 16, size: 30 },
-        { stroke: '#8a93a0', grid: { stroke: '#262c35' }, ticks: { stroke: '#2c323c' }, size: 46 },
-      ],
-      legend: { show: true, live: false },
-      cursor: { drag: { x: false, y: false }, points: { show: false } },
-      plugins: [cursorPlugin()],
-    }, columns, el);
-    u.over.addEventListener('click', (e) => seek(u.posToVal(e.offsetX, 'x')));
-    plots.push(u);
-  }
-}
+// ---- Plots ----
+const { buildPlots, redrawPlots, resizePlots, showSeries } = makePlots({ state, slots, seek });
 
 // ---- The controls ----
 const duration = () => Math.max(...tracks.filter((t) => t.episode === state.episode).map((t) => t.end_s - dt), 0);
@@ -566,9 +323,6 @@ function draw() {
   $('time-text').textContent = `${fmt(state.time)} / ${fmt(duration())} s`;
 }
 
-function redrawPlots() {
-  for (const u of plots) u.redraw(false, false);
-}
 function seek(t) {
   state.time = Math.max(0, Math.min(duration(), Number.isFinite(t) ? t : 0));
   $('time').value = String(state.time);
@@ -594,7 +348,7 @@ function setEpisode(e) {
 function setVisible(p, on) {
   state.visible[p] = on;
   slots[p].row.querySelector('input[type=checkbox]').checked = on;
-  for (const u of plots) u.setSeries(p + 1, { show: on });
+  showSeries(p, on);
 }
 function setFollowed(p) {
   state.followed = p;
@@ -619,7 +373,7 @@ function resize() {
   renderer.setSize(w, h, false);
   camera.aspect = w / Math.max(1, h);
   camera.updateProjectionMatrix();
-  plotDefs.forEach((def, i) => plots[i] && plots[i].setSize({ width: Math.max(200, $(def.id).clientWidth), height: 150 }));
+  resizePlots();
 }
 
 function frame(now) {
