@@ -10,8 +10,7 @@ set_target_properties(recoil_sdk PROPERTIES EXPORT_NAME sdk)
 # The simulation core: world, airframes, vector environment, plugin host, scenario.
 add_library(recoil_core STATIC
   # The simulation: the hot loop (vec_env.cpp), the episode draws, the task (reward, termination),
-  # snapshots, Bullet, airframes, threads.
-  src/simulation/airframe.cpp
+  # snapshots, Bullet, threads.
   src/simulation/plugin_output_checks.cpp
   src/simulation/bullet_world.cpp
   src/simulation/state_snapshot.cpp
@@ -27,7 +26,8 @@ add_library(recoil_core STATIC
   src/plugin_host/plugin_crash.cpp
   src/plugin_host/plugin_instance.cpp
   src/plugin_host/plugin_library.cpp
-  # Configuration: the scenario reader and its diagnostics.
+  # Configuration: the scenario reader and its diagnostics, the airframe's parameters.
+  src/config/airframe_params.cpp
   src/config/diagnostics.cpp
   src/config/input_file.cpp
   src/config/scenario.cpp
@@ -44,7 +44,7 @@ add_library(recoil_core STATIC
   src/pipeline/evaluation_summary.cpp
   src/pipeline/figures.cpp
   src/pipeline/policy_world.cpp
-  src/pipeline/recording.cpp
+  src/pipeline/replay_input.cpp
   src/pipeline/robustness.cpp
   src/pipeline/rollout.cpp
   src/pipeline/sweep.cpp
@@ -52,12 +52,15 @@ add_library(recoil_core STATIC
   src/pipeline/sweep_results.cpp
   src/pipeline/sweep_run.cpp
   src/pipeline/tuning.cpp
+  src/pipeline/tuning_files.cpp
   src/pipeline/validation.cpp
   # Outputs: files written atomically, provenance, data dictionary, replay, MCAP.
   src/output/data_dictionary.cpp
+  src/output/json_writer.cpp
   src/output/mcap_writer.cpp
   src/output/output_file.cpp
   src/output/provenance.cpp
+  src/output/recording.cpp
   src/output/replay.cpp
   # PX4: MAVLink 2 (our codec and its message table) and `recoil sitl`.
   src/px4/mavlink.cpp

@@ -14,7 +14,7 @@
 #include <ATen/core/Generator.h>
 #include <torch/types.h>
 
-#include "recoil/core/airframe.hpp"
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
