@@ -20,6 +20,7 @@ target_compile_features(recoil_policy_model PUBLIC cxx_std_20)
 # The trainer.
 add_library(recoil_learning STATIC
   src/train_config.cpp
+  src/curriculum.cpp
   src/learning_rate_schedule.cpp
   src/gae.cpp
   src/running_normalizer.cpp

@@ -16,6 +16,7 @@ add_executable(learning_tests
   archive_check_test.cpp
   privileged_facts_test.cpp
   hover_trim_test.cpp
+  curriculum_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

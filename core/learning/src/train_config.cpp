@@ -6,6 +6,7 @@
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/table_reader.hpp"
+#include "recoil/learning/curriculum.hpp"
 
 namespace recoil::learning {
 
@@ -176,6 +177,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
     diagnostics.error(r.location("rescale_initial_policy_actions") + ": needs train.initial_policy");
   c.critic_warmup_epochs =
       static_cast<uint32_t>(r.integer("critic_warmup_epochs", c.critic_warmup_epochs, Range::between(0, 1e7)));
+  c.curriculum = read_curriculum(r, c.epochs, diagnostics);
   r.finish();
 
   if (diagnostics.empty() && c.critic_warmup_epochs >= c.epochs)

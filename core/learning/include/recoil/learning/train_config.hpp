@@ -12,6 +12,7 @@
 
 #include "recoil/core/scenario.hpp"
 #include "recoil/learning/activation.hpp"
+#include "recoil/learning/curriculum.hpp"
 
 namespace recoil::learning {
 
@@ -173,6 +174,11 @@ struct TrainConfig {
   // the wider range unclipped (needs initial_policy; "" = none).
   std::string initial_observation_statistics;       // as written in the file
   std::string initial_observation_statistics_path;  // resolved against the scenario's folder
+
+  // A curriculum inside the run: [[train.curriculum]] stages (from_epoch,
+  // set = scenario overrides), cumulative, each rebuilding the environments
+  // after its epoch (curriculum.hpp). None by default.
+  std::vector<CurriculumStage> curriculum;
 
   uint64_t seed = 1;       // [scenario] seed (recoil train --seed overrides it)
   toml::table resolved;    // every [train] value, defaults included
