@@ -23,6 +23,7 @@ envs = 8
 false_alarm_probability = 0.0
 [train]
 epochs = 300
+minibatch_size = 256
 [[train.curriculum]]
 from_epoch = 100
 set = ["shot.false_alarm_probability=0.1", "reward.squared_error_weight_per_m2=3.0"]
@@ -32,7 +33,7 @@ set = ["shot.false_alarm_probability=0.2"]
 )";
 
 TEST(Curriculum, NoStagesLeaveTheResolvedTrainTableAsBefore) {
-  const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 8\n[train]\nepochs = 10\n", "t.toml"));
+  const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 8\n[train]\nepochs = 10\nminibatch_size = 256\n", "t.toml"));
   EXPECT_TRUE(c.curriculum.empty());
   EXPECT_EQ(c.resolved.get("curriculum"), nullptr);
 }
@@ -93,6 +94,7 @@ TEST(Curriculum, BadStagesAreErrorsNamingTheKey) {
 envs = 8
 [train]
 epochs = 300
+minibatch_size = 256
 [[train.curriculum]]
 from_epoch = 200
 set = ["shot.false_alarm_probability=0.1"]
