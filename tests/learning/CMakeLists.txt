@@ -53,3 +53,9 @@ add_test(NAME TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_diverged.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml
           ${RECOIL_TEST_FIXTURE_PLUGIN_DIR})
 set_tests_properties(TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy PROPERTIES TIMEOUT 120)
+
+# [[train.curriculum]]: a stage reaches the episodes after its epoch, not before, and survives a resume.
+add_test(NAME TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAResume
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/curriculum_stage_takes_effect.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAResume PROPERTIES TIMEOUT 180)

@@ -78,6 +78,7 @@ class Trainer {
         registry_(registry),
         options_(options),
         config_(read_train_config(scenario)),
+        stage_scenarios_(curriculum_scenarios(scenario, config_.curriculum)),
         observation_size_(scenario.observation_size()),
         num_envs_(scenario.num_envs),
         batch_size_(static_cast<int64_t>(config_.horizon_steps) * scenario.num_envs),
@@ -177,7 +178,9 @@ class Trainer {
       if (options_.progress) print_progress(report, epoch_s, seconds_since(run_start), summary.epochs.size());
 
       // A reseed boundary: rebuild now, before the checkpoint, which then holds the rebuilt environments.
-      if (progress_.epoch % config_.reseed_every == 0) rebuild_environments(progress_.epoch);
+      // So is a curriculum stage's start (its episodes from the next epoch on).
+      if (progress_.epoch % config_.reseed_every == 0 || curriculum_starts_after(config_.curriculum, progress_.epoch))
+        rebuild_environments(progress_.epoch);
 
       const bool stop = (options_.stop_requested && options_.stop_requested->load()) ||
                         (options_.stop_after_epoch != 0 && progress_.epoch >= options_.stop_after_epoch);
@@ -215,7 +218,7 @@ class Trainer {
   // ---- environments ----------------------------------------------------
 
   void rebuild_environments(uint32_t epoch) {
-    Scenario seeded = scenario_;
+    Scenario seeded = stage_scenarios_[curriculum_stages_at(config_.curriculum, epoch)];
     seeded.seed = stream_seed(config_.seed, kEnvironmentSeedSlot, epoch);
     env_.reset();
     env_ = std::make_unique<VecEnv>(seeded, registry_, /*load_policy=*/false);
@@ -435,6 +438,7 @@ class Trainer {
   PluginRegistry& registry_;
   TrainOptions options_;
   TrainConfig config_;
+  std::vector<Scenario> stage_scenarios_;  // [0] the scenario, [k] with k curriculum stages in force
   uint32_t observation_size_, num_envs_;
   int64_t batch_size_;
 
