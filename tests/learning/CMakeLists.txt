@@ -22,6 +22,7 @@ add_executable(learning_tests
   distillation_test.cpp
   train_log_test.cpp
   best_evaluation_policy_test.cpp
+  curriculum_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -58,3 +59,9 @@ add_test(NAME TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/train_diverged.sh $<TARGET_FILE:recoil> ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml
           ${RECOIL_TEST_FIXTURE_PLUGIN_DIR})
 set_tests_properties(TrainCommand.ADivergingSimulationExits3WithoutWritingAPolicy PROPERTIES TIMEOUT 120)
+
+# [[train.curriculum]]: a stage reaches the episodes after its epoch, not before, and survives a resume.
+add_test(NAME TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAResume
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/curriculum_stage_takes_effect.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAResume PROPERTIES TIMEOUT 180)
