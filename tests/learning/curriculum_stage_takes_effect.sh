@@ -13,7 +13,9 @@ common=(--seed 3 --set scenario.threads=1 --set scenario.envs=32 --set train.hor
         --set train.minibatch_size=1024 --set train.epochs=4 --set train.stop_at_p_x_m=0 --set train.quality_scenario=)
 # --set sets one key, so the stage goes into a copy of the scenario.
 staged="$out/staged.toml"
-cp "$scenario" "$staged"
+# The copy names its world by the shipped folder (world = "worlds/..." is relative to the file).
+scenario_dir=$(cd "$(dirname "$scenario")" && pwd)
+sed "s|^world = \"|world = \"$scenario_dir/|" "$scenario" > "$staged"
 printf '\n[[train.curriculum]]\nfrom_epoch = 2\nset = ["reward.max_error_m=0.001"]\n' >> "$staged"
 "$recoil" train "$scenario" --out "$out/plain" "${common[@]}" >/dev/null 2>&1
 "$recoil" train "$staged" --out "$out/staged" "${common[@]}" >/dev/null 2>&1

@@ -85,6 +85,11 @@ TEST(TrainConfig, EveryKeyIsDocumentedInScenariosMd) {
   const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "t.toml"));
   std::set<std::string> keys;
   for (const auto& [key, value] : c.resolved) keys.insert(std::string(key.str()));
+  // Keys resolved only when given (a training without stages writes no curriculum).
+  const TrainConfig staged = read_train_config(parse_scenario(
+      "[scenario]\nenvs = 1024\n[train]\nepochs = 10\n[[train.curriculum]]\nfrom_epoch = 5\nset = []\n", "t.toml"));
+  ASSERT_TRUE(staged.resolved.contains("curriculum"));
+  for (const auto& [key, value] : staged.resolved) keys.insert(std::string(key.str()));
   ASSERT_GE(keys.size(), 25u);
 
   std::ifstream file(std::string(RECOIL_SOURCE_DIR) + "/docs/scenarios.md");

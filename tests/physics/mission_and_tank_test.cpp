@@ -358,7 +358,9 @@ TEST(Mission, APrivilegedPolicyReadsTheNextShotOnceThePreviousIsOver) {
       // The disturbances' view, as of the last sub-step [t − dt, t): the latest
       // shot landing before t (before the first, the first).
       const double landed = t > shot[2] ? shot[2] : t > shot[1] ? shot[1] : shot[0];
-      if (n > 0) EXPECT_EQ(b.shot_time_s[e], landed) << "env " << e << " at t = " << t;
+      if (n > 0) {
+        EXPECT_EQ(b.shot_time_s[e], landed) << "env " << e << " at t = " << t;
+      }
     }
     env.step();
   }

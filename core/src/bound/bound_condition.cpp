@@ -116,7 +116,11 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
   }
   say("flew " + std::to_string(policies.size()) + " controllers on " + std::to_string(episodes) + " episodes");
   // The bound may command whatever any controller may: the widest action scaling among them.
-  pipeline::PolicyChoice unused{"bound", pipeline::PolicySource::plugin, "position_hold", {}, {}, "", "plugin:position_hold"};
+  pipeline::PolicyChoice unused;
+  unused.name = "bound";
+  unused.source = pipeline::PolicySource::plugin;
+  unused.path = "position_hold";
+  unused.given = "plugin:position_hold";
   unused.settings.push_back(pipeline::parse_setting("action.max_body_rate_rad_s=" + std::to_string(max_rate), "bound"));
   unused.settings.push_back(pipeline::parse_setting("action.max_collective_thrust_n=" + std::to_string(max_thrust), "bound"));
   Scenario scenario = source.for_policy(unused, episodes);
