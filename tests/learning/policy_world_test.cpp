@@ -139,6 +139,11 @@ TEST(PolicyWorld, DifferencesWithinTheToleranceAreTheSameWorld) {
   EXPECT_EQ(pipeline::world_mismatch(record, paper_world({"airframe.mass_kg=3.1000000001"})), "");
   EXPECT_NE(pipeline::world_mismatch(record, paper_world({"airframe.mass_kg=3.1001"})).find("airframe.mass_kg"),
             std::string::npos);
+  // A list reads as the file wrote it, not as the nearest doubles' 17 digits.
+  EXPECT_NE(pipeline::world_mismatch(record, paper_world({"airframe.inertia_kg_m2=[0.05, 0.05, 0.08]"}))
+                .find("airframe.inertia_kg_m2 [0.039, 0.039, 0.061] → [0.05, 0.05, 0.08]"),
+            std::string::npos)
+      << pipeline::world_mismatch(record, paper_world({"airframe.inertia_kg_m2=[0.05, 0.05, 0.08]"}));
   // A policy that never observed a trigger is not compared on it.
   record.observes_trigger = false;
   EXPECT_EQ(pipeline::world_mismatch(record, paper_world({"trigger.plugin=countdown"})), "");

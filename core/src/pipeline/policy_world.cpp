@@ -29,9 +29,13 @@ std::string text_of(const toml::node& node) {
   }
   if (const auto* i = node.as_integer()) return std::to_string(i->get());
   if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* a = node.as_array()) {  // element by element, so numbers read as the file wrote them
+    std::string text = "[";
+    for (size_t i = 0; i < a->size(); ++i) text += (i ? ", " : "") + text_of(*a->get(i));
+    return text + "]";
+  }
   std::ostringstream out;
-  if (const auto* a = node.as_array()) out << toml::toml_formatter(*a);
-  else if (const auto* t = node.as_table()) out << "{" << toml::toml_formatter(*t) << "}";
+  if (const auto* t = node.as_table()) out << "{" << toml::toml_formatter(*t) << "}";
   std::string text = out.str();
   std::replace(text.begin(), text.end(), '\n', ' ');
   return text;
