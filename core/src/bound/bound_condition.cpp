@@ -52,16 +52,7 @@ PolicyEvaluation fly_actions(const Scenario& scenario, const std::vector<std::ve
   result.traces.resize(episodes);
   env.reset_all();
   const EnvBuffers& b = env.buffers();
-  for (uint32_t e = 0; e < episodes; ++e) {
-    EpisodeTrace& t = result.traces[e];
-    t.dt_s = scenario.timing.policy_dt_s;
-    t.aim_direction = scenario.aim.direction;
-    t.aim_target_distance_m = scenario.aim.target_distance_m;
-    t.max_collective_thrust_n = scenario.action.max_collective_thrust_n;
-    t.max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
-    t.fire_time_s = b.fire_time_s[e];
-    t.shot_time_s = b.shot_time_s[e];
-  }
+  start_episode_traces(scenario, b, result.traces);
   std::vector<uint8_t> done(episodes, 0);
   uint32_t remaining = episodes;
   for (uint32_t k = 0; remaining > 0; ++k) {  // as evaluate_policy records a policy's flight
@@ -70,26 +61,11 @@ PolicyEvaluation fly_actions(const Scenario& scenario, const std::vector<std::ve
       std::copy(a.begin(), a.end(), env.buffers().action.begin() + 3 * e);
       if (done[e]) continue;
       EpisodeTrace& t = result.traces[e];
-      t.position_m.push_back({b.position_m[3 * e], b.position_m[3 * e + 1], b.position_m[3 * e + 2]});
+      record_trace_state(b, e, t);
       t.action.push_back({a[0] * 1.0, a[1] * 1.0, a[2] * 1.0});
-      const double* q = &b.attitude_wxyz[4 * e];
-      t.pitch_rad.push_back(std::asin(std::clamp(-2.0 * (q[1] * q[3] - q[0] * q[2]), -1.0, 1.0)));
-      t.attitude_wxyz.push_back({q[0], q[1], q[2], q[3]});
-      t.trigger.push_back(b.trigger[e]);
     }
     env.step();
-    for (uint32_t e = 0; e < episodes; ++e)
-      if (!done[e]) result.traces[e].impulse_body_x_n_s += b.step_force_body_n[3 * e] * scenario.timing.policy_dt_s;
-    for (const EpisodeSummary& ended : env.ended_episodes()) {
-      if (ended.episode != 0 || done[ended.env]) continue;
-      done[ended.env] = 1;
-      --remaining;
-      EpisodeTrace& t = result.traces[ended.env];
-      t.crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
-      t.diverged = ended.end == EpisodeEnd::diverged;
-      t.end_time_s = ended.time_s;
-      t.end_detail = ended.detail;
-    }
+    record_trace_step_end(env, scenario.timing.policy_dt_s, done, remaining, result.traces);
   }
   for (const EpisodeTrace& t : result.traces) result.episodes.push_back(episode_metrics(t));
   result.rotor_count = env.rotor_count();

@@ -187,6 +187,46 @@ std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& 
   return lines;
 }
 
+void start_episode_traces(const Scenario& scenario, const EnvBuffers& b, std::vector<EpisodeTrace>& traces) {
+  for (size_t e = 0; e < traces.size(); ++e) {
+    EpisodeTrace& t = traces[e];
+    t.dt_s = scenario.timing.policy_dt_s;
+    t.aim_direction = scenario.aim.direction;
+    t.aim_target_distance_m = scenario.aim.target_distance_m;
+    t.max_collective_thrust_n = scenario.action.max_collective_thrust_n;
+    t.max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
+    t.fire_time_s = b.fire_time_s[e];
+    t.shot_time_s = b.shot_time_s[e];
+  }
+}
+
+void record_trace_state(const EnvBuffers& b, uint32_t e, EpisodeTrace& t) {
+  t.position_m.push_back({b.position_m[3 * e], b.position_m[3 * e + 1], b.position_m[3 * e + 2]});
+  const double* q = &b.attitude_wxyz[4 * e];
+  // Pitch of a ZYX (yaw-pitch-roll) decomposition: asin(−R₂₀).
+  const double r20 = 2.0 * (q[1] * q[3] - q[0] * q[2]);
+  t.pitch_rad.push_back(std::asin(std::clamp(-r20, -1.0, 1.0)));
+  t.attitude_wxyz.push_back({q[0], q[1], q[2], q[3]});
+  t.trigger.push_back(b.trigger[e]);
+}
+
+void record_trace_step_end(const VecEnv& env, double policy_dt_s, std::vector<uint8_t>& done, uint32_t& remaining,
+                           std::vector<EpisodeTrace>& traces) {
+  const EnvBuffers& b = env.buffers();
+  for (size_t e = 0; e < traces.size(); ++e)
+    if (!done[e]) traces[e].impulse_body_x_n_s += b.step_force_body_n[3 * e] * policy_dt_s;
+  for (const EpisodeSummary& ended : env.ended_episodes()) {
+    if (ended.episode != 0 || done[ended.env]) continue;
+    done[ended.env] = 1;
+    --remaining;
+    EpisodeTrace& trace = traces[ended.env];
+    trace.crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
+    trace.diverged = ended.end == EpisodeEnd::diverged;
+    trace.end_time_s = ended.time_s;
+    trace.end_detail = ended.detail;
+  }
+}
+
 PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& name,
                                  const std::vector<std::string>& own_overrides, PluginRegistry* shared_registry,
                                  uint32_t keep_rows) {
@@ -221,21 +261,11 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
   keep_rows = std::min(keep_rows, episodes);
   result.rows.resize(keep_rows);
   std::vector<TimeseriesRow> typed;
-  for (uint32_t e = 0; e < episodes; ++e) {
-    result.traces[e].dt_s = scenario.timing.policy_dt_s;
-    result.traces[e].aim_direction = scenario.aim.direction;
-    result.traces[e].aim_target_distance_m = scenario.aim.target_distance_m;
-    result.traces[e].max_collective_thrust_n = scenario.action.max_collective_thrust_n;
-    result.traces[e].max_body_rate_rad_s = scenario.action.max_body_rate_rad_s;
-  }
   TimeseriesRecorder recorder(env);
   std::string rows;
   env.reset_all();
   const EnvBuffers& b = env.buffers();
-  for (uint32_t e = 0; e < episodes; ++e) {
-    result.traces[e].fire_time_s = b.fire_time_s[e];
-    result.traces[e].shot_time_s = b.shot_time_s[e];
-  }
+  start_episode_traces(scenario, b, result.traces);
   std::vector<uint8_t> done(episodes, 0);
   uint32_t remaining = episodes;
   while (remaining > 0) {
@@ -244,16 +274,10 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
     for (uint32_t e = 0; e < episodes; ++e) {
       if (done[e]) continue;
       EpisodeTrace& t = result.traces[e];
-      t.position_m.push_back({b.position_m[3 * e], b.position_m[3 * e + 1], b.position_m[3 * e + 2]});
+      record_trace_state(b, e, t);
       const float* a = &b.action[3 * e];
       t.action.push_back({std::clamp(a[0], -1.f, 1.f) * 1.0, std::clamp(a[1], -1.f, 1.f) * 1.0,
                           std::clamp(a[2], -1.f, 1.f) * 1.0});
-      const double* q = &b.attitude_wxyz[4 * e];
-      // Pitch of a ZYX (yaw-pitch-roll) decomposition: asin(−R₂₀).
-      const double r20 = 2.0 * (q[1] * q[3] - q[0] * q[2]);
-      t.pitch_rad.push_back(std::asin(std::clamp(-r20, -1.0, 1.0)));
-      t.attitude_wxyz.push_back({q[0], q[1], q[2], q[3]});
-      t.trigger.push_back(b.trigger[e]);
     }
     env.step();
     std::string step_rows;
@@ -270,18 +294,7 @@ PolicyEvaluation evaluate_policy(const Scenario& scenario, const std::string& na
       rows.append(step_rows, start, end - start + 1);
       start = end + 1;
     }
-    for (uint32_t e = 0; e < episodes; ++e)
-      if (!done[e]) result.traces[e].impulse_body_x_n_s += b.step_force_body_n[3 * e] * scenario.timing.policy_dt_s;
-    for (const EpisodeSummary& ended : env.ended_episodes()) {
-      if (ended.episode != 0 || done[ended.env]) continue;
-      done[ended.env] = 1;
-      --remaining;
-      EpisodeTrace& trace = result.traces[ended.env];
-      trace.crashed = ended.end == EpisodeEnd::crashed || ended.end == EpisodeEnd::diverged;
-      trace.diverged = ended.end == EpisodeEnd::diverged;
-      trace.end_time_s = ended.time_s;
-      trace.end_detail = ended.detail;
-    }
+    record_trace_step_end(env, scenario.timing.policy_dt_s, done, remaining, result.traces);
   }
   for (const EpisodeTrace& t : result.traces) result.episodes.push_back(episode_metrics(t));
   result.timeseries_csv = std::move(rows);

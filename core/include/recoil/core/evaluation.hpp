@@ -82,6 +82,17 @@ struct EpisodeMetrics {
 
 EpisodeMetrics episode_metrics(const EpisodeTrace& trace, double recovery_band_m = 0.1);
 
+// Recording a flight into traces, one per environment (episode 0 of each), as
+// evaluate_policy does; shared by every command that scores a flight.
+// After reset_all: the scenario's step and limits, each episode's shot times.
+void start_episode_traces(const Scenario& scenario, const EnvBuffers& buffers, std::vector<EpisodeTrace>& traces);
+// Before a step: environment e's position, pitch, attitude and trigger (the caller records the action).
+void record_trace_state(const EnvBuffers& buffers, uint32_t e, EpisodeTrace& trace);
+// After a step: each running episode's body-x impulse of that step, then the
+// episodes that ended (done[e] set, remaining counted down).
+void record_trace_step_end(const VecEnv& env, double policy_dt_s, std::vector<uint8_t>& done, uint32_t& remaining,
+                           std::vector<EpisodeTrace>& traces);
+
 // The aim of the cannon (body x of the attitude q, body → world) at position
 // e_p (relative to the set point) against a target at the set point +
 // distance · direction (unit): the aim metrics of EpisodeMetrics, from one state.
