@@ -96,6 +96,7 @@ std::vector<Scenario> curriculum_scenarios(const Scenario& base, const std::vect
     Scenario stage;
     try {
       stage = read_scenario_document(base.document, base.file, overrides);
+      if (stage.world_alone.empty()) stage.world_alone = base.world_alone;  // the document holds the widening already
     } catch (const ScenarioError& e) {
       std::vector<std::string> messages;
       for (const std::string& m : e.messages()) messages.push_back(name + ": " + m);

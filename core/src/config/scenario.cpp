@@ -1,13 +1,16 @@
 #include "recoil/core/scenario.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 #include "mission_keys.hpp"
 
@@ -20,6 +23,9 @@ namespace fs = std::filesystem;
 }  // namespace
 
 void merge_own_world(toml::table& document, const std::string& file);  // world.cpp
+void apply_world_set(toml::table& document, const std::string& file, Diagnostics& diagnostics);
+bool has_protocol_cannon(const toml::table& document);
+void apply_protocol_cannon(toml::table& document, const std::string& file, Diagnostics& diagnostics);
 std::string world_file_of(const toml::table& document);                 // world.cpp
 
 namespace {
@@ -198,6 +204,16 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   merge_own_world(document, file);
   for (const auto& patch : patches)
     if (patch.key == "world") apply_scenario_patch(document, patch, diagnostics);
+  // Then the protocol's changes to its world: `world_set` belongs to the world flown; the
+  // cannon's ranges and the added disturbances are the protocol's own (world_of leaves them out).
+  apply_world_set(document, file, diagnostics);
+  std::optional<toml::table> world_alone;
+  if (has_protocol_cannon(document)) {
+    world_alone = document;
+    world_alone->erase("cannon");
+    world_alone->erase("added_disturbance");
+    apply_protocol_cannon(document, file, diagnostics);
+  }
   for (const auto& patch : patches)
     if (patch.key != "world") apply_scenario_patch(document, patch, diagnostics);
 
@@ -252,7 +268,20 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   {
     TableReader r = root.child("action");
     ActionParams& a = s.action;
-    a.max_collective_thrust_n = r.number("max_collective_thrust_n", a.max_collective_thrust_n, Range::positive());
+    // The thrust scaling in newtons, or per unit of the nominal weight (the same policy for a heavier drone).
+    if (r.take("max_collective_thrust_per_weight")) {
+      if (r.take("max_collective_thrust_n"))
+        diagnostics.error(r.location("max_collective_thrust_per_weight") +
+                          ": give the thrust scaling once, per weight or in N (also set: " +
+                          r.location("max_collective_thrust_n") + ")");
+      const double per_weight = r.number("max_collective_thrust_per_weight", 1.0, Range::between(0.01, 10.0));
+      a.max_collective_thrust_n = per_weight * s.airframe.mass_kg * s.airframe.gravity_m_s2;
+      if (!(a.max_collective_thrust_n > 0))
+        diagnostics.error(r.location("max_collective_thrust_per_weight") + ": the airframe weighs nothing (gravity_m_s2 = 0)");
+      r.resolve("max_collective_thrust_n", a.max_collective_thrust_n);
+    } else {
+      a.max_collective_thrust_n = r.number("max_collective_thrust_n", a.max_collective_thrust_n, Range::positive());
+    }
     a.max_body_rate_rad_s = r.number("max_body_rate_rad_s", a.max_body_rate_rad_s, {0.0, 100.0, true});
     a.yaw_rate_rad_s = r.number("yaw_rate_rad_s", a.yaw_rate_rad_s, Range::between(-100, 100));
     const auto latency = r.range("latency_steps", {0, 0}, Range::between(0, 1000));
@@ -415,7 +444,27 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   root.take("world");
   root.finish();
   diagnostics.throw_if_any();
+  // The thrust scaling resolved in newtons only: the resolved scenario reads back as it flew.
+  if (toml::table* action = s.resolved["action"].as_table()) action->erase("max_collective_thrust_per_weight");
   s.document = std::move(document);
+  if (world_alone) {
+    // The world without the protocol's cannon ranges and added disturbances, and with every
+    // patch of a world key that still has its entry there.
+    const size_t world_entries = world_alone->get("disturbance") && (*world_alone)["disturbance"].as_array()
+                                     ? (*world_alone)["disturbance"].as_array()->size()
+                                     : 1;
+    std::vector<ScenarioPatch> world_patches;
+    for (const auto& patch : patches) {
+      if (patch.key == "world" || !is_world_key(patch.key)) continue;
+      if (patch.key.rfind("disturbance.", 0) == 0) {
+        const std::string index = patch.key.substr(12, patch.key.find('.', 12) - 12);
+        if (!index.empty() && std::all_of(index.begin(), index.end(), ::isdigit) && std::stoul(index) >= world_entries)
+          continue;
+      }
+      world_patches.push_back(patch);
+    }
+    s.world_alone = resolved_with_plugin_configs(read_document(std::move(*world_alone), file, world_patches));
+  }
   return s;
 }
 

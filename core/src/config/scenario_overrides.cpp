@@ -2,6 +2,7 @@
 // value labelled by where it came from, and the plugin swap that drops the
 // old plugin's file config.
 #include <optional>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -147,6 +148,11 @@ void set_document_key(toml::table& document, const std::string& path, const toml
     apply_scenario_patch(document, patch, diagnostics);
     return;
   }
+  // Two ways to give one value: setting one drops the other, as the file gave it.
+  for (const auto& [given, other] : {std::pair{"action.max_collective_thrust_n", "max_collective_thrust_per_weight"},
+                                     std::pair{"action.max_collective_thrust_per_weight", "max_collective_thrust_n"}})
+    if (path == given)
+      if (toml::table* action = document["action"].as_table()) action->erase(other);
   bool holds_table = value.is_table();
   if (const toml::array* array = value.as_array())
     for (const auto& item : *array) holds_table |= item.is_table() || item.is_array_of_tables();

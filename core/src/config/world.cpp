@@ -1,7 +1,10 @@
 // The world (the drone and its cannon) apart from the protocol: which keys
 // belong to it, a world file read and merged into a scenario document, and
 // the world of a resolved scenario as a patch another protocol flies.
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <optional>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -33,6 +36,15 @@ constexpr std::array<WorldKey, 4> kWorldKeys = {{{"timing", "policy_dt_s"},
                                                  {"observation", "history_steps"},
                                                  {"shot", "lead_time_s"}}};
 
+// Keys of world sections that belong to the protocol: a fault it flies, not the drone.
+constexpr std::array<WorldKey, 1> kProtocolKeysOfWorldSections = {{{"action", "latency_steps"}}};
+
+bool is_protocol_key_of_world_section(const std::string& section, const std::string& key) {
+  for (const auto& k : kProtocolKeysOfWorldSections)
+    if (section == k.section && key == k.key) return true;
+  return false;
+}
+
 std::string world_keys_text() {
   std::string text;
   for (const char* s : kWorldSections) text += std::string(text.empty() ? "[" : ", [") + s + "]";
@@ -43,8 +55,13 @@ std::string world_keys_text() {
 // Every world key the document holds: whole sections, and the single keys.
 std::vector<std::string> world_keys_in(const toml::table& document) {
   std::vector<std::string> keys;
-  for (const char* s : kWorldSections)
-    if (document.contains(s)) keys.emplace_back(s);
+  for (const char* s : kWorldSections) {
+    const toml::table* section = document[s].as_table();
+    bool only_protocol_keys = section != nullptr;
+    if (section)
+      for (const auto& [key, node] : *section) only_protocol_keys &= is_protocol_key_of_world_section(s, std::string(key.str()));
+    if (document.contains(s) && !only_protocol_keys) keys.emplace_back(s);
+  }
   for (const auto& k : kWorldKeys)
     if (const toml::table* t = document[k.section].as_table(); t && t->contains(k.key))
       keys.push_back(std::string(k.section) + "." + k.key);
@@ -60,6 +77,10 @@ const toml::node* node_at(const toml::table& document, const std::string& dotted
 
 // The world's values moved (sources kept) or copied into the document, the document's own removed first.
 void replace_world(toml::table& document, toml::table&& world) {
+  std::vector<std::pair<WorldKey, toml::table>> kept;  // the protocol's keys of world sections
+  for (const auto& k : kProtocolKeysOfWorldSections)
+    if (const toml::table* section = document[k.section].as_table(); section && section->contains(k.key))
+      kept.push_back({k, toml::table{{"v", *section->get(k.key)}}});
   for (const char* s : kWorldSections) document.erase(s);
   for (const auto& k : kWorldKeys)
     if (toml::table* t = document[k.section].as_table()) t->erase(k.key);
@@ -71,6 +92,10 @@ void replace_world(toml::table& document, toml::table&& world) {
     if (!node) continue;
     if (!document[k.section].as_table()) document.insert_or_assign(k.section, toml::table{});
     document[k.section].as_table()->insert_or_assign(k.key, std::move(*node));
+  }
+  for (auto& [k, holder] : kept) {
+    if (!document[k.section].as_table()) document.insert_or_assign(k.section, toml::table{});
+    document[k.section].as_table()->insert_or_assign(k.key, std::move(*holder.get("v")));
   }
 }
 
@@ -92,8 +117,15 @@ toml::table read_world_file(const std::string& path, const std::string& named_at
   std::vector<std::string> problems;
   for (const auto& [key, node] : world) {
     const std::string section(key.str());
-    if (is_world_key(section)) continue;
     const toml::table* table = node.as_table();
+    if (is_world_key(section)) {
+      if (table)
+        for (const auto& [sub, value] : *table)
+          if (is_protocol_key_of_world_section(section, std::string(sub.str())))
+            problems.push_back(node_location(path, value) + ": " + section + "." + std::string(sub.str()) +
+                               ": a protocol key (a fault the protocol flies), not the drone's; set it in the scenario");
+      continue;
+    }
     bool any_world_key = false;
     for (const auto& k : kWorldKeys) any_world_key |= section == k.section;
     if (!table || !any_world_key) {
@@ -124,6 +156,8 @@ void set_marker(toml::table& document, const std::string& world) {
 }  // namespace
 
 bool is_world_key(const std::string& dotted_key) {
+  for (const auto& k : kProtocolKeysOfWorldSections)
+    if (dotted_key == std::string(k.section) + "." + k.key) return false;
   for (const char* s : kWorldSections) {
     const std::string section(s);
     if (dotted_key == section || dotted_key.rfind(section + ".", 0) == 0) return true;
@@ -151,10 +185,12 @@ toml::table resolved_with_plugin_configs(const Scenario& scenario) {
 }
 
 toml::table world_of(const Scenario& scenario) {
-  const toml::table resolved = resolved_with_plugin_configs(scenario);
+  const toml::table resolved = scenario.world_alone.empty() ? resolved_with_plugin_configs(scenario) : scenario.world_alone;
   toml::table world;
   for (const char* s : kWorldSections)
     if (const toml::node* node = resolved.get(s)) world.insert_or_assign(s, *node);
+  for (const auto& k : kProtocolKeysOfWorldSections)
+    if (toml::table* section = world[k.section].as_table()) section->erase(k.key);
   for (const auto& k : kWorldKeys)
     if (const toml::node* node = node_at(resolved, std::string(k.section) + "." + k.key)) {
       if (!world[k.section].as_table()) world.insert_or_assign(k.section, toml::table{});
@@ -225,6 +261,154 @@ toml::table parse_scenario_document(const std::string& text, const std::string& 
   }
   merge_own_world(document, file);
   return document;
+}
+
+}  // namespace recoil
+
+// ---- a protocol's changes to its world (docs/scenarios.md, "A protocol's changes to its world") ----
+
+namespace recoil {
+
+namespace {
+
+// [lo, hi] from a number (lo = hi) or a list of two, each positive, lo <= hi.
+std::optional<std::array<double, 2>> scale_range(const toml::node& node, const std::string& where, Diagnostics& diagnostics) {
+  std::array<double, 2> range{};
+  if (const auto one = node.value<double>(); one && node.is_number()) {
+    range = {*one, *one};
+  } else if (const toml::array* two = node.as_array(); two && two->size() == 2 && (*two)[0].is_number() &&
+                                                       (*two)[1].is_number()) {
+    range = {*(*two)[0].value<double>(), *(*two)[1].value<double>()};
+  } else {
+    diagnostics.error(where + ": expected a scale (1.2) or a range of scales ([0.65, 1.4])");
+    return std::nullopt;
+  }
+  if (!(range[0] > 0 && range[1] >= range[0] && std::isfinite(range[1]))) {
+    diagnostics.error(where + ": expected positive scales, the smaller first");
+    return std::nullopt;
+  }
+  return range;
+}
+
+double config_number(const toml::table& config, const char* key, const std::string& where, const std::string& need,
+                     Diagnostics& diagnostics, bool& ok) {
+  const auto value = config[key].value<double>();
+  if (!value) {
+    diagnostics.error(where + ": the cannon (disturbance.0) sets no " + key + "; " + need);
+    ok = false;
+    return 0;
+  }
+  return *value;
+}
+
+}  // namespace
+
+void apply_world_set(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
+  const toml::node* node = document.get("world_set");
+  if (!node) return;
+  const toml::array* list = node->as_array();
+  if (!list) {
+    diagnostics.error(node_location(file, *node) + ": world_set: expected a list of \"key=value\" texts");
+    document.erase("world_set");
+    return;
+  }
+  std::vector<ScenarioPatch> patches;
+  for (const auto& item : *list) {
+    const std::string where = node_location(file, item) + ": world_set";
+    if (!item.is_string()) {
+      diagnostics.error(where + ": expected \"key=value\" texts");
+      continue;
+    }
+    try {
+      ScenarioPatch patch = parse_scenario_patch(item.as_string()->get(), where);
+      if (!is_world_key(patch.key) || patch.key == "world")
+        diagnostics.error(where + ": " + patch.key + " is not a world key; set it in its own section of the protocol");
+      else
+        patches.push_back(std::move(patch));
+    } catch (const ScenarioError& e) {
+      for (const auto& m : e.messages()) diagnostics.error(m);
+    }
+  }
+  document.erase("world_set");
+  for (const auto& patch : patches) apply_scenario_patch(document, patch, diagnostics);
+}
+
+bool has_protocol_cannon(const toml::table& document) {
+  return document.contains("cannon") || document.contains("added_disturbance");
+}
+
+void apply_protocol_cannon(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
+  // The disturbances as a list, the world's cannon first.
+  if (!document.contains("disturbance")) document.insert_or_assign("disturbance", toml::table{{"plugin", "recoil_impulse"}});
+  if (toml::table* one = document["disturbance"].as_table()) {
+    toml::array list;
+    list.push_back(std::move(*one));
+    document.insert_or_assign("disturbance", std::move(list));
+  }
+  toml::array* entries = document["disturbance"].as_array();
+  if (!entries || entries->empty() || !entries->is_array_of_tables()) return;  // the reader says what is wrong
+
+  if (const toml::node* node = document.get("added_disturbance")) {
+    const toml::array* added = node->as_array();
+    if (!added || !added->is_array_of_tables()) {
+      diagnostics.error(node_location(file, *node) + ": added_disturbance: expected [[added_disturbance]] tables");
+    } else {
+      for (const auto& entry : *added) {
+        if (!entry.as_table()->contains("plugin"))
+          diagnostics.error(node_location(file, entry) + ": added_disturbance: an entry names its plugin (plugin = \"wind\")");
+        entries->push_back(entry);
+      }
+    }
+  }
+
+  if (const toml::node* node = document.get("cannon")) {
+    const toml::table* cannon = node->as_table();
+    toml::table& first = *entries->get(0)->as_table();
+    if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
+    toml::table& config = *first["config"].as_table();
+    if (!cannon) {
+      diagnostics.error(node_location(file, *node) + ": cannon: expected a [cannon] table");
+    } else {
+      for (const auto& [key, value] : *cannon) {
+        const std::string k(key.str());
+        const std::string where = node_location(file, value) + ": cannon." + k;
+        if (k == "force_scale") {
+          const auto scale = scale_range(value, where, diagnostics);
+          bool ok = scale.has_value();
+          const std::string need = "force_scale scales peak_force_min_n and peak_force_max_n (recoil_impulse)";
+          const double lo = config_number(config, "peak_force_min_n", where, need, diagnostics, ok);
+          const double hi = config_number(config, "peak_force_max_n", where, need, diagnostics, ok);
+          if (!ok) continue;
+          const double nominal = 0.5 * (lo + hi);  // the middle of the world's range, scaled both ways
+          config.insert_or_assign("peak_force_min_n", std::min(nominal * (*scale)[0], nominal * (*scale)[1]));
+          config.insert_or_assign("peak_force_max_n", std::max(nominal * (*scale)[0], nominal * (*scale)[1]));
+        } else if (k == "duration_scale") {
+          const auto scale = scale_range(value, where, diagnostics);
+          bool ok = scale.has_value();
+          const double duration = config_number(config, "duration_s", where,
+                                                "duration_scale scales duration_s (recoil_impulse)", diagnostics, ok);
+          if (ok && config["duration_max_s"].value<double>().value_or(0) > 0) {
+            diagnostics.error(where + ": the cannon already draws its duration (duration_max_s); scale a fixed one");
+            ok = false;
+          }
+          if (!ok) continue;
+          config.insert_or_assign("duration_s", duration * (*scale)[0]);
+          if ((*scale)[1] > (*scale)[0]) config.insert_or_assign("duration_max_s", duration * (*scale)[1]);
+        } else if (k == "config") {
+          const toml::table* set = value.as_table();
+          if (!set) {
+            diagnostics.error(where + ": expected a [cannon.config] table of the cannon plugin's keys");
+            continue;
+          }
+          for (const auto& [sub, v] : *set) config.insert_or_assign(sub, v);
+        } else {
+          diagnostics.error(where + ": not a key of [cannon] (force_scale, duration_scale, [cannon.config])");
+        }
+      }
+    }
+  }
+  document.erase("cannon");
+  document.erase("added_disturbance");
 }
 
 }  // namespace recoil

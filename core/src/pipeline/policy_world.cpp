@@ -120,7 +120,11 @@ toml::table world_of(const toml::table& resolved) {
   return world;
 }
 
-toml::table world_of(VecEnv& env) { return world_of(resolved_scenario(env)); }
+// A protocol that widens its world's cannon flies in the world without the widening.
+toml::table world_of(VecEnv& env) {
+  const toml::table& alone = env.scenario().world_alone;
+  return world_of(alone.empty() ? resolved_scenario(env) : alone);
+}
 
 std::string world_toml(const toml::table& world) {
   std::ostringstream out;

@@ -173,6 +173,10 @@ struct Scenario {
 
   toml::table document;  // the file after --set, for sections other commands own ([train], [eval], ...)
   toml::table resolved;  // every value, defaults included: written beside results
+  // When the protocol widens the world's cannon ([cannon]) or adds disturbances
+  // ([[added_disturbance]]): the resolved scenario without them, the world the
+  // protocol flies in (world_of). Empty otherwise.
+  toml::table world_alone;
   // Accepted, but probably not what was meant ("file:line: key: ..."); commands print them.
   std::vector<std::string> warnings;
 
