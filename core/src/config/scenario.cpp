@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 void merge_own_world(toml::table& document, const std::string& file);  // world.cpp
 void apply_world_set(toml::table& document, const std::string& file, Diagnostics& diagnostics);
 bool has_protocol_cannon(const toml::table& document);
-void apply_protocol_cannon(toml::table& document, const std::string& file, Diagnostics& diagnostics);
+void apply_added_disturbances(toml::table& document, const std::string& file, Diagnostics& diagnostics);
+void apply_cannon_scales(toml::table& document, const std::string& file, Diagnostics& diagnostics);
 std::string world_file_of(const toml::table& document);                 // world.cpp
 
 namespace {
@@ -205,17 +206,20 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   for (const auto& patch : patches)
     if (patch.key == "world") apply_scenario_patch(document, patch, diagnostics);
   // Then the protocol's changes to its world: `world_set` belongs to the world flown; the
-  // cannon's ranges and the added disturbances are the protocol's own (world_of leaves them out).
+  // added disturbances (before --set, which may address them) and the cannon's scales (after,
+  // on the cannon as the world and --set leave it) are the protocol's own: world_of leaves them out.
   apply_world_set(document, file, diagnostics);
   std::optional<toml::table> world_alone;
-  if (has_protocol_cannon(document)) {
+  const bool changes_cannon = has_protocol_cannon(document);
+  if (changes_cannon) {
     world_alone = document;
     world_alone->erase("cannon");
     world_alone->erase("added_disturbance");
-    apply_protocol_cannon(document, file, diagnostics);
+    apply_added_disturbances(document, file, diagnostics);
   }
   for (const auto& patch : patches)
     if (patch.key != "world") apply_scenario_patch(document, patch, diagnostics);
+  if (changes_cannon) apply_cannon_scales(document, file, diagnostics);
 
   Scenario s;
   s.file = file;

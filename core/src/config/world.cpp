@@ -337,8 +337,9 @@ bool has_protocol_cannon(const toml::table& document) {
   return document.contains("cannon") || document.contains("added_disturbance");
 }
 
-void apply_protocol_cannon(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
-  // The disturbances as a list, the world's cannon first.
+namespace {
+// The disturbances as a list, the world's cannon first; null if the reader will refuse them.
+toml::array* disturbance_list(toml::table& document) {
   if (!document.contains("disturbance")) document.insert_or_assign("disturbance", toml::table{{"plugin", "recoil_impulse"}});
   if (toml::table* one = document["disturbance"].as_table()) {
     toml::array list;
@@ -346,9 +347,14 @@ void apply_protocol_cannon(toml::table& document, const std::string& file, Diagn
     document.insert_or_assign("disturbance", std::move(list));
   }
   toml::array* entries = document["disturbance"].as_array();
-  if (!entries || entries->empty() || !entries->is_array_of_tables()) return;  // the reader says what is wrong
+  return entries && !entries->empty() && entries->is_array_of_tables() ? entries : nullptr;
+}
+}  // namespace
 
-  if (const toml::node* node = document.get("added_disturbance")) {
+void apply_added_disturbances(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
+  const toml::node* node = document.get("added_disturbance");
+  toml::array* entries = node ? disturbance_list(document) : nullptr;
+  if (entries) {
     const toml::array* added = node->as_array();
     if (!added || !added->is_array_of_tables()) {
       diagnostics.error(node_location(file, *node) + ": added_disturbance: expected [[added_disturbance]] tables");
@@ -360,8 +366,13 @@ void apply_protocol_cannon(toml::table& document, const std::string& file, Diagn
       }
     }
   }
+  document.erase("added_disturbance");
+}
 
-  if (const toml::node* node = document.get("cannon")) {
+void apply_cannon_scales(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
+  const toml::node* node = document.get("cannon");
+  toml::array* entries = node ? disturbance_list(document) : nullptr;
+  if (entries) {
     const toml::table* cannon = node->as_table();
     toml::table& first = *entries->get(0)->as_table();
     if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
@@ -408,7 +419,6 @@ void apply_protocol_cannon(toml::table& document, const std::string& file, Diagn
     }
   }
   document.erase("cannon");
-  document.erase("added_disturbance");
 }
 
 }  // namespace recoil

@@ -1,0 +1,157 @@
+// A protocol's changes to its world (docs/scenarios.md): world_set lines
+// belong to the world flown; [cannon] widens the world's own shot by scales
+// and [[added_disturbance]] adds entries after it, both left out of the world
+// the protocol flies in (world_of); the thrust scaling per unit of weight;
+// action.latency_steps belongs to the protocol.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "recoil/core/resolved_scenario.hpp"
+#include "recoil/core/scenario.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using recoil::test::ScratchDir;
+
+// 1400 N ± 5 % for 12 ms on a 4.2 kg hex: the numbers below are worked from these.
+const char* kHeavyWorld =
+    "[airframe]\nmass_kg = 4.2\nrotors = \"hex_x\"\narm_length_m = 0.35\nmax_rotor_speed_rad_s = 700.0\n"
+    "[action]\nmax_collective_thrust_n = 30.0\nmax_body_rate_rad_s = 3.0\n"
+    "[disturbance]\nplugin = \"recoil_impulse\"\n[disturbance.config]\n"
+    "peak_force_min_n = -1470.0\npeak_force_max_n = -1330.0\nduration_s = 0.012\n";
+
+const char* kWideningProtocol =
+    "world = \"worlds/heavy.toml\"\n"
+    "world_set = [\"action.max_body_rate_rad_s=6.0\", \"action.max_collective_thrust_per_weight=1.0\"]\n"
+    "[action]\nlatency_steps = [0, 2]\n"
+    "[cannon]\nforce_scale = [0.65, 1.4]\nduration_scale = [1.0, 2.5]\n"
+    "[cannon.config]\nshots_max = 3\n"
+    "[[added_disturbance]]\nplugin = \"wind\"\n[added_disturbance.config]\nspeed_max_m_s = 7.0\n";
+
+std::string write(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+struct Written {
+  ScratchDir dir{"protocol-world"};
+  std::string protocol;
+  explicit Written(const std::string& text) {
+    write(dir.path() / "worlds" / "heavy.toml", kHeavyWorld);
+    protocol = write(dir.path() / "protocol.toml", text);
+  }
+};
+
+double config_number(const recoil::PluginChoice& choice, const char* key) { return choice.config[key].value_or(-1.0); }
+
+TEST(ProtocolWorldChanges, CannonScalesWidenTheWorldsOwnShotAboutTheMiddleOfItsRange) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol);
+  ASSERT_EQ(s.disturbances.size(), 2u);
+  // The middle of −1470 … −1330 N is −1400 N: 0.65 × −1400 = −910 N, 1.4 × −1400 = −1960 N.
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1960.0, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -910.0, 1e-9);
+  // 12 ms × [1.0, 2.5]: 12 ms drawn up to 30 ms.
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_max_s"), 0.030, 1e-12);
+  EXPECT_EQ(s.disturbances[0].config["shots_max"].value_or(0), 3);
+  EXPECT_EQ(s.disturbances[1].name_or_path, "wind");
+  EXPECT_DOUBLE_EQ(config_number(s.disturbances[1], "speed_max_m_s"), 7.0);
+}
+
+TEST(ProtocolWorldChanges, WorldSetAndTheThrustPerWeightBelongToTheWorldFlown) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol);
+  EXPECT_DOUBLE_EQ(s.action.max_body_rate_rad_s, 6.0);
+  EXPECT_NEAR(s.action.max_collective_thrust_n, 4.2 * 9.81, 1e-9);  // once the weight, not the world's 30 N
+  EXPECT_DOUBLE_EQ(s.action.latency_max_steps, 2u);
+  // The resolved scenario gives the thrust in newtons only, and reads back as it flew.
+  EXPECT_FALSE(s.resolved["action"].as_table()->contains("max_collective_thrust_per_weight"));
+  std::ostringstream resolved;
+  resolved << recoil::resolved_with_plugin_configs(s);
+  const recoil::Scenario again = recoil::parse_scenario(resolved.str(), "resolved.toml");
+  EXPECT_NEAR(again.action.max_collective_thrust_n, 4.2 * 9.81, 1e-9);
+  EXPECT_EQ(again.disturbances.size(), 2u);
+  EXPECT_NEAR(config_number(again.disturbances[0], "peak_force_min_n"), -1960.0, 1e-9);
+}
+
+TEST(ProtocolWorldChanges, TheWorldOfAWideningProtocolIsTheWorldsOwnCannonWithItsWorldSet) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"airframe.mass_kg=5.0"});
+  const toml::table world = recoil::world_of(s);
+  // One [disturbance] table, as the world file gives it: no wind, the protocol added that.
+  const toml::table* cannon = world["disturbance"].as_table();
+  ASSERT_TRUE(cannon);
+  EXPECT_EQ((*cannon)["plugin"].value_or(std::string()), "recoil_impulse");
+  EXPECT_DOUBLE_EQ((*cannon)["config"]["peak_force_min_n"].value_or(0.0), -1470.0);
+  EXPECT_FALSE((*cannon)["config"].as_table()->contains("duration_max_s"));
+  EXPECT_DOUBLE_EQ(world["action"]["max_body_rate_rad_s"].value_or(0.0), 6.0);  // world_set is the world's
+  EXPECT_DOUBLE_EQ(world["airframe"]["mass_kg"].value_or(0.0), 5.0);            // and so is a --set of a world key
+  EXPECT_FALSE(world["action"].as_table()->contains("latency_steps"));          // a protocol's fault
+  // Another protocol flown in that world gets the world's cannon, not the widened one.
+  const recoil::Scenario other = recoil::parse_scenario_with_patches("[timing]\nepisode_steps = 50\n", "other.toml",
+                                                                     {recoil::world_patch(s, "the training's world")});
+  ASSERT_EQ(other.disturbances.size(), 1u);
+  EXPECT_DOUBLE_EQ(config_number(other.disturbances[0], "peak_force_max_n"), -1330.0);
+  EXPECT_DOUBLE_EQ(other.action.latency_max_steps, 0u);
+}
+
+TEST(ProtocolWorldChanges, ASetOfTheWorldsCannonIsWidenedToo) {
+  Written files(kWideningProtocol);
+  // −1200 … −1000 N: the middle −1100 N, widened to −1540 … −715 N.
+  const recoil::Scenario s = recoil::load_scenario(
+      files.protocol, {"disturbance.0.config.peak_force_min_n=-1200.0", "disturbance.0.config.peak_force_max_n=-1000.0"});
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1540.0, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -715.0, 1e-9);
+}
+
+TEST(ProtocolWorldChanges, MistakesAreNamedAtTheirLine) {
+  {
+    Written files("world = \"worlds/heavy.toml\"\nworld_set = [\"reward.aim_weight=2\"]\n");
+    EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { recoil::load_scenario(files.protocol); }),
+                        "protocol.toml:2", "reward.aim_weight is not a world key");
+  }
+  {
+    Written files("world = \"worlds/heavy.toml\"\n[cannon]\nforce_scale = [1.4, 0.65]\n");
+    EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { recoil::load_scenario(files.protocol); }),
+                        "protocol.toml:3", "cannon.force_scale", "the smaller first");
+  }
+  {
+    Written files("world = \"worlds/heavy.toml\"\n[cannon]\nforse_scale = 1.2\n");
+    EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { recoil::load_scenario(files.protocol); }),
+                        "cannon.forse_scale", "not a key of [cannon]");
+  }
+  // A cannon without a force range to scale (the wind as entry 0).
+  EXPECT_SOME_MESSAGE(recoil::test::parse_errors("[disturbance]\nplugin = \"wind\"\n[cannon]\nforce_scale = 1.2\n"),
+                      "cannon.force_scale", "sets no peak_force_min_n");
+  // The thrust scaling given twice.
+  EXPECT_SOME_MESSAGE(
+      recoil::test::parse_errors("[action]\nmax_collective_thrust_n = 20.0\nmax_collective_thrust_per_weight = 1.0\n"),
+      "give the thrust scaling once");
+  // The world file may not hold the protocol's latency.
+  {
+    ScratchDir dir("protocol-world");
+    write(dir.path() / "worlds" / "late.toml", "[action]\nlatency_steps = [1, 1]\n");
+    const std::string protocol = write(dir.path() / "p.toml", "world = \"worlds/late.toml\"\n");
+    EXPECT_SOME_MESSAGE(recoil::test::scenario_errors([&] { recoil::load_scenario(protocol); }), "late.toml:2",
+                        "action.latency_steps", "a protocol key");
+  }
+}
+
+TEST(ProtocolWorldChanges, SettingTheThrustOneWayDropsTheOther) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"action.max_collective_thrust_n=25.0"});
+  EXPECT_DOUBLE_EQ(s.action.max_collective_thrust_n, 25.0);
+  const recoil::Scenario per_weight = recoil::parse_scenario(
+      "[airframe]\nmass_kg = 2.0\ngravity_m_s2 = 10.0\n[action]\nmax_collective_thrust_n = 30.0\n", "t.toml",
+      {"action.max_collective_thrust_per_weight=0.5"});
+  EXPECT_DOUBLE_EQ(per_weight.action.max_collective_thrust_n, 10.0);  // 0.5 × 2 kg × 10 m/s²
+}
+
+}  // namespace
