@@ -234,5 +234,30 @@ TEST(PolicyWorld, TheWorldRecordSurvivesSaveAndLoadAndIsCheckedByTheChecksum) {
   EXPECT_THROW(load_policy_file(dir + "/changed.pt"), PolicyFileError);
 }
 
+// The field training widens the paper world's cannon and adds wind: the world
+// its policies record is the paper world with the training's world_set (±6 rad/s,
+// the thrust once the weight), the cannon as the world file gives it, no wind.
+TEST(PolicyWorld, AWideningTrainingRecordsItsWorldWithoutTheWideningOrTheAddedWind) {
+  const Scenario training =
+      load_scenario(std::string(RECOIL_SOURCE_DIR) + "/scenarios/train_field.toml", {"scenario.envs=1", kPlugins});
+  ASSERT_EQ(training.disturbances.size(), 2u);  // the widened cannon and the wind fly
+  PluginRegistry registry = test::test_registry();
+  VecEnv env(training, registry, false);
+  const toml::table world = pipeline::world_of(env);
+  const toml::array* disturbances = world["disturbance"].as_array();
+  ASSERT_TRUE(disturbances);
+  ASSERT_EQ(disturbances->size(), 1u);
+  EXPECT_DOUBLE_EQ(world["disturbance"][0]["config"]["peak_force_min_n"].value_or(0.0), -1050.0);
+  EXPECT_DOUBLE_EQ(world["disturbance"][0]["config"]["duration_s"].value_or(0.0), 0.01);
+  EXPECT_DOUBLE_EQ(world["action"]["max_body_rate_rad_s"].value_or(0.0), 6.0);
+  EXPECT_NEAR(world["action"]["max_collective_thrust_n"].value_or(0.0), 3.1 * 9.81, 1e-9);
+  // Against the paper world flown with that scaling: only the action scaling differs.
+  pipeline::PolicyRecord record;
+  record.world = world;
+  const std::string mismatch = pipeline::world_mismatch(record, paper_world({"action.max_body_rate_rad_s=6.0",
+                                                                             "action.max_collective_thrust_n=30.411"}));
+  EXPECT_EQ(mismatch, "");
+}
+
 }  // namespace
 }  // namespace recoil::learning
