@@ -141,6 +141,31 @@ TEST(BoundEpisodeProblem, ReplaysTheControllersFlightAndItsJacobianAgreesWithCen
   EXPECT_GT(checked, 5);
 }
 
+// With a draining tank the replay must drain it as the flight did: each
+// copy's disturbance states its shot (shot_impulse_body_n_s), which a fresh
+// environment has only from its own reset, not from the snapshot.
+TEST(BoundEpisodeProblem, ReplaysTheControllersFlightWithADrainingTank) {
+  auto registry = recoil::test::registry();
+  const auto source = short_paper({"payload.water_mass_kg=0.0909"});  // one 10 N s shot's water at 110 m/s
+  const auto oracle =
+      recoil::pipeline::parse_policy_choice("lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml"));
+  const recoil::Scenario scenario = source.for_policy(oracle, 3);
+  const recoil::PolicyEvaluation flown = recoil::evaluate_policy(scenario, "lq_oracle", {}, &registry);
+  recoil::VecEnv start(scenario, registry, false);
+  start.reset_all();
+  const auto snapshot = start.snapshot();
+  for (uint32_t episode = 0; episode < 3; ++episode) {
+    std::vector<Action> guess;
+    for (const auto& a : flown.traces[episode].action) guess.push_back({float(a[0]), float(a[1]), float(a[2])});
+    const ActionWindow window = episode_window(start.buffers().fire_time_s[episode], start.buffers().shot_time_s[episode],
+                                               scenario.shot.lead_time_s, 0.01, 300);
+    EpisodeProblem problem(scenario, registry, snapshot, 3, episode, guess, window, {});
+    const Eigen::VectorXd r0 = problem.evaluate({Eigen::VectorXd::Zero(problem.parameter_count())})[0];
+    EXPECT_NEAR(std::sqrt((problem.fixed_cost() + r0.squaredNorm()) / 300), flown.episodes[episode].p_norm, 1e-12)
+        << "episode " << episode;
+  }
+}
+
 TEST(Bound, NeverWorseThanTheControllersOnASmallSuite) {
   auto registry = recoil::test::registry();
   std::vector<recoil::pipeline::PolicyChoice> policies;

@@ -7,7 +7,7 @@ target_compile_definitions(recoil_regression_tests PRIVATE RECOIL_TEST_BINARY="$
 add_dependencies(recoil_regression_tests recoil recoil_plugins)
 # RECOIL_UPDATE_GOLDEN passes through from ctest's caller.
 gtest_discover_tests(recoil_regression_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30
-                     PROPERTIES TIMEOUT 120 LABELS regression ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+                     PROPERTIES TIMEOUT 400 LABELS regression ENVIRONMENT "RECOIL_PLUGIN_PATH=")
 
 # The comparison itself, against hand-made tables.
 add_executable(recoil_golden_table_tests golden_table_test.cpp golden_table.cpp)

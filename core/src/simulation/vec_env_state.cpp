@@ -184,6 +184,9 @@ void VecEnv::for_each_state_array(Env& env, F&& f) {
     const std::string label = env.slot_label(k);
     f((label + ".state").c_str(), env.slots_[k]->state);
     f((label + ".rng").c_str(), env.slots_[k]->rng);
+    // What each disturbance stated at reset: the tank drains by the shots that state one.
+    f((label + ".shot_impulse_body_n_s").c_str(), env.slots_[k]->shot_impulse_body_n_s);
+    f((label + ".shot_duration_s").c_str(), env.slots_[k]->shot_duration_s);
   }
   f("initial_rng", env.initial_rng_);
   f("noise_rng", env.noise_rng_);

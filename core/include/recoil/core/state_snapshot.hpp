@@ -30,7 +30,7 @@
 namespace recoil {
 
 inline constexpr char kSnapshotMagic[8] = {'R', 'E', 'C', 'O', 'I', 'L', 'S', 'T'};
-inline constexpr uint32_t kSnapshotFormatVersion = 2;  // 2: the real airframe, the action latency, their stream
+inline constexpr uint32_t kSnapshotFormatVersion = 3;  // 2: the real airframe, the action latency, their stream; 3: the mission, the tank, each disturbance's stated shot
 inline constexpr size_t kSnapshotHeaderSize = 40;
 
 class SnapshotError : public std::runtime_error {
