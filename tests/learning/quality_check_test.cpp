@@ -154,6 +154,29 @@ TEST(QualityChecks, TheFirstCheckThatMeetsTheTargetEndsTheTrainingAndShipsItsPol
 // A policy with two history frames, trained under the pulse trigger, checked
 // on a file without history or trigger: the check flies it as it was trained
 // (what `recoil eval --policy-set` would give it), not as the file says.
+// train.quality_conditions: each condition flies the same episodes, and its
+// lost episodes count with the protocol's; p_x stays the protocol's.
+TEST(QualityChecks, ConditionsAddTheirLostEpisodesAndLeaveTheProtocolsPx) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("conditions");
+  const std::string quality = write_quality_scenario(dir, text);
+  options.out_dir = dir;
+  // A bound of a micrometre loses every episode at its first step; a bound of 30 m none.
+  const TrainSummary summary = train(
+      test::learning_scenario(text,
+                              with({"train.epochs=2", "train.quality_scenario=" + quality, "train.quality_every=2",
+                                    "train.quality_episodes=4",
+                                    "train.quality_conditions=[\"reward.max_error_m=1e-6\", \"reward.max_error_m=30.0\"]"}),
+                              dir),
+      registry, options);
+  ASSERT_EQ(summary.epochs.size(), 2u);
+  EXPECT_EQ(summary.epochs[1].quality_lost, 4);  // the micrometre condition's 4, nothing else
+  EXPECT_EQ(summary.epochs[1].quality_p_x_m, evaluated_p_x(quality, dir + "/policy.pt", 4));
+}
+
 TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
   const std::string text = test::learning_scenario_text(16, 50, "recoil_impulse", "pulse");
   PluginRegistry registry = test::test_registry();

@@ -111,6 +111,13 @@ TEST(ProtocolWorldChanges, ASetOfTheWorldsCannonIsWidenedToo) {
   EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -715.0, 1e-9);
 }
 
+TEST(ProtocolWorldChanges, ACannonScaleSetOnAProtocolWithoutOneScalesTheWorldsCannon) {
+  Written files("world = \"worlds/heavy.toml\"\n");
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.duration_scale=2.0"});
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.024, 1e-12);  // twice the world's 12 ms
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1470.0, 1e-12);
+}
+
 TEST(ProtocolWorldChanges, MistakesAreNamedAtTheirLine) {
   {
     Written files("world = \"worlds/heavy.toml\"\nworld_set = [\"reward.aim_weight=2\"]\n");

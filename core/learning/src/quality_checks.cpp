@@ -19,9 +19,13 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
   // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
-  source_ = std::make_unique<pipeline::ScenarioSource>(
-      config.quality_scenario_path, overrides,
-      std::vector<ScenarioPatch>{world_patch(training, "the world of " + training.file)});
+  const std::vector<ScenarioPatch> world{world_patch(training, "the world of " + training.file)};
+  source_ = std::make_unique<pipeline::ScenarioSource>(config.quality_scenario_path, overrides, world);
+  for (const std::string& condition : config.quality_conditions) {
+    std::vector<std::string> with_condition = overrides;
+    with_condition.push_back(condition);
+    conditions_.push_back(source_->with_patches(with_condition, world));
+  }
 }
 
 QualityChecks::~QualityChecks() = default;
@@ -62,6 +66,10 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
     check.lost += episode.crashed ? 1u : 0u;
   }
   check.p_x_m = sum / static_cast<double>(run.episodes.size());
+  for (const pipeline::ScenarioSource& condition : conditions_)
+    for (const EpisodeMetrics& episode :
+         evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)
+      check.lost += episode.crashed ? 1u : 0u;
   // Kept when it is the best check so far (policy.pt at the end), else removed.
   best_->offer({epoch, check.p_x_m, check.lost}, file);
   return check;

@@ -116,6 +116,9 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.quality_episodes =
       static_cast<uint32_t>(r.integer("quality_episodes", c.quality_episodes, Range::between(1, 4096)));
   c.quality_seed = static_cast<uint64_t>(r.integer("quality_seed", 0, Range::between(0, 9.0e15)));
+  c.quality_conditions = r.text_list("quality_conditions");
+  if (!c.quality_conditions.empty() && c.quality_scenario.empty())
+    diagnostics.error(r.location("quality_conditions") + ": needs train.quality_scenario, the protocol they vary");
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {

@@ -210,7 +210,10 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   // on the cannon as the world and --set leave it) are the protocol's own: world_of leaves them out.
   apply_world_set(document, file, diagnostics);
   std::optional<toml::table> world_alone;
-  const bool changes_cannon = has_protocol_cannon(document);
+  const bool changes_cannon =
+      has_protocol_cannon(document) || std::any_of(patches.begin(), patches.end(), [](const ScenarioPatch& p) {
+        return p.key.rfind("cannon.", 0) == 0;  // --set cannon.duration_scale=2 on any protocol
+      });
   if (changes_cannon) {
     world_alone = document;
     world_alone->erase("cannon");

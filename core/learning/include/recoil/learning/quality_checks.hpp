@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
@@ -27,8 +28,8 @@ class ScenarioSource;
 namespace recoil::learning {
 
 struct QualityCheck {
-  double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the episodes
-  uint32_t lost = 0;                                         // episodes that left the error bound
+  double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
+  uint32_t lost = 0;  // episodes that left the error bound: the protocol's and every condition's
 };
 
 class QualityChecks {
@@ -71,6 +72,7 @@ class QualityChecks {
   uint32_t every_, episodes_;
   double stop_at_p_x_m_;
   std::unique_ptr<pipeline::ScenarioSource> source_;
+  std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol
   std::string out_dir_;
   std::optional<BestQualityPolicy> best_;
 };

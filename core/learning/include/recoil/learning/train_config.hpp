@@ -88,6 +88,12 @@ struct TrainConfig {
   uint32_t quality_every = 10;
   uint32_t quality_episodes = 32;
   uint64_t quality_seed = 0;
+  // Validation conditions beside the protocol ("disturbance.0.config.shots=3",
+  // "action.latency_steps=[2, 2]"): each check also flies each one on the same
+  // episodes, and its lost episodes count with the protocol's (p_x stays the
+  // protocol's). So the best check keeps the airframe where the protocol alone
+  // would not have shown it.
+  std::vector<std::string> quality_conditions;
   double stop_at_p_x_m = 0;
 
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario
