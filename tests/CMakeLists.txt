@@ -63,5 +63,10 @@ add_test(NAME Docs.LicenceNoticeAndChangelogMatchTheReportedVersion
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/release_files.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:recoil>)
 add_test(NAME Docs.NoShippedFileUnderScenariosCarriesAnAbsolutePath
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_absolute_paths.sh ${PROJECT_SOURCE_DIR})
+# The layers keep their direction: output/ includes nothing of the pipeline, config/ nothing of the simulation.
+add_test(NAME Layers.OutputIncludesNoPipelineAndConfigNoSimulation
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/include_layers.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME Layers.ABackEdgePutIntoACopyOfTheTreeIsFound
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/include_layers.sh --self-test ${PROJECT_SOURCE_DIR})
 # libFuzzer on the scenario, policy-file and checkpoint readers (a clang sub-build).
 include(fuzz/ci.cmake)

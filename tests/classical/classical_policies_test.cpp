@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
-#include "recoil/core/tuning.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
+#include "recoil/pipeline/tuning.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// The search of `recoil tune` (recoil/core/tuning.hpp): Nelder–Mead on
+// The search of `recoil tune` (recoil/pipeline/tuning.hpp): Nelder–Mead on
 // functions whose minimum is known, the grid start, the restarts and the
 // constraints on functions flown without the simulation, the aim angles by
 // hand, bad input, the tuned policy file.
@@ -11,7 +11,7 @@
 
 #include <toml++/toml.h>
 
-#include "recoil/core/tuning.hpp"
+#include "recoil/pipeline/tuning.hpp"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "recoil/core/evaluation.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace {
 

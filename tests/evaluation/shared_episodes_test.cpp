@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
 

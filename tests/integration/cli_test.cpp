@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "recoil/core/plugin_library.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "test_support.hpp"
 
 namespace {

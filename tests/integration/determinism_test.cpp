@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -10,12 +10,12 @@
 #include <torch/torch.h>
 
 #include "learning_fixture.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::learning {

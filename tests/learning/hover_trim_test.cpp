@@ -7,11 +7,11 @@
 #include <torch/torch.h>
 
 #include "learning_fixture.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/hover_trim.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::learning {

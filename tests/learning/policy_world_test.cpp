@@ -9,10 +9,10 @@
 #include <torch/torch.h>
 
 #include "learning_fixture.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/policy_trigger.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "recoil/pipeline/policy_world.hpp"
 

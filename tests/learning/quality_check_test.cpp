@@ -9,12 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "learning_fixture.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/learning/quality_checks.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::learning {

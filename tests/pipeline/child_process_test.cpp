@@ -1,4 +1,4 @@
-// The one child-process runner (recoil/core/child_process.hpp): what it
+// The one child-process runner (recoil/pipeline/child_process.hpp): what it
 // finds on the PATH, and a child's exit code and output.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "recoil/core/child_process.hpp"
+#include "recoil/pipeline/child_process.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -10,10 +10,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "recoil/pipeline/replay_input.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
+#include "recoil/pipeline/replay_input.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -5,8 +5,8 @@
 // repeats INTEGER 3 in [1, 5], enabled BOOLEAN true, mode STRING "calm".
 #include <gtest/gtest.h>
 
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -5,9 +5,9 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil::cli {
 

@@ -5,12 +5,12 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
+#include "recoil/pipeline/child_process.hpp"
 
 namespace recoil::cli {
 

@@ -1,5 +1,5 @@
 // `recoil tune`: Nelder–Mead over a policy plugin's config keys, every
-// candidate flown by the evaluation protocol (recoil/core/tuning.hpp); prints
+// candidate flown by the evaluation protocol (recoil/pipeline/tuning.hpp); prints
 // one line per candidate; writes the search's log, provenance.toml beside it,
 // and the tuned controller as a policy file.
 #include <CLI/CLI.hpp>
@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "recoil/core/tuning.hpp"
+#include "recoil/pipeline/tuning.hpp"
 
 namespace recoil::cli {
 

@@ -2,10 +2,10 @@
 
 #include <filesystem>
 
-#include "recoil/core/resolved_scenario.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/resolved_scenario.hpp"
 #include "recoil/learning/trainer.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::learning {

@@ -24,12 +24,10 @@
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/core/provenance.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/state_snapshot.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/best_evaluation_policy.hpp"
-#include "recoil/pipeline/policy_world.hpp"
 #include "recoil/learning/checkpoint.hpp"
 #include "recoil/learning/distillation.hpp"
 #include "recoil/learning/gae.hpp"
@@ -45,6 +43,8 @@
 #include "recoil/learning/running_normalizer.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_log.hpp"
+#include "recoil/pipeline/policy_world.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil::learning {
 

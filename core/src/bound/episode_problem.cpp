@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/state_snapshot.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace recoil::bound {
 

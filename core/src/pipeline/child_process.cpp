@@ -1,4 +1,4 @@
-#include "recoil/core/child_process.hpp"
+#include "recoil/pipeline/child_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -14,8 +14,8 @@
 #include <toml++/toml.h>
 
 #include "recoil/core/plugin_instance.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/policy_world.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil {
 

@@ -15,11 +15,11 @@
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/replay.hpp"
-#include "recoil/core/rollout.hpp"
 #include "recoil/pipeline/evaluation_summary.hpp"
 #include "recoil/pipeline/figures.hpp"
 #include "recoil/pipeline/replay_input.hpp"
 #include "recoil/pipeline/robustness.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "recoil/px4/ulog_flight_log.hpp"
 
 namespace recoil::pipeline {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "recoil/core/child_process.hpp"
+#include "recoil/pipeline/child_process.hpp"
 
 namespace recoil::pipeline {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil::pipeline {
 

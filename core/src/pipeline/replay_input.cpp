@@ -11,7 +11,7 @@
 #include <tuple>
 
 #include "recoil/core/input_file.hpp"
-#include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil {
 

@@ -1,4 +1,4 @@
-#include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 #include <algorithm>
 #include <chrono>

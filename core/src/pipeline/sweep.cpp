@@ -11,11 +11,11 @@
 
 #include <toml++/toml.h>
 
-#include "recoil/core/child_process.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
+#include "recoil/pipeline/child_process.hpp"
 
 namespace recoil::pipeline {
 

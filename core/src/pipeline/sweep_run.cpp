@@ -10,9 +10,9 @@
 
 #include <toml++/toml.h>
 
-#include "recoil/core/child_process.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
+#include "recoil/pipeline/child_process.hpp"
 
 namespace recoil::pipeline {
 

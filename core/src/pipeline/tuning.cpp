@@ -1,4 +1,4 @@
-#include "recoil/core/tuning.hpp"
+#include "recoil/pipeline/tuning.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -9,8 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "recoil/core/evaluation.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil {

@@ -9,7 +9,7 @@
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/scenario.hpp"
-#include "recoil/core/tuning.hpp"
+#include "recoil/pipeline/tuning.hpp"
 
 namespace recoil {
 

@@ -10,7 +10,7 @@
 #include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
-#include "recoil/core/rollout.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "recoil/px4/tcp_link.hpp"
 #include "recoil/px4/ulog_flight_log.hpp"
 

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "recoil/bound/levenberg_marquardt.hpp"
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
 namespace recoil::bound {

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace recoil::pipeline {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace recoil::pipeline {
 

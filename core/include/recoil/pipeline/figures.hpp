@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace recoil::pipeline {
 

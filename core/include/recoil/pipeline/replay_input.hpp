@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
 #include "recoil/core/replay.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 
 namespace recoil {
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "recoil/core/evaluation.hpp"
+#include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/sweep_results.hpp"
 
 namespace recoil::pipeline {

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/pipeline/rollout.hpp"
 #include "recoil/px4/ulog_writer.hpp"
 
 namespace recoil::px4 {

@@ -37,10 +37,10 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/rollout.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "recoil/pipeline/rollout.hpp"
 
 namespace recoil {
 
