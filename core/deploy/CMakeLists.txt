@@ -11,6 +11,8 @@ add_library(recoil_deploy_writers STATIC
   src/px4_observation.cpp
 )
 target_include_directories(recoil_deploy_writers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Header only, not the core's library: recoil's one number formatter (recoil/core/number_text.hpp).
+target_include_directories(recoil_deploy_writers PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
 target_compile_features(recoil_deploy_writers PUBLIC cxx_std_20)
 # The ONNX file names its producer version and the exported plugin's CMakeLists.txt asks for this SDK
 # (major.minor: the package is SameMinorVersion-compatible); the writers do not link the core, so both

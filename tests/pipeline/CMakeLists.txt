@@ -4,4 +4,5 @@ recoil_add_gtest(recoil_pipeline_tests SOURCES
   sweep_report_test.cpp
   figure_choices_test.cpp
   input_and_output_files_test.cpp
-  child_process_test.cpp)
+  child_process_test.cpp
+  number_text_and_paths_test.cpp)

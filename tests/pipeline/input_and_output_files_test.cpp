@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
 #include "recoil/core/output_file.hpp"
+#include "recoil/core/table_reader.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/replay_input.hpp"
 #include "recoil/pipeline/robustness.hpp"
@@ -135,6 +137,25 @@ TEST(OutputFolders, SizesAreInTheirOwnUnitsAndTheShortfallReadsAsTwoDifferentNum
   // Rounded alike: the exact byte counts.
   EXPECT_EQ(recoil::shortfall_text(1'234'600'000, 1'234'000'000),
             "about 1234600000 bytes, but only 1234000000 bytes are free");
+}
+
+TEST(InputFiles, ASweepASuiteAndAScenarioThatAreNotTomlSayItAlikeAtFileLineAndColumn) {
+  // Line 2, column 8: the second '=' of "name = = 1".
+  const std::string text = "[x]\nname = = 1\n";
+  const std::string sweep = error_of([&] { recoil::pipeline::parse_sweep(text, "bad.toml"); });
+  EXPECT_EQ(sweep.rfind("bad.toml:2:8: malformed TOML: ", 0), 0u) << sweep;
+  EXPECT_EQ(error_of([&] { recoil::pipeline::parse_robustness_suite(text, "bad.toml"); }), sweep);
+  EXPECT_EQ(error_of([&] { recoil::parse_scenario(text, "bad.toml"); }), sweep);
+  EXPECT_EQ(error_of([&] { recoil::parse_toml_document(text, "bad.toml"); }), sweep);
+}
+
+TEST(CsvCells, EveryCommaEndsACellAndAnEmptyLastCellIsKept) {
+  using recoil::csv_cells;
+  EXPECT_EQ(csv_cells(""), std::vector<std::string>{});
+  EXPECT_EQ(csv_cells("a"), (std::vector<std::string>{"a"}));
+  EXPECT_EQ(csv_cells("a,b"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(csv_cells("a,,b,"), (std::vector<std::string>{"a", "", "b", ""}));
+  EXPECT_EQ(csv_cells(","), (std::vector<std::string>{"", ""}));
 }
 
 }  // namespace

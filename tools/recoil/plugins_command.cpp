@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/plugin_library.hpp"
 
 namespace recoil::cli {
@@ -17,15 +18,15 @@ std::string value_text(const recoil_config_key& key) {
     case RECOIL_VALUE_STRING: return std::string("\"") + (key.default_text ? key.default_text : "") + "\"";
     case RECOIL_VALUE_BOOLEAN: return key.default_number != 0 ? "true" : "false";
     case RECOIL_VALUE_INTEGER: std::snprintf(buffer, sizeof buffer, "%lld", static_cast<long long>(key.default_number)); return buffer;
-    default: std::snprintf(buffer, sizeof buffer, "%g", key.default_number); return buffer;
+    default:
+      return number_text(key.default_number, NumberFormat::significant(6));
   }
 }
 
 std::string range_text(const recoil_config_key& key) {
   if (key.type != RECOIL_VALUE_NUMBER && key.type != RECOIL_VALUE_INTEGER) return "";
-  char buffer[96];
-  std::snprintf(buffer, sizeof buffer, " in [%g, %g]", key.min_value, key.max_value);
-  return buffer;
+  return " in [" + number_text(key.min_value, NumberFormat::significant(6)) + ", " +
+         number_text(key.max_value, NumberFormat::significant(6)) + "]";
 }
 
 int list_plugins(const std::vector<std::string>& extra_dirs) {

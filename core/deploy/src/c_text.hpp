@@ -7,16 +7,13 @@
 #include <ostream>
 #include <string>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/deploy/c_export.hpp"
 #include "recoil/deploy/dense_policy.hpp"
 
 namespace recoil::deploy::c_text {
 
-inline std::string number(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+inline std::string number(double value) { return number_text(value); }
 
 // A double as a C constant: always with a '.' or an exponent ("30.0", "0.01").
 inline std::string c_double_literal(double value) {

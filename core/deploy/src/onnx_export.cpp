@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/deploy/c_export.hpp"
 #include "recoil/deploy/protobuf_writer.hpp"
 
@@ -51,11 +52,7 @@ namespace shape {  // TensorShapeProto.dim, Dimension {dim_value, dim_param}
 constexpr uint32_t dim = 1, dim_value = 1, dim_param = 2;
 }
 
-std::string number(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+std::string number(double value) { return number_text(value); }
 
 ProtoWriter float_tensor(const std::string& name, const std::vector<int64_t>& dims, const float* values,
                          size_t count) {

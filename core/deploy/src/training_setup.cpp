@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/vec_env.hpp"
@@ -34,12 +35,7 @@ TrainedPlugin trained_plugin(const ResolvedPlugin& resolved) {
   return plugin;
 }
 
-std::string number_text(double value) {
-  std::ostringstream text;
-  text.precision(17);
-  text << value;
-  return text.str();
-}
+std::string exact_text(double value) { return number_text(value, NumberFormat::significant(17)); }
 
 // A TOML table's text on one line, for a one-line error.
 std::string one_line(std::string text) {
@@ -140,12 +136,12 @@ std::string training_setup_mismatch(const DensePolicy& p, const TrainingSetup& t
   if (static_cast<int64_t>(t.history_steps) != p.history_steps)
     return differs("observation.history_steps", std::to_string(t.history_steps), std::to_string(p.history_steps));
   if (!same(t.policy_dt_s, p.policy_dt_s))
-    return differs("timing.policy_dt_s", number_text(t.policy_dt_s), number_text(p.policy_dt_s));
+    return differs("timing.policy_dt_s", exact_text(t.policy_dt_s), exact_text(p.policy_dt_s));
   if (!same(t.max_collective_thrust_n, p.max_collective_thrust_n))
-    return differs("action.max_collective_thrust_n", number_text(t.max_collective_thrust_n),
-                   number_text(p.max_collective_thrust_n));
+    return differs("action.max_collective_thrust_n", exact_text(t.max_collective_thrust_n),
+                   exact_text(p.max_collective_thrust_n));
   if (!same(t.max_body_rate_rad_s, p.max_body_rate_rad_s))
-    return differs("action.max_body_rate_rad_s", number_text(t.max_body_rate_rad_s), number_text(p.max_body_rate_rad_s));
+    return differs("action.max_body_rate_rad_s", exact_text(t.max_body_rate_rad_s), exact_text(p.max_body_rate_rad_s));
   const bool scenario_warns = t.trigger.name != "none";
   if (scenario_warns != p.observes_trigger)
     return differs("trigger.plugin", quoted(t.trigger.name),

@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 
 namespace recoil::learning {
@@ -62,8 +63,7 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
     return false;
   }
   fs::rename(checked_policy_file, policy_path(out_dir_));
-  char p_x[40];
-  std::snprintf(p_x, sizeof p_x, "%.17g", score.p_x_m);
+  const std::string p_x = number_text(score.p_x_m, NumberFormat::significant(17));
   OutputFile record(record_path(out_dir_));
   record.stream() << "# The best quality check so far: policy_quality_best.pt is this epoch's policy, and\n"
                   << "# policy.pt is it once the training is done (fewest lost episodes, then lowest p_x).\n"

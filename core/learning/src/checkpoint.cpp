@@ -126,6 +126,19 @@ void load_module_checked(torch::nn::Module& module, torch::serialize::InputArchi
 
 // Opens the outer archive, checks format, version and the payload's
 // fingerprint, and returns the payload archive.
+// Called inside a catch: a CheckpointError goes on as it is; any other
+// exception becomes "PATH: not a valid checkpoint: <its first line>".
+[[noreturn]] void rethrow_as_invalid_checkpoint(const std::string& path) {
+  try {
+    throw;
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    throw CheckpointError(path + ": not a valid checkpoint: " + what.substr(0, what.find('\n')));
+  }
+}
+
 torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) {
   if (!std::filesystem::exists(path)) throw CheckpointError(path + ": no checkpoint to resume from");
   std::string bytes;
@@ -182,11 +195,8 @@ torch::serialize::InputArchive open_checkpoint_payload(const std::string& path) 
       throw CheckpointError(path + ": corrupt checkpoint (its payload is not a readable archive)");
     }
     return archive;
-  } catch (const CheckpointError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    throw CheckpointError(path + ": not a valid checkpoint: " + what.substr(0, what.find('\n')));
+  } catch (...) {
+    rethrow_as_invalid_checkpoint(path);
   }
 }
 
@@ -324,12 +334,8 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     if (!storage_covers(generator_state)) throw CheckpointError(path + ": entry 'generator' holds less data than its shape says");
     s.generator.set_state(generator_state);
     *s.progress = std::move(p);
-  } catch (const CheckpointError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    what = what.substr(0, what.find('\n'));
-    throw CheckpointError(path + ": not a valid checkpoint: " + what);
+  } catch (...) {
+    rethrow_as_invalid_checkpoint(path);
   }
   return warnings;
 }
@@ -345,11 +351,8 @@ std::vector<std::string> checkpoint_identity(const std::string& path) {
       lines.push_back(item.toStringRef());
     }
     return lines;
-  } catch (const CheckpointError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    throw CheckpointError(path + ": not a valid checkpoint: " + what.substr(0, what.find('\n')));
+  } catch (...) {
+    rethrow_as_invalid_checkpoint(path);
   }
 }
 
@@ -361,11 +364,8 @@ void load_checkpoint_networks(const std::string& path, ActorCritic& networks) {
   torch::serialize::InputArchive archive = open_checkpoint_payload(path);
   try {
     load_module_checked(*networks, Reader(archive, path).sub("networks"), path);
-  } catch (const CheckpointError&) {
-    throw;
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    throw CheckpointError(path + ": not a valid checkpoint: " + what.substr(0, what.find('\n')));
+  } catch (...) {
+    rethrow_as_invalid_checkpoint(path);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/table_reader.hpp"
 #include "recoil/learning/curriculum.hpp"
 
@@ -106,9 +107,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.eval_episodes = static_cast<uint32_t>(r.integer("eval_episodes", c.eval_episodes, Range::between(1, 4096)));
   c.quality_scenario = r.text("quality_scenario", "");
   if (!c.quality_scenario.empty()) {
-    const std::filesystem::path path(c.quality_scenario);
-    c.quality_scenario_path =
-        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    c.quality_scenario_path = resolve_near(scenario.base_dir, c.quality_scenario);
     if (!std::filesystem::is_regular_file(c.quality_scenario_path))
       diagnostics.error(r.location("quality_scenario") + ": no such file: " + c.quality_scenario_path);
   }
@@ -119,23 +118,19 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {
-    const std::filesystem::path path(c.initial_policy);
-    c.initial_policy_path = (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    c.initial_policy_path = resolve_near(scenario.base_dir, c.initial_policy);
     if (!std::filesystem::is_regular_file(c.initial_policy_path))
       diagnostics.error(r.location("initial_policy") + ": no such file: " + c.initial_policy_path);
   }
   c.teacher_policy = r.text("teacher_policy", "");
   if (!c.teacher_policy.empty()) {
-    const std::filesystem::path path(c.teacher_policy);
-    c.teacher_policy_path = (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    c.teacher_policy_path = resolve_near(scenario.base_dir, c.teacher_policy);
     if (!std::filesystem::is_regular_file(c.teacher_policy_path))
       diagnostics.error(r.location("teacher_policy") + ": no such file: " + c.teacher_policy_path);
   }
   c.fallback_teacher_policy = r.text("fallback_teacher_policy", "");
   if (!c.fallback_teacher_policy.empty()) {
-    const std::filesystem::path path(c.fallback_teacher_policy);
-    c.fallback_teacher_policy_path =
-        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    c.fallback_teacher_policy_path = resolve_near(scenario.base_dir, c.fallback_teacher_policy);
     if (!std::filesystem::is_regular_file(c.fallback_teacher_policy_path))
       diagnostics.error(r.location("fallback_teacher_policy") + ": no such file: " + c.fallback_teacher_policy_path);
     else if (c.teacher_policy.empty())
@@ -159,9 +154,7 @@ TrainConfig read_train_config(const Scenario& scenario) {
   }
   c.initial_observation_statistics = r.text("initial_observation_statistics", "");
   if (!c.initial_observation_statistics.empty()) {
-    const std::filesystem::path path(c.initial_observation_statistics);
-    c.initial_observation_statistics_path =
-        (path.is_absolute() ? path : std::filesystem::path(scenario.base_dir) / path).lexically_normal().string();
+    c.initial_observation_statistics_path = resolve_near(scenario.base_dir, c.initial_observation_statistics);
     if (!std::filesystem::is_regular_file(c.initial_observation_statistics_path))
       diagnostics.error(r.location("initial_observation_statistics") + ": no such file: " +
                         c.initial_observation_statistics_path);

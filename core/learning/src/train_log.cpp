@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 
 namespace recoil::learning {
@@ -15,9 +16,7 @@ const char* const kTrainLogColumns =
 
 std::string train_log_number(double value) {
   if (!std::isfinite(value)) return "nan";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", value);
-  return text;
+  return number_text(value, NumberFormat::significant(9));
 }
 
 std::string train_log_row(const EpochReport& r) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/train_config.hpp"
@@ -19,19 +20,9 @@ namespace recoil::learning {
 
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  return cells;
-}
-
 std::string number(double v, int decimals) {
   if (std::isnan(v)) return "—";
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
+  return number_text(v, NumberFormat::fixed(decimals));
 }
 
 }  // namespace
@@ -73,7 +64,7 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, do
   std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty training log");
-  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> header = csv_cells(line);
   std::map<std::string, size_t> column;
   for (size_t i = 0; i < header.size(); ++i) column[header[i]] = i;
   for (const char* needed : {"epoch", "samples", "wall_s", "mean_return", "kl"})
@@ -96,7 +87,7 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, do
   while (std::getline(in, line)) {
     ++number_of_line;
     if (line.empty()) continue;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = csv_cells(line);
     const auto epoch = static_cast<uint32_t>(value(cells, "epoch"));
     d.epochs = epoch;
     d.samples = static_cast<uint64_t>(value(cells, "samples"));

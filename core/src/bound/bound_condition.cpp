@@ -8,6 +8,7 @@
 
 #include "episode_problem.hpp"
 #include "recoil/bound/bound.hpp"
+#include "recoil/core/number_text.hpp"
 
 namespace recoil::bound {
 
@@ -34,11 +35,7 @@ std::vector<Action> guess_from(const EpisodeTrace& trace, const Scenario& bound)
   return out;
 }
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4f", v);
-  return text;
-}
+std::string number(double v) { return number_text(v, NumberFormat::fixed(4)); }
 
 }  // namespace
 

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 #include <stdexcept>
+
+#include "recoil/core/number_text.hpp"
 
 #include "bound_figure.hpp"
 
@@ -40,19 +41,15 @@ std::string write_ratio_plot(const std::string& out_dir, const std::string& metr
     for (size_t r = 0; r < rows.size(); ++r)
       for (size_t c = 0; c < columns.size(); ++c) {
         const double v = ratio[r][c];
-        std::ostringstream label;
-        if (std::isnan(v))
-          label << "—";
-        else
-          label << std::fixed << std::setprecision(v < 10 ? 2 : 0) << v;
-        if (lost[r][c]) label << "\\n✗ " << lost[r][c];
+        std::string label = std::isnan(v) ? "—" : number_text(v, NumberFormat::fixed(v < 10 ? 2 : 0));
+        if (lost[r][c]) label += "\\n✗ " + std::to_string(lost[r][c]);
         // No ratio (NaN): gnuplot leaves the box out, the label "—" stays.
         out << c << ' ' << r << ' ';
         if (std::isnan(v))
           out << "NaN";
         else
           out << (std::isfinite(v) ? std::clamp(v, 1.0, 1000.0) : 1000.0);
-        out << " \"" << label.str() << "\"\n";
+        out << " \"" << label << "\"\n";
       }
   }
   std::ostringstream g;

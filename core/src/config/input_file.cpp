@@ -59,4 +59,13 @@ std::ifstream open_input_file(const std::string& path, const std::string& what, 
   return in;
 }
 
+std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  size_t start = 0;
+  for (size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+    cells.push_back(line.substr(start, comma - start));
+  if (!line.empty()) cells.push_back(line.substr(start));
+  return cells;
+}
+
 }  // namespace recoil

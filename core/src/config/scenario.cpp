@@ -8,6 +8,7 @@
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/table_reader.hpp"
 #include "mission_keys.hpp"
 
@@ -204,7 +205,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   Scenario s;
   s.file = file;
   s.world_file = world_file_of(document);
-  s.base_dir = fs::absolute(fs::path(file)).parent_path().string();
+  s.base_dir = folder_of_file(file);
   TableReader root(&document, "", file, diagnostics, s.resolved);
 
   {
@@ -399,8 +400,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   {
     TableReader r = root.child("plugins");
     for (const auto& dir : r.text_list("search_path")) {
-      fs::path p(dir);
-      const std::string folder = (p.is_absolute() ? p : fs::path(s.base_dir) / p).lexically_normal().string();
+      const std::string folder = resolve_near(s.base_dir, dir);
       std::error_code ec;
       if (!fs::is_directory(folder, ec))
         diagnostics.error(r.location("search_path") + ": no folder " + folder +

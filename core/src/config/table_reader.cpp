@@ -3,16 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <sstream>
+
+#include "recoil/core/number_text.hpp"
 
 namespace recoil {
 
 namespace {
-std::string format_number(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
+std::string format_number(double value) { return number_text(value, NumberFormat::significant(6)); }
 
 // An integer key's bounds are shown whole ("[1, 1048576]", not "1.04858e+06").
 std::string format_bound(double value, bool integral) {
@@ -260,6 +257,16 @@ void TableReader::finish() {
     if (const std::string near = closest_match(name, known_keys_); !near.empty())
       message += " (did you mean '" + near + "'?)";
     diagnostics_.error(message);
+  }
+}
+
+toml::table parse_toml_document(const std::string& text, const std::string& file) {
+  try {
+    return toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ":" +
+                         std::to_string(e.source().begin.column) +
+                         ": malformed TOML: " + std::string(e.description())});
   }
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 
 namespace recoil {

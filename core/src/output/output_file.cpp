@@ -1,6 +1,7 @@
 #include "recoil/core/output_file.hpp"
 
 #include "recoil/core/atomic_write.hpp"
+#include "recoil/core/number_text.hpp"
 
 #include <signal.h>
 #include <sys/stat.h>
@@ -149,12 +150,8 @@ std::string byte_size_text(uint64_t bytes) {
     value /= 1000.0;
     ++unit;
   }
-  char text[32];
-  if (unit == 0)
-    std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(bytes));
-  else
-    std::snprintf(text, sizeof text, "%.3g %s", value, units[unit]);
-  return text;
+  if (unit == 0) return std::to_string(bytes) + " B";
+  return number_text(value, NumberFormat::significant(3)) + " " + units[unit];
 }
 
 std::string shortfall_text(uint64_t needed_bytes, uint64_t free_bytes) {
@@ -173,12 +170,6 @@ void OutputFile::commit() {
   if (!ok) throw std::runtime_error(path_ + ": write failed");
   std::filesystem::rename(temporary_path_, path_);
   committed_ = true;
-}
-
-void append_number(std::string& out, double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
 }
 
 }  // namespace recoil

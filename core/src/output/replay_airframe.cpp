@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/replay.hpp"
 
 namespace recoil {

@@ -9,6 +9,7 @@
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 
@@ -279,9 +280,7 @@ void read_policy_entry(const toml::table* entry, const std::string& where, const
     diagnostics.error(reader.location("name") + ": every [[eval.policy]] needs a name and a file");
     return;
   }
-  auto near_scenario = [&](const std::string& path) {
-    return fs::path(path).is_relative() ? (fs::path(scenario.base_dir) / path).lexically_normal().string() : path;
-  };
+  auto near_scenario = [&](const std::string& path) { return resolve_near(scenario.base_dir, path); };
   if (file.rfind("plugin:", 0) != 0) {
     file = near_scenario(file);
     if (!fs::exists(file)) {
@@ -321,8 +320,7 @@ EvalConfig read_eval_config(const Scenario& scenario, bool require_policies) {
   config.episodes = static_cast<uint32_t>(reader.integer("episodes", 8, Range::between(1, 10000)));
   const std::string suite = reader.text("robustness_suite", "");
   if (!suite.empty()) {
-    config.robustness_suite =
-        fs::path(suite).is_relative() ? (fs::path(scenario.base_dir) / suite).lexically_normal().string() : suite;
+    config.robustness_suite = resolve_near(scenario.base_dir, suite);
     std::error_code ec;
     if (!fs::is_regular_file(config.robustness_suite, ec))
       diagnostics.error(reader.location("robustness_suite") + ": no file " + config.robustness_suite);

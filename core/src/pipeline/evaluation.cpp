@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <toml++/toml.h>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/plugin_instance.hpp"
 #include "recoil/pipeline/policy_world.hpp"
 #include "recoil/pipeline/rollout.hpp"
@@ -179,8 +180,7 @@ std::vector<std::string> diverged_episodes(const std::vector<PolicyEvaluation>& 
     for (size_t e = 0; e < run.traces.size(); ++e) {
       const EpisodeTrace& t = run.traces[e];
       if (!t.diverged) continue;
-      char time[32];
-      std::snprintf(time, sizeof time, "%.2f", t.end_time_s);
+      const std::string time = number_text(t.end_time_s, NumberFormat::fixed(2));
       lines.push_back("policy '" + run.name + "': episode " + std::to_string(e) + " diverged at t = " + time + " s (" +
                       t.end_detail + ")");
     }

@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include "recoil/core/number_text.hpp"
+
 namespace recoil::pipeline {
 
 namespace {
@@ -50,9 +52,7 @@ const char* const kSummaryTableLegend =
 
 std::string format_number(double v, int precision) {
   if (std::isinf(v)) return "inf";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", precision, v);
-  return buffer;
+  return number_text(v, NumberFormat::fixed(precision));
 }
 
 PolicySummary summarize(const std::string& name, const std::vector<EpisodeMetrics>& episodes) {

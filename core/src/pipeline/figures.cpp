@@ -4,10 +4,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/pipeline/child_process.hpp"
 
 namespace recoil::pipeline {
@@ -385,11 +385,10 @@ std::string write_heatmap_plot(const std::string& out_dir, const std::string& na
     for (size_t r = 0; r < rows.size(); ++r)
       for (size_t c = 0; c < columns.size(); ++c) {
         const double v = values[r][c];
-        std::ostringstream label;
-        label << std::fixed << std::setprecision(v < 0.9995 ? 3 : 2) << v;  // 0.042, 1.31; never 3.4e-16
-        if (marked[r][c]) label << "\\n✗ " << marked[r][c];
+        std::string label = number_text(v, NumberFormat::fixed(v < 0.9995 ? 3 : 2));  // 0.042, 1.31; never 3.4e-16
+        if (marked[r][c]) label += "\\n✗ " + std::to_string(marked[r][c]);
         // The colour scale is logarithmic: a value at or below its floor is drawn at the floor.
-        out << c << ' ' << r << ' ' << (std::isfinite(v) ? std::max(v, 0.01) : 100.0) << " \"" << label.str() << "\"\n";
+        out << c << ' ' << r << ' ' << (std::isfinite(v) ? std::max(v, 0.01) : 100.0) << " \"" << label << "\"\n";
       }
   }
   std::ostringstream g;

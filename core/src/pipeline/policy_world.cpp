@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/pipeline/rollout.hpp"
 
 namespace recoil::pipeline {
@@ -22,11 +23,7 @@ toml::table keys_of(const toml::table& resolved, const char* section, std::initi
 
 std::string text_of(const toml::node& node) {
   if (const auto* s = node.as_string()) return "'" + s->get() + "'";
-  if (const auto* f = node.as_floating_point()) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", f->get());
-    return text;
-  }
+  if (const auto* f = node.as_floating_point()) return number_text(f->get(), NumberFormat::significant(9));
   if (const auto* i = node.as_integer()) return std::to_string(i->get());
   if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
   if (const auto* a = node.as_array()) {  // element by element, so numbers read as the file wrote them

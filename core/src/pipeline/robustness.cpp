@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "recoil/core/number_text.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
@@ -30,8 +32,7 @@ void read_suite_policy(const toml::table* entry, const std::string& where, const
     diagnostics.error(reader.location("name") + ": every [[suite.policy]] needs a name and a file");
     return;
   }
-  if (path.rfind("plugin:", 0) != 0 && fs::path(path).is_relative())
-    path = (fs::absolute(file).parent_path() / path).lexically_normal().string();
+  if (path.rfind("plugin:", 0) != 0) path = resolve_near(folder_of_file(file), path);
   try {
     suite.policies.push_back(parse_policy_choice(name + "=" + path));
     suite.policy_locations.push_back(reader.location("name"));
@@ -58,23 +59,12 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
-std::string csv_number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string csv_number(double value) { return number_text(value, NumberFormat::significant(17)); }
 
 }  // namespace
 
 RobustnessSuite parse_robustness_suite(const std::string& text, const std::string& file) {
-  toml::table document;
-  try {
-    document = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
-                         std::string(e.description())});
-  }
+  const toml::table document = parse_toml_document(text, file);
   Diagnostics diagnostics;
   toml::table resolved;
   RobustnessSuite suite;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "recoil/core/data_dictionary.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/replay.hpp"
@@ -68,9 +69,10 @@ void TimeseriesRecorder::before_step(const VecEnv& env, uint32_t episodes_to_rec
     for (int k = 0; k < 4; ++k) row.attitude_wxyz[k] = b.attitude_wxyz[4 * e + k];
     for (int k = 0; k < 3; ++k) row.body_rate_rad_s[k] = b.body_rate_rad_s[3 * e + k];
     const float* a = &b.action[3 * e];
-    row.thrust_cmd_n = std::clamp(a[0], -1.f, 1.f) * act.max_collective_thrust_n;
-    row.body_rate_cmd_rad_s[0] = std::clamp(a[1], -1.f, 1.f) * act.max_body_rate_rad_s;
-    row.body_rate_cmd_rad_s[1] = std::clamp(a[2], -1.f, 1.f) * act.max_body_rate_rad_s;
+    // The policy's command at this step (the action before any latency delays it), as the environment scales it.
+    row.thrust_cmd_n = act.thrust_command_n(std::clamp(a[0], -1.f, 1.f));
+    row.body_rate_cmd_rad_s[0] = act.body_rate_command_rad_s(std::clamp(a[1], -1.f, 1.f));
+    row.body_rate_cmd_rad_s[1] = act.body_rate_command_rad_s(std::clamp(a[2], -1.f, 1.f));
     row.trigger = b.trigger[e];
   }
 }

@@ -13,6 +13,7 @@
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 #include "recoil/pipeline/child_process.hpp"
@@ -38,10 +39,6 @@ std::string folder_safe(std::string text) {
   return text;
 }
 
-std::string absolute_near(const std::string& base_dir, const std::string& path) {
-  return (fs::path(path).is_relative() ? fs::path(base_dir) / path : fs::path(path)).lexically_normal().string();
-}
-
 }  // namespace
 
 SweepConfig load_sweep(const std::string& file) {
@@ -55,18 +52,12 @@ SweepConfig load_sweep(const std::string& file) {
 }
 
 SweepConfig parse_sweep(const std::string& text, const std::string& file) {
-  toml::table document;
-  try {
-    document = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ": malformed TOML: " +
-                         std::string(e.description())});
-  }
+  const toml::table document = parse_toml_document(text, file);
   Diagnostics diagnostics;
   toml::table resolved;
   SweepConfig sweep;
   sweep.file = file;
-  sweep.base_dir = fs::absolute(file).parent_path().string();
+  sweep.base_dir = folder_of_file(file);
   TableReader root(&document, "", file, diagnostics, resolved);
   TableReader r = root.child("sweep");
   sweep.name = r.text("name", fs::path(file).stem().string());
@@ -83,8 +74,8 @@ SweepConfig parse_sweep(const std::string& text, const std::string& file) {
   r.finish();
   root.finish();
   if (eval.empty()) diagnostics.error(r.location("eval_scenario") + ": required: the scenario every policy is evaluated on");
-  sweep.eval_scenario = absolute_near(sweep.base_dir, eval);
-  if (!train.empty()) sweep.train_scenario = absolute_near(sweep.base_dir, train);
+  sweep.eval_scenario = resolve_near(sweep.base_dir, eval);
+  if (!train.empty()) sweep.train_scenario = resolve_near(sweep.base_dir, train);
 
   const toml::table* section = document["sweep"].as_table();
   const toml::array* axes = section ? section->get_as<toml::array>("axis") : nullptr;
@@ -107,7 +98,7 @@ SweepConfig parse_sweep(const std::string& text, const std::string& file) {
     }
     for (const auto& v : *values) axis.values.push_back(value_text(v));
     if (axis.key == "scenario")
-      for (auto& v : axis.values) v = absolute_near(sweep.base_dir, v);
+      for (auto& v : axis.values) v = resolve_near(sweep.base_dir, v);
     axis.labels_given = !axis.labels.empty();
     if (axis.labels.empty())
       for (const auto& v : axis.values) axis.labels.push_back(axis.key == "scenario" ? fs::path(v).stem().string() : v);

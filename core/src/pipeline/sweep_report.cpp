@@ -10,12 +10,21 @@
 
 #include "recoil/core/data_dictionary.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/pipeline/figures.hpp"
 
 namespace recoil::pipeline {
 
 namespace fs = std::filesystem;
+
+namespace {
+// "1.23 ± 0.45": the mean and the standard deviation to `precision` decimals.
+std::string mean_and_spread_text(const Spread& s, int precision) {
+  return number_text(s.mean, NumberFormat::fixed(precision)) + " ± " +
+         number_text(s.std, NumberFormat::fixed(precision));
+}
+}  // namespace
 
 const std::vector<std::string> kSweepMeanMetrics = {"p_x", "p_y", "p_z", "p_norm", "effort", "peak_m", "recovery_s",
                                                     "pitch_at_shot_deg"};
@@ -81,7 +90,6 @@ std::string sweep_markdown(const SweepTable& t) {
            "lost episodes |\n|";
   for (size_t k = 0; k < t.axes.size() + 10; ++k) table << "---|";
   table << '\n';
-  char buffer[64];
   for (const auto& group : t.groups) {
     for (const auto& [key, label] : group.labels) table << "| " << label << " ";
     table << "| " << group.seeds();
@@ -92,8 +100,7 @@ std::string sweep_markdown(const SweepTable& t) {
       }
       const Spread s = group.spread_of(n);
       const int precision = n == "effort" ? 0 : n == "pitch_at_shot_deg" ? 1 : n == "peak_m" || n == "recovery_s" ? 2 : 3;
-      std::snprintf(buffer, sizeof buffer, "%.*f ± %.*f", precision, s.mean, precision, s.std);
-      table << " | " << buffer;
+      table << " | " << mean_and_spread_text(s, precision);
     }
     if (group.metrics.count("lost") && group.metrics.count("episodes"))
       table << " | " << group.total("lost") << " of " << group.total("episodes");
@@ -124,9 +131,8 @@ std::string sweep_markdown(const SweepTable& t) {
           table << " – |";
           continue;
         }
-        std::snprintf(buffer, sizeof buffer, " %.3f / %.0f |", group->spread_of("p_norm").mean,
-                      group->spread_of("effort").mean);
-        table << buffer;
+        table << ' ' << number_text(group->spread_of("p_norm").mean, NumberFormat::fixed(3)) << " / "
+              << number_text(group->spread_of("effort").mean, NumberFormat::fixed(0)) << " |";
       }
       table << '\n';
     }
@@ -157,9 +163,7 @@ SweepAbout read_sweep_about(const std::string& sweep_dir) {
 // "1.23 ± 0.45", "—" when there is nothing to average.
 std::string spread_cell(const Spread& s, int precision) {
   if (std::isnan(s.mean)) return "—";
-  char buffer[96];
-  std::snprintf(buffer, sizeof buffer, "%.*f ± %.*f", precision, s.mean, precision, s.std);
-  return buffer;
+  return mean_and_spread_text(s, precision);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
@@ -261,10 +262,9 @@ std::vector<double> clipped(const TuneOptions& o, const std::vector<double>& val
 // A value rounded to the 6 significant digits it is shown with, so that a
 // logged or printed candidate flies again exactly.
 double rounded_as_shown(double v) {
-  char text[32];
-  const auto shown = std::to_chars(text, text + sizeof text, v, std::chars_format::general, 6);
+  const std::string shown = number_text(v, NumberFormat::significant(6));
   double rounded = v;
-  std::from_chars(text, shown.ptr, rounded);
+  std::from_chars(shown.data(), shown.data() + shown.size(), rounded);
   return rounded;
 }
 

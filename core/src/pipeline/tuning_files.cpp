@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/provenance.hpp"
 #include "recoil/core/resolved_scenario.hpp"
@@ -15,11 +16,7 @@ namespace recoil {
 
 namespace fs = std::filesystem;
 
-std::string tune_number_text(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
+std::string tune_number_text(double v) { return number_text(v, NumberFormat::significant(6)); }
 
 std::string tune_policy_spec(const TuneOptions& o, const std::vector<double>& values) {
   std::string spec = "plugin:" + o.plugin;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "recoil/core/number_text.hpp"
+
 namespace recoil::px4 {
 
 namespace {
@@ -292,9 +294,7 @@ std::vector<ShotEstimate> shots(const UlogFile& log, const IdentifyOptions& o, d
 
 // A TOML float: always with a '.' or an exponent, so that an integral value stays a float.
 std::string toml_float(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", v);
-  std::string out = text;
+  std::string out = number_text(v, NumberFormat::significant(6));
   if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
   return out;
 }

@@ -162,10 +162,10 @@ SitlResult run_sitl(const Scenario& scenario, PluginRegistry& registry, const Si
     if (offboard && step % policy_every == 0) {
       env.act();
       const float* a = b.action.data();
-      const auto clamped = [](float x) { return static_cast<double>(std::clamp(x, -1.f, 1.f)); };
-      const double thrust_n = clamped(a[0]) * s.action.max_collective_thrust_n + s.airframe.mass_kg * gravity;
-      const std::array<double, 3> rates = {clamped(a[1]) * s.action.max_body_rate_rad_s,
-                                           clamped(a[2]) * s.action.max_body_rate_rad_s, s.action.yaw_rate_rad_s};
+      const auto clamped = [](float x) { return std::clamp(x, -1.f, 1.f); };
+      const double thrust_n = s.action.thrust_command_n(clamped(a[0])) + s.airframe.mass_kg * gravity;
+      const std::array<double, 3> rates = {s.action.body_rate_command_rad_s(clamped(a[1])),
+                                           s.action.body_rate_command_rad_s(clamped(a[2])), s.action.yaw_rate_rad_s};
       offboard_link->send(mavlink::encode_frame(attitude_target(state, rates, thrust_n / max_thrust_n),
                                                 {offboard_sequence++, 1, 191}));  // 191: an onboard computer
     }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "recoil/core/diagnostics.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/vec_env.hpp"
 
 namespace recoil {
@@ -59,7 +60,7 @@ ResolvedPlugin resolve_plugin(const Scenario& scenario, PluginRegistry& registry
   ResolvedPlugin resolved;
   std::string name_or_path = choice.name_or_path;
   const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".so");
-  if (is_path && name_or_path.front() != '/') name_or_path = scenario.base_dir + "/" + name_or_path;
+  if (is_path) name_or_path = resolve_near(scenario.base_dir, name_or_path);
   try {
     resolved.library = registry.find(kind, name_or_path);
   } catch (const PluginError& e) {

@@ -2,30 +2,17 @@
 
 #include <limits>
 
+#include "byte_record.hpp"
+
 namespace recoil {
 
 namespace {
 
 constexpr uint32_t kByteOrderMark = 0x01020304u;
 
-void append(std::vector<uint8_t>& out, const void* data, size_t size) {
-  if (size == 0) return;
-  const size_t at = out.size();
-  out.resize(at + size);
-  std::memcpy(out.data() + at, data, size);
-}
-
-template <class T>
-void put(std::vector<uint8_t>& out, T value) {
-  append(out, &value, sizeof value);
-}
-
-template <class T>
-T get(std::span<const uint8_t> bytes, size_t at) {
-  T value;
-  std::memcpy(&value, bytes.data() + at, sizeof(T));
-  return value;
-}
+using byte_record::append;
+using byte_record::get;
+using byte_record::put;
 
 }  // namespace
 

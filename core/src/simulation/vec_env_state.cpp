@@ -6,8 +6,10 @@
 #include <map>
 #include <sstream>
 
+#include "recoil/core/number_text.hpp"
 #include "recoil/core/state_snapshot.hpp"
 #include "recoil/core/vec_env.hpp"
+#include "byte_record.hpp"
 #include "vec_env_internal.hpp"
 
 namespace recoil {
@@ -23,13 +25,6 @@ constexpr size_t kListedBuffers = [] {
 }();
 static_assert(sizeof(EnvBuffers) == kListedBuffers * sizeof(std::vector<double>),
               "a member of EnvBuffers is missing from for_each_env_buffer (vec_env.hpp): add it there");
-
-// The shortest text that reads back as the same double: 0.1 and 0.1 + 1 ulp differ.
-std::string number_text(double value) {
-  char text[40];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  return std::string(text, result.ptr);
-}
 
 std::string value_text(const toml::node& node);
 
@@ -117,19 +112,9 @@ std::string model_differences(const std::string& stored_text, const std::vector<
 
 // Episodes that ended in the last step, as bytes: env, episode, steps (u32),
 // return (f64), end (u8), time (f64), detail (u32 size, bytes).
-void append(std::vector<uint8_t>& out, const void* data, size_t size) {
-  if (size == 0) return;
-  const size_t at = out.size();
-  out.resize(at + size);
-  std::memcpy(out.data() + at, data, size);
-}
-
-template <class T>
-void put(std::vector<uint8_t>& out, T value) {
-  append(out, &value, sizeof value);
-}
-
 std::vector<uint8_t> encode_episodes(const std::vector<EpisodeSummary>& episodes) {
+  using byte_record::append;
+  using byte_record::put;
   std::vector<uint8_t> out;
   for (const EpisodeSummary& e : episodes) {
     put(out, e.env);

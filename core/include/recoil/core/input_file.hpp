@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace recoil {
 
@@ -38,5 +39,9 @@ std::string read_input_file(const std::string& path, const std::string& what, ui
 
 // The file opened for reading line by line, after check_input_file.
 std::ifstream open_input_file(const std::string& path, const std::string& what, uint64_t max_bytes);
+
+// The cells of one line of the CSV tables recoil writes (no quoting): split
+// at each comma, an empty last cell kept ("a,,b," has four cells).
+std::vector<std::string> csv_cells(const std::string& line);
 
 }  // namespace recoil

@@ -61,7 +61,4 @@ std::string byte_size_text(uint64_t bytes);
 // byte counts if the rounded texts would read the same.
 std::string shortfall_text(uint64_t needed_bytes, uint64_t free_bytes);
 
-// Shortest text that reads back as the same double (std::to_chars).
-void append_number(std::string& out, double value);
-
 }  // namespace recoil

@@ -37,6 +37,13 @@ struct ActionParams {
   // per episode uniformly from the integers latency_min_steps … latency_max_steps;
   // before step k of an episode the controller gets the zero action (hover).
   uint32_t latency_min_steps = 0, latency_max_steps = 0;
+
+  // What a clamped action a in [−1, 1]^3 commands: the collective thrust
+  // a[0] · max_collective_thrust_n (N, added to m g) and the body rates about
+  // x and y, a[1..2] · max_body_rate_rad_s (rad/s). In double, as the
+  // controller gets them.
+  double thrust_command_n(float a0) const { return a0 * max_collective_thrust_n; }
+  double body_rate_command_rad_s(float a) const { return a * max_body_rate_rad_s; }
 };
 
 struct ObservationParams {

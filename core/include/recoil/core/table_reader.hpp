@@ -85,4 +85,8 @@ class TableReader {
 // the file alone for a copied node (toml++ drops the line of a copy).
 std::string node_location(const std::string& file, const toml::node& node);
 
+// `text` (the contents of `file`) as a TOML document; a ScenarioError
+// "file:line:column: malformed TOML: why" if it is none.
+toml::table parse_toml_document(const std::string& text, const std::string& file);
+
 }  // namespace recoil
