@@ -1,9 +1,7 @@
 #!/usr/bin/env bash
 # `recoil eval` end to end: tables, per-episode rows, trajectories, report, and non-empty figures.
-set -euo pipefail
+source "$(dirname "$0")/scratch_folder.sh"
 recoil=$1 scenario=$2
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
 "$recoil" eval "$scenario" --policy stiff=plugin:position_hold \
   --policy soft=plugin:position_hold,position_gain_per_s2=0.8 --episodes 3 --out "$out/eval" >/dev/null
 head -1 "$out/eval/metrics.csv" | grep -q '^policy,episodes,p_x,p_x_std,p_y,p_y_std,p_z,p_z_std,p_norm,p_norm_std,effort,effort_std'

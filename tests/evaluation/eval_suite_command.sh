@@ -3,10 +3,8 @@
 # heat map and report section; a used folder keeps no result of its earlier
 # run; a suite with a bad condition fails before any
 # work with the condition's file:line, and leaves no folder behind.
-set -euo pipefail
+source "$(dirname "$0")/scratch_folder.sh"
 recoil=$1 scenario=$2
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
 cat > "$out/suite.toml" <<'TOML'
 [suite]
 name = "small"

@@ -3,10 +3,8 @@
 # its own overrides (history, trigger) on the same episodes; a policy flown
 # under another trigger than it was trained with is warned about, in the
 # report too; an override that would change the episodes is refused.
-set -euo pipefail
+source "$(dirname "$0")/scratch_folder.sh"
 recoil=$1 source=$2
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
 train=$source/scenarios/train_it_policy.toml
 paper=$source/scenarios/paper.toml
 # A tiny H = 2 policy trained with the pulse trigger (it need not fly well).

@@ -3,10 +3,8 @@
 # "recoil eval:"), and says when a robustness-suite policy is the same as an
 # evaluated one and is therefore flown once.
 #   run_command_messages.sh RECOIL SCENARIO
-set -euo pipefail
+source "$(dirname "$0")/scratch_folder.sh"
 recoil=$1 scenario=$2
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
 
 cat >"$out/suite.toml" <<'TOML'
 [suite]

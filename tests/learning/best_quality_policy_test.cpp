@@ -23,14 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kSmall = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
-                                         "train.checkpoint_every=1000"};
-
-std::vector<std::string> with(std::vector<std::string> more) {
-  more.insert(more.begin(), kSmall.begin(), kSmall.end());
-  return more;
-}
-
 // What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
 double evaluated_p_x(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
   PluginRegistry registry = test::test_registry();
@@ -75,12 +67,13 @@ TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor)
   std::ofstream(quality) << text << "[reward]\nmax_error_m = 20.0\n";
   constexpr uint32_t kEpochs = 6;
   options.out_dir = dir;
-  const TrainSummary summary = train(
-      test::learning_scenario(text,
-                              with({"train.epochs=" + std::to_string(kEpochs), "train.quality_scenario=" + quality,
-                                    "train.quality_every=1", "train.quality_episodes=4"}),
-                              dir),
-      registry, options);
+  const TrainSummary summary =
+      train(test::learning_scenario(
+                text,
+                test::small_training({"train.epochs=" + std::to_string(kEpochs), "train.quality_scenario=" + quality,
+                                      "train.quality_every=1", "train.quality_episodes=4"}),
+                dir),
+            registry, options);
   ASSERT_EQ(summary.epochs.size(), kEpochs);
 
   // The best check, by hand from the epochs' reports.
@@ -95,7 +88,8 @@ TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor)
   // Epoch `best`'s policy: the same training stopped there, without checks (they change no training).
   const std::string reference = test::scratch_folder("reference");
   options.out_dir = reference;
-  train(test::learning_scenario(text, with({"train.epochs=" + std::to_string(best)}), reference), registry, options);
+  train(test::learning_scenario(text, test::small_training({"train.epochs=" + std::to_string(best)}), reference),
+        registry, options);
   expect_same_policy(dir + "/policy.pt", reference + "/policy.pt");
   EXPECT_EQ(evaluated_p_x(quality, dir + "/policy.pt", 4), summary.epochs[best - 1].quality_p_x_m);
   EXPECT_NE(load_policy_file(dir + "/policy.pt").description.trained_on.find("epoch " + std::to_string(best)),
@@ -106,8 +100,8 @@ TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor)
   ASSERT_TRUE(record.has_value());
   EXPECT_EQ(record->epoch, best);
   EXPECT_EQ(record->p_x_m, summary.epochs[best - 1].quality_p_x_m);
-  const TrainingDigest digest =
-      write_training_summary(test::learning_scenario(text, with({"train.quality_scenario=" + quality}), dir), dir, {});
+  const TrainingDigest digest = write_training_summary(
+      test::learning_scenario(text, test::small_training({"train.quality_scenario=" + quality}), dir), dir, {});
   EXPECT_EQ(digest.best_quality_epoch, best);
   EXPECT_EQ(digest.best_quality_p_x_m, record->p_x_m);
   const std::string line = describe_training(digest, "s.toml", dir);

@@ -4,17 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include "learning_fixture.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/learning/train_config.hpp"
 
 namespace recoil::learning {
 namespace {
-
-std::string all_messages(const ScenarioError& e) {
-  std::string text;
-  for (const auto& m : e.messages()) text += m + "\n";
-  return text;
-}
 
 const char* kTwoStages = R"(
 [scenario]
@@ -78,14 +73,10 @@ TEST(Curriculum, AStageThatChangesWhatThePolicyCommandsIsRefusedNamingIt) {
                                            "[[train.curriculum]]\nfrom_epoch = 250\n"
                                            "set = [\"action.max_body_rate_rad_s=6\"]\n",
                                        "t.toml");
-  try {
-    curriculum_scenarios(base, read_train_config(base).curriculum);
-    FAIL() << "expected a ScenarioError";
-  } catch (const ScenarioError& e) {
-    const std::string text = all_messages(e);
-    EXPECT_NE(text.find("train.curriculum[2]"), std::string::npos) << text;
-    EXPECT_NE(text.find("action.max_body_rate_rad_s"), std::string::npos) << text;
-  }
+  const std::string text =
+      test::scenario_error_messages([&] { curriculum_scenarios(base, read_train_config(base).curriculum); });
+  EXPECT_NE(text.find("train.curriculum[2]"), std::string::npos) << text;
+  EXPECT_NE(text.find("action.max_body_rate_rad_s"), std::string::npos) << text;
 }
 
 TEST(Curriculum, BadStagesAreErrorsNamingTheKey) {
@@ -108,17 +99,13 @@ sett = []
 from_epoch = 299
 set = ["train.epochs=10"]
 )";
-  try {
-    read_train_config(parse_scenario(text, "t.toml"));
-    FAIL() << "expected a ScenarioError";
-  } catch (const ScenarioError& e) {
-    const std::string messages = all_messages(e);
-    EXPECT_NE(messages.find("train.curriculum[1].set"), std::string::npos) << messages;
-    EXPECT_NE(messages.find("train.curriculum[2].from_epoch"), std::string::npos) << messages;
-    EXPECT_NE(messages.find("train.curriculum[2].sett: unknown key"), std::string::npos) << messages;
-    EXPECT_NE(messages.find("train.curriculum[3].set: train.epochs=10: a stage sets the episodes"), std::string::npos)
-        << messages;
-  }
+  const std::string messages =
+      test::scenario_error_messages([&] { read_train_config(parse_scenario(text, "t.toml")); });
+  EXPECT_NE(messages.find("train.curriculum[1].set"), std::string::npos) << messages;
+  EXPECT_NE(messages.find("train.curriculum[2].from_epoch"), std::string::npos) << messages;
+  EXPECT_NE(messages.find("train.curriculum[2].sett: unknown key"), std::string::npos) << messages;
+  EXPECT_NE(messages.find("train.curriculum[3].set: train.epochs=10: a stage sets the episodes"), std::string::npos)
+      << messages;
 }
 
 }  // namespace

@@ -163,47 +163,45 @@ TEST(Distillation, InsideTheClipRangeMeansEveryNormalisedEntry) {
 
 // ---- in trainings ----------------------------------------------------------
 
+// The teachers the trainings below learn from.
+class DistillationTraining : public test::ShortTraining {
+ protected:
+  // A teacher that knows only a level hover at the set point (one epoch of
+  // five-step episodes from rest); its policy file.
+  std::string narrow_teacher(const std::string& name) {
+    return train_into(name, {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
+                             "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"}) +
+           "/policy.pt";
+  }
+  // A teacher trained fast (three epochs at a constant 1e-2); its policy file.
+  std::string fast_teacher(const std::string& name) {
+    return train_into(name, {"train.epochs=3", "train.learning_rate_schedule=constant", "train.learning_rate=1e-2"}) +
+           "/policy.pt";
+  }
+
+  static std::vector<torch::Tensor> actor_of(const std::string& folder) {
+    return load_policy_file(folder + "/policy.pt").actor->parameters();
+  }
+};
+
+// The mean |action − the teacher's| of the policy in `folder` on `states`.
+double distance_to(const std::string& folder, const torch::Tensor& states, const torch::Tensor& taught) {
+  return (mean_action(load_policy_file(folder + "/policy.pt"), states) - taught).abs().mean().item<double>();
+}
+
 // train.teacher_policy: with a weight that outweighs PPO, a few epochs bring
 // the actor's mean action close to the teacher's on the teacher's own states;
 // without the teacher the same training stays far from it.
-TEST(Distillation, PullsTheActorTowardTheTeacherInsideItsRange) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string teacher_dir = test::scratch_folder("teacher");
-  options.out_dir = teacher_dir;
-  std::vector<std::string> teacher_run = base;
-  teacher_run.insert(teacher_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
-                                         "train.learning_rate=1e-2"});
-  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
-  const PolicyFile teacher = load_policy_file(teacher_dir + "/policy.pt");
-
-  // The teacher's states: its mean plus up to ±1.5 σ.
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(11);
-  const int64_t size = static_cast<int64_t>(teacher.observation_mean.size());
-  torch::Tensor raw = torch::empty({256, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({256, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 256; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(teacher.observation_mean[k] +
-                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(teacher.observation_variance[k]));
-  }
-  const torch::Tensor taught = mean_action(teacher, raw).clamp(-1.0, 1.0);
-
+TEST_F(DistillationTraining, PullsTheActorTowardTheTeacherInsideItsRange) {
+  const std::string teacher_file = fast_teacher("teacher");
+  const PolicyFile teacher = load_policy_file(teacher_file);
+  const torch::Tensor states = states_around(teacher, 11, 256, 3.0);
+  const torch::Tensor taught = mean_action(teacher, states).clamp(-1.0, 1.0);
   double distance[2] = {0, 0};
   for (const bool with_teacher : {false, true}) {
-    const std::string student = test::scratch_folder(with_teacher ? "taught" : "untaught");
-    options.out_dir = student;
-    std::vector<std::string> run = base;
-    run.insert(run.end(), {"train.epochs=6", "scenario.seed=5"});
-    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000"});
-    train(test::learning_scenario(text, run, student), registry, options);
-    distance[with_teacher] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+    std::vector<std::string> run = {"train.epochs=6", "scenario.seed=5"};
+    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000"});
+    distance[with_teacher] = distance_to(train_into(with_teacher ? "taught" : "untaught", run), states, taught);
   }
   std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.25 * distance[0]);
@@ -212,28 +210,14 @@ TEST(Distillation, PullsTheActorTowardTheTeacherInsideItsRange) {
 // Samples outside the teacher's range add nothing: a teacher that only knows
 // a level hover at the set point, against a training with every state far
 // from it, leaves the training bit for bit as without the teacher.
-TEST(Distillation, ATeacherOutsideItsRangeChangesNothing) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string teacher_dir = test::scratch_folder("narrow_teacher");
-  options.out_dir = teacher_dir;
-  std::vector<std::string> narrow = base;
-  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
-                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
-  train(test::learning_scenario(text, narrow, teacher_dir), registry, options);
-
+TEST_F(DistillationTraining, ATeacherOutsideItsRangeChangesNothing) {
+  const std::string teacher_file = narrow_teacher("narrow_teacher");
   std::vector<torch::Tensor> actors[2];
   for (const bool with_teacher : {false, true}) {
-    const std::string student = test::scratch_folder(with_teacher ? "with" : "without");
-    options.out_dir = student;
-    std::vector<std::string> run = base;
-    run.insert(run.end(), {"train.epochs=3", "initial.position_m=[3, 3, 3]", "initial.attitude_rad=[0.5, 0.5, 0.5]"});
-    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000"});
-    train(test::learning_scenario(text, run, student), registry, options);
-    actors[with_teacher] = load_policy_file(student + "/policy.pt").actor->parameters();
+    std::vector<std::string> run = {"train.epochs=3", "initial.position_m=[3, 3, 3]",
+                                    "initial.attitude_rad=[0.5, 0.5, 0.5]"};
+    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000"});
+    actors[with_teacher] = actor_of(train_into(with_teacher ? "with" : "without", run));
   }
   ASSERT_EQ(actors[0].size(), actors[1].size());
   for (size_t i = 0; i < actors[0].size(); ++i) EXPECT_TRUE(torch::equal(actors[0][i], actors[1][i])) << "actor tensor " << i;
@@ -242,49 +226,19 @@ TEST(Distillation, ATeacherOutsideItsRangeChangesNothing) {
 // train.fallback_teacher_policy teaches where the first teacher's range does
 // not reach: with a first teacher that knows only a level hover, the actor
 // moves to the fallback's actions.
-TEST(Distillation, TheFallbackTeachesWhereTheTeacherCannot) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string narrow_dir = test::scratch_folder("narrow");
-  options.out_dir = narrow_dir;
-  std::vector<std::string> narrow = base;
-  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
-                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
-  train(test::learning_scenario(text, narrow, narrow_dir), registry, options);
-  const std::string fallback_dir = test::scratch_folder("fallback");
-  options.out_dir = fallback_dir;
-  std::vector<std::string> fallback_run = base;
-  fallback_run.insert(fallback_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
-                                           "train.learning_rate=1e-2"});
-  train(test::learning_scenario(text, fallback_run, fallback_dir), registry, options);
-  const PolicyFile fallback = load_policy_file(fallback_dir + "/policy.pt");
-
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(19);
-  const int64_t size = static_cast<int64_t>(fallback.observation_mean.size());
-  torch::Tensor raw = torch::empty({256, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({256, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 256; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(fallback.observation_mean[k] +
-                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(fallback.observation_variance[k]));
-  }
-  const torch::Tensor taught = mean_action(fallback, raw).clamp(-1.0, 1.0);
+TEST_F(DistillationTraining, TheFallbackTeachesWhereTheTeacherCannot) {
+  const std::string narrow_file = narrow_teacher("narrow");
+  const std::string fallback_file = fast_teacher("fallback");
+  const PolicyFile fallback = load_policy_file(fallback_file);
+  const torch::Tensor states = states_around(fallback, 19, 256, 3.0);
+  const torch::Tensor taught = mean_action(fallback, states).clamp(-1.0, 1.0);
   double distance[2] = {0, 0};
   for (const bool with_fallback : {false, true}) {
-    const std::string student = test::scratch_folder(with_fallback ? "with_fallback" : "without_fallback");
-    options.out_dir = student;
-    std::vector<std::string> run = base;
-    run.insert(run.end(), {"train.epochs=6", "scenario.seed=5", "train.teacher_policy=" + narrow_dir + "/policy.pt",
-                           "train.teacher_weight=1000"});
-    if (with_fallback) run.push_back("train.fallback_teacher_policy=" + fallback_dir + "/policy.pt");
-    train(test::learning_scenario(text, run, student), registry, options);
-    distance[with_fallback] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+    std::vector<std::string> run = {"train.epochs=6", "scenario.seed=5", "train.teacher_policy=" + narrow_file,
+                                    "train.teacher_weight=1000"};
+    if (with_fallback) run.push_back("train.fallback_teacher_policy=" + fallback_file);
+    distance[with_fallback] =
+        distance_to(train_into(with_fallback ? "with_fallback" : "without_fallback", run), states, taught);
   }
   std::cout << "mean |action - fallback's|: without it " << distance[0] << ", with it " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.5 * distance[0]);
@@ -293,30 +247,16 @@ TEST(Distillation, TheFallbackTeachesWhereTheTeacherCannot) {
 // teacher_range = "teacher_during_warning": without a trigger (o_t = 0
 // throughout) no sample is in the warning, so a teacher that knows these
 // states well still changes nothing; with the plain range it does.
-TEST(Distillation, DuringTheWarningOnlyMeansNothingWithoutAWarning) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string teacher_dir = test::scratch_folder("teacher");
-  options.out_dir = teacher_dir;
-  std::vector<std::string> teacher_run = base;
-  teacher_run.push_back("train.epochs=2");
-  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
-
+TEST_F(DistillationTraining, DuringTheWarningOnlyMeansNothingWithoutAWarning) {
+  const std::string teacher_file = train_into("teacher", {"train.epochs=2"}) + "/policy.pt";
   std::vector<torch::Tensor> actors[3];
   const char* ranges[3] = {"", "teacher_during_warning", "teacher"};
   for (int i = 0; i < 3; ++i) {
-    const std::string student = test::scratch_folder(std::string("student_") + std::to_string(i));
-    options.out_dir = student;
-    std::vector<std::string> run = base;
-    run.insert(run.end(), {"train.epochs=2", "scenario.seed=5"});
+    std::vector<std::string> run = {"train.epochs=2", "scenario.seed=5"};
     if (i > 0)
-      run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000",
+      run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000",
                              std::string("train.teacher_range=") + ranges[i]});
-    train(test::learning_scenario(text, run, student), registry, options);
-    actors[i] = load_policy_file(student + "/policy.pt").actor->parameters();
+    actors[i] = actor_of(train_into(std::string("student_") + std::to_string(i), run));
   }
   bool plain_range_moved = false;
   for (size_t k = 0; k < actors[0].size(); ++k) {
@@ -330,51 +270,20 @@ TEST(Distillation, DuringTheWarningOnlyMeansNothingWithoutAWarning) {
 // initial policy is blind. Started from a policy that only knows a level
 // hover, on wide episodes (every sample outside its range), the actor moves
 // to the teacher's actions.
-TEST(Distillation, OutsideTheInitialPolicysRangeTheTeacherTeaches) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string narrow_dir = test::scratch_folder("narrow");
-  options.out_dir = narrow_dir;
-  std::vector<std::string> narrow = base;
-  narrow.insert(narrow.end(), {"train.epochs=1", "initial.position_m=[0, 0, 0]", "initial.velocity_m_s=[0, 0, 0]",
-                               "initial.attitude_rad=[0, 0, 0]", "timing.episode_steps=5"});
-  train(test::learning_scenario(text, narrow, narrow_dir), registry, options);
-  const std::string teacher_dir = test::scratch_folder("teacher");
-  options.out_dir = teacher_dir;
-  std::vector<std::string> teacher_run = base;
-  teacher_run.insert(teacher_run.end(), {"train.epochs=3", "train.learning_rate_schedule=constant",
-                                         "train.learning_rate=1e-2"});
-  train(test::learning_scenario(text, teacher_run, teacher_dir), registry, options);
-  const PolicyFile teacher = load_policy_file(teacher_dir + "/policy.pt");
-
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(13);
-  const int64_t size = static_cast<int64_t>(teacher.observation_mean.size());
-  torch::Tensor raw = torch::empty({256, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({256, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 256; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(teacher.observation_mean[k] +
-                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(teacher.observation_variance[k]));
-  }
-  const torch::Tensor taught = mean_action(teacher, raw).clamp(-1.0, 1.0);
+TEST_F(DistillationTraining, OutsideTheInitialPolicysRangeTheTeacherTeaches) {
+  const std::string narrow_file = narrow_teacher("narrow");
+  const std::string teacher_file = fast_teacher("teacher");
+  const PolicyFile teacher = load_policy_file(teacher_file);
+  const torch::Tensor states = states_around(teacher, 13, 256, 3.0);
+  const torch::Tensor taught = mean_action(teacher, states).clamp(-1.0, 1.0);
   double distance[2] = {0, 0};
   for (const bool with_teacher : {false, true}) {
-    const std::string student = test::scratch_folder(with_teacher ? "taught" : "untaught");
-    options.out_dir = student;
-    std::vector<std::string> run = base;
-    run.insert(run.end(), {"train.epochs=6", "train.initial_policy=" + narrow_dir + "/policy.pt",
-                           "train.update_observation_statistics=true"});
+    std::vector<std::string> run = {"train.epochs=6", "train.initial_policy=" + narrow_file,
+                                    "train.update_observation_statistics=true"};
     if (with_teacher)
-      run.insert(run.end(), {"train.teacher_policy=" + teacher_dir + "/policy.pt", "train.teacher_weight=1000",
+      run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000",
                              "train.teacher_range=outside_initial_policy"});
-    train(test::learning_scenario(text, run, student), registry, options);
-    distance[with_teacher] = (mean_action(load_policy_file(student + "/policy.pt"), raw) - taught).abs().mean().item<double>();
+    distance[with_teacher] = distance_to(train_into(with_teacher ? "taught" : "untaught", run), states, taught);
   }
   std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.5 * distance[0]);  // measured: 0.35

@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/learning/trainer.hpp"
 
 #ifndef RECOIL_PLUGIN_DIR
 #error "RECOIL_PLUGIN_DIR must name the folder of the built plugin libraries"
@@ -34,6 +36,28 @@ inline Scenario learning_scenario(const std::string& text, const std::vector<std
 
 inline PluginRegistry test_registry() { return PluginRegistry({RECOIL_PLUGIN_DIR}); }
 
+// A small training's settings (16 hidden units, two threads, no checkpoint
+// before epoch 1000), then `more`.
+inline std::vector<std::string> small_training(std::vector<std::string> more) {
+  more.insert(more.begin(), {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
+                             "train.checkpoint_every=1000"});
+  return more;
+}
+
+// Every message of the ScenarioError f() throws, one a line; "accepted" when
+// it throws none.
+template <class F>
+std::string scenario_error_messages(F&& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    std::string text;
+    for (const auto& m : e.messages()) text += m + "\n";
+    return text;
+  }
+  return "accepted";
+}
+
 // A fresh folder per test under the system temp dir.
 inline std::string scratch_folder(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -43,5 +67,28 @@ inline std::string scratch_folder(const std::string& name) {
   std::filesystem::create_directories(dir);
   return dir.string();
 }
+
+// Short trainings on one scenario (16 environments, 50 steps), each into its
+// own scratch folder with the same small network; for the tests that train
+// several times.
+class ShortTraining : public ::testing::Test {
+ protected:
+  ShortTraining() { options_.progress = false; }
+
+  // A training with the base settings, then `extra` (in this order), into
+  // the scratch folder `name`; the folder.
+  std::string train_into(const std::string& name, const std::vector<std::string>& extra) {
+    const std::string folder = scratch_folder(name);
+    options_.out_dir = folder;
+    std::vector<std::string> run = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
+    run.insert(run.end(), extra.begin(), extra.end());
+    learning::train(learning_scenario(text_, run, folder), registry_, options_);
+    return folder;
+  }
+
+  const std::string text_ = learning_scenario_text(16, 50);
+  PluginRegistry registry_ = test_registry();
+  learning::TrainOptions options_;
+};
 
 }  // namespace recoil::test

@@ -22,14 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kSmall = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
-                                         "train.checkpoint_every=1000"};
-
-std::vector<std::string> with(std::vector<std::string> more) {
-  more.insert(more.begin(), kSmall.begin(), kSmall.end());
-  return more;
-}
-
 // The checks' episodes: the training's hover with a wider error bound, so no
 // episode of an untrained policy is lost and only p_x decides the stop.
 std::string write_quality_scenario(const std::string& dir, const std::string& text) {
@@ -62,15 +54,16 @@ TEST(QualityChecks, ReportWhatAnEvaluationOfThePolicyGivesAndChangeNoTraining) {
 
   const std::string plain = test::scratch_folder("plain");
   options.out_dir = plain;
-  const TrainSummary without = train(test::learning_scenario(text, with({"train.epochs=3"}), plain), registry, options);
+  const TrainSummary without =
+      train(test::learning_scenario(text, test::small_training({"train.epochs=3"}), plain), registry, options);
 
   const std::string checked = test::scratch_folder("checked");
   const std::string quality = write_quality_scenario(checked, text);
   options.out_dir = checked;
   const TrainSummary with_checks =
       train(test::learning_scenario(text,
-                                    with({"train.epochs=3", "train.quality_scenario=" + quality,
-                                          "train.quality_every=2", "train.quality_episodes=4"}),
+                                    test::small_training({"train.epochs=3", "train.quality_scenario=" + quality,
+                                                          "train.quality_every=2", "train.quality_episodes=4"}),
                                     checked),
             registry, options);
 
@@ -111,8 +104,8 @@ TEST(QualityChecks, TheFirstCheckThatMeetsTheTargetEndsTheTrainingAndShipsItsPol
   const std::string quality = write_quality_scenario(dir, text);
   // Any p_x of these short hovers is below 100 m: the first check, at epoch 2, stops the training.
   const std::vector<std::string> overrides =
-      with({"train.epochs=8", "train.quality_scenario=" + quality, "train.quality_every=2",
-            "train.quality_episodes=4", "train.stop_at_p_x_m=100"});
+      test::small_training({"train.epochs=8", "train.quality_scenario=" + quality, "train.quality_every=2",
+                            "train.quality_episodes=4", "train.stop_at_p_x_m=100"});
   options.out_dir = dir;
   const TrainSummary summary = train(test::learning_scenario(text, overrides, dir), registry, options);
   EXPECT_EQ(summary.quality_met_epoch, 2u);
@@ -141,12 +134,13 @@ TEST(QualityChecks, TheFirstCheckThatMeetsTheTargetEndsTheTrainingAndShipsItsPol
   write_quality_scenario(never, text);
   options.resume = false;
   options.out_dir = never;
-  const TrainSummary full = train(
-      test::learning_scenario(text,
-                              with({"train.epochs=3", "train.quality_scenario=" + never + "/quality.toml",
-                                    "train.quality_every=1", "train.quality_episodes=2", "train.stop_at_p_x_m=1e-9"}),
-                              never),
-      registry, options);
+  const TrainSummary full =
+      train(test::learning_scenario(
+                text,
+                test::small_training({"train.epochs=3", "train.quality_scenario=" + never + "/quality.toml",
+                                      "train.quality_every=1", "train.quality_episodes=2", "train.stop_at_p_x_m=1e-9"}),
+                never),
+            registry, options);
   EXPECT_EQ(full.epochs_completed, 3u);
   EXPECT_EQ(full.quality_met_epoch, 0u);
 }
@@ -164,8 +158,8 @@ TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
   options.out_dir = dir;
   const TrainSummary summary = train(
       test::learning_scenario(text,
-                              with({"train.epochs=1", "observation.history_steps=2",
-                                    "train.quality_scenario=" + quality, "train.quality_episodes=4"}),
+                              test::small_training({"train.epochs=1", "observation.history_steps=2",
+                                                    "train.quality_scenario=" + quality, "train.quality_episodes=4"}),
                               dir),
       registry, options);
   ASSERT_EQ(summary.epochs.size(), 1u);
@@ -178,7 +172,8 @@ TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
   slow.replace(slow.find("[timing]\n"), 9, "[timing]\npolicy_dt_s = 0.02\n");
   std::ofstream(other + "/quality.toml") << slow;
   options.out_dir = other;
-  train(test::learning_scenario(text, with({"train.epochs=1", "train.quality_scenario=" + other + "/quality.toml"}), other),
+  train(test::learning_scenario(
+            text, test::small_training({"train.epochs=1", "train.quality_scenario=" + other + "/quality.toml"}), other),
         registry, options);
   EXPECT_DOUBLE_EQ(load_scenario(other + "/quality_scenario.toml").timing.policy_dt_s, 0.01);
 }
@@ -300,8 +295,8 @@ TEST(QualityChecks, TheQualityCheckFliesTheTrainingsWorldNotItsFilesOwn) {
   options.out_dir = dir;
   const std::vector<std::string> heavy_world = {"airframe.mass_kg=4.5", "disturbance.plugin=recoil_impulse",
                                                 "disturbance.config.duration_s=0.02"};
-  std::vector<std::string> overrides = with({"train.epochs=1", "train.quality_scenario=" + quality,
-                                             "train.quality_every=1", "train.quality_episodes=4"});
+  std::vector<std::string> overrides = test::small_training(
+      {"train.epochs=1", "train.quality_scenario=" + quality, "train.quality_every=1", "train.quality_episodes=4"});
   overrides.insert(overrides.end(), heavy_world.begin(), heavy_world.end());
   const TrainSummary summary = train(test::learning_scenario(text, overrides, dir), registry, options);
   ASSERT_EQ(summary.epochs.size(), 1u);

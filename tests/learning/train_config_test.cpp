@@ -8,16 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include "learning_fixture.hpp"
 #include "recoil/core/diagnostics.hpp"
 
 namespace recoil::learning {
 namespace {
-
-std::string all_messages(const ScenarioError& e) {
-  std::string text;
-  for (const auto& m : e.messages()) text += m + "\n";
-  return text;
-}
 
 TEST(TrainConfig, DefaultsAreRlGamesPositionControlSettings) {
   const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "t.toml"));
@@ -60,17 +55,12 @@ TEST(TrainConfig, ErrorsNameFileLineAndKey) {
   const std::string text =
       "[scenario]\nenvs = 64\n[train]\nhorizon_steps = 32\ngama = 0.9\nclip_ratio = -1\nhidden_sizes = [64, \"x\"]\n"
       "activation = \"swish\"\nepochs = 1.5\n";
-  try {
-    read_train_config(parse_scenario(text, "t.toml"));
-    FAIL() << "expected a ScenarioError";
-  } catch (const ScenarioError& e) {
-    const std::string m = all_messages(e);
-    EXPECT_NE(m.find("t.toml:5: train.gama: unknown key (did you mean 'gamma'?)"), std::string::npos) << m;
-    EXPECT_NE(m.find("t.toml:6: train.clip_ratio: must be in (0, 10]"), std::string::npos) << m;
-    EXPECT_NE(m.find("t.toml:7: train.hidden_sizes: expected an array"), std::string::npos) << m;
-    EXPECT_NE(m.find("t.toml:8: train.activation: \"swish\" is not one of"), std::string::npos) << m;
-    EXPECT_NE(m.find("t.toml:9: train.epochs: expected an integer"), std::string::npos) << m;
-  }
+  const std::string m = test::scenario_error_messages([&] { read_train_config(parse_scenario(text, "t.toml")); });
+  EXPECT_NE(m.find("t.toml:5: train.gama: unknown key (did you mean 'gamma'?)"), std::string::npos) << m;
+  EXPECT_NE(m.find("t.toml:6: train.clip_ratio: must be in (0, 10]"), std::string::npos) << m;
+  EXPECT_NE(m.find("t.toml:7: train.hidden_sizes: expected an array"), std::string::npos) << m;
+  EXPECT_NE(m.find("t.toml:8: train.activation: \"swish\" is not one of"), std::string::npos) << m;
+  EXPECT_NE(m.find("t.toml:9: train.epochs: expected an integer"), std::string::npos) << m;
 }
 
 TEST(TrainConfig, MinibatchMustDivideTheBatch) {

@@ -124,10 +124,13 @@ TEST(Training, ThePolicyFileNamesItsScenarioByFileNameOnly) {
   EXPECT_EQ(trained_on.find('/'), std::string::npos) << trained_on;
 }
 
+// Fine-tunings start from a short training's policy (test::ShortTraining).
+class FineTuning : public test::ShortTraining {};
+
 // train.initial_policy + critic_warmup_epochs: during the warm-up the actor
 // is the initial policy's, weight for weight, and its observation statistics
 // are the file's; after it, the actor trains.
-TEST(FineTuning, WarmupKeepsTheInitialActorThenTrainsIt) {
+TEST_F(FineTuning, WarmupKeepsTheInitialActorThenTrainsIt) {
   const std::string text = test::learning_scenario_text(16, 50);
   PluginRegistry registry = test::test_registry();
   const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2",
@@ -175,7 +178,7 @@ TEST(FineTuning, WarmupKeepsTheInitialActorThenTrainsIt) {
   EXPECT_TRUE(moved) << "the third epoch should train the actor";
 }
 
-TEST(FineTuning, RefusesAPolicyOfAnotherNetworkOrAMissingFile) {
+TEST_F(FineTuning, RefusesAPolicyOfAnotherNetworkOrAMissingFile) {
   const std::string text = test::learning_scenario_text(16, 50);
   PluginRegistry registry = test::test_registry();
   const std::string first = test::scratch_folder("first");
@@ -208,28 +211,16 @@ TEST(FineTuning, RefusesAPolicyOfAnotherNetworkOrAMissingFile) {
   }
 }
 
-TEST(FineTuning, FrozenObservationStatisticsStayTheInitialPolicys) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  const std::string first = test::scratch_folder("first");
-  TrainOptions options;
-  options.progress = false;
-  options.out_dir = first;
-  std::vector<std::string> one = base;
-  one.push_back("train.epochs=1");
-  train(test::learning_scenario(text, one, first), registry, options);
+TEST_F(FineTuning, FrozenObservationStatisticsStayTheInitialPolicys) {
+  const std::string first = train_into("first", {"train.epochs=1"});
   const PolicyFile initial = load_policy_file(first + "/policy.pt");
 
   // Another scenario (wider initial velocities): updated statistics would move.
   for (const bool update : {false, true}) {
-    const std::string tuned = test::scratch_folder(update ? "updated" : "frozen");
-    options.out_dir = tuned;
-    std::vector<std::string> fine = base;
-    fine.insert(fine.end(), {"train.epochs=2", "initial.velocity_m_s=[2, 2, 2]",
-                             "train.initial_policy=" + first + "/policy.pt",
-                             std::string("train.update_observation_statistics=") + (update ? "true" : "false")});
-    train(test::learning_scenario(text, fine, tuned), registry, options);
+    const std::string tuned =
+        train_into(update ? "updated" : "frozen",
+                   {"train.epochs=2", "initial.velocity_m_s=[2, 2, 2]", "train.initial_policy=" + first + "/policy.pt",
+                    std::string("train.update_observation_statistics=") + (update ? "true" : "false")});
     const PolicyFile after = load_policy_file(tuned + "/policy.pt");
     if (update)
       EXPECT_NE(after.observation_variance, initial.observation_variance);
@@ -251,43 +242,21 @@ TEST(FineTuning, FrozenObservationStatisticsStayTheInitialPolicys) {
 // observations inside the clip range is what the initial policy's was, to
 // float rounding (measured ~1e-7 of the largest action); without it the same
 // statistics change moves it (~1e-4).
-TEST(FineTuning, CompensatedStatisticsUpdatesKeepTheActorsActions) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  const std::string first = test::scratch_folder("compensate_first");
-  TrainOptions options;
-  options.progress = false;
-  options.out_dir = first;
-  std::vector<std::string> one = base;
-  one.push_back("train.epochs=1");
-  train(test::learning_scenario(text, one, first), registry, options);
+TEST_F(FineTuning, CompensatedStatisticsUpdatesKeepTheActorsActions) {
+  const std::string first = train_into("compensate_first", {"train.epochs=1"});
   const PolicyFile initial = load_policy_file(first + "/policy.pt");
 
   // Observations near the initial policy's own: its mean plus up to ±1.5 σ.
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(7);
-  const int64_t size = static_cast<int64_t>(initial.observation_mean.size());
-  torch::Tensor raw = torch::empty({64, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({64, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 64; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(initial.observation_mean[k] +
-                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(initial.observation_variance[k]));
-  }
+  const torch::Tensor raw = states_around(initial, 7, 64, 3.0);
   const torch::Tensor before = mean_action(initial, raw);
 
   for (const bool compensate : {true, false}) {
-    const std::string tuned = test::scratch_folder(compensate ? "compensated" : "uncompensated");
-    options.out_dir = tuned;
-    std::vector<std::string> fine = base;
-    fine.insert(fine.end(), {"train.epochs=3", "initial.velocity_m_s=[2, 2, 2]", "initial.position_m=[2, 2, 2]",
-                             "train.initial_policy=" + first + "/policy.pt", "train.learning_rate_schedule=constant",
-                             "train.learning_rate=1e-12",
-                             std::string("train.compensate_statistics_updates=") + (compensate ? "true" : "false")});
-    train(test::learning_scenario(text, fine, tuned), registry, options);
+    const std::string tuned =
+        train_into(compensate ? "compensated" : "uncompensated",
+                   {"train.epochs=3", "initial.velocity_m_s=[2, 2, 2]", "initial.position_m=[2, 2, 2]",
+                    "train.initial_policy=" + first + "/policy.pt", "train.learning_rate_schedule=constant",
+                    "train.learning_rate=1e-12",
+                    std::string("train.compensate_statistics_updates=") + (compensate ? "true" : "false")});
     const PolicyFile after = load_policy_file(tuned + "/policy.pt");
     ASSERT_NE(after.observation_variance, initial.observation_variance);  // the statistics did move
     const double moved = (mean_action(after, raw) - before).abs().max().item<double>();
@@ -304,45 +273,19 @@ TEST(FineTuning, CompensatedStatisticsUpdatesKeepTheActorsActions) {
 // train.initial_observation_statistics: the initial actor starts on another
 // file's statistics, its first layer compensated: the same actions inside the
 // initial policy's range, and the other file's statistics in the result.
-TEST(FineTuning, InitialObservationStatisticsKeepTheActorsActions) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string first = test::scratch_folder("first");
-  options.out_dir = first;
-  std::vector<std::string> one = base;
-  one.push_back("train.epochs=1");
-  train(test::learning_scenario(text, one, first), registry, options);
+TEST_F(FineTuning, InitialObservationStatisticsKeepTheActorsActions) {
+  const std::string first = train_into("first", {"train.epochs=1"});
   const PolicyFile initial = load_policy_file(first + "/policy.pt");
-  const std::string wide = test::scratch_folder("wide");
-  options.out_dir = wide;
-  std::vector<std::string> wide_run = one;
-  wide_run.insert(wide_run.end(), {"initial.position_m=[3, 3, 3]", "initial.velocity_m_s=[2, 2, 2]"});
-  train(test::learning_scenario(text, wide_run, wide), registry, options);
+  const std::string wide =
+      train_into("wide", {"train.epochs=1", "initial.position_m=[3, 3, 3]", "initial.velocity_m_s=[2, 2, 2]"});
   const PolicyFile wider = load_policy_file(wide + "/policy.pt");
 
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(17);
-  const int64_t size = static_cast<int64_t>(initial.observation_mean.size());
-  torch::Tensor raw = torch::empty({64, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({64, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 64; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(initial.observation_mean[k] +
-                                       3.0 * (uu[row][k] - 0.5) * std::sqrt(initial.observation_variance[k]));
-  }
-  const std::string tuned = test::scratch_folder("tuned");
-  options.out_dir = tuned;
-  options.stop_after_epoch = 1;  // one epoch of critic warm-up: the actor as it started
-  std::vector<std::string> fine = base;
-  fine.insert(fine.end(), {"train.epochs=2", "train.critic_warmup_epochs=1", "train.update_observation_statistics=false",
-                           "train.initial_policy=" + first + "/policy.pt",
+  const torch::Tensor raw = states_around(initial, 17, 64, 3.0);
+  options_.stop_after_epoch = 1;  // one epoch of critic warm-up: the actor as it started
+  const std::string tuned =
+      train_into("tuned", {"train.epochs=2", "train.critic_warmup_epochs=1",
+                           "train.update_observation_statistics=false", "train.initial_policy=" + first + "/policy.pt",
                            "train.initial_observation_statistics=" + wide + "/policy.pt"});
-  train(test::learning_scenario(text, fine, tuned), registry, options);
   const PolicyFile started = load_policy_file(tuned + "/policy_unfinished.pt");
   for (size_t i = 0; i < wider.observation_mean.size(); ++i)
     EXPECT_NEAR(started.observation_mean[i], wider.observation_mean[i], 1e-12 + 1e-12 * std::abs(wider.observation_mean[i]))
@@ -357,54 +300,31 @@ TEST(FineTuning, InitialObservationStatisticsKeepTheActorsActions) {
 // ±30 N starts a training for ±6 rad/s and ±45 N. Its output layer is scaled
 // so it commands the same body rates and thrust in newtons and rad/s; without
 // the key such a start is refused, and the key alone needs an initial policy.
-TEST(FineTuning, RescaledInitialActionsCommandTheSameThrustAndRates) {
-  const std::string text = test::learning_scenario_text(16, 50);
-  PluginRegistry registry = test::test_registry();
-  const std::vector<std::string> base = {"train.hidden_sizes=[16]", "train.minibatch_size=128", "train.threads=2"};
-  TrainOptions options;
-  options.progress = false;
-  const std::string first = test::scratch_folder("narrow_actions");
-  options.out_dir = first;
-  std::vector<std::string> one = base;
-  one.insert(one.end(), {"train.epochs=2", "train.learning_rate_schedule=constant", "train.learning_rate=1e-2"});
-  train(test::learning_scenario(text, one, first), registry, options);
+TEST_F(FineTuning, RescaledInitialActionsCommandTheSameThrustAndRates) {
+  const std::string first = train_into(
+      "narrow_actions", {"train.epochs=2", "train.learning_rate_schedule=constant", "train.learning_rate=1e-2"});
   const PolicyFile initial = load_policy_file(first + "/policy.pt");
   ASSERT_EQ(initial.description.max_body_rate_rad_s, 3.0);
   ASSERT_EQ(initial.description.max_collective_thrust_n, 30.0);
 
   const std::vector<std::string> wider = {"action.max_body_rate_rad_s=6", "action.max_collective_thrust_n=45",
-                                          "train.epochs=2", "train.critic_warmup_epochs=1", "train.update_observation_statistics=false",
+                                          "train.epochs=2", "train.critic_warmup_epochs=1",
+                                          "train.update_observation_statistics=false",
                                           "train.initial_policy=" + first + "/policy.pt"};
-  const std::string tuned = test::scratch_folder("wide_actions");
-  options.out_dir = tuned;
-  std::vector<std::string> refused = base;
-  refused.insert(refused.end(), wider.begin(), wider.end());
   try {
-    train(test::learning_scenario(text, refused, tuned), registry, options);
+    train_into("wide_actions", wider);
     FAIL() << "another action scaling must be refused without train.rescale_initial_policy_actions";
   } catch (const TrainError& e) {
     EXPECT_NE(std::string(e.what()).find("rescale_initial_policy_actions"), std::string::npos) << e.what();
   }
-  std::filesystem::remove_all(tuned);
-  options.stop_after_epoch = 1;  // one epoch of critic warm-up: the actor as it started
-  std::vector<std::string> fine = refused;
+  options_.stop_after_epoch = 1;  // one epoch of critic warm-up: the actor as it started
+  std::vector<std::string> fine = wider;
   fine.push_back("train.rescale_initial_policy_actions=true");
-  train(test::learning_scenario(text, fine, tuned), registry, options);
+  const std::string tuned = train_into("wide_actions", fine);  // a fresh folder again
   const PolicyFile started = load_policy_file(tuned + "/policy_unfinished.pt");
   EXPECT_EQ(started.description.max_body_rate_rad_s, 6.0);
 
-  auto generator = at::make_generator<at::CPUGeneratorImpl>(23);
-  const int64_t size = static_cast<int64_t>(initial.observation_mean.size());
-  torch::Tensor raw = torch::empty({64, size});
-  {
-    auto r = raw.accessor<float, 2>();
-    const torch::Tensor u = torch::rand({64, size}, generator);
-    auto uu = u.accessor<float, 2>();
-    for (int64_t row = 0; row < 64; ++row)
-      for (int64_t k = 0; k < size; ++k)
-        r[row][k] = static_cast<float>(initial.observation_mean[k] +
-                                       2.0 * (uu[row][k] - 0.5) * std::sqrt(initial.observation_variance[k]));
-  }
+  const torch::Tensor raw = states_around(initial, 23, 64, 2.0);
   const torch::Tensor scale_before = torch::tensor({30.0f, 3.0f, 3.0f}), scale_after = torch::tensor({45.0f, 6.0f, 6.0f});
   const torch::Tensor before = mean_action(initial, raw) * scale_before;  // N, rad/s, rad/s
   const torch::Tensor after = mean_action(started, raw) * scale_after;
@@ -414,7 +334,7 @@ TEST(FineTuning, RescaledInitialActionsCommandTheSameThrustAndRates) {
   EXPECT_GT((mean_action(started, raw) - mean_action(initial, raw)).abs().max().item<double>(), 0.01)
       << "the normalised actions should have changed";
   try {
-    read_train_config(test::learning_scenario(text, {"train.rescale_initial_policy_actions=true"}, tuned));
+    read_train_config(test::learning_scenario(text_, {"train.rescale_initial_policy_actions=true"}, tuned));
     FAIL() << "rescale_initial_policy_actions without an initial policy must be an error";
   } catch (const ScenarioError& e) {
     EXPECT_NE(e.messages().front().find("needs train.initial_policy"), std::string::npos) << e.messages().front();

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_checks.hpp"
 #include "plugin_paths.hpp"
 #include "recoil/testing/plugin_fixture.hpp"
 
@@ -287,16 +288,7 @@ TEST(RecoilImpulseDraws, WithoutTheRangeKeysTheDrawsArePeakThenJitterPerShot) {
 }
 
 TEST(RecoilImpulseDraws, BadRangesAndSetsFailCreateNamingTheKey) {
-  const auto create_error = [](auto configure) {
-    PluginFixture fx(library(), 1);
-    configure(fx);
-    try {
-      fx.create();
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto create_error = [](auto configure) { return recoil::test::create_error(library(), configure); };
   const auto expect_names = [](const std::string& message, const std::string& key) {
     EXPECT_NE(message.find("'" + key + "'"), std::string::npos) << message;
   };

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_checks.hpp"
 #include "plugin_paths.hpp"
 #include "recoil/testing/plugin_fixture.hpp"
 
@@ -193,21 +194,8 @@ TEST(RecoilImpulse, DrawnPeaksAndDurationsStayInTheirRanges) {
 }
 
 TEST(RecoilImpulse, DrawsRepeatForTheSameSeedAndDifferForAnother) {
-  PluginFixture first(recoil_impulse_library(), 16);
-  PluginFixture second(recoil_impulse_library(), 16);
-  PluginFixture other(recoil_impulse_library(), 16);
-  other.seed_rng(987654321);
-  for (PluginFixture* fx : {&first, &second, &other}) {
-    fx->set("shots", 4);
-    fx->create();
-    fx->reset_all();
-  }
-  EXPECT_EQ(first.state, second.state);
-  EXPECT_NE(first.state, other.state);
-  // A new episode draws new numbers from the advanced stream.
-  const std::vector<double> first_episode = first.state;
-  first.reset_all();
-  EXPECT_NE(first.state, first_episode);
+  recoil::test::expect_draws_follow_the_seed(recoil_impulse_library(), 16,
+                                             [](PluginFixture& fx) { fx.set("shots", 4); });
 }
 
 TEST(RecoilImpulse, StepsOnDisjointRangesMatchOneStepOverAll) {
@@ -244,14 +232,7 @@ TEST(RecoilImpulse, BadProfileFailsCreateNamingTheKey) {
 
 TEST(RecoilImpulse, InconsistentSettingsFailCreateNamingTheKey) {
   const auto create_error = [](auto configure) {
-    PluginFixture fx(recoil_impulse_library(), 1);
-    configure(fx);
-    try {
-      fx.create();
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return recoil::test::create_error(recoil_impulse_library(), configure);
   };
   EXPECT_NE(create_error([](PluginFixture& fx) {
               fx.set("peak_force_min_n", -900.0);
@@ -347,14 +328,8 @@ TEST(RecoilImpulse, BadCurveFilesFailCreateNamingFileAndLine) {
   CurveFile files;
   const auto create_error = [&](const std::string& name, const std::string& text) {
     if (!text.empty()) files.write(name, text);
-    PluginFixture fx(recoil_impulse_library(), 1);
-    make_tabulated(fx, files, name);
-    try {
-      fx.create();
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return recoil::test::create_error(recoil_impulse_library(),
+                                      [&](PluginFixture& fx) { make_tabulated(fx, files, name); });
   };
   auto expect_error = [](const std::string& message, const std::string& part) {
     EXPECT_NE(message.find(part), std::string::npos) << message;
@@ -389,14 +364,8 @@ TEST(RecoilImpulse, CurveFilesThatAreNotSmallRegularFilesAreRefusedBeforeReading
   files.write("huge.csv", "");
   std::filesystem::resize_file((files.dir / "huge.csv"), (uint64_t{16} << 20) + 1);  // sparse: nothing is written
   const auto create_error = [&](const std::string& name) {
-    PluginFixture fx(recoil_impulse_library(), 1);
-    make_tabulated(fx, files, name);
-    try {
-      fx.create();
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return recoil::test::create_error(recoil_impulse_library(),
+                                      [&](PluginFixture& fx) { make_tabulated(fx, files, name); });
   };
   const std::string dir = files.dir.string();
   EXPECT_NE(create_error("/dev/zero").find("config key 'curve_file': /dev/zero: is a device, pipe or socket, not a force "

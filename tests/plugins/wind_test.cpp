@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_checks.hpp"
 #include "plugin_paths.hpp"
 #include "recoil/testing/plugin_fixture.hpp"
 
@@ -245,19 +246,10 @@ TEST(Wind, MeanWindDrawsStayInRangeAreUniformAndRepeatPerStream) {
   EXPECT_NEAR(direction_sum / kEnvs, 0.0, 4 * 90.0 / std::sqrt(12.0) / 100.0);
   EXPECT_NEAR(low_half, 5000, 4 * 50);
   // The same streams draw the same winds; another seed others; the next episode new ones.
-  PluginFixture same(wind_library(), 16), other(wind_library(), 16), first(wind_library(), 16);
-  other.seed_rng(987654321);
-  for (PluginFixture* p : {&same, &other, &first}) {
-    p->set("speed_max_m_s", 8.0);
-    p->set("gust_std_m_s", 1.0);
-    p->create();
-    p->reset_all();
-  }
-  EXPECT_EQ(same.state, first.state);
-  EXPECT_NE(same.state, other.state);
-  const std::vector<double> episode = first.state;
-  first.reset_all();
-  EXPECT_NE(first.state, episode);
+  recoil::test::expect_draws_follow_the_seed(wind_library(), 16, [](PluginFixture& fx) {
+    fx.set("speed_max_m_s", 8.0);
+    fx.set("gust_std_m_s", 1.0);
+  });
 }
 
 TEST(Wind, StepsOnDisjointRangesMatchOneStepOverAll) {
@@ -279,16 +271,7 @@ TEST(Wind, StepsOnDisjointRangesMatchOneStepOverAll) {
 }
 
 TEST(Wind, ReversedRangesAndOutOfRangeValuesFailCreateNamingTheKey) {
-  const auto create_error = [](auto configure) {
-    PluginFixture fx(wind_library(), 1);
-    configure(fx);
-    try {
-      fx.create();
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto create_error = [](auto configure) { return recoil::test::create_error(wind_library(), configure); };
   const std::string speed = create_error([](PluginFixture& fx) {
     fx.set("speed_min_m_s", 6.0);
     fx.set("speed_max_m_s", 5.0);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "recoil/core/input_file.hpp"
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "recoil/pipeline/replay_input.hpp"
@@ -20,14 +21,7 @@ namespace {
 
 using recoil::test::ScratchDir;
 
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream in(line);
-  std::string cell;
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
-}
+std::vector<std::string> cells_of(const std::string& line) { return recoil::csv_cells(line); }
 
 // hex_x_one_shot from rest at the set point, 20 steps (0.2 s) before any shot.
 recoil::Scenario still_hex() {
