@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include "learning_fixture.hpp"
+#include "recoil/bound/bound.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/policy_trigger.hpp"
 #include "recoil/pipeline/eval_config.hpp"
@@ -257,6 +258,40 @@ TEST(PolicyWorld, AWideningTrainingRecordsItsWorldWithoutTheWideningOrTheAddedWi
   const std::string mismatch = pipeline::world_mismatch(record, paper_world({"action.max_body_rate_rad_s=6.0",
                                                                              "action.max_collective_thrust_n=30.411"}));
   EXPECT_EQ(mismatch, "");
+}
+
+// recoil bound flies each policy file as recoil eval does, with its recorded
+// action scaling: before, it flew it_robust at the scenario's ±3 rad/s and
+// reported its ‖p‖ 2.9 × the evaluation's.
+TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) {
+  const pipeline::ScenarioSource source(kPaper, {"timing.episode_steps=300", "shot.fire_time_min_s=1.0",
+                                                 "shot.fire_time_max_s=1.3", "eval.episodes=2", "scenario.threads=1", kPlugins});
+  const std::string out = test::scratch_folder("bound_records");
+  bound::BoundRequest request;
+  request.out_dir = out;
+  request.options.starts = 1;
+  request.options.max_iterations = 1;
+  request.read_record = read_policy_record;
+  bound::run_bound(source, request);
+  pipeline::EvalConfig config = pipeline::read_eval_config(source.shared());
+  pipeline::attach_policy_records(config.policies, read_policy_record);
+  PluginRegistry registry = test::test_registry();
+  std::ifstream metrics(out + "/metrics.csv");
+  std::string line;
+  int compared = 0;
+  while (std::getline(metrics, line))
+    for (const auto& policy : config.policies)
+      if ((policy.name == "it_robust" || policy.name == "field") && line.rfind(policy.name + ",", 0) == 0) {
+        const PolicyEvaluation run = evaluate_policy(source.for_policy(policy, 2), policy.name, {}, &registry);
+        double p_norm = 0;
+        for (const auto& e : run.episodes) p_norm += e.p_norm / 2;
+        std::vector<std::string> cells;
+        std::stringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+        EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12) << policy.name;  // column p_norm
+        ++compared;
+      }
+  EXPECT_EQ(compared, 2);
 }
 
 }  // namespace

@@ -161,7 +161,7 @@ TEST(QualityChecks, ConditionsAddTheirLostEpisodesAndLeaveTheProtocolsPx) {
   // A bound of a micrometre loses every episode at its first step; a bound of 30 m none.
   const TrainSummary summary = train(
       test::learning_scenario(text,
-                              with({"train.epochs=2", "train.quality_scenario=" + quality, "train.quality_every=2",
+                              test::small_training({"train.epochs=2", "train.quality_scenario=" + quality, "train.quality_every=2",
                                     "train.quality_episodes=4",
                                     "train.quality_conditions=[\"reward.max_error_m=1e-6\", \"reward.max_error_m=30.0\"]"}),
                               dir),

@@ -9,6 +9,9 @@
 #include "commands.hpp"
 #include "recoil/bound/bound.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
+#ifdef RECOIL_WITH_TORCH
+#include "recoil/learning/policy_trigger.hpp"
+#endif
 
 namespace recoil::cli {
 
@@ -35,6 +38,9 @@ int bound(const BoundArgs& args) {
     request.options.starts = args.starts;
     request.options.max_iterations = args.iterations;
     request.options.progress = [](const std::string& line) { std::fprintf(stderr, "recoil bound: %s\n", line.c_str()); };
+#ifdef RECOIL_WITH_TORCH
+    request.read_record = learning::read_policy_record;
+#endif
     request.command = "recoil bound " + args.scenario.file;
     for (const auto& o : args.scenario.overrides) request.command += " --set " + o;
     if (!args.suite.empty()) request.command += " --suite " + args.suite;

@@ -71,6 +71,7 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
   std::vector<ConditionBound> results;
   pipeline::RobustnessSuite suite;
   std::vector<pipeline::PolicyChoice> policies = config.policies;
+  pipeline::attach_policy_records(policies, request.read_record);  // each flies as `recoil eval` flies it
   if (request.suite_file.empty()) {
     const uint32_t episodes = request.episodes ? request.episodes : config.episodes;
     results.push_back(bound_condition(source, policies, episodes, request.options, registry));
@@ -79,6 +80,7 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     if (request.episodes) suite.episodes = request.episodes;
     pipeline::check_robustness_suite(source, suite);
     policies = pipeline::robustness_policies(config.policies, suite);
+    pipeline::attach_policy_records(policies, request.read_record);
     for (const auto& condition : suite.conditions)
       results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
                                         request.options, registry, condition.name));

@@ -17,6 +17,7 @@
 #include "recoil/bound/levenberg_marquardt.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/pipeline/eval_config.hpp"
+#include "recoil/pipeline/policy_world.hpp"
 #include "recoil/pipeline/evaluation.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 
@@ -69,6 +70,9 @@ struct BoundRequest {
   uint32_t episodes = 0;   // 0: the scenario's [eval] episodes (the suite's with a suite)
   BoundOptions options;
   std::string command;     // the command line, for bound.md
+  // Reads a policy file's record, so that each flies with the action scaling
+  // and history it was trained with, as `recoil eval` flies it (null: none read).
+  pipeline::PolicyRecordReader read_record;
 };
 
 // Writes OUT/bound.md, bound.csv (per episode and start), metrics.csv and
