@@ -13,8 +13,9 @@
 #include <toml++/toml.h>
 
 #include "recoil/core/resolved_scenario.hpp"
-#include "recoil//core/diagnostics.hpp"
+#include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
+#include "recoil/core/path_resolution.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 
@@ -107,13 +108,7 @@ toml::table read_world_file(const std::string& path, const std::string& named_at
   } catch (const std::runtime_error& e) {
     throw ScenarioError({named_at + ": " + e.what()});
   }
-  toml::table world;
-  try {
-    world = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError({path + ":" + std::to_string(e.source().begin.line) + ":" +
-                         std::to_string(e.source().begin.column) + ": malformed TOML: " + std::string(e.description())});
-  }
+  toml::table world = parse_toml_document(text, path);
   std::vector<std::string> problems;
   for (const auto& [key, node] : world) {
     const std::string section(key.str());
@@ -221,9 +216,7 @@ void merge_own_world(toml::table& document, const std::string& file) {
   const std::string where = node_location(file, *named) + ": world";
   if (!named->is_string())
     throw ScenarioError({where + ": expected the world file's name (world = \"worlds/x.toml\")"});
-  const fs::path given(named->as_string()->get());
-  const std::string path =
-      given.is_absolute() ? given.string() : (fs::path(file).parent_path() / given).lexically_normal().string();
+  const std::string path = resolve_near(fs::path(file).parent_path().string(), named->as_string()->get());
   std::vector<std::string> problems;
   for (const auto& key : world_keys_in(document))
     problems.push_back(node_location(file, *node_at(document, key)) + ": " + key + ": a world key, but the scenario flies the world " +
@@ -252,13 +245,7 @@ void apply_world_patch(toml::table& document, const ScenarioPatch& patch) {
 std::string world_file_of(const toml::table& document) { return marker_of(document); }
 
 toml::table parse_scenario_document(const std::string& text, const std::string& file) {
-  toml::table document;
-  try {
-    document = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ScenarioError({file + ":" + std::to_string(e.source().begin.line) + ":" +
-                         std::to_string(e.source().begin.column) + ": malformed TOML: " + std::string(e.description())});
-  }
+  toml::table document = parse_toml_document(text, file);
   merge_own_world(document, file);
   return document;
 }

@@ -258,9 +258,9 @@ void VecEnv::step_chunk(Chunk& chunk) {
       std::copy_n(a, RECOIL_ACTION_SIZE, queue + RECOIL_ACTION_SIZE * (step % queue_rows));
       a = step >= k ? queue + RECOIL_ACTION_SIZE * ((step - k) % queue_rows) : zero_action_.data();
     }
-    command[4 * e + 0] = a[0] * act.max_collective_thrust_n;
-    command[4 * e + 1] = a[1] * act.max_body_rate_rad_s;
-    command[4 * e + 2] = a[2] * act.max_body_rate_rad_s;
+    command[4 * e + 0] = act.thrust_command_n(a[0]);
+    command[4 * e + 1] = act.body_rate_command_rad_s(a[1]);
+    command[4 * e + 2] = act.body_rate_command_rad_s(a[2]);
     command[4 * e + 3] = act.yaw_rate_rad_s;
     for (int k = 0; k < 3; ++k) step_force_body_n[3 * e + k] = 0;
   }
