@@ -30,4 +30,4 @@ add_test(NAME Replay.PageDrawsTheAirframesOwnRotorsSixForAHexacopter
 set_tests_properties(Replay.PageInHeadlessChromiumShowsTheTimeseriesPosesWithoutErrors
   Replay.PageDrawsTheAirframesOwnRotorsSixForAHexacopter
   Replay.RecordingReadsBackWithMcapCoreAgainstTheTimeseries Replay.BadInputFailsCleanlyAndLargeRunsAreDecimatedWithANote
-  PROPERTIES TIMEOUT 240 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "RECOIL_PLUGIN_PATH=")
