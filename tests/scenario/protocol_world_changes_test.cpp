@@ -34,9 +34,7 @@ const char* kWideningProtocol =
     "[[added_disturbance]]\nplugin = \"wind\"\n[added_disturbance.config]\nspeed_max_m_s = 7.0\n";
 
 std::string write(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path) << text;
-  return path.string();
+  return recoil::test::write_file_in_new_folders(path, text);
 }
 
 struct Written {

@@ -34,9 +34,7 @@ std::string toml_text(const toml::table& table) {
 }
 
 std::string write(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path) << text;
-  return path.string();
+  return recoil::test::write_file_in_new_folders(path, text);
 }
 
 TEST(World, AProtocolFileNamingAWorldFliesThatWorldsAirframeAndCannon) {
