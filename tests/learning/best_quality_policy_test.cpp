@@ -55,6 +55,11 @@ TEST(BestQualityPolicy, ChecksOrderByLostEpisodesThenPxAndTiesKeepTheEarlier) {
   EXPECT_TRUE(better_quality({2, 0.30, 1}, {1, 0.01, 3}));   // every check lost some: the fewest lost
   EXPECT_TRUE(better_quality({2, 0.30, 0}, {1, nan, 0}));    // a NaN p_x is the worst
   EXPECT_FALSE(better_quality({2, nan, 0}, {1, 0.30, 0}));
+  // train.quality_max_aim_error_deg: with as few lost, on aim beats any p_x off aim; fewer lost still comes first.
+  EXPECT_TRUE(better_quality({2, 0.30, 0, 2.0, false}, {1, 0.05, 0, 9.0, true}));
+  EXPECT_FALSE(better_quality({2, 0.05, 0, 9.0, true}, {1, 0.30, 0, 2.0, false}));
+  EXPECT_TRUE(better_quality({2, 0.05, 0, 9.0, true}, {1, 0.01, 1, 2.0, false}));
+  EXPECT_TRUE(better_quality({2, 0.05, 0, 4.0, true}, {1, 0.06, 0, 9.0, true}));  // both off aim: p_x
 }
 
 TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor) {
@@ -128,6 +133,24 @@ TEST(BestQualityPolicy, WhenEveryCheckLostEpisodesTheDigestPicksTheFewestLost) {
   EXPECT_EQ(d.best_quality_epoch, 3u);
   EXPECT_DOUBLE_EQ(d.best_quality_p_x_m, 0.07);
   EXPECT_EQ(d.best_quality_lost, 1u);
+}
+
+// The same with the aim column: a limit of 3° sends the lower p_x off aim,
+// and an older log without the column ranks as before.
+TEST(BestQualityPolicy, TheDigestRanksAChecksOffAimAfterThoseOnAimWithAsFewLost) {
+  const std::string dir = test::scratch_folder("aim_log");
+  std::ofstream(dir + "/train_log.csv")
+      << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost,quality_aim_error_deg\n"
+      << "1,10,1.5,0,0.01,0.09,0,2.0\n"
+      << "2,20,3.0,0,0.01,0.05,0,2.5\n"   // the best on aim
+      << "3,30,4.5,0,0.01,0.03,0,7.0\n"   // lower p_x, off aim
+      << "4,40,6.0,0,0.01,0.02,1,1.0\n";  // on aim, but one lost
+  const TrainingDigest limited = digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0);
+  EXPECT_EQ(limited.best_quality_epoch, 2u);
+  EXPECT_DOUBLE_EQ(limited.best_quality_aim_error_deg, 2.5);
+  EXPECT_FALSE(limited.best_quality_off_aim);
+  const TrainingDigest unlimited = digest_train_log(dir + "/train_log.csv", 0.016);
+  EXPECT_EQ(unlimited.best_quality_epoch, 3u);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // train.stop_at_p_x_m): a check is `recoil eval` of the epoch's policy, it
 // changes nothing in the training, and the first check that meets the target
 // ends the training with that policy shipped.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -169,6 +170,63 @@ TEST(QualityChecks, ConditionsAddTheirLostEpisodesAndLeaveTheProtocolsPx) {
   ASSERT_EQ(summary.epochs.size(), 2u);
   EXPECT_EQ(summary.epochs[1].quality_lost, 4);  // the micrometre condition's 4, nothing else
   EXPECT_EQ(summary.epochs[1].quality_p_x_m, evaluated_p_x(quality, dir + "/policy.pt", 4));
+}
+
+// The mean aim error at the shot over the protocol's episodes, as `recoil eval` reports it.
+double evaluated_aim_error_deg(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
+  PluginRegistry registry = test::test_registry();
+  const pipeline::ScenarioSource source(scenario_file, {});
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.source = pipeline::PolicySource::policy_file;
+  choice.path = policy_file;
+  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
+  double sum = 0;
+  for (const EpisodeMetrics& e : run.episodes) sum += e.aim_error_deg;
+  return sum / static_cast<double>(run.episodes.size());
+}
+
+// train.quality_max_aim_error_deg: the log holds each check's mean aim error
+// (what an evaluation of that policy gives), and with a limit between two
+// checks' aims the shipped check is the one on aim, whatever their p_x.
+TEST(QualityChecks, AnAimLimitShipsTheCheckOnAimAndTheLogHoldsEachChecksAim) {
+  // 1.5 s episodes: the shot lands 0.5 s after its fire time (0.2-0.5 s), inside every episode.
+  const std::string text = test::learning_scenario_text(16, 150, "recoil_impulse") + "[aim]\ndirection = [1.0, 0.0, 0.0]\n";
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  auto run = [&](const std::string& name, const std::vector<std::string>& more) {
+    const std::string dir = test::scratch_folder(name);
+    const std::string quality = write_quality_scenario(dir, text);
+    std::vector<std::string> settings = {"train.epochs=2", "train.quality_scenario=" + quality,
+                                         "train.quality_every=1", "train.quality_episodes=4"};
+    settings.insert(settings.end(), more.begin(), more.end());
+    options.out_dir = dir;
+    return std::make_pair(train(test::learning_scenario(text, test::small_training(settings), dir), registry, options),
+                          dir);
+  };
+  const auto [free, free_dir] = run("aim_free", {});
+  ASSERT_EQ(free.epochs.size(), 2u);
+  const double aim1 = free.epochs[0].quality_aim_error_deg, aim2 = free.epochs[1].quality_aim_error_deg;
+  ASSERT_TRUE(std::isfinite(aim1) && std::isfinite(aim2));
+  ASSERT_NE(aim1, aim2);
+  // policy.pt is the best check's policy: an evaluation of it gives that check's aim.
+  const std::optional<QualityScore> free_best = read_best_quality_record(free_dir);
+  ASSERT_TRUE(free_best.has_value());
+  EXPECT_FALSE(free_best->off_aim);
+  EXPECT_DOUBLE_EQ(free.epochs[free_best->epoch - 1].quality_aim_error_deg,
+                   evaluated_aim_error_deg(free_dir + "/quality.toml", free_dir + "/policy.pt", 4));
+
+  // A limit just above the lower aim: the other check is off aim and ranks after it.
+  const uint32_t on_aim_epoch = aim1 < aim2 ? 1 : 2;
+  const double limit = std::min(aim1, aim2) + 0.5 * std::abs(aim1 - aim2);
+  const auto [limited, limited_dir] = run("aim_limited", {"train.quality_max_aim_error_deg=" + std::to_string(limit)});
+  EXPECT_EQ(limited.epochs[1].quality_aim_error_deg, aim2);  // checks change no training
+  const std::optional<QualityScore> best = read_best_quality_record(limited_dir);
+  ASSERT_TRUE(best.has_value());
+  EXPECT_EQ(best->epoch, on_aim_epoch);
+  EXPECT_FALSE(best->off_aim);
+  EXPECT_DOUBLE_EQ(best->aim_error_deg, on_aim_epoch == 1 ? aim1 : aim2);
 }
 
 TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {

@@ -29,6 +29,7 @@ void forget(const std::string& out_dir) {
 
 bool better_quality(const QualityScore& candidate, const QualityScore& best) {
   if (candidate.lost != best.lost) return candidate.lost < best.lost;
+  if (candidate.off_aim != best.off_aim) return best.off_aim;
   if (std::isnan(candidate.p_x_m)) return false;
   if (std::isnan(best.p_x_m)) return true;
   return candidate.p_x_m < best.p_x_m;
@@ -44,7 +45,10 @@ std::optional<QualityScore> read_best_quality_record(const std::string& out_dir)
     const auto lost = record["quality_lost"].value<int64_t>();
     if (!epoch || !p_x || !lost || *epoch < 1 || *lost < 0)
       throw std::runtime_error(path + ": needs epoch, quality_p_x_m and quality_lost");
-    return QualityScore{static_cast<uint32_t>(*epoch), *p_x, static_cast<uint32_t>(*lost)};
+    QualityScore score{static_cast<uint32_t>(*epoch), *p_x, static_cast<uint32_t>(*lost)};
+    score.aim_error_deg = record["quality_aim_error_deg"].value_or(score.aim_error_deg);
+    score.off_aim = record["quality_off_aim"].value_or(false);
+    return score;
   } catch (const toml::parse_error& e) {
     throw std::runtime_error(path + ": " + std::string(e.description()));
   }
@@ -66,9 +70,11 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
   const std::string p_x = number_text(score.p_x_m, NumberFormat::significant(17));
   OutputFile record(record_path(out_dir_));
   record.stream() << "# The best quality check so far: policy_quality_best.pt is this epoch's policy, and\n"
-                  << "# policy.pt is it once the training is done (fewest lost episodes, then lowest p_x).\n"
+                  << "# policy.pt is it once the training is done (fewest lost episodes, then on aim, then lowest p_x).\n"
                   << "epoch = " << score.epoch << "\nquality_p_x_m = " << (std::isnan(score.p_x_m) ? "nan" : p_x)
-                  << "\nquality_lost = " << score.lost << "\n";
+                  << "\nquality_lost = " << score.lost << "\nquality_aim_error_deg = "
+                  << (std::isnan(score.aim_error_deg) ? "nan" : number_text(score.aim_error_deg, NumberFormat::significant(17)))
+                  << "\nquality_off_aim = " << (score.off_aim ? "true" : "false") << "\n";
   record.commit();
   best_ = score;
   return true;

@@ -1,5 +1,6 @@
 #include "recoil/learning/quality_checks.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "recoil/core/output_file.hpp"
@@ -15,7 +16,8 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       registry_(registry),
       every_(config.quality_every),
       episodes_(config.quality_episodes),
-      stop_at_p_x_m_(config.stop_at_p_x_m) {
+      stop_at_p_x_m_(config.stop_at_p_x_m),
+      max_aim_error_deg_(config.quality_max_aim_error_deg) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
   // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
@@ -60,18 +62,25 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
   choice.path = file;
   const PolicyEvaluation run = evaluate_policy(scenario_for(choice), choice.name, {}, &registry_);
   QualityCheck check;
-  double sum = 0;
+  double sum = 0, aim_sum = 0;
+  uint32_t aimed = 0;
   for (const EpisodeMetrics& episode : run.episodes) {
     sum += episode.p_x;
     check.lost += episode.crashed ? 1u : 0u;
+    if (std::isfinite(episode.aim_error_deg)) {
+      aim_sum += episode.aim_error_deg;
+      ++aimed;
+    }
   }
   check.p_x_m = sum / static_cast<double>(run.episodes.size());
+  if (aimed > 0) check.aim_error_deg = aim_sum / aimed;
+  check.off_aim = max_aim_error_deg_ > 0 && check.aim_error_deg > max_aim_error_deg_;
   for (const pipeline::ScenarioSource& condition : conditions_)
     for (const EpisodeMetrics& episode :
          evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)
       check.lost += episode.crashed ? 1u : 0u;
   // Kept when it is the best check so far (policy.pt at the end), else removed.
-  best_->offer({epoch, check.p_x_m, check.lost}, file);
+  best_->offer({epoch, check.p_x_m, check.lost, check.aim_error_deg, check.off_aim}, file);
   return check;
 }
 

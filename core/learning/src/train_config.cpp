@@ -118,6 +118,10 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.quality_conditions = r.text_list("quality_conditions");
   if (!c.quality_conditions.empty() && c.quality_scenario.empty())
     diagnostics.error(r.location("quality_conditions") + ": needs train.quality_scenario, the protocol they vary");
+  c.quality_max_aim_error_deg =
+      r.number("quality_max_aim_error_deg", c.quality_max_aim_error_deg, Range::between(0, 180));
+  if (c.quality_max_aim_error_deg > 0 && c.quality_scenario.empty())
+    diagnostics.error(r.location("quality_max_aim_error_deg") + ": needs train.quality_scenario, the protocol it checks");
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {

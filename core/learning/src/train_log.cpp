@@ -12,7 +12,7 @@ namespace recoil::learning {
 
 const char* const kTrainLogColumns =
     "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
-    "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost";
+    "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost,quality_aim_error_deg";
 
 std::string train_log_number(double value) {
   if (!std::isfinite(value)) return "nan";
@@ -25,7 +25,8 @@ std::string train_log_row(const EpochReport& r) {
          ',' + n(r.mean_episode_length) + ',' + std::to_string(r.episodes) + ',' + n(r.policy_loss) + ',' +
          n(r.value_loss) + ',' + n(r.entropy) + ',' + n(r.kl) + ',' + n(r.learning_rate) + ',' + n(r.sim_s) + ',' +
          n(r.inference_s) + ',' + n(r.update_s) + ',' + n(r.eval_return) + ',' + n(r.quality_p_x_m) + ',' +
-         (r.quality_lost < 0 ? std::string("nan") : std::to_string(r.quality_lost)) + '\n';
+         (r.quality_lost < 0 ? std::string("nan") : std::to_string(r.quality_lost)) + ',' +
+         n(r.quality_aim_error_deg) + '\n';
 }
 
 TrainLog::TrainLog(std::string path, uint32_t kept_epochs) : path_(std::move(path)) {
@@ -34,12 +35,16 @@ TrainLog::TrainLog(std::string path, uint32_t kept_epochs) : path_(std::move(pat
     std::ifstream in = open_input_file(path_, "training log", kMaxRunTableBytes);
     std::string line;
     bool header = true;
+    std::string padding;  // a log of an earlier version (fewer trailing columns): theirs "nan"
     while (std::getline(in, line)) {
       if (header) {
         header = false;
+        const std::string columns = kTrainLogColumns;
+        if (line != columns && columns.rfind(line + ",", 0) == 0)
+          for (char c : columns.substr(line.size())) padding += c == ',' ? ",nan" : "";
         continue;
       }
-      if (!line.empty() && std::stoul(line.substr(0, line.find(','))) <= kept_epochs) kept += line + "\n";
+      if (!line.empty() && std::stoul(line.substr(0, line.find(','))) <= kept_epochs) kept += line + padding + "\n";
     }
   }
   OutputFile file(path_);
@@ -82,10 +87,13 @@ std::string progress_line(const EpochReport& r, uint32_t epochs, int64_t samples
   return line;
 }
 
-std::string quality_progress_line(double p_x_m, uint32_t lost, uint32_t best_epoch) {
-  char line[160];
-  std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m, %u lost; the best so far: epoch %u",
-                p_x_m, lost, best_epoch);
+std::string quality_progress_line(double p_x_m, uint32_t lost, double aim_error_deg, bool off_aim, uint32_t best_epoch) {
+  char aim[64] = "";
+  if (std::isfinite(aim_error_deg))
+    std::snprintf(aim, sizeof aim, ", aim %.2f deg%s", aim_error_deg, off_aim ? " (off aim)" : "");
+  char line[200];
+  std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m, %u lost%s; the best so far: epoch %u",
+                p_x_m, lost, aim, best_epoch);
   return line;
 }
 

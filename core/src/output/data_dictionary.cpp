@@ -139,6 +139,8 @@ Columns train_log_columns() {
        "quality check: mean p_x of the mean action on train.quality_episodes episodes of train.quality_scenario "
        "(nan: no check this epoch)"},
       {"quality_lost", "", "quality check: its episodes that lost the airframe (nan: no check this epoch)"},
+      {"quality_aim_error_deg", "deg",
+       "quality check: mean aim error at the shot over the protocol's episodes (nan: no check, or no aim)"},
   };
 }
 

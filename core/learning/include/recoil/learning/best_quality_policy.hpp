@@ -1,20 +1,25 @@
 // The best quality check of a training (train.quality_scenario) and its
 // policy: what `recoil train` ships as policy.pt when quality checks are on.
 //
-// The order of checks: fewer lost episodes first, then the lower mean p_x
-// (a NaN p_x counts as the worst); on a tie the earlier epoch stays. So a
+// The order of checks: fewer lost episodes first, then a check on aim
+// before one off aim (train.quality_max_aim_error_deg), then the lower mean
+// p_x (a NaN p_x counts as the worst); on a tie the earlier epoch stays. So a
 // check with nothing lost beats every check that lost episodes, and when
 // every check lost some, the one that lost the fewest (then the lowest p_x)
-// is the best. The check that meets train.stop_at_p_x_m is always the best
+// is the best. Off aim ranks after p_x would: a field policy that holds the
+// shot but points the jet 20° off is no field policy. The check that meets train.stop_at_p_x_m is always the best
 // so far: every earlier check with nothing lost had a p_x above the target.
 //
 // Files in the training's folder:
 //   policy_quality_best.pt    the best check's policy, as that check flew it
-//   policy_quality_best.toml  its epoch, p_x (exact, %.17g) and lost episodes
+//   policy_quality_best.toml  its epoch, p_x (exact, %.17g), lost episodes, aim
+//                             error and whether it was off aim (a record
+//                             without the last two: NaN and on aim)
 // No libtorch here: the policy file is moved and copied as a file.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -24,6 +29,8 @@ struct QualityScore {
   uint32_t epoch = 0;
   double p_x_m = 0;   // mean over the check's episodes
   uint32_t lost = 0;  // episodes that left the error bound
+  double aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
+  bool off_aim = false;  // aim_error_deg above train.quality_max_aim_error_deg (when set)
 };
 
 // True when `candidate` is a better check than `best` (the order above).

@@ -30,6 +30,12 @@ namespace recoil::learning {
 struct QualityCheck {
   double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
   uint32_t lost = 0;  // episodes that left the error bound: the protocol's and every condition's
+  // Mean aim error at the shot over the protocol's episodes that have one
+  // (NaN: none has, e.g. no aim.direction); off aim when above
+  // train.quality_max_aim_error_deg (> 0). Such a check ranks after every
+  // check on aim with as few lost, and never meets the stop target.
+  double aim_error_deg = std::numeric_limits<double>::quiet_NaN();
+  bool off_aim = false;
 };
 
 class QualityChecks {
@@ -53,7 +59,7 @@ class QualityChecks {
 
   // A check with nothing lost and p_x at or below train.stop_at_p_x_m (when set) ends the training.
   bool meets_stop_target(const QualityCheck& check) const {
-    return stop_at_p_x_m_ > 0 && check.lost == 0 && check.p_x_m <= stop_at_p_x_m_;
+    return stop_at_p_x_m_ > 0 && check.lost == 0 && !check.off_aim && check.p_x_m <= stop_at_p_x_m_;
   }
 
   // The episodes `policy` flies: the quality scenario's protocol in the
@@ -71,6 +77,7 @@ class QualityChecks {
   PluginRegistry& registry_;
   uint32_t every_, episodes_;
   double stop_at_p_x_m_;
+  double max_aim_error_deg_;  // 0: aim does not rank checks
   std::unique_ptr<pipeline::ScenarioSource> source_;
   std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol
   std::string out_dir_;

@@ -94,6 +94,11 @@ struct TrainConfig {
   // protocol's). So the best check keeps the airframe where the protocol alone
   // would not have shown it.
   std::vector<std::string> quality_conditions;
+  // > 0: a check whose mean aim error at the shot (the protocol's episodes)
+  // is above this many degrees is off aim, and ranks after every check on
+  // aim with as few lost episodes (best_quality_policy.hpp). 0: aim does not
+  // rank checks. Needs aim.direction in the quality protocol to mean anything.
+  double quality_max_aim_error_deg = 0;
   double stop_at_p_x_m = 0;
 
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario

@@ -42,6 +42,8 @@ struct TrainingDigest {
   uint32_t best_quality_epoch = 0;
   double best_quality_p_x_m = NAN;
   uint32_t best_quality_lost = 0;
+  double best_quality_aim_error_deg = NAN;  // NaN: no aim column or no aim
+  bool best_quality_off_aim = false;
   // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
   // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
   double stop_at_p_x_m = 0;
@@ -55,8 +57,11 @@ struct TrainingDigest {
 std::string describe_training(const TrainingDigest& digest, const std::string& scenario_file, const std::string& out_dir);
 
 // Throws std::runtime_error naming the file for a missing or malformed log.
-// stop_at_p_x_m > 0: also find the first quality check that met it.
-TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, double stop_at_p_x_m = 0);
+// stop_at_p_x_m > 0: also find the first quality check that met it (on aim).
+// max_aim_error_deg > 0: checks above it (column quality_aim_error_deg) are
+// off aim, and rank as train.quality_max_aim_error_deg ranks them.
+TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, double stop_at_p_x_m = 0,
+                                double max_aim_error_deg = 0);
 
 // The summary as Markdown: the definitions, the numbers, the spikes.
 std::string training_summary_markdown(const TrainingDigest& d);
