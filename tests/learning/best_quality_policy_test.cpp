@@ -60,6 +60,13 @@ TEST(BestQualityPolicy, ChecksOrderByLostEpisodesThenPxAndTiesKeepTheEarlier) {
   EXPECT_FALSE(better_quality({2, 0.05, 0, 9.0, true}, {1, 0.30, 0, 2.0, false}));
   EXPECT_TRUE(better_quality({2, 0.05, 0, 9.0, true}, {1, 0.01, 1, 2.0, false}));
   EXPECT_TRUE(better_quality({2, 0.05, 0, 4.0, true}, {1, 0.06, 0, 9.0, true}));  // both off aim: p_x
+  // train.quality_metric = "p_norm": ‖p‖ ranks, so a low p_x bought with height loses; lost and aim still come first.
+  const QualityMetric norm = QualityMetric::p_norm;
+  EXPECT_TRUE(better_quality({2, 0.08, 0, 2.0, false, 0.10}, {1, 0.05, 0, 2.0, false, 0.30}, norm));
+  EXPECT_FALSE(better_quality({2, 0.08, 0, 2.0, false, 0.10}, {1, 0.05, 0, 2.0, false, 0.30}));
+  EXPECT_TRUE(better_quality({2, 0.08, 0, 2.0, false, 0.50}, {1, 0.05, 1, 2.0, false, 0.10}, norm));
+  EXPECT_TRUE(better_quality({2, 0.08, 0, 2.0, false, 0.50}, {1, 0.05, 0, 9.0, true, 0.10}, norm));
+  EXPECT_TRUE(better_quality({2, 0.08, 0, 2.0, false, 0.50}, {1, 0.05, 0, 2.0, false, nan}, norm));
 }
 
 TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor) {
@@ -151,6 +158,19 @@ TEST(BestQualityPolicy, TheDigestRanksAChecksOffAimAfterThoseOnAimWithAsFewLost)
   EXPECT_FALSE(limited.best_quality_off_aim);
   const TrainingDigest unlimited = digest_train_log(dir + "/train_log.csv", 0.016);
   EXPECT_EQ(unlimited.best_quality_epoch, 3u);
+}
+
+// With ‖p‖ as the metric the digest ranks by the quality_p_norm_m column.
+TEST(BestQualityPolicy, TheDigestRanksByPNormWhenThatIsTheMetric) {
+  const std::string dir = test::scratch_folder("norm_log");
+  std::ofstream(dir + "/train_log.csv")
+      << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m\n"
+      << "1,10,1.5,0,0.01,0.09,0,2.0,0.10\n"   // the lowest ‖p‖
+      << "2,20,3.0,0,0.01,0.05,0,2.5,0.30\n";  // the lowest p_x, by climbing
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0, QualityMetric::p_norm).best_quality_epoch, 1u);
+  EXPECT_DOUBLE_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0, QualityMetric::p_norm).best_quality_p_norm_m,
+                   0.10);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0).best_quality_epoch, 2u);
 }
 
 }  // namespace

@@ -172,8 +172,9 @@ TEST(QualityChecks, ConditionsAddTheirLostEpisodesAndLeaveTheProtocolsPx) {
   EXPECT_EQ(summary.epochs[1].quality_p_x_m, evaluated_p_x(quality, dir + "/policy.pt", 4));
 }
 
-// The mean aim error at the shot over the protocol's episodes, as `recoil eval` reports it.
-double evaluated_aim_error_deg(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
+// The mean of one episode metric over the protocol's episodes, as `recoil eval` reports it.
+double evaluated_mean(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes,
+                      double EpisodeMetrics::*metric) {
   PluginRegistry registry = test::test_registry();
   const pipeline::ScenarioSource source(scenario_file, {});
   pipeline::PolicyChoice choice;
@@ -182,8 +183,14 @@ double evaluated_aim_error_deg(const std::string& scenario_file, const std::stri
   choice.path = policy_file;
   const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
   double sum = 0;
-  for (const EpisodeMetrics& e : run.episodes) sum += e.aim_error_deg;
+  for (const EpisodeMetrics& e : run.episodes) sum += e.*metric;
   return sum / static_cast<double>(run.episodes.size());
+}
+double evaluated_aim_error_deg(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
+  return evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::aim_error_deg);
+}
+double evaluated_p_norm(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
+  return evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_norm);
 }
 
 // train.quality_max_aim_error_deg: the log holds each check's mean aim error
@@ -227,6 +234,18 @@ TEST(QualityChecks, AnAimLimitShipsTheCheckOnAimAndTheLogHoldsEachChecksAim) {
   EXPECT_EQ(best->epoch, on_aim_epoch);
   EXPECT_FALSE(best->off_aim);
   EXPECT_DOUBLE_EQ(best->aim_error_deg, on_aim_epoch == 1 ? aim1 : aim2);
+
+  // train.quality_metric = "p_norm": the same checks (each row's ‖p‖ what an
+  // evaluation of its policy gives), and the shipped one has the lowest ‖p‖.
+  const auto [by_norm, by_norm_dir] = run("by_norm", {"train.quality_metric=\"p_norm\""});
+  const double norm1 = by_norm.epochs[0].quality_p_norm_m, norm2 = by_norm.epochs[1].quality_p_norm_m;
+  ASSERT_NE(norm1, norm2);
+  EXPECT_EQ(by_norm.epochs[1].quality_p_x_m, free.epochs[1].quality_p_x_m);
+  const std::optional<QualityScore> norm_best = read_best_quality_record(by_norm_dir);
+  ASSERT_TRUE(norm_best.has_value());
+  EXPECT_EQ(norm_best->epoch, norm1 < norm2 ? 1u : 2u);
+  EXPECT_DOUBLE_EQ(norm_best->p_norm_m, std::min(norm1, norm2));
+  EXPECT_DOUBLE_EQ(norm_best->p_norm_m, evaluated_p_norm(by_norm_dir + "/quality.toml", by_norm_dir + "/policy.pt", 4));
 }
 
 TEST(QualityChecks, FlyThePolicyWithItsTrainingsHistoryAndTrigger) {
@@ -339,6 +358,12 @@ TEST(QualityChecks, AStopWithoutChecksOrAMissingScenarioIsAnErrorWithItsLine) {
   EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
   const std::string negative = first_message({"train.stop_at_p_x_m=-1"});
   EXPECT_NE(negative.find("train.stop_at_p_x_m"), std::string::npos) << negative;
+  const std::string aim = first_message({"train.quality_max_aim_error_deg=3.0"});
+  EXPECT_NE(aim.find("train.quality_max_aim_error_deg"), std::string::npos) << aim;
+  EXPECT_NE(aim.find("quality_scenario"), std::string::npos) << aim;
+  const std::string metric = first_message({"train.quality_metric=\"p_y\""});
+  EXPECT_NE(metric.find("train.quality_metric"), std::string::npos) << metric;
+  EXPECT_NE(metric.find("p_norm"), std::string::npos) << metric;
 }
 
 }  // namespace

@@ -45,17 +45,18 @@ EpochReport example_report() {
 }
 
 TEST(TrainLog, ARowHoldsEveryColumnInTheHeadersOrder) {
-  EXPECT_EQ(fields(kTrainLogColumns), 18u);
+  EXPECT_EQ(fields(kTrainLogColumns), 19u);
   EpochReport r = example_report();
   EXPECT_EQ(train_log_row(r),
-            "7,229376,12.5,-3.25,812.5,31,0.015625,0.333333333,2.5,0.0078125,0.003,0.75,0.125,0.625,nan,nan,nan,nan\n");
+            "7,229376,12.5,-3.25,812.5,31,0.015625,0.333333333,2.5,0.0078125,0.003,0.75,0.125,0.625,nan,nan,nan,nan,nan\n");
   r.eval_return = 41.0;
   r.quality_p_x_m = 0.0625;
   r.quality_lost = 0;
   r.quality_aim_error_deg = 2.25;
+  r.quality_p_norm_m = 0.125;
   const std::string row = train_log_row(r);
-  EXPECT_EQ(fields(row.substr(0, row.size() - 1)), 18u);
-  EXPECT_EQ(row.substr(row.size() - 18), ",41,0.0625,0,2.25\n");
+  EXPECT_EQ(fields(row.substr(0, row.size() - 1)), 19u);
+  EXPECT_EQ(row.substr(row.size() - 24), ",41,0.0625,0,2.25,0.125\n");
   EXPECT_EQ(train_log_number(std::numeric_limits<double>::infinity()), "nan");
 }
 
@@ -91,17 +92,19 @@ TEST(TrainLog, AFreshLogIsTheHeaderAndAResumedOneKeepsTheRowsUpToItsCheckpoint) 
 TEST(TrainLog, AResumedLogOfAnEarlierVersionGetsNanInTheColumnsItLacked) {
   const std::string path = test::scratch_folder("old_log") + "/train_log.csv";
   const std::string columns = kTrainLogColumns;
-  const std::string old_header = columns.substr(0, columns.rfind(','));  // without quality_aim_error_deg
+  const std::string old_header = columns.substr(0, columns.find(",quality_aim_error_deg"));  // before both aim and ‖p‖
   std::ofstream(path) << old_header << "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0\n2,20,2,0,1,0,0,0,0,0,0,0,0,0,nan,nan,nan\n";
   { TrainLog log(path, 1); }
-  EXPECT_EQ(read(path), columns + "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0,nan\n");
+  EXPECT_EQ(read(path), columns + "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0,nan,nan\n");
 }
 
 TEST(TrainProgress, AQualityLineSaysTheAimAndWhetherItIsOffAim) {
-  EXPECT_EQ(quality_progress_line(0.0625, 0, std::numeric_limits<double>::quiet_NaN(), false, 20),
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(quality_progress_line(0.0625, nan, 0, nan, false, 20),
             "recoil train:   quality check: p_x 0.0625 m, 0 lost; the best so far: epoch 20");
-  EXPECT_EQ(quality_progress_line(0.0625, 2, 3.5, true, 20),
-            "recoil train:   quality check: p_x 0.0625 m, 2 lost, aim 3.50 deg (off aim); the best so far: epoch 20");
+  EXPECT_EQ(quality_progress_line(0.0625, 0.125, 2, 3.5, true, 20),
+            "recoil train:   quality check: p_x 0.0625 m, |p| 0.1250 m, 2 lost, aim 3.50 deg (off aim); the best so far: "
+            "epoch 20");
 }
 
 TEST(TrainLog, AnUnwritableLogIsAnErrorNamingIt) {
@@ -121,7 +124,8 @@ TEST(TrainProgress, TheLineSaysRateShareAndTimeLeft) {
   EpochReport none = r;
   none.mean_return = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(progress_line(none, 20, 32768, 0.5, 6.0, 3).find("return        -  length      -"), std::string::npos);
-  EXPECT_EQ(quality_progress_line(0.04321, 2, std::numeric_limits<double>::quiet_NaN(), false, 30),
+  EXPECT_EQ(quality_progress_line(0.04321, std::numeric_limits<double>::quiet_NaN(), 2,
+                                  std::numeric_limits<double>::quiet_NaN(), false, 30),
             "recoil train:   quality check: p_x 0.0432 m, 2 lost; the best so far: epoch 30");
   EXPECT_EQ(teacher_progress_line(0.75, 10), "recoil train:   teacher: 75% of the samples inside its range, weight 10");
 }

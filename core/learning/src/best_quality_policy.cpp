@@ -27,12 +27,13 @@ void forget(const std::string& out_dir) {
 
 }  // namespace
 
-bool better_quality(const QualityScore& candidate, const QualityScore& best) {
+bool better_quality(const QualityScore& candidate, const QualityScore& best, QualityMetric metric) {
   if (candidate.lost != best.lost) return candidate.lost < best.lost;
   if (candidate.off_aim != best.off_aim) return best.off_aim;
-  if (std::isnan(candidate.p_x_m)) return false;
-  if (std::isnan(best.p_x_m)) return true;
-  return candidate.p_x_m < best.p_x_m;
+  const auto value = [metric](const QualityScore& s) { return metric == QualityMetric::p_norm ? s.p_norm_m : s.p_x_m; };
+  if (std::isnan(value(candidate))) return false;
+  if (std::isnan(value(best))) return true;
+  return value(candidate) < value(best);
 }
 
 std::optional<QualityScore> read_best_quality_record(const std::string& out_dir) {
@@ -48,20 +49,22 @@ std::optional<QualityScore> read_best_quality_record(const std::string& out_dir)
     QualityScore score{static_cast<uint32_t>(*epoch), *p_x, static_cast<uint32_t>(*lost)};
     score.aim_error_deg = record["quality_aim_error_deg"].value_or(score.aim_error_deg);
     score.off_aim = record["quality_off_aim"].value_or(false);
+    score.p_norm_m = record["quality_p_norm_m"].value_or(score.p_norm_m);
     return score;
   } catch (const toml::parse_error& e) {
     throw std::runtime_error(path + ": " + std::string(e.description()));
   }
 }
 
-BestQualityPolicy::BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch) : out_dir_(std::move(out_dir)) {
+BestQualityPolicy::BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch, QualityMetric metric)
+    : out_dir_(std::move(out_dir)), metric_(metric) {
   if (resumed_epoch > 0) best_ = read_best_quality_record(out_dir_);
   if (best_ && (best_->epoch > resumed_epoch || !fs::exists(policy_path(out_dir_)))) best_.reset();
   if (!best_) forget(out_dir_);
 }
 
 bool BestQualityPolicy::offer(const QualityScore& score, const std::string& checked_policy_file) {
-  if (best_ && !better_quality(score, *best_)) {
+  if (best_ && !better_quality(score, *best_, metric_)) {
     std::error_code ec;
     fs::remove(checked_policy_file, ec);
     return false;
@@ -70,11 +73,13 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
   const std::string p_x = number_text(score.p_x_m, NumberFormat::significant(17));
   OutputFile record(record_path(out_dir_));
   record.stream() << "# The best quality check so far: policy_quality_best.pt is this epoch's policy, and\n"
-                  << "# policy.pt is it once the training is done (fewest lost episodes, then on aim, then lowest p_x).\n"
+                  << "# policy.pt is it once the training is done (fewest lost episodes, then on aim, then lowest train.quality_metric).\n"
                   << "epoch = " << score.epoch << "\nquality_p_x_m = " << (std::isnan(score.p_x_m) ? "nan" : p_x)
                   << "\nquality_lost = " << score.lost << "\nquality_aim_error_deg = "
                   << (std::isnan(score.aim_error_deg) ? "nan" : number_text(score.aim_error_deg, NumberFormat::significant(17)))
-                  << "\nquality_off_aim = " << (score.off_aim ? "true" : "false") << "\n";
+                  << "\nquality_off_aim = " << (score.off_aim ? "true" : "false") << "\nquality_p_norm_m = "
+                  << (std::isnan(score.p_norm_m) ? "nan" : number_text(score.p_norm_m, NumberFormat::significant(17)))
+                  << "\n";
   record.commit();
   best_ = score;
   return true;

@@ -17,7 +17,8 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       every_(config.quality_every),
       episodes_(config.quality_episodes),
       stop_at_p_x_m_(config.stop_at_p_x_m),
-      max_aim_error_deg_(config.quality_max_aim_error_deg) {
+      max_aim_error_deg_(config.quality_max_aim_error_deg),
+      metric_(config.quality_metric) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
   // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
@@ -34,7 +35,7 @@ QualityChecks::~QualityChecks() = default;
 
 void QualityChecks::start(const std::string& out_dir, uint32_t resumed_epoch) {
   out_dir_ = out_dir;
-  best_.emplace(out_dir, resumed_epoch);
+  best_.emplace(out_dir, resumed_epoch, metric_);
   // The scenario every check flies, every value resolved: the quality protocol in this training's world.
   pipeline::PolicyChoice choice;
   choice.name = "quality check";
@@ -62,10 +63,11 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
   choice.path = file;
   const PolicyEvaluation run = evaluate_policy(scenario_for(choice), choice.name, {}, &registry_);
   QualityCheck check;
-  double sum = 0, aim_sum = 0;
+  double sum = 0, norm_sum = 0, aim_sum = 0;
   uint32_t aimed = 0;
   for (const EpisodeMetrics& episode : run.episodes) {
     sum += episode.p_x;
+    norm_sum += episode.p_norm;
     check.lost += episode.crashed ? 1u : 0u;
     if (std::isfinite(episode.aim_error_deg)) {
       aim_sum += episode.aim_error_deg;
@@ -73,6 +75,7 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
     }
   }
   check.p_x_m = sum / static_cast<double>(run.episodes.size());
+  check.p_norm_m = norm_sum / static_cast<double>(run.episodes.size());
   if (aimed > 0) check.aim_error_deg = aim_sum / aimed;
   check.off_aim = max_aim_error_deg_ > 0 && check.aim_error_deg > max_aim_error_deg_;
   for (const pipeline::ScenarioSource& condition : conditions_)
@@ -80,7 +83,7 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
          evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)
       check.lost += episode.crashed ? 1u : 0u;
   // Kept when it is the best check so far (policy.pt at the end), else removed.
-  best_->offer({epoch, check.p_x_m, check.lost, check.aim_error_deg, check.off_aim}, file);
+  best_->offer({epoch, check.p_x_m, check.lost, check.aim_error_deg, check.off_aim, check.p_norm_m}, file);
   return check;
 }
 

@@ -12,7 +12,7 @@ namespace recoil::learning {
 
 const char* const kTrainLogColumns =
     "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
-    "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost,quality_aim_error_deg";
+    "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m";
 
 std::string train_log_number(double value) {
   if (!std::isfinite(value)) return "nan";
@@ -26,7 +26,7 @@ std::string train_log_row(const EpochReport& r) {
          n(r.value_loss) + ',' + n(r.entropy) + ',' + n(r.kl) + ',' + n(r.learning_rate) + ',' + n(r.sim_s) + ',' +
          n(r.inference_s) + ',' + n(r.update_s) + ',' + n(r.eval_return) + ',' + n(r.quality_p_x_m) + ',' +
          (r.quality_lost < 0 ? std::string("nan") : std::to_string(r.quality_lost)) + ',' +
-         n(r.quality_aim_error_deg) + '\n';
+         n(r.quality_aim_error_deg) + ',' + n(r.quality_p_norm_m) + '\n';
 }
 
 TrainLog::TrainLog(std::string path, uint32_t kept_epochs) : path_(std::move(path)) {
@@ -87,13 +87,16 @@ std::string progress_line(const EpochReport& r, uint32_t epochs, int64_t samples
   return line;
 }
 
-std::string quality_progress_line(double p_x_m, uint32_t lost, double aim_error_deg, bool off_aim, uint32_t best_epoch) {
+std::string quality_progress_line(double p_x_m, double p_norm_m, uint32_t lost, double aim_error_deg, bool off_aim,
+                                  uint32_t best_epoch) {
+  char norm[48] = "";
+  if (std::isfinite(p_norm_m)) std::snprintf(norm, sizeof norm, ", |p| %.4f m", p_norm_m);
   char aim[64] = "";
   if (std::isfinite(aim_error_deg))
     std::snprintf(aim, sizeof aim, ", aim %.2f deg%s", aim_error_deg, off_aim ? " (off aim)" : "");
   char line[200];
-  std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m, %u lost%s; the best so far: epoch %u",
-                p_x_m, lost, aim, best_epoch);
+  std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m%s, %u lost%s; the best so far: epoch %u",
+                p_x_m, norm, lost, aim, best_epoch);
   return line;
 }
 

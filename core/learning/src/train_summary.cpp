@@ -61,7 +61,7 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
 }
 
 TrainingDigest digest_train_log(const std::string& path, double kl_threshold, double stop_at_p_x_m,
-                                double max_aim_error_deg) {
+                                double max_aim_error_deg, QualityMetric metric) {
   std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty training log");
@@ -114,15 +114,20 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, do
       d.last_quality_p_x_m = quality;
       d.last_quality_lost = std::isfinite(lost) ? static_cast<uint32_t>(lost) : 0;
       const double aim = value(cells, "quality_aim_error_deg");
-      const QualityScore check{epoch, quality, d.last_quality_lost, aim, max_aim_error_deg > 0 && aim > max_aim_error_deg};
+      const double norm = value(cells, "quality_p_norm_m");
+      const QualityScore check{epoch, quality, d.last_quality_lost, aim, max_aim_error_deg > 0 && aim > max_aim_error_deg,
+                               norm};
       if (d.best_quality_epoch == 0 ||
-          better_quality(check, {d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost,
-                                 d.best_quality_aim_error_deg, d.best_quality_off_aim})) {
+          better_quality(check,
+                         {d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost, d.best_quality_aim_error_deg,
+                          d.best_quality_off_aim, d.best_quality_p_norm_m},
+                         metric)) {
         d.best_quality_epoch = epoch;
         d.best_quality_p_x_m = quality;
         d.best_quality_lost = d.last_quality_lost;
         d.best_quality_aim_error_deg = aim;
         d.best_quality_off_aim = check.off_aim;
+        d.best_quality_p_norm_m = norm;
       }
       if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && !check.off_aim &&
           quality <= stop_at_p_x_m) {
@@ -169,7 +174,9 @@ std::string training_summary_markdown(const TrainingDigest& d) {
     m << "| last quality check (train.quality_scenario) | epoch " << d.last_quality_epoch << ": p_x "
       << number(d.last_quality_p_x_m, 3) << " m, " << d.last_quality_lost << " episodes lost |\n"
       << "| shipped policy (policy.pt): the best quality check | epoch " << d.best_quality_epoch << ": p_x "
-      << number(d.best_quality_p_x_m, 3) << " m, " << d.best_quality_lost << " episodes lost"
+      << number(d.best_quality_p_x_m, 3) << " m"
+      << (std::isfinite(d.best_quality_p_norm_m) ? ", ‖p‖ " + number(d.best_quality_p_norm_m, 3) + " m" : std::string())
+      << ", " << d.best_quality_lost << " episodes lost"
       << (std::isfinite(d.best_quality_aim_error_deg)
               ? ", aim " + number(d.best_quality_aim_error_deg, 2) + "°" + (d.best_quality_off_aim ? " (off aim)" : "")
               : std::string())
@@ -212,7 +219,7 @@ TrainingDigest write_training_summary(const Scenario& scenario, const std::strin
   const TrainConfig config = read_train_config(scenario);
   const double kl_threshold = config.kl_threshold;
   TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold, config.stop_at_p_x_m,
-                                           config.quality_max_aim_error_deg);
+                                           config.quality_max_aim_error_deg, config.quality_metric);
   if (const std::optional<QualityScore> best =
           digest.quality_checks > 0 ? read_best_quality_record(out_dir) : std::nullopt) {
     digest.best_quality_epoch = best->epoch;
@@ -220,6 +227,7 @@ TrainingDigest write_training_summary(const Scenario& scenario, const std::strin
     digest.best_quality_lost = best->lost;
     digest.best_quality_aim_error_deg = best->aim_error_deg;
     digest.best_quality_off_aim = best->off_aim;
+    digest.best_quality_p_norm_m = best->p_norm_m;
   }
   OutputFile summary_md(out_dir + "/summary.md");
   summary_md.stream() << training_summary_markdown(digest);

@@ -168,9 +168,11 @@ class Trainer {
         report.quality_p_x_m = check.p_x_m;
         report.quality_lost = static_cast<int64_t>(check.lost);
         report.quality_aim_error_deg = check.aim_error_deg;
+        report.quality_p_norm_m = check.p_norm_m;
         if (quality_->meets_stop_target(check)) progress_.quality_met_epoch = progress_.epoch;
         if (options_.progress)
-          std::fprintf(stderr, "%s\n", quality_progress_line(check.p_x_m, check.lost, check.aim_error_deg, check.off_aim, quality_->best()->epoch).c_str());
+          std::fprintf(stderr, "%s\n", quality_progress_line(check.p_x_m, check.p_norm_m, check.lost, check.aim_error_deg, check.off_aim,
+                                                      quality_->best()->epoch).c_str());
       }
       const double epoch_s = seconds_since(epoch_start);
       progress_.wall_s += epoch_s;

@@ -141,6 +141,7 @@ Columns train_log_columns() {
       {"quality_lost", "", "quality check: its episodes that lost the airframe (nan: no check this epoch)"},
       {"quality_aim_error_deg", "deg",
        "quality check: mean aim error at the shot over the protocol's episodes (nan: no check, or no aim)"},
+      {"quality_p_norm_m", "m", "quality check: mean ‖p‖ over the protocol's episodes (nan: no check this epoch)"},
   };
 }
 

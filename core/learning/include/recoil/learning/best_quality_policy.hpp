@@ -3,7 +3,7 @@
 //
 // The order of checks: fewer lost episodes first, then a check on aim
 // before one off aim (train.quality_max_aim_error_deg), then the lower mean
-// p_x (a NaN p_x counts as the worst); on a tie the earlier epoch stays. So a
+// p_x, or ‖p‖ with train.quality_metric = "p_norm" (a NaN counts as the worst); on a tie the earlier epoch stays. So a
 // check with nothing lost beats every check that lost episodes, and when
 // every check lost some, the one that lost the fewest (then the lowest p_x)
 // is the best. Off aim ranks after p_x would: a field policy that holds the
@@ -13,8 +13,8 @@
 // Files in the training's folder:
 //   policy_quality_best.pt    the best check's policy, as that check flew it
 //   policy_quality_best.toml  its epoch, p_x (exact, %.17g), lost episodes, aim
-//                             error and whether it was off aim (a record
-//                             without the last two: NaN and on aim)
+//                             error, whether it was off aim and ‖p‖ (a record
+//                             without the last three: NaN, on aim, NaN)
 // No libtorch here: the policy file is moved and copied as a file.
 #pragma once
 
@@ -31,10 +31,17 @@ struct QualityScore {
   uint32_t lost = 0;  // episodes that left the error bound
   double aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
   bool off_aim = false;  // aim_error_deg above train.quality_max_aim_error_deg (when set)
+  double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
 };
 
+// What ranks checks with as few lost and the same aim: train.quality_metric.
+// p_norm cannot trade one axis for another (a policy that climbs after the
+// shot to hold x ranks by its height error too).
+enum class QualityMetric { p_x, p_norm };
+
 // True when `candidate` is a better check than `best` (the order above).
-bool better_quality(const QualityScore& candidate, const QualityScore& best);
+bool better_quality(const QualityScore& candidate, const QualityScore& best,
+                    QualityMetric metric = QualityMetric::p_x);
 
 class BestQualityPolicy {
  public:
@@ -42,7 +49,7 @@ class BestQualityPolicy {
   // `resumed_epoch` (a record of a later epoch, written by a run that did not
   // reach its next checkpoint, is forgotten: the resumed run checks again);
   // a fresh training (resumed_epoch 0) forgets any record.
-  BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch);
+  BestQualityPolicy(std::string out_dir, uint32_t resumed_epoch, QualityMetric metric = QualityMetric::p_x);
 
   // Takes a check and the policy file it flew: kept as the best when it is
   // better than the best so far (true), else removed.
@@ -55,6 +62,7 @@ class BestQualityPolicy {
 
  private:
   std::string out_dir_;
+  QualityMetric metric_;
   std::optional<QualityScore> best_;
 };
 

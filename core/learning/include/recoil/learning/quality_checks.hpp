@@ -36,6 +36,7 @@ struct QualityCheck {
   // check on aim with as few lost, and never meets the stop target.
   double aim_error_deg = std::numeric_limits<double>::quiet_NaN();
   bool off_aim = false;
+  double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
 };
 
 class QualityChecks {
@@ -78,6 +79,7 @@ class QualityChecks {
   uint32_t every_, episodes_;
   double stop_at_p_x_m_;
   double max_aim_error_deg_;  // 0: aim does not rank checks
+  QualityMetric metric_;
   std::unique_ptr<pipeline::ScenarioSource> source_;
   std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol
   std::string out_dir_;

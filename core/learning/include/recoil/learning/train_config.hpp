@@ -12,6 +12,7 @@
 
 #include "recoil/core/scenario.hpp"
 #include "recoil/learning/activation.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/curriculum.hpp"
 
 namespace recoil::learning {
@@ -99,6 +100,9 @@ struct TrainConfig {
   // aim with as few lost episodes (best_quality_policy.hpp). 0: aim does not
   // rank checks. Needs aim.direction in the quality protocol to mean anything.
   double quality_max_aim_error_deg = 0;
+  // What ranks checks with as few lost and the same aim: "p_x" (the default)
+  // or "p_norm" (mean ‖p‖, which a policy cannot lower by trading height).
+  QualityMetric quality_metric = QualityMetric::p_x;
   double stop_at_p_x_m = 0;
 
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario

@@ -43,10 +43,11 @@ std::string format_duration(double seconds);
 std::string progress_line(const EpochReport& report, uint32_t epochs, int64_t samples_per_epoch, double epoch_s,
                           double run_s, size_t run_epochs);
 
-// A quality check's line: its p_x, lost episodes and aim error (when it has
-// one; "off aim" beyond train.quality_max_aim_error_deg), and the best
-// check's epoch (no newline).
-std::string quality_progress_line(double p_x_m, uint32_t lost, double aim_error_deg, bool off_aim, uint32_t best_epoch);
+// A quality check's line: its p_x, ‖p‖ (when finite), lost episodes and aim
+// error (when it has one; "off aim" beyond train.quality_max_aim_error_deg),
+// and the best check's epoch (no newline).
+std::string quality_progress_line(double p_x_m, double p_norm_m, uint32_t lost, double aim_error_deg, bool off_aim,
+                                  uint32_t best_epoch);
 
 // With a teacher: the share of the last update's samples inside its range, and its weight (no newline).
 std::string teacher_progress_line(double inside_share, double weight);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "recoil/core/scenario.hpp"
+#include "recoil/learning/best_quality_policy.hpp"
 
 namespace recoil::learning {
 
@@ -44,6 +45,7 @@ struct TrainingDigest {
   uint32_t best_quality_lost = 0;
   double best_quality_aim_error_deg = NAN;  // NaN: no aim column or no aim
   bool best_quality_off_aim = false;
+  double best_quality_p_norm_m = NAN;  // NaN: no ‖p‖ column
   // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
   // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
   double stop_at_p_x_m = 0;
@@ -59,9 +61,10 @@ std::string describe_training(const TrainingDigest& digest, const std::string& s
 // Throws std::runtime_error naming the file for a missing or malformed log.
 // stop_at_p_x_m > 0: also find the first quality check that met it (on aim).
 // max_aim_error_deg > 0: checks above it (column quality_aim_error_deg) are
-// off aim, and rank as train.quality_max_aim_error_deg ranks them.
+// off aim, and rank as train.quality_max_aim_error_deg ranks them; metric:
+// train.quality_metric (p_norm: column quality_p_norm_m).
 TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, double stop_at_p_x_m = 0,
-                                double max_aim_error_deg = 0);
+                                double max_aim_error_deg = 0, QualityMetric metric = QualityMetric::p_x);
 
 // The summary as Markdown: the definitions, the numbers, the spikes.
 std::string training_summary_markdown(const TrainingDigest& d);

@@ -49,6 +49,7 @@ struct EpochReport {
   double quality_p_x_m = std::numeric_limits<double>::quiet_NaN();  // quality check (train.quality_scenario), else NaN
   int64_t quality_lost = -1;                                        // its lost episodes; -1: no check
   double quality_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // its mean aim error, else NaN
+  double quality_p_norm_m = std::numeric_limits<double>::quiet_NaN();       // its mean ‖p‖, else NaN
 };
 
 struct TrainSummary {
