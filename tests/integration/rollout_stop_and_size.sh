@@ -26,8 +26,11 @@ echo "SIGINT: exit 4, nothing left behind"
 "$recoil" eval "$scenario" --policy a=plugin:position_hold --episodes 200 --no-plots --out "$dir/eval" \
   --set timing.physics_substeps=100 --set scenario.threads=1 > /dev/null 2> "$dir/err.txt" &
 pid=$!
-sleep 2  # it prints nothing until it has flown them all
+# It prints nothing until it has flown them all; its first temporary file says it is at work (and that
+# its stop handler is in place: a fixed sleep of 2 s sent the signal before it was, on a loaded machine).
+for _ in $(seq 1 600); do ls "$dir/eval" 2>/dev/null | grep -q '\.partial\.' && break; sleep 0.1; done
 kill -0 "$pid" || { echo "eval ended before the signal"; exit 1; }
+ls "$dir/eval" | grep -q '\.partial\.' || { echo "no partial eval output to interrupt"; exit 1; }
 kill -TERM "$pid"
 status=0; wait "$pid" || status=$?
 pid=
