@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "evaluated_metric.hpp"
 #include "learning_fixture.hpp"
 #include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/policy_file.hpp"
@@ -25,16 +26,7 @@ namespace fs = std::filesystem;
 
 // What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
 double evaluated_p_x(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
-  PluginRegistry registry = test::test_registry();
-  const pipeline::ScenarioSource source(scenario_file, {});
-  pipeline::PolicyChoice choice;
-  choice.name = "X";
-  choice.source = pipeline::PolicySource::policy_file;
-  choice.path = policy_file;
-  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
-  double sum = 0;
-  for (const EpisodeMetrics& e : run.episodes) sum += e.p_x;
-  return sum / static_cast<double>(run.episodes.size());
+  return test::evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_x);
 }
 
 void expect_same_policy(const std::string& a_file, const std::string& b_file) {

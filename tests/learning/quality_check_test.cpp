@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "evaluated_metric.hpp"
 #include "learning_fixture.hpp"
 #include "recoil/learning/quality_checks.hpp"
 #include "recoil/learning/train_config.hpp"
@@ -34,17 +35,7 @@ std::string write_quality_scenario(const std::string& dir, const std::string& te
 // What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
 double evaluated_p_x(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes,
                      const std::vector<std::string>& policy_settings = {}) {
-  PluginRegistry registry = test::test_registry();
-  const pipeline::ScenarioSource source(scenario_file, {});
-  pipeline::PolicyChoice choice;
-  choice.name = "X";
-  choice.source = pipeline::PolicySource::policy_file;
-  choice.path = policy_file;
-  for (const std::string& setting : policy_settings) pipeline::add_policy_setting(choice, setting);
-  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
-  double sum = 0;
-  for (const EpisodeMetrics& e : run.episodes) sum += e.p_x;
-  return sum / static_cast<double>(run.episodes.size());
+  return test::evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_x, policy_settings);
 }
 
 TEST(QualityChecks, ReportWhatAnEvaluationOfThePolicyGivesAndChangeNoTraining) {
@@ -172,25 +163,11 @@ TEST(QualityChecks, ConditionsAddTheirLostEpisodesAndLeaveTheProtocolsPx) {
   EXPECT_EQ(summary.epochs[1].quality_p_x_m, evaluated_p_x(quality, dir + "/policy.pt", 4));
 }
 
-// The mean of one episode metric over the protocol's episodes, as `recoil eval` reports it.
-double evaluated_mean(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes,
-                      double EpisodeMetrics::*metric) {
-  PluginRegistry registry = test::test_registry();
-  const pipeline::ScenarioSource source(scenario_file, {});
-  pipeline::PolicyChoice choice;
-  choice.name = "X";
-  choice.source = pipeline::PolicySource::policy_file;
-  choice.path = policy_file;
-  const PolicyEvaluation run = evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry);
-  double sum = 0;
-  for (const EpisodeMetrics& e : run.episodes) sum += e.*metric;
-  return sum / static_cast<double>(run.episodes.size());
-}
 double evaluated_aim_error_deg(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
-  return evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::aim_error_deg);
+  return test::evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::aim_error_deg);
 }
 double evaluated_p_norm(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
-  return evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_norm);
+  return test::evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_norm);
 }
 
 // train.quality_max_aim_error_deg: the log holds each check's mean aim error
