@@ -3,6 +3,7 @@
 // by hand; then in short trainings.
 #include "recoil/learning/distillation.hpp"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -163,6 +164,11 @@ TEST(Distillation, InsideTheClipRangeMeansEveryNormalisedEntry) {
 
 // ---- in trainings ----------------------------------------------------------
 
+// The mean |action − the teacher's| of the policy in `folder` on `states`.
+double distance_to(const std::string& folder, const torch::Tensor& states, const torch::Tensor& taught) {
+  return (mean_action(load_policy_file(folder + "/policy.pt"), states) - taught).abs().mean().item<double>();
+}
+
 // The teachers the trainings below learn from.
 class DistillationTraining : public test::ShortTraining {
  protected:
@@ -179,30 +185,33 @@ class DistillationTraining : public test::ShortTraining {
            "/policy.pt";
   }
 
+  // Two trainings, with `run` and with `run` then `taught_settings`: each
+  // one's mean |action − the actions of `taught_file`| on 256 states around
+  // that policy's (seed `states_seed`, 3 σ). {without, with}.
+  std::array<double, 2> distances_without_and_with(const std::string& taught_file, uint64_t states_seed,
+                                                   const std::vector<std::string>& run,
+                                                   const std::vector<std::string>& taught_settings) {
+    const PolicyFile taught_policy = load_policy_file(taught_file);
+    const torch::Tensor states = states_around(taught_policy, states_seed, 256, 3.0);
+    const torch::Tensor taught = mean_action(taught_policy, states).clamp(-1.0, 1.0);
+    std::vector<std::string> with = run;
+    with.insert(with.end(), taught_settings.begin(), taught_settings.end());
+    return {distance_to(train_into("without", run), states, taught), distance_to(train_into("with", with), states, taught)};
+  }
+
   static std::vector<torch::Tensor> actor_of(const std::string& folder) {
     return load_policy_file(folder + "/policy.pt").actor->parameters();
   }
 };
 
-// The mean |action − the teacher's| of the policy in `folder` on `states`.
-double distance_to(const std::string& folder, const torch::Tensor& states, const torch::Tensor& taught) {
-  return (mean_action(load_policy_file(folder + "/policy.pt"), states) - taught).abs().mean().item<double>();
-}
 
 // train.teacher_policy: with a weight that outweighs PPO, a few epochs bring
 // the actor's mean action close to the teacher's on the teacher's own states;
 // without the teacher the same training stays far from it.
 TEST_F(DistillationTraining, PullsTheActorTowardTheTeacherInsideItsRange) {
   const std::string teacher_file = fast_teacher("teacher");
-  const PolicyFile teacher = load_policy_file(teacher_file);
-  const torch::Tensor states = states_around(teacher, 11, 256, 3.0);
-  const torch::Tensor taught = mean_action(teacher, states).clamp(-1.0, 1.0);
-  double distance[2] = {0, 0};
-  for (const bool with_teacher : {false, true}) {
-    std::vector<std::string> run = {"train.epochs=6", "scenario.seed=5"};
-    if (with_teacher) run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000"});
-    distance[with_teacher] = distance_to(train_into(with_teacher ? "taught" : "untaught", run), states, taught);
-  }
+  const auto distance = distances_without_and_with(teacher_file, 11, {"train.epochs=6", "scenario.seed=5"},
+                                                   {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000"});
   std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.25 * distance[0]);
 }
@@ -229,17 +238,10 @@ TEST_F(DistillationTraining, ATeacherOutsideItsRangeChangesNothing) {
 TEST_F(DistillationTraining, TheFallbackTeachesWhereTheTeacherCannot) {
   const std::string narrow_file = narrow_teacher("narrow");
   const std::string fallback_file = fast_teacher("fallback");
-  const PolicyFile fallback = load_policy_file(fallback_file);
-  const torch::Tensor states = states_around(fallback, 19, 256, 3.0);
-  const torch::Tensor taught = mean_action(fallback, states).clamp(-1.0, 1.0);
-  double distance[2] = {0, 0};
-  for (const bool with_fallback : {false, true}) {
-    std::vector<std::string> run = {"train.epochs=6", "scenario.seed=5", "train.teacher_policy=" + narrow_file,
-                                    "train.teacher_weight=1000"};
-    if (with_fallback) run.push_back("train.fallback_teacher_policy=" + fallback_file);
-    distance[with_fallback] =
-        distance_to(train_into(with_fallback ? "with_fallback" : "without_fallback", run), states, taught);
-  }
+  const auto distance = distances_without_and_with(
+      fallback_file, 19,
+      {"train.epochs=6", "scenario.seed=5", "train.teacher_policy=" + narrow_file, "train.teacher_weight=1000"},
+      {"train.fallback_teacher_policy=" + fallback_file});
   std::cout << "mean |action - fallback's|: without it " << distance[0] << ", with it " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.5 * distance[0]);
 }
@@ -273,18 +275,10 @@ TEST_F(DistillationTraining, DuringTheWarningOnlyMeansNothingWithoutAWarning) {
 TEST_F(DistillationTraining, OutsideTheInitialPolicysRangeTheTeacherTeaches) {
   const std::string narrow_file = narrow_teacher("narrow");
   const std::string teacher_file = fast_teacher("teacher");
-  const PolicyFile teacher = load_policy_file(teacher_file);
-  const torch::Tensor states = states_around(teacher, 13, 256, 3.0);
-  const torch::Tensor taught = mean_action(teacher, states).clamp(-1.0, 1.0);
-  double distance[2] = {0, 0};
-  for (const bool with_teacher : {false, true}) {
-    std::vector<std::string> run = {"train.epochs=6", "train.initial_policy=" + narrow_file,
-                                    "train.update_observation_statistics=true"};
-    if (with_teacher)
-      run.insert(run.end(), {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000",
-                             "train.teacher_range=outside_initial_policy"});
-    distance[with_teacher] = distance_to(train_into(with_teacher ? "taught" : "untaught", run), states, taught);
-  }
+  const auto distance = distances_without_and_with(
+      teacher_file, 13,
+      {"train.epochs=6", "train.initial_policy=" + narrow_file, "train.update_observation_statistics=true"},
+      {"train.teacher_policy=" + teacher_file, "train.teacher_weight=1000", "train.teacher_range=outside_initial_policy"});
   std::cout << "mean |action - teacher's|: untaught " << distance[0] << ", taught " << distance[1] << "\n";
   EXPECT_LT(distance[1], 0.5 * distance[0]);  // measured: 0.35
 }

@@ -273,9 +273,10 @@ TEST(QualityChecks, AloneTheyFollowTheirScheduleTargetAndTheTrainingsSettings) {
   EXPECT_TRUE(checks.due(20, false));
   EXPECT_FALSE(checks.due(15, false));
   EXPECT_TRUE(checks.due(15, true));  // the last epoch is always checked
-  EXPECT_TRUE(checks.meets_stop_target({0.05, 0}));
-  EXPECT_FALSE(checks.meets_stop_target({0.04, 1}));  // an episode lost
-  EXPECT_FALSE(checks.meets_stop_target({0.06, 0}));
+  EXPECT_TRUE(checks.meets_stop_target({0, 0.05, 0}));
+  EXPECT_FALSE(checks.meets_stop_target({0, 0.04, 1}));  // an episode lost
+  EXPECT_FALSE(checks.meets_stop_target({0, 0.06, 0}));
+  EXPECT_FALSE(checks.meets_stop_target({0, 0.04, 0, 9.0, true}));  // off aim
   EXPECT_FALSE(checks.best());  // none before the first check
 
   pipeline::PolicyChoice choice;
@@ -292,7 +293,7 @@ TEST(QualityChecks, AloneTheyFollowTheirScheduleTargetAndTheTrainingsSettings) {
 
   TrainConfig without_stop = config;
   without_stop.stop_at_p_x_m = 0;
-  EXPECT_FALSE(QualityChecks(training, without_stop, registry).meets_stop_target({0.0, 0}));
+  EXPECT_FALSE(QualityChecks(training, without_stop, registry).meets_stop_target({0, 0.0, 0}));
 }
 
 // A hand-made log: time to quality is the first check at or below the target

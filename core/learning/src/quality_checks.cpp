@@ -53,7 +53,7 @@ Scenario QualityChecks::scenario_for(const pipeline::PolicyChoice& policy) const
   return source_->for_policy(policy, episodes_);
 }
 
-QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy) {
+QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy) {
   const std::string file =
       std::filesystem::absolute(out_dir_ + "/quality_check.pt").lexically_normal().string();
   save_policy(file);
@@ -62,7 +62,8 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
   choice.source = pipeline::PolicySource::policy_file;
   choice.path = file;
   const PolicyEvaluation run = evaluate_policy(scenario_for(choice), choice.name, {}, &registry_);
-  QualityCheck check;
+  QualityScore check;
+  check.epoch = epoch;
   double sum = 0, norm_sum = 0, aim_sum = 0;
   uint32_t aimed = 0;
   for (const EpisodeMetrics& episode : run.episodes) {
@@ -83,7 +84,7 @@ QualityCheck QualityChecks::check(uint32_t epoch, const std::function<void(const
          evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)
       check.lost += episode.crashed ? 1u : 0u;
   // Kept when it is the best check so far (policy.pt at the end), else removed.
-  best_->offer({epoch, check.p_x_m, check.lost, check.aim_error_deg, check.off_aim, check.p_norm_m}, file);
+  best_->offer(check, file);
   return check;
 }
 

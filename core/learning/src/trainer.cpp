@@ -163,7 +163,7 @@ class Trainer {
       if (config_.eval_every > 0 && (progress_.epoch % config_.eval_every == 0 || last_epoch))
         report.eval_return = evaluate_and_keep_best();
       if (quality_ && quality_->due(progress_.epoch, last_epoch)) {
-        const QualityCheck check =
+        const QualityScore check =
             quality_->check(progress_.epoch, [this](const std::string& path) { save_actor(path); });
         report.quality_p_x_m = check.p_x_m;
         report.quality_lost = static_cast<int64_t>(check.lost);

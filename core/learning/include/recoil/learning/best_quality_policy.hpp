@@ -28,8 +28,8 @@ namespace recoil::learning {
 struct QualityScore {
   uint32_t epoch = 0;
   double p_x_m = 0;   // mean over the check's episodes
-  uint32_t lost = 0;  // episodes that left the error bound
-  double aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
+  uint32_t lost = 0;  // episodes that left the error bound (with train.quality_conditions: theirs too)
+  double aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes with a shot
   bool off_aim = false;  // aim_error_deg above train.quality_max_aim_error_deg (when set)
   double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
 };

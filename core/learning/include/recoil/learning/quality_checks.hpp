@@ -27,18 +27,6 @@ class ScenarioSource;
 
 namespace recoil::learning {
 
-struct QualityCheck {
-  double p_x_m = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes
-  uint32_t lost = 0;  // episodes that left the error bound: the protocol's and every condition's
-  // Mean aim error at the shot over the protocol's episodes that have one
-  // (NaN: none has, e.g. no aim.direction); off aim when above
-  // train.quality_max_aim_error_deg (> 0). Such a check ranks after every
-  // check on aim with as few lost, and never meets the stop target.
-  double aim_error_deg = std::numeric_limits<double>::quiet_NaN();
-  bool off_aim = false;
-  double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
-};
-
 class QualityChecks {
  public:
   // Reads train.quality_scenario once, on the training's threads (a sweep
@@ -55,11 +43,14 @@ class QualityChecks {
   bool due(uint32_t epoch, bool last_epoch) const { return last_epoch || epoch % every_ == 0; }
 
   // Flies the policy `save_policy` writes to the path it is given (after
-  // start): kept as the best check's policy when it is, else removed.
-  QualityCheck check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy);
+  // start): kept as the best check's policy when it is, else removed. Its
+  // score: p_x, ‖p‖ and aim over the protocol's episodes (the aim over those
+  // that have one; NaN when none has, e.g. no aim.direction), lost over the
+  // protocol's and every condition's.
+  QualityScore check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy);
 
-  // A check with nothing lost and p_x at or below train.stop_at_p_x_m (when set) ends the training.
-  bool meets_stop_target(const QualityCheck& check) const {
+  // A check with nothing lost, on aim and p_x at or below train.stop_at_p_x_m (when set) ends the training.
+  bool meets_stop_target(const QualityScore& check) const {
     return stop_at_p_x_m_ > 0 && check.lost == 0 && !check.off_aim && check.p_x_m <= stop_at_p_x_m_;
   }
 
