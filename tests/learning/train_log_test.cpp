@@ -100,9 +100,9 @@ TEST(TrainLog, AResumedLogOfAnEarlierVersionGetsNanInTheColumnsItLacked) {
 
 TEST(TrainProgress, AQualityLineSaysTheAimAndWhetherItIsOffAim) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(quality_progress_line(0.0625, nan, 0, nan, false, 20),
+  EXPECT_EQ(quality_progress_line({1, 0.0625, 0, nan, false, nan}, 20),
             "recoil train:   quality check: p_x 0.0625 m, 0 lost; the best so far: epoch 20");
-  EXPECT_EQ(quality_progress_line(0.0625, 0.125, 2, 3.5, true, 20),
+  EXPECT_EQ(quality_progress_line({1, 0.0625, 2, 3.5, true, 0.125}, 20),
             "recoil train:   quality check: p_x 0.0625 m, |p| 0.1250 m, 2 lost, aim 3.50 deg (off aim); the best so far: "
             "epoch 20");
 }
@@ -124,8 +124,7 @@ TEST(TrainProgress, TheLineSaysRateShareAndTimeLeft) {
   EpochReport none = r;
   none.mean_return = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(progress_line(none, 20, 32768, 0.5, 6.0, 3).find("return        -  length      -"), std::string::npos);
-  EXPECT_EQ(quality_progress_line(0.04321, std::numeric_limits<double>::quiet_NaN(), 2,
-                                  std::numeric_limits<double>::quiet_NaN(), false, 30),
+  EXPECT_EQ(quality_progress_line({30, 0.04321, 2}, 30),
             "recoil train:   quality check: p_x 0.0432 m, 2 lost; the best so far: epoch 30");
   EXPECT_EQ(teacher_progress_line(0.75, 10), "recoil train:   teacher: 75% of the samples inside its range, weight 10");
 }

@@ -87,16 +87,15 @@ std::string progress_line(const EpochReport& r, uint32_t epochs, int64_t samples
   return line;
 }
 
-std::string quality_progress_line(double p_x_m, double p_norm_m, uint32_t lost, double aim_error_deg, bool off_aim,
-                                  uint32_t best_epoch) {
+std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch) {
   char norm[48] = "";
-  if (std::isfinite(p_norm_m)) std::snprintf(norm, sizeof norm, ", |p| %.4f m", p_norm_m);
+  if (std::isfinite(check.p_norm_m)) std::snprintf(norm, sizeof norm, ", |p| %.4f m", check.p_norm_m);
   char aim[64] = "";
-  if (std::isfinite(aim_error_deg))
-    std::snprintf(aim, sizeof aim, ", aim %.2f deg%s", aim_error_deg, off_aim ? " (off aim)" : "");
+  if (std::isfinite(check.aim_error_deg))
+    std::snprintf(aim, sizeof aim, ", aim %.2f deg%s", check.aim_error_deg, check.off_aim ? " (off aim)" : "");
   char line[200];
   std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m%s, %u lost%s; the best so far: epoch %u",
-                p_x_m, norm, lost, aim, best_epoch);
+                check.p_x_m, norm, check.lost, aim, best_epoch);
   return line;
 }
 

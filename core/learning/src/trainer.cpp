@@ -171,8 +171,7 @@ class Trainer {
         report.quality_p_norm_m = check.p_norm_m;
         if (quality_->meets_stop_target(check)) progress_.quality_met_epoch = progress_.epoch;
         if (options_.progress)
-          std::fprintf(stderr, "%s\n", quality_progress_line(check.p_x_m, check.p_norm_m, check.lost, check.aim_error_deg, check.off_aim,
-                                                      quality_->best()->epoch).c_str());
+          std::fprintf(stderr, "%s\n", quality_progress_line(check, quality_->best()->epoch).c_str());
       }
       const double epoch_s = seconds_since(epoch_start);
       progress_.wall_s += epoch_s;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "recoil/learning/best_quality_policy.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::learning {
@@ -46,8 +47,7 @@ std::string progress_line(const EpochReport& report, uint32_t epochs, int64_t sa
 // A quality check's line: its p_x, ‖p‖ (when finite), lost episodes and aim
 // error (when it has one; "off aim" beyond train.quality_max_aim_error_deg),
 // and the best check's epoch (no newline).
-std::string quality_progress_line(double p_x_m, double p_norm_m, uint32_t lost, double aim_error_deg, bool off_aim,
-                                  uint32_t best_epoch);
+std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch);
 
 // With a teacher: the share of the last update's samples inside its range, and its weight (no newline).
 std::string teacher_progress_line(double inside_share, double weight);
