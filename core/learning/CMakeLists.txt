@@ -40,6 +40,7 @@ add_library(recoil_learning STATIC
   src/train_summary.cpp
   src/privileged_facts.cpp
   src/policy_record.cpp
+  src/population.cpp
 )
 target_include_directories(recoil_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(recoil_learning PUBLIC recoil_core recoil_policy_model ${TORCH_LIBRARIES})

@@ -23,6 +23,7 @@ add_executable(learning_tests
   train_log_test.cpp
   best_evaluation_policy_test.cpp
   curriculum_test.cpp
+  population_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -65,3 +66,10 @@ add_test(NAME TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAR
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/curriculum_stage_takes_effect.sh $<TARGET_FILE:recoil>
           ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
 set_tests_properties(TrainCommand.ACurriculumStageTakesEffectAfterItsEpochAndSurvivesAResume PROPERTIES TIMEOUT 180)
+
+# train.population: member trainings as child processes, the best check's member shipped, stop and resume.
+add_test(NAME TrainCommand.APopulationShipsTheMemberWhoseBestCheckRanksFirstAndMemberOneIsThePlainTraining
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/population_command.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
+set_tests_properties(TrainCommand.APopulationShipsTheMemberWhoseBestCheckRanksFirstAndMemberOneIsThePlainTraining
+  PROPERTIES TIMEOUT 300)

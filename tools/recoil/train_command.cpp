@@ -1,13 +1,18 @@
 // `recoil train`: PPO in libtorch (core/learning), with a clean stop on SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <thread>
 
 #include "commands.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/core/thread_pool.hpp"
+#include "recoil/learning/population.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/child_process.hpp"
@@ -23,19 +28,52 @@ struct TrainArgs {
   bool resume = false;
 };
 
+// train.population > 1: the members are child trainings (population.hpp).
+int train_population(const TrainArgs& args, const Scenario& scenario, const learning::TrainConfig& config) {
+  learning::PopulationRequest request;
+  request.recoil = std::filesystem::read_symlink("/proc/self/exe").string();
+  request.scenario_file = args.scenario.file;
+  request.overrides = args.scenario.overrides;
+  request.out_dir = args.out_dir;
+  request.seed = scenario.seed;
+  request.members = config.population;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  request.parallel = config.population_parallel
+                         ? config.population_parallel
+                         : std::max(1u, cores / std::max(1u, resolve_thread_count(config.threads)));
+  request.metric = config.quality_metric;
+  request.resume = args.resume;
+  request.epochs = config.epochs;
+  std::fprintf(stderr, "recoil train: a population of %u members, %u at a time, in %s\n", request.members,
+               request.parallel, args.out_dir.c_str());
+  const learning::PopulationResult result = learning::train_population(
+      request, [](const std::string& line) { std::fprintf(stderr, "recoil train: %s\n", line.c_str()); });
+  if (result.interrupted) {
+    std::fprintf(stderr,
+                 "recoil train: population interrupted: not finished (no policy.pt); the members keep their "
+                 "checkpoints\n  continue with: recoil train %s --out %s --resume (and the same --seed/--set)\n",
+                 args.scenario.file.c_str(), args.out_dir.c_str());
+    return kExitInterrupted;
+  }
+  std::printf("%s\n", learning::describe_population(result, args.out_dir).c_str());
+  return 0;
+}
+
 int train(const TrainArgs& args) {
   try {
     std::vector<std::string> overrides = args.scenario.overrides;
     if (!args.seed.empty()) overrides.push_back("scenario.seed=" + std::to_string(args.seed.front()));
     const Scenario scenario = load_scenario(args.scenario.file, overrides);
     print_warnings("train", scenario.warnings);
+    const learning::TrainConfig config = learning::read_train_config(scenario);
+    if (config.population > 1) return train_population(args, scenario, config);
     PluginRegistry registry(scenario.plugin_search_path);
     learning::TrainOptions options;
     options.out_dir = args.out_dir;
     options.resume = args.resume;
     options.stop_requested = &stop_at_next_checkpoint_on_signals(
         "\nrecoil train: stopping after this epoch and writing a checkpoint (press Ctrl-C again to abort)\n");
-    const learning::TrainSummary summary = learning::train(scenario, registry, options);
+    const learning::TrainSummary summary = learning::train(scenario, config, registry, options);
 
     if (summary.stopped) {
       std::fprintf(stderr,

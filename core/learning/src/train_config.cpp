@@ -125,6 +125,11 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.quality_metric = r.text("quality_metric", "p_x", {"p_x", "p_norm"}) == "p_norm" ? QualityMetric::p_norm
                                                                                  : QualityMetric::p_x;
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
+  c.population = static_cast<uint32_t>(r.integer("population", c.population, Range::between(1, 1000)));
+  c.population_parallel =
+      static_cast<uint32_t>(r.integer("population_parallel", c.population_parallel, Range::between(0, 256)));
+  if (c.population > 1 && c.quality_scenario.empty())
+    diagnostics.error(r.location("population") + ": needs train.quality_scenario, whose checks rank the members");
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {
     c.initial_policy_path = resolve_near(scenario.base_dir, c.initial_policy);

@@ -74,11 +74,11 @@ void keep_freed_memory_for_reuse() {
 
 class Trainer {
  public:
-  Trainer(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options)
+  Trainer(const Scenario& scenario, TrainConfig config, PluginRegistry& registry, const TrainOptions& options)
       : scenario_(scenario),
         registry_(registry),
         options_(options),
-        config_(read_train_config(scenario)),
+        config_(std::move(config)),
         stage_scenarios_(curriculum_scenarios(scenario, config_.curriculum)),
         observation_size_(scenario.observation_size()),
         num_envs_(scenario.num_envs),
@@ -465,9 +465,17 @@ class Trainer {
 
 }  // namespace
 
-TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options) {
-  Trainer trainer(scenario, registry, options);
+TrainSummary train(const Scenario& scenario, const TrainConfig& config, PluginRegistry& registry,
+                   const TrainOptions& options) {
+  if (config.population > 1)
+    throw TrainError("train.population = " + std::to_string(config.population) +
+                     ": a population is trained by `recoil train` (population.hpp), one member at a time here");
+  Trainer trainer(scenario, config, registry, options);
   return trainer.run();
+}
+
+TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options) {
+  return train(scenario, read_train_config(scenario), registry, options);
 }
 
 }  // namespace recoil::learning

@@ -104,6 +104,14 @@ struct TrainConfig {
   // or "p_norm" (mean ‖p‖, which a policy cannot lower by trading height).
   QualityMetric quality_metric = QualityMetric::p_x;
   double stop_at_p_x_m = 0;
+  // A population (population.hpp): this many members of the training, each
+  // from random weights with its own seed (member 1: the command's seed),
+  // run as child trainings, population_parallel at a time (0: one per core,
+  // the cores divided by scenario.threads); policy.pt is the member whose
+  // best check ranks first. 1: one training, no population. Needs the
+  // quality checks (train.quality_scenario), which rank the members.
+  uint32_t population = 1;
+  uint32_t population_parallel = 0;
 
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario
   // file; "" = none) whose actor weights and observation statistics the

@@ -21,6 +21,7 @@
 
 #include "recoil/core/plugin_library.hpp"
 #include "recoil/core/scenario.hpp"
+#include "recoil/learning/train_config.hpp"
 
 namespace recoil::learning {
 
@@ -77,5 +78,9 @@ class TrainDiverged : public TrainError {
 
 // Throws ScenarioError (bad [train] values), TrainError, CheckpointError, PolicyFileError, PluginError.
 TrainSummary train(const Scenario& scenario, PluginRegistry& registry, const TrainOptions& options);
+// The same with [train] already read (read_train_config(scenario)). A
+// population (config.population > 1) is a TrainError here: population.hpp runs one.
+TrainSummary train(const Scenario& scenario, const TrainConfig& config, PluginRegistry& registry,
+                   const TrainOptions& options);
 
 }  // namespace recoil::learning
