@@ -116,6 +116,44 @@ TEST(ProtocolWorldChanges, ACannonScaleSetOnAProtocolWithoutOneScalesTheWorldsCa
   EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1470.0, 1e-12);
 }
 
+// The heavy hex's thrust reserve: 6 rotors × 2.5e-5 × 700² = 73.5 N less its
+// weight 4.2 × 9.81 = 41.202 N: 32.298 N. Widened, its largest shot is
+// 1960 N for 30 ms, 58.8 N s: 1.82 s of the whole reserve.
+TEST(ProtocolWorldChanges, MaxRecoveryShortensTheLongestShotToWhatTheReserveTakesBackInThatTime) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=1.2"});
+  // 1.2 s × 32.298 N = 38.7576 N s at 1960 N: 19.774 ms.
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_max_s"), 1.2 * 32.298 / 1960.0, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1960.0, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -910.0, 1e-9);
+}
+
+TEST(ProtocolWorldChanges, MaxRecoveryAboveTheLargestShotChangesNothing) {
+  Written files(kWideningProtocol);
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=1.9"});
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_max_s"), 0.030, 1e-12);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1960.0, 1e-9);
+}
+
+TEST(ProtocolWorldChanges, MaxRecoveryBelowTheShortestShotLowersTheLargestForce) {
+  Written files(kWideningProtocol);
+  // 0.3 s × 32.298 N = 9.6894 N s over the shortest 12 ms: at most 807.45 N; the
+  // drawn duration is the shortest alone, and −910 N is clamped too.
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=0.3"});
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -0.3 * 32.298 / 0.012, 1e-6);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -0.3 * 32.298 / 0.012, 1e-6);
+  EXPECT_FALSE(s.disturbances[0].config.contains("duration_max_s"));
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
+}
+
+TEST(ProtocolWorldChanges, MaxRecoveryMustBePositive) {
+  Written files(kWideningProtocol);
+  EXPECT_SOME_MESSAGE(
+      recoil::test::scenario_errors([&] { recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=0"}); }),
+      "cannon.max_recovery_s: expected a number of seconds > 0");
+}
+
 TEST(ProtocolWorldChanges, MistakesAreNamedAtTheirLine) {
   {
     Written files("world = \"worlds/heavy.toml\"\nworld_set = [\"reward.aim_weight=2\"]\n");

@@ -12,6 +12,7 @@
 
 #include <toml++/toml.h>
 
+#include "recoil/core/airframe_params.hpp"
 #include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/input_file.hpp"
@@ -356,6 +357,77 @@ void apply_added_disturbances(toml::table& document, const std::string& file, Di
   document.erase("added_disturbance");
 }
 
+namespace {
+
+// The airframe's thrust reserve, max total thrust - weight (N), from the
+// document's [airframe] as the reader will read it (its defaults where a key
+// is absent); nullopt when a value is not a number or the layout is unknown
+// (the reader reports those).
+std::optional<double> thrust_reserve_n(const toml::table& document) {
+  AirframeParams a;
+  const toml::table* airframe = document["airframe"].as_table();
+  auto number = [&](const char* key, double& out) {
+    if (!airframe || !airframe->contains(key)) return true;
+    const auto v = (*airframe)[key].value<double>();
+    if (v) out = *v;
+    return v.has_value();
+  };
+  if (!number("mass_kg", a.mass_kg) || !number("gravity_m_s2", a.gravity_m_s2) ||
+      !number("thrust_coefficient", a.thrust_coefficient) ||
+      !number("max_rotor_speed_rad_s", a.max_rotor_speed_rad_s) || !number("arm_length_m", a.arm_length_m))
+    return std::nullopt;
+  size_t rotors = a.rotor_count();
+  if (airframe && airframe->contains("rotors")) {
+    const toml::node& node = *airframe->get("rotors");
+    if (const auto* list = node.as_array()) {
+      rotors = list->size();
+    } else if (const auto name = node.value<std::string>()) {
+      if (!named_rotor_layout(*name, a.arm_length_m, a.rotor_position_m, a.rotor_spin)) return std::nullopt;
+      rotors = a.rotor_count();
+    } else {
+      return std::nullopt;
+    }
+  }
+  return static_cast<double>(rotors) * a.max_rotor_thrust_n() - a.mass_kg * a.gravity_m_s2;
+}
+
+// [cannon] max_recovery_s: the widened cannon's largest shot (its largest
+// force for its longest duration) must not need more than this many seconds
+// of the airframe's whole thrust reserve to take back: J_max / reserve <=
+// max_recovery_s. Above it the longest duration is shortened, down to the
+// shortest; then the largest force is lowered.
+void cap_cannon_recovery(toml::table& config, toml::table& document, double max_recovery_s, const std::string& where,
+                         Diagnostics& diagnostics) {
+  const auto reserve = thrust_reserve_n(document);
+  const auto f_lo = config["peak_force_min_n"].value<double>(), f_hi = config["peak_force_max_n"].value<double>();
+  const auto d_min = config["duration_s"].value<double>();
+  if (!f_lo || !f_hi || !d_min) {
+    diagnostics.error(where + ": the cannon (disturbance.0) sets no peak_force_min_n, peak_force_max_n and duration_s "
+                      "(recoil_impulse); max_recovery_s caps their product");
+    return;
+  }
+  if (!reserve || *reserve <= 0) return;  // the airframe's reader says what is wrong
+  const double d_max = std::max(*d_min, config["duration_max_s"].value_or(*d_min));
+  const double force = std::max(std::abs(*f_lo), std::abs(*f_hi));
+  const double impulse_cap_n_s = max_recovery_s * *reserve;
+  if (force * d_max <= impulse_cap_n_s) return;
+  const double duration = impulse_cap_n_s / force;
+  if (duration >= *d_min) {
+    if (duration > *d_min)
+      config.insert_or_assign("duration_max_s", duration);
+    else
+      config.erase("duration_max_s");
+    return;
+  }
+  config.erase("duration_max_s");
+  const double capped = impulse_cap_n_s / *d_min;  // the largest force magnitude left
+  auto clamp = [&](double f) { return std::clamp(f, -capped, capped); };
+  config.insert_or_assign("peak_force_min_n", clamp(*f_lo));
+  config.insert_or_assign("peak_force_max_n", clamp(*f_hi));
+}
+
+}  // namespace
+
 void apply_cannon_scales(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
   const toml::node* node = document.get("cannon");
   toml::array* entries = node ? disturbance_list(document) : nullptr;
@@ -392,6 +464,10 @@ void apply_cannon_scales(toml::table& document, const std::string& file, Diagnos
           if (!ok) continue;
           config.insert_or_assign("duration_s", duration * (*scale)[0]);
           if ((*scale)[1] > (*scale)[0]) config.insert_or_assign("duration_max_s", duration * (*scale)[1]);
+        } else if (k == "max_recovery_s") {
+          // Applied after the scales (below), on the ranges they leave.
+          const auto cap = value.value<double>();
+          if (!cap || *cap <= 0) diagnostics.error(where + ": expected a number of seconds > 0");
         } else if (k == "config") {
           const toml::table* set = value.as_table();
           if (!set) {
@@ -400,9 +476,12 @@ void apply_cannon_scales(toml::table& document, const std::string& file, Diagnos
           }
           for (const auto& [sub, v] : *set) config.insert_or_assign(sub, v);
         } else {
-          diagnostics.error(where + ": not a key of [cannon] (force_scale, duration_scale, [cannon.config])");
+          diagnostics.error(where + ": not a key of [cannon] (force_scale, duration_scale, max_recovery_s, [cannon.config])");
         }
       }
+      if (const auto cap = (*cannon)["max_recovery_s"].value<double>(); cap && *cap > 0)
+        cap_cannon_recovery(config, document, *cap, node_location(file, *cannon->get("max_recovery_s")) +
+                                                        ": cannon.max_recovery_s", diagnostics);
     }
   }
   document.erase("cannon");
