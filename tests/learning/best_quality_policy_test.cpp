@@ -144,7 +144,7 @@ TEST(BestQualityPolicy, TheDigestRanksAChecksOffAimAfterThoseOnAimWithAsFewLost)
       << "2,20,3.0,0,0.01,0.05,0,2.5\n"   // the best on aim
       << "3,30,4.5,0,0.01,0.03,0,7.0\n"   // lower p_x, off aim
       << "4,40,6.0,0,0.01,0.02,1,1.0\n";  // on aim, but one lost
-  const TrainingDigest limited = digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0);
+  const TrainingDigest limited = digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0});
   EXPECT_EQ(limited.best_quality_epoch, 2u);
   EXPECT_DOUBLE_EQ(limited.best_quality_aim_error_deg, 2.5);
   EXPECT_FALSE(limited.best_quality_off_aim);
@@ -159,10 +159,11 @@ TEST(BestQualityPolicy, TheDigestRanksByPNormWhenThatIsTheMetric) {
       << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m\n"
       << "1,10,1.5,0,0.01,0.09,0,2.0,0.10\n"   // the lowest ‖p‖
       << "2,20,3.0,0,0.01,0.05,0,2.5,0.30\n";  // the lowest p_x, by climbing
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0, QualityMetric::p_norm).best_quality_epoch, 1u);
-  EXPECT_DOUBLE_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0, QualityMetric::p_norm).best_quality_p_norm_m,
+  const CheckRanking by_norm{.max_aim_error_deg = 3.0, .metric = QualityMetric::p_norm};
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality_epoch, 1u);
+  EXPECT_DOUBLE_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality_p_norm_m,
                    0.10);
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, 0, 3.0).best_quality_epoch, 2u);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0}).best_quality_epoch, 2u);
 }
 
 }  // namespace

@@ -115,7 +115,7 @@ TEST(QualityChecks, TheFirstCheckThatMeetsTheTargetEndsTheTrainingAndShipsItsPol
   EXPECT_EQ(resumed.epochs_completed, 2u);
   EXPECT_EQ(resumed.quality_met_epoch, 2u);
 
-  const TrainingDigest digest = digest_train_log(dir + "/train_log.csv", 0.016, 100);
+  const TrainingDigest digest = digest_train_log(dir + "/train_log.csv", 0.016, {.stop_at_p_x_m = 100});
   EXPECT_EQ(digest.quality_met_epoch, 2u);
   EXPECT_EQ(digest.quality_met_wall_s, digest.wall_s);
   const std::string line = describe_training(digest, "s.toml", dir);
@@ -306,7 +306,7 @@ TEST(QualityChecks, TimeToQualityIsTheFirstCheckBelowTheTargetWithNothingLost) {
                                         << "3,30,4.5,0,0.01,0.04,1\n"   // below, but one episode lost
                                         << "4,40,6.0,0,0.01,0.045,0\n"  // the first that counts
                                         << "5,50,7.5,0,0.01,0.03,0\n";
-  const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016, 0.05);
+  const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016, {.stop_at_p_x_m = 0.05});
   EXPECT_EQ(d.quality_checks, 4u);
   EXPECT_EQ(d.quality_met_epoch, 4u);
   EXPECT_DOUBLE_EQ(d.quality_met_wall_s, 6.0);

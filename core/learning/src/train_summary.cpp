@@ -60,8 +60,9 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
   return line;
 }
 
-TrainingDigest digest_train_log(const std::string& path, double kl_threshold, double stop_at_p_x_m,
-                                double max_aim_error_deg, QualityMetric metric) {
+TrainingDigest digest_train_log(const std::string& path, double kl_threshold, const CheckRanking& ranking) {
+  const double stop_at_p_x_m = ranking.stop_at_p_x_m, max_aim_error_deg = ranking.max_aim_error_deg;
+  const QualityMetric metric = ranking.metric;
   std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty training log");
@@ -218,8 +219,10 @@ TrainingDigest write_training_summary(const Scenario& scenario, const std::strin
                                       const std::function<void(const std::string&)>& warning) {
   const TrainConfig config = read_train_config(scenario);
   const double kl_threshold = config.kl_threshold;
-  TrainingDigest digest = digest_train_log(out_dir + "/train_log.csv", kl_threshold, config.stop_at_p_x_m,
-                                           config.quality_max_aim_error_deg, config.quality_metric);
+  TrainingDigest digest = digest_train_log(
+      out_dir + "/train_log.csv", kl_threshold,
+      {.stop_at_p_x_m = config.stop_at_p_x_m, .max_aim_error_deg = config.quality_max_aim_error_deg,
+       .metric = config.quality_metric});
   if (const std::optional<QualityScore> best =
           digest.quality_checks > 0 ? read_best_quality_record(out_dir) : std::nullopt) {
     digest.best_quality_epoch = best->epoch;

@@ -58,13 +58,16 @@ struct TrainingDigest {
 // return and KL spikes -> OUT/policy.pt; and the best evaluation, if any.
 std::string describe_training(const TrainingDigest& digest, const std::string& scenario_file, const std::string& out_dir);
 
+// How a log's checks are ranked and when one met the stop: a training's
+// train.stop_at_p_x_m, train.quality_max_aim_error_deg and train.quality_metric.
+struct CheckRanking {
+  double stop_at_p_x_m = 0;      // > 0: also find the first check that met it (on aim, nothing lost)
+  double max_aim_error_deg = 0;  // > 0: checks above it (column quality_aim_error_deg) are off aim
+  QualityMetric metric = QualityMetric::p_x;  // p_norm: column quality_p_norm_m
+};
+
 // Throws std::runtime_error naming the file for a missing or malformed log.
-// stop_at_p_x_m > 0: also find the first quality check that met it (on aim).
-// max_aim_error_deg > 0: checks above it (column quality_aim_error_deg) are
-// off aim, and rank as train.quality_max_aim_error_deg ranks them; metric:
-// train.quality_metric (p_norm: column quality_p_norm_m).
-TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, double stop_at_p_x_m = 0,
-                                double max_aim_error_deg = 0, QualityMetric metric = QualityMetric::p_x);
+TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_threshold, const CheckRanking& ranking = {});
 
 // The summary as Markdown: the definitions, the numbers, the spikes.
 std::string training_summary_markdown(const TrainingDigest& d);
