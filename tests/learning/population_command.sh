@@ -38,14 +38,29 @@ done
 cmp "$out/plain/policy.pt" "$out/pop/member_1/policy.pt"
 cmp <(cut -d, -f1,2,4-11 "$out/plain/train_log.csv") <(cut -d, -f1,2,4-11 "$out/pop/member_1/train_log.csv")
 # Members 2 and 3 are other trainings.
-! cmp -s "$out/pop/member_1/policy.pt" "$out/pop/member_2/policy.pt"
+if cmp -s "$out/pop/member_1/policy.pt" "$out/pop/member_2/policy.pt"; then echo "members 1 and 2 identical"; exit 1; fi
+# The same command again without --resume is refused before anything is touched, as a single training is.
+set +e
+msg=$("$recoil" train "$scenario" --out "$out/pop" "${small[@]}" --set train.population=3 2>&1)
+rc=$?
+set -e
+test "$rc" -eq 1
+grep -q 'member_1/checkpoint.pt exists: pass --resume to continue that population' <<<"$msg"
+test -s "$out/pop/policy.pt" && test -s "$out/pop/member_1/policy.pt"
 # --resume on a finished population keeps every member and chooses the same.
 before=$(md5sum < "$out/pop/policy.pt")
 "$recoil" train "$scenario" --out "$out/pop" "${small[@]}" --set train.population=3 --resume > /dev/null 2> "$out/again.err"
 test "$(grep -c 'already done' "$out/again.err")" -eq 3
 test "$(md5sum < "$out/pop/policy.pt")" = "$before"
+# --resume with more epochs carries every member on, as a single training's --resume does.
+"$recoil" train "$scenario" --out "$out/pop" "${small[@]}" --set train.population=3 --set train.epochs=4 --resume \
+  > /dev/null 2> "$out/more.err" || { cat "$out/more.err" "$out"/pop/member_1/train.log | grep -v "epoch [0-9]*/" | tail -20; exit 1; }
+test "$(grep -c 'already done' "$out/more.err")" -eq 0
+for k in 1 2 3; do test "$(tail -1 "$out/pop/member_$k/train_log.csv" | cut -d, -f1)" -eq 4; done
+test -s "$out/pop/policy.pt"
 # SIGTERM: the running members checkpoint, the population exits 4 without policy.pt; --resume finishes it.
-long=("${small[@]}" --set train.epochs=100000 --set train.quality_every=5 --set train.population=2)
+long=("${small[@]}" --set train.epochs=100000 --set train.quality_every=5 --set train.population=2
+      --set train.population_parallel=2)
 "$recoil" train "$scenario" --out "$out/stopped" "${long[@]}" > /dev/null 2> "$out/stopped.err" &
 pid=$!
 for _ in $(seq 1 600); do
@@ -53,6 +68,8 @@ for _ in $(seq 1 600); do
        awk -F: '{ s += ($2 > 0) } END { print s + 0 }')" -eq 2 ] && break
   sleep 0.1
 done
+grep -q 'epoch 2/' "$out/stopped/member_1/train.log" && grep -q 'epoch 2/' "$out/stopped/member_2/train.log" ||
+  { echo "the two members did not both reach epoch 2 in 60 s"; exit 1; }
 kill -TERM "$pid"
 status=0
 wait "$pid" || status=$?
@@ -76,5 +93,5 @@ rc=$?
 set -e
 test "$rc" -eq 1
 grep -q 'train.population: needs train.quality_scenario' <<<"$msg"
-test ! -e "$out/refused/policy.pt"
+test ! -e "$out/refused"
 echo ok

@@ -56,6 +56,12 @@ int train_population(const TrainArgs& args, const Scenario& scenario, const lear
     return kExitInterrupted;
   }
   std::printf("%s\n", learning::describe_population(result, args.out_dir).c_str());
+  const auto failed = std::count_if(result.members.begin(), result.members.end(), [](const auto& m) {
+    return m.outcome == learning::MemberOutcome::failed;
+  });
+  if (failed > 0)
+    std::fprintf(stderr, "recoil train: warning: %ld of %zu members failed (population.csv); the choice is among the rest\n",
+                 static_cast<long>(failed), result.members.size());
   return 0;
 }
 

@@ -36,9 +36,13 @@ void flatten(const toml::table& table, const std::string& prefix, std::vector<st
   }
 }
 
+// Keys that do not change what a training computes. train.population*: a
+// member of a population is the training it would be alone, and a checkpoint
+// written before the keys existed resumes under them.
 bool ignored_in_identity(const std::string& key) {
   return key == "train.epochs" || key == "train.checkpoint_every" || key == "scenario.episodes" ||
-         key == "policy" || key.rfind("policy.", 0) == 0;
+         key == "train.population" || key == "train.population_parallel" || key == "policy" ||
+         key.rfind("policy.", 0) == 0;
 }
 
 std::string key_of(const std::string& line) { return line.substr(0, line.find(" = ")); }

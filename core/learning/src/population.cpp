@@ -48,6 +48,7 @@ const char* outcome_name(MemberOutcome o) {
     case MemberOutcome::kept: return "kept";
     case MemberOutcome::failed: return "failed";
     case MemberOutcome::interrupted: return "interrupted";
+    case MemberOutcome::not_started: return "not started";
   }
   return "?";
 }
@@ -92,16 +93,25 @@ void write_population_csv(const PopulationResult& result, const std::string& out
 // The chosen member's results become the population's: what `recoil eval`
 // and the summary read from a training folder.
 void copy_chosen_member(const PopulationMember& m, const std::string& out_dir) {
-  for (const char* name : {"policy.pt", "train_log.csv", "summary.md", "scenario.toml", "policy_quality_best.toml",
-                           "training.png"}) {
+  // policy.pt last: while it is absent the folder holds no result, so a copy
+  // stopped half-way never pairs it with another member's log.
+  for (const char* name : {"train_log.csv", "summary.md", "scenario.toml", "policy_quality_best.toml", "training.png",
+                           "policy.pt"}) {
     const fs::path from = fs::path(m.out_dir) / name;
-    if (!fs::is_regular_file(from)) continue;
     const fs::path to = fs::path(out_dir) / name;
-    const fs::path partial = to.string() + ".partial";
     std::error_code error;
+    if (!fs::is_regular_file(from)) {
+      fs::remove(to, error);  // an earlier choice's, which this member does not have
+      continue;
+    }
+    const fs::path partial = to.string() + ".partial";
     fs::copy_file(from, partial, fs::copy_options::overwrite_existing, error);
     if (!error) fs::rename(partial, to, error);
-    if (error) throw TrainError("population: cannot copy " + from.string() + " to " + to.string() + ": " + error.message());
+    if (error) {
+      std::error_code ignored;
+      fs::remove(partial, ignored);
+      throw TrainError("population: cannot copy " + from.string() + " to " + to.string() + ": " + error.message());
+    }
   }
 }
 
@@ -126,12 +136,6 @@ std::optional<uint32_t> choose_population_member(const std::vector<PopulationMem
 
 PopulationResult train_population(const PopulationRequest& request,
                                   const std::function<void(const std::string&)>& progress) {
-  std::error_code error;
-  fs::create_directories(request.out_dir, error);
-  if (error) throw TrainError("population: cannot create " + request.out_dir + ": " + error.message());
-  // A folder with a finished policy.pt of an earlier population would look done.
-  if (!request.resume) fs::remove(fs::path(request.out_dir) / "policy.pt", error);
-
   PopulationResult result;
   for (uint32_t k = 1; k <= request.members; ++k) {
     PopulationMember m;
@@ -140,6 +144,23 @@ PopulationResult train_population(const PopulationRequest& request,
     m.out_dir = (fs::path(request.out_dir) / ("member_" + std::to_string(k))).string();
     result.members.push_back(m);
   }
+  // As a single training refuses a folder with a checkpoint unless resumed,
+  // before anything is touched.
+  if (!request.resume) {
+    std::vector<std::string> earlier;
+    for (const auto& m : result.members)
+      if (fs::exists(fs::path(m.out_dir) / "checkpoint.pt")) earlier.push_back(m.out_dir + "/checkpoint.pt");
+    if (fs::exists(fs::path(request.out_dir) / "population.csv")) earlier.push_back(request.out_dir + "/population.csv");
+    if (fs::exists(fs::path(request.out_dir) / "checkpoint.pt")) earlier.push_back(request.out_dir + "/checkpoint.pt");
+    if (!earlier.empty())
+      throw TrainError(earlier.front() + " exists: pass --resume to continue that population, or choose another --out");
+  }
+  std::error_code error;
+  fs::create_directories(request.out_dir, error);
+  if (error) throw TrainError("population: cannot create " + request.out_dir + ": " + error.message());
+  // Until a choice is made, the folder holds no result: an earlier choice is
+  // no longer this population's once anything is trained again.
+  fs::remove(fs::path(request.out_dir) / "policy.pt", error);
 
   forward_stop_signals_to_children(
       "\nrecoil train: stopping the population: every running member checkpoints and stops (Ctrl-C again stops them "
@@ -166,13 +187,12 @@ PopulationResult train_population(const PopulationRequest& request,
       const std::string label = "member " + std::to_string(m.member) + "/" + std::to_string(request.members) +
                                 " (seed " + std::to_string(m.seed) + ")";
       try {
-        if (request.resume && member_finished(m.out_dir)) {
+        // Done before: a policy.pt and every epoch asked for now (more epochs
+        // resume it, as a single training's --resume does).
+        if (request.resume && member_finished(m.out_dir) && member_epochs(m.out_dir) >= request.epochs) {
           m.outcome = MemberOutcome::kept;
         } else {
           fs::create_directories(m.out_dir);
-          // A fresh population starts its members fresh: a member's earlier
-          // policy.pt must not pass for this run's.
-          if (!request.resume) fs::remove(fs::path(m.out_dir) / "policy.pt");
           say(label + " started; its output: " + m.out_dir + "/train.log");
           const auto member_start = Clock::now();
           set_state(i, State::running);
@@ -209,6 +229,7 @@ PopulationResult train_population(const PopulationRequest& request,
         case MemberOutcome::kept: say(label + " already done: " + describe_check(*m.best)); break;
         case MemberOutcome::failed: say(label + " failed: " + m.failure + " (see " + m.out_dir + "/train.log)"); break;
         case MemberOutcome::interrupted: say(label + " stopped with its checkpoint"); break;
+        case MemberOutcome::not_started: break;
       }
     }
   };
@@ -243,8 +264,10 @@ PopulationResult train_population(const PopulationRequest& request,
 
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   result.interrupted = stop_requested();
-  for (const auto& m : result.members)
-    if (m.outcome == MemberOutcome::interrupted) result.interrupted = true;
+  for (size_t i = 0; i < result.members.size(); ++i) {
+    if (state[i] == State::waiting) result.members[i].outcome = MemberOutcome::not_started;  // stopped before its turn
+    if (result.members[i].outcome == MemberOutcome::interrupted) result.interrupted = true;
+  }
   if (!result.interrupted) {
     result.chosen = choose_population_member(result.members, request.metric);
     if (!result.chosen) {

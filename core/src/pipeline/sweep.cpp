@@ -227,7 +227,9 @@ std::vector<JobStep> job_steps(const SweepConfig& sweep, const SweepJob& job, co
   const std::string threads = "scenario.threads=" + std::to_string(sweep.threads_per_job);
   JobStep train{"train", {recoil, "train", job.train_scenario, "--out", train_dir.string(), "--seed",
                           std::to_string(job.seed), "--set", threads}};
-  if (fs::exists(train_dir / "checkpoint.pt")) train.argv.push_back("--resume");
+  // A population (train.population) keeps its checkpoints in its members' folders.
+  if (fs::exists(train_dir / "checkpoint.pt") || fs::exists(train_dir / "member_1" / "checkpoint.pt"))
+    train.argv.push_back("--resume");
   for (const auto& o : job.train_overrides) train.argv.insert(train.argv.end(), {"--set", o});
   for (const auto& o : job.overrides) train.argv.insert(train.argv.end(), {"--set", o});
   JobStep eval{"eval", {recoil, "eval", sweep.eval_scenario, "--policy", job.id + "=" + (train_dir / "policy.pt").string(),

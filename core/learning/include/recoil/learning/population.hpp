@@ -12,8 +12,8 @@
 // at a time. Files in OUT:
 //   member_K/          member K's training folder (its train.log: what it printed)
 //   population.csv     one row per member: seed, outcome, its best check, wall time
-//   policy.pt, train_log.csv, summary.md, scenario.toml, policy_quality_best.toml
-//                      copies of the chosen member's
+//   policy.pt, train_log.csv, summary.md, scenario.toml, policy_quality_best.toml,
+//   training.png       copies of the chosen member's (policy.pt last)
 // No libtorch here: members are processes, their results files.
 #pragma once
 
@@ -40,11 +40,12 @@ struct PopulationRequest {
   uint32_t members = 2;                // train.population
   uint32_t parallel = 1;               // at most this many members at once
   QualityMetric metric = QualityMetric::p_x;  // train.quality_metric: ranks members as it ranks checks
-  bool resume = false;                 // members with a checkpoint resume, finished ones are kept
+  bool resume = false;                 // members with a checkpoint resume, finished ones are kept;
+                                       // without it, a folder with a checkpoint is refused
   uint32_t epochs = 0;                 // train.epochs, for the progress lines
 };
 
-enum class MemberOutcome { trained, kept, failed, interrupted };
+enum class MemberOutcome { trained, kept, failed, interrupted, not_started };
 
 struct PopulationMember {
   uint32_t member = 0;  // 1-based
