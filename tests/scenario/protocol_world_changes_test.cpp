@@ -5,6 +5,7 @@
 // action.latency_steps belongs to the protocol.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -119,14 +120,18 @@ TEST(ProtocolWorldChanges, ACannonScaleSetOnAProtocolWithoutOneScalesTheWorldsCa
 // The heavy hex's thrust reserve: 6 rotors × 2.5e-5 × 700² = 73.5 N less its
 // weight 4.2 × 9.81 = 41.202 N: 32.298 N. Widened, its largest shot is
 // 1960 N for 30 ms, 58.8 N s: 1.82 s of the whole reserve.
-TEST(ProtocolWorldChanges, MaxRecoveryShortensTheLongestShotToWhatTheReserveTakesBackInThatTime) {
+TEST(ProtocolWorldChanges, MaxRecoveryLowersTheLongestDurationAndTheLargestForceAlike) {
   Written files(kWideningProtocol);
   const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=1.2"});
-  // 1.2 s × 32.298 N = 38.7576 N s at 1960 N: 19.774 ms.
-  EXPECT_NEAR(config_number(s.disturbances[0], "duration_max_s"), 1.2 * 32.298 / 1960.0, 1e-9);
-  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
-  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1960.0, 1e-9);
+  // 1.2 s × 32.298 N = 38.7576 N s of 58.8 N s: both ends × √(38.7576 / 58.8) = 0.81188,
+  // 30 ms → 24.356 ms and 1960 N → 1591.3 N (their product the 38.7576 N s).
+  const double factor = std::sqrt(1.2 * 32.298 / 58.8);
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_max_s"), 0.030 * factor, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -1960.0 * factor, 1e-6);
   EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -910.0, 1e-9);
+  EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
+  EXPECT_NEAR(-config_number(s.disturbances[0], "peak_force_min_n") * config_number(s.disturbances[0], "duration_max_s"),
+              1.2 * 32.298, 1e-6);
 }
 
 TEST(ProtocolWorldChanges, MaxRecoveryAboveTheLargestShotChangesNothing) {
@@ -138,11 +143,12 @@ TEST(ProtocolWorldChanges, MaxRecoveryAboveTheLargestShotChangesNothing) {
 
 TEST(ProtocolWorldChanges, MaxRecoveryBelowTheShortestShotLowersTheLargestForce) {
   Written files(kWideningProtocol);
-  // 0.3 s × 32.298 N = 9.6894 N s over the shortest 12 ms: at most 807.45 N; the
-  // drawn duration is the shortest alone, and −910 N is clamped too.
-  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=0.3"});
-  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -0.3 * 32.298 / 0.012, 1e-6);
-  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -0.3 * 32.298 / 0.012, 1e-6);
+  // 0.2 s × 32.298 N = 6.4596 N s: √(6.4596 / 58.8) × 30 ms = 9.9 ms is below the
+  // shortest 12 ms, so the duration is the shortest alone and the force at most
+  // 6.4596 / 0.012 = 538.3 N; −910 N is clamped too.
+  const recoil::Scenario s = recoil::load_scenario(files.protocol, {"cannon.max_recovery_s=0.2"});
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_min_n"), -0.2 * 32.298 / 0.012, 1e-6);
+  EXPECT_NEAR(config_number(s.disturbances[0], "peak_force_max_n"), -0.2 * 32.298 / 0.012, 1e-6);
   EXPECT_FALSE(s.disturbances[0].config.contains("duration_max_s"));
   EXPECT_NEAR(config_number(s.disturbances[0], "duration_s"), 0.012, 1e-12);
 }

@@ -394,10 +394,12 @@ std::optional<double> thrust_reserve_n(const toml::table& document) {
 // [cannon] max_recovery_s: the widened cannon's largest shot (its largest
 // force for its longest duration) must not need more than this many seconds
 // of the airframe's whole thrust reserve to take back: J_max / reserve <=
-// max_recovery_s. Above it the longest duration is shortened, down to the
-// shortest; then the largest force is lowered.
-void cap_cannon_recovery(toml::table& config, toml::table& document, double max_recovery_s, const std::string& where,
-                         Diagnostics& diagnostics) {
+// max_recovery_s. Above it the longest duration and the largest force are
+// both lowered by the same factor (the square root of the impulse's), the
+// duration not below the shortest: cutting the duration alone left the
+// hexacopter no shot as long as twice its own, and it lost those.
+void cap_cannon_recovery(toml::table& config, const toml::table& document, double max_recovery_s,
+                         const std::string& where, Diagnostics& diagnostics) {
   const auto reserve = thrust_reserve_n(document);
   const auto f_lo = config["peak_force_min_n"].value<double>(), f_hi = config["peak_force_max_n"].value<double>();
   const auto d_min = config["duration_s"].value<double>();
@@ -411,16 +413,12 @@ void cap_cannon_recovery(toml::table& config, toml::table& document, double max_
   const double force = std::max(std::abs(*f_lo), std::abs(*f_hi));
   const double impulse_cap_n_s = max_recovery_s * *reserve;
   if (force * d_max <= impulse_cap_n_s) return;
-  const double duration = impulse_cap_n_s / force;
-  if (duration >= *d_min) {
-    if (duration > *d_min)
-      config.insert_or_assign("duration_max_s", duration);
-    else
-      config.erase("duration_max_s");
-    return;
-  }
-  config.erase("duration_max_s");
-  const double capped = impulse_cap_n_s / *d_min;  // the largest force magnitude left
+  const double duration = std::max(*d_min, d_max * std::sqrt(impulse_cap_n_s / (force * d_max)));
+  if (duration > *d_min)
+    config.insert_or_assign("duration_max_s", duration);
+  else
+    config.erase("duration_max_s");
+  const double capped = impulse_cap_n_s / duration;  // the largest force magnitude left
   auto clamp = [&](double f) { return std::clamp(f, -capped, capped); };
   config.insert_or_assign("peak_force_min_n", clamp(*f_lo));
   config.insert_or_assign("peak_force_max_n", clamp(*f_hi));
