@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -32,8 +33,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (largest != 1.0) std::abort();
   // Over the whole curve and over pieces that start and end between its points.
+  // |f| <= 1 bounds the integral by the duration, up to the rounding of a sum
+  // of n pieces (a flat curve at 0, 1 ms, 10 ms sums to 0.010000000000000002).
   const double whole = curve.integral(0.0, curve.duration_s());
-  if (!std::isfinite(whole) || std::abs(whole) > curve.duration_s()) std::abort();
+  const double rounding = 4.0 * static_cast<double>(curve.time_s.size()) * std::numeric_limits<double>::epsilon();
+  if (!std::isfinite(whole) || std::abs(whole) > curve.duration_s() * (1.0 + rounding)) std::abort();
   for (size_t i = 0; i + 1 < curve.time_s.size() && i < 64; ++i) {
     const double from = curve.time_s[i] + 0.3 * (curve.time_s[i + 1] - curve.time_s[i]);
     if (!std::isfinite(curve.integral(from, curve.duration_s()))) std::abort();
