@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "recoil/core/output_file.hpp"
+#include "recoil/learning/train_log.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/child_process.hpp"
 
@@ -54,38 +55,24 @@ const char* outcome_name(MemberOutcome o) {
 }
 
 std::string describe_check(const QualityScore& s) {
-  char line[256];
-  int n = std::snprintf(line, sizeof line, "best check epoch %u: p_x %.4f m, |p| %.4f m, %u lost", s.epoch, s.p_x_m,
-                        s.p_norm_m, s.lost);
-  if (std::isfinite(s.aim_error_deg) && n > 0 && n < static_cast<int>(sizeof line))
-    std::snprintf(line + n, sizeof line - n, ", aim %.2f deg%s", s.aim_error_deg, s.off_aim ? " (off aim)" : "");
-  return line;
+  return "best check epoch " + std::to_string(s.epoch) + ": " + describe_quality_score(s);
 }
 
 void write_population_csv(const PopulationResult& result, const std::string& out_dir) {
   OutputFile csv((fs::path(out_dir) / "population.csv").string());
   auto& s = csv.stream();
+  // Numbers as the training log writes them.
   s << "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,wall_s,chosen\n";
-  char number[64];
-  auto put = [&](double v) {
-    std::snprintf(number, sizeof number, "%.9g", v);
-    s << number;
-  };
   for (const auto& m : result.members) {
     s << m.member << ',' << m.seed << ',' << outcome_name(m.outcome) << ',';
     if (m.best) {
-      s << m.best->epoch << ',' << m.best->lost << ',';
-      put(m.best->aim_error_deg);
-      s << ',' << (m.best->off_aim ? 1 : 0) << ',';
-      put(m.best->p_x_m);
-      s << ',';
-      put(m.best->p_norm_m);
+      s << m.best->epoch << ',' << m.best->lost << ',' << train_log_number(m.best->aim_error_deg) << ','
+        << (m.best->off_aim ? 1 : 0) << ',' << train_log_number(m.best->p_x_m) << ','
+        << train_log_number(m.best->p_norm_m);
     } else {
       s << ",,,,,";
     }
-    s << ',';
-    put(m.wall_s);
-    s << ',' << (result.chosen == m.member ? 1 : 0) << '\n';
+    s << ',' << train_log_number(m.wall_s) << ',' << (result.chosen == m.member ? 1 : 0) << '\n';
   }
   csv.commit();
 }
@@ -197,7 +184,6 @@ PopulationResult train_population(const PopulationRequest& request,
           const auto member_start = Clock::now();
           set_state(i, State::running);
           const ChildResult r = run_child(member_argv(request, m), (fs::path(m.out_dir) / "train.log").string());
-          set_state(i, State::ended);
           m.wall_s = std::chrono::duration<double>(Clock::now() - member_start).count();
           const bool stopped = r.exit_code == kExitInterrupted || ((r.signal == SIGINT || r.signal == SIGTERM) &&
                                                                    stop_requested());

@@ -87,16 +87,20 @@ std::string progress_line(const EpochReport& r, uint32_t epochs, int64_t samples
   return line;
 }
 
-std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch) {
+std::string describe_quality_score(const QualityScore& check) {
   char norm[48] = "";
   if (std::isfinite(check.p_norm_m)) std::snprintf(norm, sizeof norm, ", |p| %.4f m", check.p_norm_m);
   char aim[64] = "";
   if (std::isfinite(check.aim_error_deg))
     std::snprintf(aim, sizeof aim, ", aim %.2f deg%s", check.aim_error_deg, check.off_aim ? " (off aim)" : "");
   char line[200];
-  std::snprintf(line, sizeof line, "recoil train:   quality check: p_x %.4f m%s, %u lost%s; the best so far: epoch %u",
-                check.p_x_m, norm, check.lost, aim, best_epoch);
+  std::snprintf(line, sizeof line, "p_x %.4f m%s, %u lost%s", check.p_x_m, norm, check.lost, aim);
   return line;
+}
+
+std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch) {
+  return "recoil train:   quality check: " + describe_quality_score(check) + "; the best so far: epoch " +
+         std::to_string(best_epoch);
 }
 
 std::string teacher_progress_line(double inside_share, double weight) {

@@ -44,9 +44,12 @@ std::string format_duration(double seconds);
 std::string progress_line(const EpochReport& report, uint32_t epochs, int64_t samples_per_epoch, double epoch_s,
                           double run_s, size_t run_epochs);
 
-// A quality check's line: its p_x, ‖p‖ (when finite), lost episodes and aim
-// error (when it has one; "off aim" beyond train.quality_max_aim_error_deg),
-// and the best check's epoch (no newline).
+// A check's score in words: "p_x 0.0625 m, |p| 0.1250 m, 2 lost, aim 3.50 deg
+// (off aim)", ‖p‖ when finite, the aim when it has one ("off aim" beyond
+// train.quality_max_aim_error_deg).
+std::string describe_quality_score(const QualityScore& check);
+
+// A quality check's line: its score and the best check's epoch (no newline).
 std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch);
 
 // With a teacher: the share of the last update's samples inside its range, and its weight (no newline).
