@@ -105,7 +105,8 @@ TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor)
   EXPECT_EQ(record->epoch, best);
   EXPECT_EQ(record->p_x_m, summary.epochs[best - 1].quality_p_x_m);
   const TrainingDigest digest = write_training_summary(
-      test::learning_scenario(text, test::small_training({"train.quality_scenario=" + quality}), dir), dir, {});
+      read_train_config(test::learning_scenario(text, test::small_training({"train.quality_scenario=" + quality}), dir)),
+      dir, {});
   EXPECT_EQ(digest.best_quality_epoch, best);
   EXPECT_EQ(digest.best_quality_p_x_m, record->p_x_m);
   const std::string line = describe_training(digest, "s.toml", dir);

@@ -89,7 +89,7 @@ int train(const TrainArgs& args) {
                    summary.epochs_completed, args.out_dir.c_str(), args.scenario.file.c_str(), args.out_dir.c_str());
       return kExitInterrupted;
     } else if (!summary.epochs.empty()) {
-      const learning::TrainingDigest digest = learning::write_training_summary(scenario, args.out_dir, [](const auto& w) {
+      const learning::TrainingDigest digest = learning::write_training_summary(config, args.out_dir, [](const auto& w) {
         std::fprintf(stderr, "recoil train: warning: %s\n", w.c_str());
       });
       std::printf("%s\n", learning::describe_training(digest, args.scenario.file, args.out_dir).c_str());

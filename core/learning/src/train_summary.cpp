@@ -215,9 +215,8 @@ std::string training_summary_markdown(const TrainingDigest& d) {
   return m.str();
 }
 
-TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
+TrainingDigest write_training_summary(const TrainConfig& config, const std::string& out_dir,
                                       const std::function<void(const std::string&)>& warning) {
-  const TrainConfig config = read_train_config(scenario);
   const double kl_threshold = config.kl_threshold;
   TrainingDigest digest = digest_train_log(
       out_dir + "/train_log.csv", kl_threshold,

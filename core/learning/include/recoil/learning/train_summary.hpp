@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "recoil/core/scenario.hpp"
 #include "recoil/learning/best_quality_policy.hpp"
+#include "recoil/learning/train_config.hpp"
 
 namespace recoil::learning {
 
@@ -73,11 +73,12 @@ TrainingDigest digest_train_log(const std::string& train_log_csv, double kl_thre
 std::string training_summary_markdown(const TrainingDigest& d);
 
 // After a training that ran epochs: OUT/train_log.csv (a resumed run's
-// whole log) digested with the scenario's train.kl_threshold, written as
-// OUT/summary.md, and OUT/training.png drawn. The best quality check is
-// the one OUT/policy_quality_best.toml records (exact, where the log rounds). A figure that cannot be drawn
-// costs no result: `warning` gets why.
-TrainingDigest write_training_summary(const Scenario& scenario, const std::string& out_dir,
+// whole log) digested with the training's [train] (config: its kl_threshold
+// and check ranking), written as OUT/summary.md, and OUT/training.png drawn.
+// The best quality check is the one OUT/policy_quality_best.toml records
+// (exact, where the log rounds). A figure that cannot be drawn costs no
+// result: `warning` gets why.
+TrainingDigest write_training_summary(const TrainConfig& config, const std::string& out_dir,
                                       const std::function<void(const std::string&)>& warning);
 
 }  // namespace recoil::learning
