@@ -85,6 +85,35 @@ end=$(( (later / 5 + 1) * 5 ))  # a check at the last epoch, whichever member st
   --resume > /dev/null 2> "$out/resumed.err" || { cat "$out/resumed.err" "$out"/stopped/member_*/train.log; exit 1; }
 test -s "$out/stopped/policy.pt"
 test "$(last_epoch 1)" -eq "$end" && test "$(last_epoch 2)" -eq "$end"
+# A stop that reaches every process (scancel, a cgroup kill): the population
+# gets its SIGTERM and passes a stop on, then member 1 gets its own SIGTERM.
+# The member must still checkpoint: had the population passed on a SIGTERM,
+# the member's own would be its second and end it at once (its handler
+# resets after the first). Epochs of 32 768 samples leave time for both
+# signals inside one epoch.
+slow=("${long[@]}" --set scenario.envs=256 --set train.horizon_steps=128)
+"$recoil" train "$scenario" --out "$out/both" "${slow[@]}" > /dev/null 2> "$out/both.err" &
+pid=$!
+for _ in $(seq 1 600); do
+  grep -q 'epoch 2/' "$out/both/member_1/train.log" 2>/dev/null && grep -q 'epoch 2/' "$out/both/member_2/train.log" &&
+    break
+  sleep 0.1
+done
+member=$(pgrep -f -- "--out $out/both/member_1( |$)" | head -1)
+test -n "$member" || { echo "member 1 of the second population is not running"; exit 1; }
+kill -TERM "$pid"
+for _ in $(seq 1 200); do grep -q 'stopping after this epoch' "$out/both/member_1/train.log" && break; sleep 0.01; done
+grep -q 'stopping after this epoch' "$out/both/member_1/train.log" || { echo "member 1 was not told to stop"; exit 1; }
+kill -TERM "$member" || { echo "member 1 ended before its own SIGTERM: the test's epochs are too short"; exit 1; }
+status=0
+wait "$pid" || status=$?
+pid=
+test "$status" -eq 4 || { echo "exit $status after SIGTERM to all, expected 4"; cat "$out/both.err"; exit 1; }
+for k in 1 2; do
+  grep -q 'recoil train: interrupted after epoch' "$out/both/member_$k/train.log" ||
+    { echo "member $k did not stop cleanly:"; tail -5 "$out/both/member_$k/train.log"; exit 1; }
+  test -s "$out/both/member_$k/checkpoint.pt" || { echo "member $k left no checkpoint"; exit 1; }
+done
 # Without quality checks nothing ranks the members: one line naming the key, exit 1.
 set +e
 msg=$("$recoil" train "$scenario" --out "$out/refused" "${small[@]}" --set train.population=2 \

@@ -50,7 +50,7 @@ for seed in 1 2 3; do
   ! ls "$job/train" | grep -q partial || fail "seed$seed: half-written files: $(ls "$job/train")"
   test -s "$job/train/checkpoint.pt" || fail "seed$seed: no checkpoint"
   grep -q "recoil train: interrupted after epoch" "$job/log.txt" || fail "seed$seed: did not stop cleanly"
-  grep -q 'recoil train: the process that started this training ended (SIGHUP)' "$job/log.txt" ||
+  grep -q 'recoil train: SIGHUP (the sweep or population that started this training stops or ended' "$job/log.txt" ||
     fail "seed$seed: no stop announced"
   test ! -e "$job/train/policy.pt" || fail "seed$seed: an interrupted training left a policy.pt"
   logged=$(tail -1 "$job/train/train_log.csv" | cut -d, -f1)

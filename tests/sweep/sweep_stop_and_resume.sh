@@ -68,6 +68,31 @@ for signal in INT TERM; do
   echo "SIG$signal: sweep exit 4, job resumable, no orphan"
 done
 
+# A SIGTERM that reaches every process (scancel, a cgroup kill): the sweep
+# gets one and passes a stop on, then the training gets its own. The training
+# must still checkpoint: had the sweep passed on a SIGTERM, the training's own
+# would be its second and end it at once. Epochs of 32 768 samples leave time
+# for both signals inside one epoch.
+sed 's/"scenario.envs=16"/"scenario.envs=256"/; s/"train.horizon_steps=32"/"train.horizon_steps=128"/' \
+  "$dir/endless.toml" > "$dir/slow.toml"
+slow_job=$dir/slow_out/seed1
+"$recoil" sweep "$dir/slow.toml" --out "$dir/slow_out" > "$dir/slow.out" 2> "$dir/slow.err" &
+pid=$!; pids+=("$pid")
+wait_for_epochs "$slow_job/log.txt" 2
+training=$(pgrep -f -- "--out $slow_job/train( |$)" | head -1)
+test -n "$training" || fail "no training runs for seed1"
+kill -TERM "$pid"
+for _ in $(seq 1 200); do grep -q 'stopping after this epoch' "$slow_job/log.txt" && break; sleep 0.01; done
+grep -q 'stopping after this epoch' "$slow_job/log.txt" || fail "the training was not told to stop"
+kill -TERM "$training" || fail "the training ended before its own SIGTERM: the test's epochs are too short"
+status=0; wait "$pid" || status=$?
+test "$status" -eq 4 || fail "sweep exit $status after SIGTERM to all, expected 4: $(cat "$dir/slow.err")"
+grep -q 'recoil train: interrupted after epoch' "$slow_job/log.txt" || fail "the training did not stop cleanly: $(tail -3 "$slow_job/log.txt")"
+test -s "$slow_job/train/checkpoint.pt" || fail "the training left no checkpoint"
+test ! -e "$dir/slow_out/seed2/train" || fail "the sweep went on with the next job"
+no_training_left
+echo "SIGTERM to the sweep and the training: sweep exit 4, the training checkpointed"
+
 # A second sweep on a job that one is running refuses it.
 rm -f "$job/log.txt"
 "$recoil" sweep "$dir/endless.toml" --out "$dir/out" > "$dir/a.out" 2> "$dir/a.err" &

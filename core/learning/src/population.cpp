@@ -185,8 +185,7 @@ PopulationResult train_population(const PopulationRequest& request,
           set_state(i, State::running);
           const ChildResult r = run_child(member_argv(request, m), (fs::path(m.out_dir) / "train.log").string());
           m.wall_s = std::chrono::duration<double>(Clock::now() - member_start).count();
-          const bool stopped = r.exit_code == kExitInterrupted || ((r.signal == SIGINT || r.signal == SIGTERM) &&
-                                                                   stop_requested());
+          const bool stopped = r.stopped_on_request();
           if (stopped) {
             m.outcome = MemberOutcome::interrupted;
           } else if (!r.ok() || !member_finished(m.out_dir)) {

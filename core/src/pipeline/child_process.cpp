@@ -24,13 +24,18 @@ std::atomic<pid_t> child_groups[kMaxChildren];
 std::atomic<bool> stop_flag{false};
 const char* stop_message = "";
 
-extern "C" void on_stop_signal(int signal) {
+// The first stop reaches the children as kParentEndedSignal ("stop cleanly",
+// however often it comes): a signal sent to every process at once (scancel,
+// a cgroup kill) also reaches each child directly, and a second SIGTERM of
+// its own would end it mid-checkpoint. A second stop here is the user's
+// "now": SIGKILL, since a child may already have spent its own first SIGTERM.
+extern "C" void on_stop_signal(int) {
   const bool first = !stop_flag.exchange(true);
   if (first) {
     [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, stop_message, std::strlen(stop_message));
   }
   for (auto& group : child_groups)
-    if (const pid_t g = group.load(); g > 0) ::kill(-g, signal);
+    if (const pid_t g = group.load(); g > 0) ::kill(-g, first ? kParentEndedSignal : SIGKILL);
 }
 
 std::atomic<bool> checkpoint_stop_flag{false};
@@ -94,6 +99,12 @@ FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);  // releases the flock once the children have exited too
 }
 
+bool ChildResult::stopped_on_request() const {
+  if (exit_code == kExitInterrupted) return true;
+  const bool stop_signal = signal == SIGINT || signal == SIGTERM || signal == kParentEndedSignal || signal == SIGKILL;
+  return stop_signal && stop_requested();
+}
+
 std::string ChildResult::describe() const {
   return signal ? "killed by " + signal_name(signal) : "exit " + std::to_string(exit_code);
 }
@@ -118,8 +129,8 @@ bool stop_requested() { return stop_flag.load(); }
 const std::atomic<bool>& stop_at_next_checkpoint_on_signals(const char* message) {
   checkpoint_stop_message = message;
   handle({SIGINT, SIGTERM}, on_checkpoint_stop_signal, SA_RESETHAND);
-  parent_ended_message = "\nrecoil train: the process that started this training ended (SIGHUP): stopping after this "
-                         "epoch and writing a checkpoint\n";
+  parent_ended_message = "\nrecoil train: SIGHUP (the sweep or population that started this training stops or "
+                         "ended, or the terminal closed): stopping after this epoch and writing a checkpoint\n";
   handle({kParentEndedSignal}, on_parent_ended_signal, SA_RESTART);
   return checkpoint_stop_flag;
 }
@@ -178,7 +189,7 @@ ChildResult run_child(const std::vector<std::string>& argv, const std::string& l
   ::close(log_fd);
   ::setpgid(pid, pid);  // also here: whichever of parent and child runs first
   const int slot = claim_slot(pid);
-  if (stop_flag.load()) ::kill(-pid, SIGTERM);  // a stop that came before the slot was claimed
+  if (stop_flag.load()) ::kill(-pid, kParentEndedSignal);  // a stop that came before the slot was claimed
 
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {

@@ -279,8 +279,7 @@ JobResult run_sweep_job(const SweepConfig& sweep, const SweepJob& job, const std
     if (stop_requested()) return {JobOutcome::interrupted, "before " + step.name};
     std::ofstream(log, std::ios::app) << "$ " << job_command_line({step}, log) << "\n";
     const ChildResult r = run_child(step.argv, log, lock->fd());
-    const bool stopped_by_signal = r.signal == SIGINT || r.signal == SIGTERM;
-    if (r.exit_code == kExitInterrupted || (stopped_by_signal && stop_requested()))
+    if (r.stopped_on_request())
       return {JobOutcome::interrupted, step.name + " stopped (" + r.describe() + ")"};
     if (step.name == "eval" && r.exit_code == 3) {
       diverged = true;

@@ -5,7 +5,8 @@
 // Each child runs in its own process group, so a signal reaches the whole
 // command (not just the sweep), and it receives kParentEndedSignal (SIGHUP)
 // if the sweep dies (PR_SET_PDEATHSIG), so no training is left orphaned. The
-// sweep forwards SIGINT/SIGTERM to every running child and stops starting new ones.
+// sweep passes a SIGINT/SIGTERM on to every running child as SIGHUP and stops
+// starting new ones.
 //
 // Why not SIGTERM on the sweep's death: the kernel sends the parent-death
 // signal each time it moves the child to another parent, and a dying sweep
@@ -51,13 +52,17 @@ struct ChildResult {
   int exit_code = -1;  // when it exited
   int signal = 0;      // when a signal ended it
   bool ok() const { return signal == 0 && exit_code == 0; }
+  // Stopped by a stop this process forwarded (forward_stop_signals_to_children):
+  // exit kExitInterrupted, or ended by a stop signal after stop_requested().
+  bool stopped_on_request() const;
   std::string describe() const;  // "exit 1", "killed by SIGKILL"
 };
 
 // Installs SIGINT/SIGTERM handlers that set stop_requested(), write `message`
-// (a static string) to stderr and forward the signal to every running child's
-// process group. A second signal is forwarded too: the children then stop at
-// once instead of at their next checkpoint.
+// (a static string) to stderr and send every running child's process group
+// kParentEndedSignal, which asks for a clean stop however often it comes (a
+// scancel reaches the children directly too). A second signal sends SIGKILL:
+// the children then stop at once instead of at their next checkpoint.
 void forward_stop_signals_to_children(const char* message);
 bool stop_requested();
 

@@ -68,7 +68,7 @@ struct PopulationResult {
 // tie the lower member number); nullopt when none has a best check.
 std::optional<uint32_t> choose_population_member(const std::vector<PopulationMember>& members, QualityMetric metric);
 
-// Runs the members (SIGINT/SIGTERM are forwarded: they checkpoint and stop),
+// Runs the members (SIGINT/SIGTERM reach them as SIGHUP: they checkpoint and stop),
 // writes OUT/population.csv and, once every member is done, the chosen
 // member's files into OUT. `progress` gets a line now and then (member
 // started, member done, the running members' epochs every ~30 s).
