@@ -1,6 +1,7 @@
 // Sweep files: expansion of the grid, sharding, skipping finished jobs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -73,6 +74,29 @@ TEST(Sweep, TrainOverridesReachEveryJobsTrainingOnly) {
   } catch (const recoil::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("'train.epochs' is not key=value"), std::string::npos) << e.what();
   }
+}
+
+// A population inside a job trains its members one at a time on the job's
+// threads; before, each of sweep.parallel jobs ran cores / threads members.
+// The sweep file's train_overrides come after, so they may set it.
+TEST(Sweep, AJobsTrainingRunsAPopulationsMembersOneAtATimeUnlessTheSweepFileSaysOtherwise) {
+  recoil::test::ScratchDir dir("sweep");
+  const auto sweep = recoil::pipeline::load_sweep(write(dir, "t.toml",
+      "[sweep]\ntrain_scenario = \"train.toml\"\neval_scenario = \"paper.toml\"\nthreads_per_job = 2\n"
+      "train_overrides = [\"train.population_parallel=3\"]\n"
+      "[[sweep.axis]]\nkey = \"seed\"\nvalues = [1]\n"));
+  const auto jobs = recoil::pipeline::expand_sweep(sweep);
+  ASSERT_EQ(jobs.size(), 1u);
+  const auto steps = recoil::pipeline::job_steps(sweep, jobs[0], (dir.path() / "job").string(), "recoil");
+  ASSERT_EQ(steps.size(), 2u);
+  const std::vector<std::string>& argv = steps[0].argv;
+  const auto at = [&](const std::string& value) { return std::find(argv.begin(), argv.end(), value) - argv.begin(); };
+  ASSERT_LT(at("scenario.threads=2"), static_cast<long>(argv.size()));
+  ASSERT_LT(at("train.population_parallel=1"), static_cast<long>(argv.size()));
+  EXPECT_EQ(argv[at("train.population_parallel=1") - 1], "--set");
+  EXPECT_LT(at("train.population_parallel=1"), at("train.population_parallel=3")) << "the sweep file's value must win";
+  const std::vector<std::string>& eval = steps[1].argv;
+  EXPECT_EQ(std::find(eval.begin(), eval.end(), "train.population_parallel=1"), eval.end());
 }
 
 TEST(Sweep, ShardsAreDisjointAndCoverEveryJob) {

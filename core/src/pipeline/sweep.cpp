@@ -225,8 +225,11 @@ std::vector<JobStep> job_steps(const SweepConfig& sweep, const SweepJob& job, co
                                const std::string& recoil) {
   const fs::path train_dir = fs::path(job_dir) / "train";
   const std::string threads = "scenario.threads=" + std::to_string(sweep.threads_per_job);
+  // A job's budget is threads_per_job: a population (train.population) in it
+  // trains its members one at a time, not cores / threads at once in each of
+  // sweep.parallel jobs. Before the sweep's train_overrides, which may set it.
   JobStep train{"train", {recoil, "train", job.train_scenario, "--out", train_dir.string(), "--seed",
-                          std::to_string(job.seed), "--set", threads}};
+                          std::to_string(job.seed), "--set", threads, "--set", "train.population_parallel=1"}};
   // A population (train.population) keeps its checkpoints in its members' folders.
   if (fs::exists(train_dir / "checkpoint.pt") || fs::exists(train_dir / "member_1" / "checkpoint.pt"))
     train.argv.push_back("--resume");
