@@ -14,6 +14,7 @@
 #include "recoil/core/resolved_scenario.hpp"
 #include "recoil/core/table_reader.hpp"
 #include "mission_keys.hpp"
+#include "world_merge.hpp"
 
 namespace recoil {
 
@@ -23,15 +24,7 @@ namespace fs = std::filesystem;
 
 }  // namespace
 
-void merge_own_world(toml::table& document, const std::string& file);  // world.cpp
-void apply_world_set(toml::table& document, const std::string& file, Diagnostics& diagnostics);
-bool has_protocol_cannon(const toml::table& document);
-void apply_added_disturbances(toml::table& document, const std::string& file, Diagnostics& diagnostics);
-void apply_cannon_scales(toml::table& document, const std::string& file, Diagnostics& diagnostics);
-std::string world_file_of(const toml::table& document);                 // world.cpp
-
 namespace {
-
 
 // One plugin slot from its table. `source` is the same table in the document,
 // from which the config table is moved to keep its source lines.
@@ -223,7 +216,8 @@ Scenario read_document(toml::table document, const std::string& file, const std:
   }
   for (const auto& patch : patches)
     if (patch.key != "world") apply_scenario_patch(document, patch, diagnostics);
-  if (changes_cannon) apply_cannon_scales(document, file, diagnostics);
+  std::optional<CannonRecoveryCap> recovery_cap;
+  if (changes_cannon) recovery_cap = apply_cannon_scales(document, file, diagnostics);
 
   Scenario s;
   s.file = file;
@@ -429,6 +423,9 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     a.target_distance_m = r.number("target_distance_m", a.target_distance_m, Range::positive());
     r.finish();
   }
+  // The cap needs the airframe as read (its thrust reserve), and is applied
+  // to the cannon's table before the disturbances are read from it.
+  if (recovery_cap) apply_cannon_recovery_cap(document, s.airframe, *recovery_cap, diagnostics);
   s.disturbances = read_disturbances(root, document, diagnostics);
   s.trigger = read_plugin_slot(root, document, "trigger", default_plugin_name("trigger"), diagnostics);
   s.controller = read_plugin_slot(root, document, "controller", default_plugin_name("controller"), diagnostics);

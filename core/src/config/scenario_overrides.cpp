@@ -11,6 +11,7 @@
 
 #include "recoil/core/diagnostics.hpp"
 #include "recoil/core/scenario.hpp"
+#include "world_merge.hpp"
 
 namespace recoil {
 
@@ -43,9 +44,6 @@ toml::table labelled_value(const toml::node& value, const std::string& origin) {
   }
   return holder;
 }
-
-std::string world_file_of(const toml::table& document);   // world.cpp
-void apply_world_patch(toml::table& document, const ScenarioPatch& patch);  // world.cpp
 
 ScenarioPatch scenario_patch(const std::string& key, const toml::node& value, const std::string& origin) {
   ScenarioPatch patch;

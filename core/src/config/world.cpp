@@ -19,6 +19,7 @@
 #include "recoil/core/path_resolution.hpp"
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/table_reader.hpp"
+#include "world_merge.hpp"
 
 namespace recoil {
 
@@ -359,38 +360,6 @@ void apply_added_disturbances(toml::table& document, const std::string& file, Di
 
 namespace {
 
-// The airframe's thrust reserve, max total thrust - weight (N), from the
-// document's [airframe] as the reader will read it (its defaults where a key
-// is absent); nullopt when a value is not a number or the layout is unknown
-// (the reader reports those).
-std::optional<double> thrust_reserve_n(const toml::table& document) {
-  AirframeParams a;
-  const toml::table* airframe = document["airframe"].as_table();
-  auto number = [&](const char* key, double& out) {
-    if (!airframe || !airframe->contains(key)) return true;
-    const auto v = (*airframe)[key].value<double>();
-    if (v) out = *v;
-    return v.has_value();
-  };
-  if (!number("mass_kg", a.mass_kg) || !number("gravity_m_s2", a.gravity_m_s2) ||
-      !number("thrust_coefficient", a.thrust_coefficient) ||
-      !number("max_rotor_speed_rad_s", a.max_rotor_speed_rad_s) || !number("arm_length_m", a.arm_length_m))
-    return std::nullopt;
-  size_t rotors = a.rotor_count();
-  if (airframe && airframe->contains("rotors")) {
-    const toml::node& node = *airframe->get("rotors");
-    if (const auto* list = node.as_array()) {
-      rotors = list->size();
-    } else if (const auto name = node.value<std::string>()) {
-      if (!named_rotor_layout(*name, a.arm_length_m, a.rotor_position_m, a.rotor_spin)) return std::nullopt;
-      rotors = a.rotor_count();
-    } else {
-      return std::nullopt;
-    }
-  }
-  return static_cast<double>(rotors) * a.max_rotor_thrust_n() - a.mass_kg * a.gravity_m_s2;
-}
-
 // [cannon] max_recovery_s: the widened cannon's largest shot (its largest
 // force for its longest duration) must not need more than this many seconds
 // of the airframe's whole thrust reserve to take back: J_max / reserve <=
@@ -398,9 +367,9 @@ std::optional<double> thrust_reserve_n(const toml::table& document) {
 // both lowered by the same factor (the square root of the impulse's), the
 // duration not below the shortest: cutting the duration alone left the
 // hexacopter no shot as long as twice its own, and it lost those.
-void cap_cannon_recovery(toml::table& config, const toml::table& document, double max_recovery_s,
+void cap_cannon_recovery(toml::table& config, const AirframeParams& airframe, double max_recovery_s,
                          const std::string& where, Diagnostics& diagnostics) {
-  const auto reserve = thrust_reserve_n(document);
+  const double reserve_n = airframe.rotor_count() * airframe.max_rotor_thrust_n() - airframe.mass_kg * airframe.gravity_m_s2;
   const auto f_lo = config["peak_force_min_n"].value<double>(), f_hi = config["peak_force_max_n"].value<double>();
   const auto d_min = config["duration_s"].value<double>();
   if (!f_lo || !f_hi || !d_min) {
@@ -408,10 +377,10 @@ void cap_cannon_recovery(toml::table& config, const toml::table& document, doubl
                       "(recoil_impulse); max_recovery_s caps their product");
     return;
   }
-  if (!reserve || *reserve <= 0) return;  // the airframe's reader says what is wrong
+  if (reserve_n <= 0) return;  // the airframe's reader has said so
   const double d_max = std::max(*d_min, config["duration_max_s"].value_or(*d_min));
   const double force = std::max(std::abs(*f_lo), std::abs(*f_hi));
-  const double impulse_cap_n_s = max_recovery_s * *reserve;
+  const double impulse_cap_n_s = max_recovery_s * reserve_n;
   if (force * d_max <= impulse_cap_n_s) return;
   const double duration = std::max(*d_min, d_max * std::sqrt(impulse_cap_n_s / (force * d_max)));
   if (duration > *d_min)
@@ -426,7 +395,9 @@ void cap_cannon_recovery(toml::table& config, const toml::table& document, doubl
 
 }  // namespace
 
-void apply_cannon_scales(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
+std::optional<CannonRecoveryCap> apply_cannon_scales(toml::table& document, const std::string& file,
+                                                     Diagnostics& diagnostics) {
+  std::optional<CannonRecoveryCap> recovery_cap;
   const toml::node* node = document.get("cannon");
   toml::array* entries = node ? disturbance_list(document) : nullptr;
   if (entries) {
@@ -478,11 +449,21 @@ void apply_cannon_scales(toml::table& document, const std::string& file, Diagnos
         }
       }
       if (const auto cap = (*cannon)["max_recovery_s"].value<double>(); cap && *cap > 0)
-        cap_cannon_recovery(config, document, *cap, node_location(file, *cannon->get("max_recovery_s")) +
-                                                        ": cannon.max_recovery_s", diagnostics);
+        recovery_cap = CannonRecoveryCap{*cap, node_location(file, *cannon->get("max_recovery_s")) +
+                                                   ": cannon.max_recovery_s"};
     }
   }
   document.erase("cannon");
+  return recovery_cap;
+}
+
+void apply_cannon_recovery_cap(toml::table& document, const AirframeParams& airframe, const CannonRecoveryCap& cap,
+                               Diagnostics& diagnostics) {
+  toml::array* entries = disturbance_list(document);
+  if (!entries || entries->empty() || !entries->get(0)->as_table()) return;  // apply_cannon_scales has said so
+  toml::table& first = *entries->get(0)->as_table();
+  if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
+  cap_cannon_recovery(*first["config"].as_table(), airframe, cap.max_recovery_s, cap.where, diagnostics);
 }
 
 }  // namespace recoil
