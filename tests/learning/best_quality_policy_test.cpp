@@ -153,6 +153,36 @@ TEST(BestQualityPolicy, TheDigestRanksAChecksOffAimAfterThoseOnAimWithAsFewLost)
   EXPECT_EQ(unlimited.best_quality_epoch, 3u);
 }
 
+// train.quality_max_worst_aim_error_deg: a check whose worst episode is above
+// the limit is off aim, however good its mean; the mean limit still applies.
+TEST(BestQualityPolicy, TheDigestSendsACheckWithAWorstEpisodeAboveTheLimitOffAim) {
+  const std::string dir = test::scratch_folder("worst_aim_log");
+  std::ofstream(dir + "/train_log.csv")
+      << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m,"
+         "quality_worst_aim_error_deg\n"
+      << "1,10,1.5,0,0.01,0.09,0,2.0,0.10,4.0\n"   // the best with both limits
+      << "2,20,3.0,0,0.01,0.05,0,1.5,0.06,8.0\n"   // lower ‖p‖, one episode 8° off
+      << "3,30,4.5,0,0.01,0.04,0,3.5,0.05,4.5\n";  // lowest ‖p‖, worst 4.5°, but off aim in the mean
+  const CheckRanking both{.max_aim_error_deg = 3.0, .max_worst_aim_error_deg = 5.0, .metric = QualityMetric::p_norm};
+  const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016, both);
+  EXPECT_EQ(d.best_quality_epoch, 1u);
+  EXPECT_DOUBLE_EQ(d.best_quality_worst_aim_error_deg, 4.0);
+  EXPECT_FALSE(d.best_quality_off_aim);
+  const CheckRanking mean_only{.max_aim_error_deg = 3.0, .metric = QualityMetric::p_norm};
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, mean_only).best_quality_epoch, 2u);
+  const CheckRanking worst_only{.max_worst_aim_error_deg = 5.0, .metric = QualityMetric::p_norm};
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, worst_only).best_quality_epoch, 3u);
+}
+
+TEST(BestQualityPolicy, AnUnknownAimIsAboveNoLimit) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(is_off_aim(nan, nan, {.max_mean_deg = 3.0, .max_worst_deg = 5.0}));
+  EXPECT_FALSE(is_off_aim(2.0, 6.0, {.max_mean_deg = 3.0}));
+  EXPECT_TRUE(is_off_aim(2.0, 6.0, {.max_mean_deg = 3.0, .max_worst_deg = 5.0}));
+  EXPECT_TRUE(is_off_aim(3.5, 4.0, {.max_mean_deg = 3.0, .max_worst_deg = 5.0}));
+  EXPECT_FALSE(is_off_aim(3.0, 5.0, {.max_mean_deg = 3.0, .max_worst_deg = 5.0}));  // at the limit is on aim
+}
+
 // With ‖p‖ as the metric the digest ranks by the quality_p_norm_m column.
 TEST(BestQualityPolicy, TheDigestRanksByPNormWhenThatIsTheMetric) {
   const std::string dir = test::scratch_folder("norm_log");

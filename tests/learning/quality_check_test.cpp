@@ -169,6 +169,20 @@ double evaluated_aim_error_deg(const std::string& scenario_file, const std::stri
 double evaluated_p_norm(const std::string& scenario_file, const std::string& policy_file, uint32_t episodes) {
   return test::evaluated_mean(scenario_file, policy_file, episodes, &EpisodeMetrics::p_norm);
 }
+// The largest aim error of the file's first `episodes` episodes, as `recoil eval` flies them.
+double evaluated_worst_aim_error_deg(const std::string& scenario_file, const std::string& policy_file,
+                                     uint32_t episodes) {
+  PluginRegistry registry = test::test_registry();
+  const pipeline::ScenarioSource source(scenario_file, {});
+  pipeline::PolicyChoice choice;
+  choice.name = "X";
+  choice.source = pipeline::PolicySource::policy_file;
+  choice.path = policy_file;
+  double worst = 0;
+  for (const EpisodeMetrics& e : evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry).episodes)
+    worst = std::max(worst, e.aim_error_deg);
+  return worst;
+}
 
 // train.quality_max_aim_error_deg: the log holds each check's mean aim error
 // (what an evaluation of that policy gives), and with a limit between two
@@ -211,6 +225,28 @@ TEST(QualityChecks, AnAimLimitShipsTheCheckOnAimAndTheLogHoldsEachChecksAim) {
   EXPECT_EQ(best->epoch, on_aim_epoch);
   EXPECT_FALSE(best->off_aim);
   EXPECT_DOUBLE_EQ(best->aim_error_deg, on_aim_epoch == 1 ? aim1 : aim2);
+
+  // train.quality_max_worst_aim_error_deg: the log holds each check's worst
+  // episode (what an evaluation gives, and at least the mean), and a limit
+  // between the two checks' worst episodes ships the one below it.
+  const double worst1 = free.epochs[0].quality_worst_aim_error_deg, worst2 = free.epochs[1].quality_worst_aim_error_deg;
+  ASSERT_TRUE(std::isfinite(worst1) && std::isfinite(worst2));
+  ASSERT_NE(worst1, worst2);
+  EXPECT_GE(worst1, aim1);
+  EXPECT_GE(worst2, aim2);
+  EXPECT_DOUBLE_EQ(free.epochs[free_best->epoch - 1].quality_worst_aim_error_deg,
+                   evaluated_worst_aim_error_deg(free_dir + "/quality.toml", free_dir + "/policy.pt", 4));
+  EXPECT_DOUBLE_EQ(free_best->worst_aim_error_deg, free.epochs[free_best->epoch - 1].quality_worst_aim_error_deg);
+  const uint32_t steady_epoch = worst1 < worst2 ? 1 : 2;
+  const double worst_limit = std::min(worst1, worst2) + 0.5 * std::abs(worst1 - worst2);
+  const auto [steady, steady_dir] =
+      run("worst_aim_limited", {"train.quality_max_worst_aim_error_deg=" + std::to_string(worst_limit)});
+  EXPECT_EQ(steady.epochs[1].quality_worst_aim_error_deg, worst2);  // checks change no training
+  const std::optional<QualityScore> steady_best = read_best_quality_record(steady_dir);
+  ASSERT_TRUE(steady_best.has_value());
+  EXPECT_EQ(steady_best->epoch, steady_epoch);
+  EXPECT_FALSE(steady_best->off_aim);
+  EXPECT_LE(steady_best->worst_aim_error_deg, worst_limit);
 
   // train.quality_metric = "p_norm": the same checks (each row's ‖p‖ what an
   // evaluation of its policy gives), and the shipped one has the lowest ‖p‖.
@@ -339,6 +375,9 @@ TEST(QualityChecks, AStopWithoutChecksOrAMissingScenarioIsAnErrorWithItsLine) {
   const std::string aim = first_message({"train.quality_max_aim_error_deg=3.0"});
   EXPECT_NE(aim.find("train.quality_max_aim_error_deg"), std::string::npos) << aim;
   EXPECT_NE(aim.find("quality_scenario"), std::string::npos) << aim;
+  const std::string worst = first_message({"train.quality_max_worst_aim_error_deg=5.0"});
+  EXPECT_NE(worst.find("train.quality_max_worst_aim_error_deg"), std::string::npos) << worst;
+  EXPECT_NE(worst.find("quality_scenario"), std::string::npos) << worst;
   const std::string metric = first_message({"train.quality_metric=\"p_y\""});
   EXPECT_NE(metric.find("train.quality_metric"), std::string::npos) << metric;
   EXPECT_NE(metric.find("p_norm"), std::string::npos) << metric;

@@ -27,6 +27,11 @@ void forget(const std::string& out_dir) {
 
 }  // namespace
 
+bool is_off_aim(double mean_aim_deg, double worst_aim_deg, const AimLimits& limits) {
+  return (limits.max_mean_deg > 0 && mean_aim_deg > limits.max_mean_deg) ||
+         (limits.max_worst_deg > 0 && worst_aim_deg > limits.max_worst_deg);
+}
+
 bool better_quality(const QualityScore& candidate, const QualityScore& best, QualityMetric metric) {
   if (candidate.lost != best.lost) return candidate.lost < best.lost;
   if (candidate.off_aim != best.off_aim) return best.off_aim;
@@ -50,6 +55,7 @@ std::optional<QualityScore> read_best_quality_record(const std::string& out_dir)
     score.aim_error_deg = record["quality_aim_error_deg"].value_or(score.aim_error_deg);
     score.off_aim = record["quality_off_aim"].value_or(false);
     score.p_norm_m = record["quality_p_norm_m"].value_or(score.p_norm_m);
+    score.worst_aim_error_deg = record["quality_worst_aim_error_deg"].value_or(score.worst_aim_error_deg);
     return score;
   } catch (const toml::parse_error& e) {
     throw std::runtime_error(path + ": " + std::string(e.description()));
@@ -79,6 +85,10 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
                   << (std::isnan(score.aim_error_deg) ? "nan" : number_text(score.aim_error_deg, NumberFormat::significant(17)))
                   << "\nquality_off_aim = " << (score.off_aim ? "true" : "false") << "\nquality_p_norm_m = "
                   << (std::isnan(score.p_norm_m) ? "nan" : number_text(score.p_norm_m, NumberFormat::significant(17)))
+                  << "\nquality_worst_aim_error_deg = "
+                  << (std::isnan(score.worst_aim_error_deg)
+                          ? "nan"
+                          : number_text(score.worst_aim_error_deg, NumberFormat::significant(17)))
                   << "\n";
   record.commit();
   best_ = score;

@@ -17,7 +17,7 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       every_(config.quality_every),
       episodes_(config.quality_episodes),
       stop_at_p_x_m_(config.stop_at_p_x_m),
-      max_aim_error_deg_(config.quality_max_aim_error_deg),
+      aim_limits_{config.quality_max_aim_error_deg, config.quality_max_worst_aim_error_deg},
       metric_(config.quality_metric) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
@@ -73,12 +73,13 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
     if (std::isfinite(episode.aim_error_deg)) {
       aim_sum += episode.aim_error_deg;
       ++aimed;
+      if (!(episode.aim_error_deg <= check.worst_aim_error_deg)) check.worst_aim_error_deg = episode.aim_error_deg;
     }
   }
   check.p_x_m = sum / static_cast<double>(run.episodes.size());
   check.p_norm_m = norm_sum / static_cast<double>(run.episodes.size());
   if (aimed > 0) check.aim_error_deg = aim_sum / aimed;
-  check.off_aim = max_aim_error_deg_ > 0 && check.aim_error_deg > max_aim_error_deg_;
+  check.off_aim = is_off_aim(check.aim_error_deg, check.worst_aim_error_deg, aim_limits_);
   for (const pipeline::ScenarioSource& condition : conditions_)
     for (const EpisodeMetrics& episode :
          evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)

@@ -122,6 +122,11 @@ TrainConfig read_train_config(const Scenario& scenario) {
       r.number("quality_max_aim_error_deg", c.quality_max_aim_error_deg, Range::between(0, 180));
   if (c.quality_max_aim_error_deg > 0 && c.quality_scenario.empty())
     diagnostics.error(r.location("quality_max_aim_error_deg") + ": needs train.quality_scenario, the protocol it checks");
+  c.quality_max_worst_aim_error_deg =
+      r.number("quality_max_worst_aim_error_deg", c.quality_max_worst_aim_error_deg, Range::between(0, 180));
+  if (c.quality_max_worst_aim_error_deg > 0 && c.quality_scenario.empty())
+    diagnostics.error(r.location("quality_max_worst_aim_error_deg") +
+                      ": needs train.quality_scenario, the protocol it checks");
   c.quality_metric = r.text("quality_metric", "p_x", {"p_x", "p_norm"}) == "p_norm" ? QualityMetric::p_norm
                                                                                  : QualityMetric::p_x;
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));

@@ -61,7 +61,8 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
 }
 
 TrainingDigest digest_train_log(const std::string& path, double kl_threshold, const CheckRanking& ranking) {
-  const double stop_at_p_x_m = ranking.stop_at_p_x_m, max_aim_error_deg = ranking.max_aim_error_deg;
+  const double stop_at_p_x_m = ranking.stop_at_p_x_m;
+  const AimLimits aim_limits{ranking.max_aim_error_deg, ranking.max_worst_aim_error_deg};
   const QualityMetric metric = ranking.metric;
   std::ifstream in = open_input_file(path, "training log", kMaxRunTableBytes);
   std::string line;
@@ -116,8 +117,9 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, co
       d.last_quality_lost = std::isfinite(lost) ? static_cast<uint32_t>(lost) : 0;
       const double aim = value(cells, "quality_aim_error_deg");
       const double norm = value(cells, "quality_p_norm_m");
-      const QualityScore check{epoch, quality, d.last_quality_lost, aim, max_aim_error_deg > 0 && aim > max_aim_error_deg,
-                               norm};
+      const double worst_aim = value(cells, "quality_worst_aim_error_deg");
+      const QualityScore check{epoch,    quality, d.last_quality_lost, aim, is_off_aim(aim, worst_aim, aim_limits),
+                               norm,     worst_aim};
       if (d.best_quality_epoch == 0 ||
           better_quality(check,
                          {d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost, d.best_quality_aim_error_deg,
@@ -129,6 +131,7 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, co
         d.best_quality_aim_error_deg = aim;
         d.best_quality_off_aim = check.off_aim;
         d.best_quality_p_norm_m = norm;
+        d.best_quality_worst_aim_error_deg = worst_aim;
       }
       if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && !check.off_aim &&
           quality <= stop_at_p_x_m) {
@@ -179,7 +182,11 @@ std::string training_summary_markdown(const TrainingDigest& d) {
       << (std::isfinite(d.best_quality_p_norm_m) ? ", ‖p‖ " + number(d.best_quality_p_norm_m, 3) + " m" : std::string())
       << ", " << d.best_quality_lost << " episodes lost"
       << (std::isfinite(d.best_quality_aim_error_deg)
-              ? ", aim " + number(d.best_quality_aim_error_deg, 2) + "°" + (d.best_quality_off_aim ? " (off aim)" : "")
+              ? ", aim " + number(d.best_quality_aim_error_deg, 2) + "°" +
+                    (std::isfinite(d.best_quality_worst_aim_error_deg)
+                         ? " (worst " + number(d.best_quality_worst_aim_error_deg, 2) + "°)"
+                         : std::string()) +
+                    (d.best_quality_off_aim ? " (off aim)" : "")
               : std::string())
       << " |\n";
     if (d.stop_at_p_x_m > 0)
@@ -220,7 +227,9 @@ TrainingDigest write_training_summary(const TrainConfig& config, const std::stri
   const double kl_threshold = config.kl_threshold;
   TrainingDigest digest = digest_train_log(
       out_dir + "/train_log.csv", kl_threshold,
-      {.stop_at_p_x_m = config.stop_at_p_x_m, .max_aim_error_deg = config.quality_max_aim_error_deg,
+      {.stop_at_p_x_m = config.stop_at_p_x_m,
+       .max_aim_error_deg = config.quality_max_aim_error_deg,
+       .max_worst_aim_error_deg = config.quality_max_worst_aim_error_deg,
        .metric = config.quality_metric});
   if (const std::optional<QualityScore> best =
           digest.quality_checks > 0 ? read_best_quality_record(out_dir) : std::nullopt) {
@@ -230,6 +239,7 @@ TrainingDigest write_training_summary(const TrainConfig& config, const std::stri
     digest.best_quality_aim_error_deg = best->aim_error_deg;
     digest.best_quality_off_aim = best->off_aim;
     digest.best_quality_p_norm_m = best->p_norm_m;
+    digest.best_quality_worst_aim_error_deg = best->worst_aim_error_deg;
   }
   OutputFile summary_md(out_dir + "/summary.md");
   summary_md.stream() << training_summary_markdown(digest);

@@ -142,6 +142,8 @@ Columns train_log_columns() {
       {"quality_aim_error_deg", "deg",
        "quality check: mean aim error at the shot over the protocol's episodes (nan: no check, or no aim)"},
       {"quality_p_norm_m", "m", "quality check: mean ‖p‖ over the protocol's episodes (nan: no check this epoch)"},
+      {"quality_worst_aim_error_deg", "deg",
+       "quality check: the largest aim error at the shot of the protocol's episodes (nan: no check, or no aim)"},
   };
 }
 

@@ -30,9 +30,21 @@ struct QualityScore {
   double p_x_m = 0;   // mean over the check's episodes
   uint32_t lost = 0;  // episodes that left the error bound (with train.quality_conditions: theirs too)
   double aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over the protocol's episodes with a shot
-  bool off_aim = false;  // aim_error_deg above train.quality_max_aim_error_deg (when set)
+  bool off_aim = false;  // above an aim limit (is_off_aim)
   double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
+  double worst_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // largest over the protocol's episodes
 };
+
+// The aim limits of train.quality_max_aim_error_deg (the mean over the
+// protocol's episodes) and train.quality_max_worst_aim_error_deg (the worst
+// episode); 0: no limit.
+struct AimLimits {
+  double max_mean_deg = 0;
+  double max_worst_deg = 0;
+};
+
+// Whether a check is off aim: above either limit. An unknown aim (NaN) is above none.
+bool is_off_aim(double mean_aim_deg, double worst_aim_deg, const AimLimits& limits);
 
 // What ranks checks with as few lost and the same aim: train.quality_metric.
 // p_norm cannot trade one axis for another (a policy that climbs after the

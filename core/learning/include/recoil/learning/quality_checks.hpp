@@ -69,7 +69,7 @@ class QualityChecks {
   PluginRegistry& registry_;
   uint32_t every_, episodes_;
   double stop_at_p_x_m_;
-  double max_aim_error_deg_;  // 0: aim does not rank checks
+  AimLimits aim_limits_;  // train.quality_max_aim_error_deg, train.quality_max_worst_aim_error_deg
   QualityMetric metric_;
   std::unique_ptr<pipeline::ScenarioSource> source_;
   std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol

@@ -100,6 +100,9 @@ struct TrainConfig {
   // aim with as few lost episodes (best_quality_policy.hpp). 0: aim does not
   // rank checks. Needs aim.direction in the quality protocol to mean anything.
   double quality_max_aim_error_deg = 0;
+  // > 0: the same for the worst of the protocol's episodes: a check with one
+  // episode above this many degrees is off aim. 0: no such limit.
+  double quality_max_worst_aim_error_deg = 0;
   // What ranks checks with as few lost and the same aim: "p_x" (the default)
   // or "p_norm" (mean ‖p‖, which a policy cannot lower by trading height).
   QualityMetric quality_metric = QualityMetric::p_x;

@@ -46,6 +46,7 @@ struct TrainingDigest {
   double best_quality_aim_error_deg = NAN;  // NaN: no aim column or no aim
   bool best_quality_off_aim = false;
   double best_quality_p_norm_m = NAN;  // NaN: no ‖p‖ column
+  double best_quality_worst_aim_error_deg = NAN;  // NaN: no such column or no aim
   // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
   // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
   double stop_at_p_x_m = 0;
@@ -63,6 +64,7 @@ std::string describe_training(const TrainingDigest& digest, const std::string& s
 struct CheckRanking {
   double stop_at_p_x_m = 0;      // > 0: also find the first check that met it (on aim, nothing lost)
   double max_aim_error_deg = 0;  // > 0: checks above it (column quality_aim_error_deg) are off aim
+  double max_worst_aim_error_deg = 0;  // > 0: so are checks above it in quality_worst_aim_error_deg
   QualityMetric metric = QualityMetric::p_x;  // p_norm: column quality_p_norm_m
 };
 

@@ -51,6 +51,7 @@ struct EpochReport {
   int64_t quality_lost = -1;                                        // its lost episodes; -1: no check
   double quality_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // its mean aim error, else NaN
   double quality_p_norm_m = std::numeric_limits<double>::quiet_NaN();       // its mean ‖p‖, else NaN
+  double quality_worst_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // its worst episode's aim error
 };
 
 struct TrainSummary {
