@@ -338,6 +338,13 @@ toml::array* disturbance_list(toml::table& document) {
   toml::array* entries = document["disturbance"].as_array();
   return entries && !entries->empty() && entries->is_array_of_tables() ? entries : nullptr;
 }
+
+// The cannon's (the first disturbance's) config table, made if it has none.
+toml::table& cannon_config(toml::array& entries) {
+  toml::table& first = *entries.get(0)->as_table();
+  if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
+  return *first["config"].as_table();
+}
 }  // namespace
 
 void apply_added_disturbances(toml::table& document, const std::string& file, Diagnostics& diagnostics) {
@@ -403,9 +410,7 @@ std::optional<CannonRecoveryCap> apply_cannon_scales(toml::table& document, cons
   toml::array* entries = node ? disturbance_list(document) : nullptr;
   if (entries) {
     const toml::table* cannon = node->as_table();
-    toml::table& first = *entries->get(0)->as_table();
-    if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
-    toml::table& config = *first["config"].as_table();
+    toml::table& config = cannon_config(*entries);
     if (!cannon) {
       diagnostics.error(node_location(file, *node) + ": cannon: expected a [cannon] table");
     } else {
@@ -461,10 +466,8 @@ std::optional<CannonRecoveryCap> apply_cannon_scales(toml::table& document, cons
 void apply_cannon_recovery_cap(toml::table& document, const AirframeParams& airframe, const CannonRecoveryCap& cap,
                                Diagnostics& diagnostics) {
   toml::array* entries = disturbance_list(document);
-  if (!entries || entries->empty() || !entries->get(0)->as_table()) return;  // apply_cannon_scales has said so
-  toml::table& first = *entries->get(0)->as_table();
-  if (!first["config"].as_table()) first.insert_or_assign("config", toml::table{});
-  cap_cannon_recovery(*first["config"].as_table(), airframe, cap.max_recovery_s, cap.where, diagnostics);
+  if (!entries) return;  // apply_cannon_scales has said so
+  cap_cannon_recovery(cannon_config(*entries), airframe, cap.max_recovery_s, cap.where, diagnostics);
 }
 
 }  // namespace recoil
