@@ -172,14 +172,8 @@ double evaluated_p_norm(const std::string& scenario_file, const std::string& pol
 // The largest aim error of the file's first `episodes` episodes, as `recoil eval` flies them.
 double evaluated_worst_aim_error_deg(const std::string& scenario_file, const std::string& policy_file,
                                      uint32_t episodes) {
-  PluginRegistry registry = test::test_registry();
-  const pipeline::ScenarioSource source(scenario_file, {});
-  pipeline::PolicyChoice choice;
-  choice.name = "X";
-  choice.source = pipeline::PolicySource::policy_file;
-  choice.path = policy_file;
   double worst = 0;
-  for (const EpisodeMetrics& e : evaluate_policy(source.for_policy(choice, episodes), "X", {}, &registry).episodes)
+  for (const EpisodeMetrics& e : test::evaluated_episodes(scenario_file, policy_file, episodes))
     worst = std::max(worst, e.aim_error_deg);
   return worst;
 }
