@@ -25,5 +25,19 @@ TEST(AdaptiveLearningRate, StaysWithinItsBounds) {
   EXPECT_DOUBLE_EQ(lr, 1e-6);
 }
 
+TEST(LearningRateAnnealing, IsOneUpToItsEpochThenFallsLinearlyToItsFinalScaleAtTheLastEpoch) {
+  const LearningRateAnnealing annealing{700, 1000, 0.1};
+  EXPECT_DOUBLE_EQ(annealing.factor(1), 1.0);
+  EXPECT_DOUBLE_EQ(annealing.factor(700), 1.0);             // the from-epoch's own update is not annealed
+  EXPECT_DOUBLE_EQ(annealing.factor(850), 1.0 - 0.9 * 0.5);  // half-way: 0.55
+  EXPECT_DOUBLE_EQ(annealing.factor(1000), 0.1);
+  EXPECT_DOUBLE_EQ(annealing.factor(1200), 0.1);  // beyond the last epoch (a resumed, lengthened run) it stays
+}
+
+TEST(LearningRateAnnealing, FromEpochZeroNeverAnneals) {
+  const LearningRateAnnealing none{0, 1000, 0.1};
+  for (uint32_t epoch : {1u, 500u, 1000u}) EXPECT_DOUBLE_EQ(none.factor(epoch), 1.0);
+}
+
 }  // namespace
 }  // namespace recoil::learning

@@ -55,7 +55,8 @@ struct Tiny {
 
   PpoUpdateLosses update(bool warmup = false, const PpoDistillation& distillation = {}) {
     double lr = kLearningRate;
-    const PpoUpdateLosses losses = ppo_update(config, networks, *optimizer, batch, warmup, distillation, generator, lr);
+    const PpoUpdateLosses losses = ppo_update(config, networks, *optimizer, batch, warmup, distillation, generator, lr,
+                                              config.max_learning_rate);
     learning_rate = lr;
     return losses;
   }

@@ -63,6 +63,22 @@ TEST(TrainConfig, ErrorsNameFileLineAndKey) {
   EXPECT_NE(m.find("t.toml:9: train.epochs: expected an integer"), std::string::npos) << m;
 }
 
+TEST(TrainConfig, AnAnnealingMustStartBeforeTheLastEpoch) {
+  const std::string m = test::scenario_error_messages([] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 64\n[train]\nepochs = 100\nlearning_rate_anneal_from_epoch = 100\n"
+                                     "learning_rate_anneal_final_scale = 1.5\n",
+                                     "t.toml"));
+  });
+  EXPECT_NE(m.find("t.toml:5: train.learning_rate_anneal_from_epoch: must be below train.epochs (100)"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("t.toml:6: train.learning_rate_anneal_final_scale: must be in [0, 1]"), std::string::npos) << m;
+  const TrainConfig c = read_train_config(parse_scenario(
+      "[scenario]\nenvs = 1024\n[train]\nepochs = 100\nlearning_rate_anneal_from_epoch = 60\n", "t.toml"));
+  EXPECT_EQ(c.learning_rate_anneal_from_epoch, 60u);
+  EXPECT_DOUBLE_EQ(c.learning_rate_anneal_final_scale, 0.1);
+}
+
 TEST(TrainConfig, MinibatchMustDivideTheBatch) {
   EXPECT_THROW(read_train_config(parse_scenario("[scenario]\nenvs = 10\n[train]\nhorizon_steps = 3\nminibatch_size = 7\n",
                                                 "t.toml")),

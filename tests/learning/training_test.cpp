@@ -105,6 +105,40 @@ TEST(Training, SameSeedGivesTheSameNumbers) {
   EXPECT_EQ(losses[0], losses[1]);
 }
 
+// train.learning_rate_anneal_from_epoch: the constant rate of epoch e is
+// learning_rate · (1 − 0.9 (e − from) / (epochs − from)) beyond `from`, and
+// the optimiser takes it: at a final scale of 0 the last update moves
+// nothing (its KL is exactly 0), where the epoch before it moved the actor.
+TEST(Training, AnAnnealedRateFallsLinearlyAfterItsEpochAndTheOptimiserTakesIt) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  const auto rates_and_kls = [&](const std::string& final_scale) {
+    const std::string dir = test::scratch_folder("scale_" + final_scale);
+    TrainOptions options;
+    options.out_dir = dir;
+    options.progress = false;
+    const std::vector<std::string> overrides = {
+        "train.hidden_sizes=[16]", "train.minibatch_size=128", "train.epochs=4", "train.threads=2",
+        "train.learning_rate_schedule=constant", "train.learning_rate=1e-3", "train.learning_rate_anneal_from_epoch=2",
+        "train.learning_rate_anneal_final_scale=" + final_scale};
+    std::vector<std::pair<double, double>> out;
+    for (const EpochReport& r : train(test::learning_scenario(text, overrides, dir), registry, options).epochs)
+      out.emplace_back(r.learning_rate, r.kl);
+    return out;
+  };
+  const auto annealed = rates_and_kls("0.1");
+  ASSERT_EQ(annealed.size(), 4u);
+  EXPECT_DOUBLE_EQ(annealed[0].first, 1e-3);
+  EXPECT_DOUBLE_EQ(annealed[1].first, 1e-3);
+  EXPECT_DOUBLE_EQ(annealed[2].first, 1e-3 * 0.55);
+  EXPECT_DOUBLE_EQ(annealed[3].first, 1e-4);
+  const auto to_zero = rates_and_kls("0");
+  ASSERT_EQ(to_zero.size(), 4u);
+  EXPECT_DOUBLE_EQ(to_zero[3].first, 0.0);
+  EXPECT_GT(to_zero[2].second, 0.0);
+  EXPECT_EQ(to_zero[3].second, 0.0);
+}
+
 // A policy file travels: it names the scenario it was trained on by its file
 // name, not by where that file was on the training machine.
 TEST(Training, ThePolicyFileNamesItsScenarioByFileNameOnly) {

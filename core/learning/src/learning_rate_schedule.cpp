@@ -10,4 +10,10 @@ double AdaptiveLearningRate::next(double learning_rate, double kl) const {
   return learning_rate;
 }
 
+double LearningRateAnnealing::factor(uint32_t epoch) const {
+  if (from_epoch == 0 || epoch <= from_epoch || epochs <= from_epoch) return 1.0;
+  const double progress = std::min(1.0, static_cast<double>(epoch - from_epoch) / (epochs - from_epoch));
+  return 1.0 - (1.0 - final_scale) * progress;
+}
+
 }  // namespace recoil::learning

@@ -1,5 +1,6 @@
 #include "recoil/learning/ppo_update.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include <torch/nn/utils/clip_grad.h>
@@ -17,7 +18,7 @@ void set_learning_rate(torch::optim::Adam& optimizer, double learning_rate) {
 
 PpoUpdateLosses ppo_update(const TrainConfig& config, ActorCritic& networks, torch::optim::Adam& optimizer,
                            const PpoBatch& batch, bool critic_warmup, const PpoDistillation& distillation,
-                           at::Generator& generator, double& learning_rate) {
+                           at::Generator& generator, double& learning_rate, double max_learning_rate) {
   const int64_t samples = batch.action.size(0);
   torch::Tensor advantage = batch.advantage;
   if (config.normalize_advantage) advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8);
@@ -25,7 +26,8 @@ PpoUpdateLosses ppo_update(const TrainConfig& config, ActorCritic& networks, tor
   const PpoCoefficients coefficients{config.clip_ratio,         config.clip_value_loss,
                                      config.critic_coefficient, config.entropy_coefficient,
                                      config.bounds_loss_coefficient, config.action_soft_bound};
-  const AdaptiveLearningRate schedule{config.kl_threshold, config.min_learning_rate, config.max_learning_rate};
+  const AdaptiveLearningRate schedule{config.kl_threshold, std::min(config.min_learning_rate, max_learning_rate),
+                                      max_learning_rate};
   const std::vector<torch::Tensor> parameters = networks->parameters();
   const int64_t minibatch = config.minibatch_size;
   const int64_t minibatches = samples / minibatch;

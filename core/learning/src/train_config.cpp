@@ -75,6 +75,13 @@ TrainConfig read_train_config(const Scenario& scenario) {
   c.max_learning_rate = r.number("max_learning_rate", c.max_learning_rate, {0.0, 1.0, true});
   if (c.min_learning_rate > c.max_learning_rate)
     diagnostics.error(r.location("max_learning_rate") + ": must be >= min_learning_rate");
+  c.learning_rate_anneal_from_epoch = static_cast<uint32_t>(
+      r.integer("learning_rate_anneal_from_epoch", c.learning_rate_anneal_from_epoch, Range::between(0, 1e7)));
+  if (c.learning_rate_anneal_from_epoch >= c.epochs && c.learning_rate_anneal_from_epoch > 0)
+    diagnostics.error(r.location("learning_rate_anneal_from_epoch") + ": must be below train.epochs (" +
+                      std::to_string(c.epochs) + "), or 0 for no annealing");
+  c.learning_rate_anneal_final_scale =
+      r.number("learning_rate_anneal_final_scale", c.learning_rate_anneal_final_scale, {0.0, 1.0, false});
   if (c.schedule == LearningRateSchedule::adaptive &&
       (c.learning_rate < c.min_learning_rate || c.learning_rate > c.max_learning_rate))
     diagnostics.error(r.location("learning_rate") + ": must lie in [min_learning_rate, max_learning_rate]");

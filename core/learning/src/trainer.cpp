@@ -7,6 +7,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +34,7 @@
 #include "recoil/learning/gae.hpp"
 #include "recoil/learning/hover_trim.hpp"
 #include "recoil/learning/initial_policy.hpp"
+#include "recoil/learning/learning_rate_schedule.hpp"
 #include "recoil/learning/networks.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/ppo_update.hpp"
@@ -307,8 +309,9 @@ class Trainer {
     PpoDistillation distillation;
     distillation.weight = warmup ? 0.0 : teacher_weight_now();
     if (distillation.weight > 0) distillation_->targets(distillation.target, distillation.inside);
+    const double ceiling = annealed_learning_rates();
     const PpoUpdateLosses losses = ppo_update(config_, networks_, *optimizer_, batch, warmup, distillation, generator_,
-                                              progress_.learning_rate);
+                                              progress_.learning_rate, ceiling);
     report.policy_loss = losses.policy_loss;
     report.value_loss = losses.value_loss;
     report.entropy = losses.entropy;
@@ -322,6 +325,25 @@ class Trainer {
       if (config_.compensate_statistics_updates)
         compensate_first_layers(networks_, observation_size_, before, normalization_);
     }
+  }
+
+  // train.learning_rate_anneal_from_epoch: this epoch's ceiling of the
+  // adaptive rule, the rate brought under it (the constant schedule's rate
+  // scaled) before the update. A pure function of the epoch, so a resumed
+  // training anneals as an unbroken one.
+  double annealed_learning_rates() {
+    const LearningRateAnnealing annealing{config_.learning_rate_anneal_from_epoch, config_.epochs,
+                                          config_.learning_rate_anneal_final_scale};
+    const double factor = annealing.factor(progress_.epoch + 1);
+    if (factor == 1.0) return config_.max_learning_rate;
+    const double ceiling = config_.max_learning_rate * factor;
+    const double rate = config_.schedule == LearningRateSchedule::constant ? config_.learning_rate * factor
+                                                                            : std::min(progress_.learning_rate, ceiling);
+    if (rate != progress_.learning_rate) {
+      progress_.learning_rate = rate;
+      set_learning_rate(*optimizer_, rate);
+    }
+    return ceiling;
   }
 
   // The distillation weight of this epoch's update (0 without a teacher).

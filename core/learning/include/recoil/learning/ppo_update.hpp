@@ -44,10 +44,12 @@ struct PpoUpdateLosses {
 
 // critic_warmup (train.critic_warmup_epochs): only the critic's loss is
 // followed, the learning rate stays, and there is no distillation.
-// learning_rate: the optimiser's, updated by the adaptive schedule.
+// learning_rate: the optimiser's, updated by the adaptive schedule, which
+// keeps it at most max_learning_rate (config.max_learning_rate, or its
+// annealed value late in a training: learning_rate_schedule.hpp).
 PpoUpdateLosses ppo_update(const TrainConfig& config, ActorCritic& networks, torch::optim::Adam& optimizer,
                            const PpoBatch& batch, bool critic_warmup, const PpoDistillation& distillation,
-                           at::Generator& generator, double& learning_rate);
+                           at::Generator& generator, double& learning_rate, double max_learning_rate);
 
 // Sets every parameter group's learning rate.
 void set_learning_rate(torch::optim::Adam& optimizer, double learning_rate);

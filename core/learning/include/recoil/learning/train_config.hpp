@@ -48,6 +48,12 @@ struct TrainConfig {
   double kl_threshold = 0.016;
   double min_learning_rate = 1e-6;
   double max_learning_rate = 1e-2;
+  // Annealing (learning_rate_schedule.hpp's LearningRateAnnealing): > 0, after
+  // this epoch the adaptive rule's ceiling (the constant schedule's rate)
+  // falls linearly to learning_rate_anneal_final_scale times its value at
+  // the last epoch. 0: no annealing.
+  uint32_t learning_rate_anneal_from_epoch = 0;
+  double learning_rate_anneal_final_scale = 0.1;
 
   // Normalisation (running statistics, saved with the policy).
   bool normalize_observation = true;
