@@ -87,6 +87,8 @@ TEST(Mixer, HoverNeedsMgOver4PerRotorThat7Point6NewtonAt551RadPerSecond) {
   EXPECT_NEAR(a.thrust_coefficient * omega_h * omega_h, f[0], 1e-12);
   EXPECT_NEAR(a.max_rotor_thrust_n(), 16.0, 1e-12);  // docs/model.md §1: 16 N per rotor
   EXPECT_NEAR(4 * a.max_rotor_thrust_n() / hover.thrust_n, 2.1, 0.01);  // thrust/weight ≈ 2.1
+  EXPECT_NEAR(a.max_thrust_n(), 64.0, 1e-12);       // 4 rotors × 2.5e-5 × 800²
+  EXPECT_NEAR(a.weight_n(), 3.1 * 9.81, 1e-12);     // 30.411 N
 }
 
 // --- the general mixer ----------------------------------------------------------

@@ -164,7 +164,7 @@ void check_rotor_geometry(TableReader& r, const AirframeParams& a, Diagnostics& 
   try {
     const Mixer mixer = a.mixer();
     Wrench hover;
-    hover.thrust_n = a.mass_kg * a.gravity_m_s2;
+    hover.thrust_n = a.weight_n();
     const RotorValues f = mixer.thrusts_from_wrench_n(hover);
     for (uint32_t i = 0; i < a.rotor_count(); ++i)
       if (!(f[i] > 0)) {
@@ -249,8 +249,8 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     a.gravity_m_s2 = r.number("gravity_m_s2", a.gravity_m_s2, Range::non_negative());
     read_rotors(r, a, diagnostics);
     if (diagnostics.empty()) check_rotor_geometry(r, a, diagnostics);
-    const double max_thrust_n = a.rotor_count() * a.max_rotor_thrust_n();
-    const double weight_n = a.mass_kg * a.gravity_m_s2;
+    const double max_thrust_n = a.max_thrust_n();
+    const double weight_n = a.weight_n();
     if (diagnostics.empty() && max_thrust_n <= weight_n) {
       std::ostringstream m;
       m << r.location("max_rotor_speed_rad_s") << ": the rotors cannot lift the airframe (max thrust " << max_thrust_n
@@ -277,7 +277,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
                           ": give the thrust scaling once, per weight or in N (also set: " +
                           r.location("max_collective_thrust_n") + ")");
       const double per_weight = r.number("max_collective_thrust_per_weight", 1.0, Range::between(0.01, 10.0));
-      a.max_collective_thrust_n = per_weight * s.airframe.mass_kg * s.airframe.gravity_m_s2;
+      a.max_collective_thrust_n = per_weight * s.airframe.weight_n();
       if (!(a.max_collective_thrust_n > 0))
         diagnostics.error(r.location("max_collective_thrust_per_weight") + ": the airframe weighs nothing (gravity_m_s2 = 0)");
       r.resolve("max_collective_thrust_n", a.max_collective_thrust_n);
@@ -375,8 +375,8 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     v.extra_rotor_time_constant_s = {lag[0], lag[1]};
     // The weakest airframe drawn must still lift the heaviest.
     const AirframeParams& a = s.airframe;
-    const double max_thrust_n = a.rotor_count() * a.max_rotor_thrust_n() * v.thrust_coefficient_scale.min;
-    const double weight_n = a.mass_kg * v.mass_scale.max * a.gravity_m_s2;
+    const double max_thrust_n = a.max_thrust_n() * v.thrust_coefficient_scale.min;
+    const double weight_n = a.weight_n() * v.mass_scale.max;
     if (diagnostics.empty() && max_thrust_n <= weight_n) {
       std::ostringstream m;
       m << r.location("thrust_coefficient_scale") << ": the weakest rotors drawn cannot lift the heaviest airframe drawn (max thrust "

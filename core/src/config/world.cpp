@@ -376,8 +376,7 @@ namespace {
 // hexacopter no shot as long as twice its own, and it lost those.
 void cap_cannon_recovery(toml::table& config, const AirframeParams& airframe, double max_recovery_s,
                          const std::string& where, Diagnostics& diagnostics) {
-  const double reserve_n =
-      airframe.rotor_count() * airframe.max_rotor_thrust_n() - airframe.mass_kg * airframe.gravity_m_s2;
+  const double reserve_n = airframe.max_thrust_n() - airframe.weight_n();
   const auto f_lo = config["peak_force_min_n"].value<double>(), f_hi = config["peak_force_max_n"].value<double>();
   const auto d_min = config["duration_s"].value<double>();
   if (!f_lo || !f_hi || !d_min) {

@@ -158,7 +158,7 @@ BenchResult run_bench(const BenchOptions& args, const std::function<void(const B
     // so Bullet takes the same integration paths in both measurements.
     for (uint32_t i = 0; i < count; ++i) worlds.back()->set_state(static_cast<int>(i), env_state(env, first + i));
   }
-  const double weight_n = scenario.airframe.mass_kg * scenario.airframe.gravity_m_s2;
+  const double weight_n = scenario.airframe.weight_n();
   result.raw_bullet = median_rate(env_steps, [&] {
     for (unsigned k = 0; k < args.steps; ++k)
       pool.run([&](uint32_t t) {

@@ -36,6 +36,8 @@ struct AirframeParams {
 
   uint32_t rotor_count() const { return static_cast<uint32_t>(rotor_spin.size()); }
   double max_rotor_thrust_n() const { return thrust_coefficient * max_rotor_speed_rad_s * max_rotor_speed_rad_s; }
+  double max_thrust_n() const { return rotor_count() * max_rotor_thrust_n(); }  // every rotor at full speed
+  double weight_n() const { return mass_kg * gravity_m_s2; }
   // Ω_h of rotor i at hover: sqrt(m g / N c_f) for a symmetric layout.
   double hover_rotor_speed_rad_s(uint32_t rotor = 0) const;
   // Throws std::invalid_argument for a degenerate geometry.
