@@ -4,6 +4,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "recoil/core/vec_env.hpp"
 #include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/privileged_facts.hpp"
+#include "recoil/learning/train_config.hpp"
 #include "recoil/learning/trainer.hpp"
 
 namespace recoil::learning {
@@ -132,6 +134,40 @@ TEST(Checkpoint, RefusesAnotherTrainingNamingTheDifference) {
         << e.what();
   }
   EXPECT_EQ(other.progress.epoch, 0u) << "nothing may be loaded from a refused checkpoint";
+}
+
+// A checkpoint written before a [train] key existed resumes when this run
+// has the key at its default (the behaviour from before it), and not when
+// this run sets it otherwise. Before, every key added to recoil made every
+// older training's checkpoint "another training".
+TEST(Checkpoint, ResumesWithoutAKeyAddedSinceOnlyWhenThisRunHasItsDefault) {
+  const std::string dir = test::scratch_folder("added_key");
+  State saved(true);
+  save_checkpoint(dir + "/checkpoint.pt", saved.view());
+  const std::vector<std::string> defaults = training_identity(default_train_table());
+  const std::string key = "train.learning_rate_anneal_from_epoch";
+  const auto default_line = std::find_if(defaults.begin(), defaults.end(),
+                                         [&](const std::string& line) { return line.rfind(key + " = ", 0) == 0; });
+  ASSERT_NE(default_line, defaults.end());
+  EXPECT_EQ(*default_line, key + " = 0");
+
+  State at_default(false);
+  CheckpointState view = at_default.view({"scenario.seed = 1", *default_line, "train.hidden_sizes = [ 16, 8 ]"});
+  view.identity_defaults = defaults;
+  EXPECT_TRUE(load_checkpoint(dir + "/checkpoint.pt", view).empty());
+  EXPECT_EQ(at_default.progress.epoch, 7u);
+
+  State changed(false);
+  CheckpointState other = changed.view({"scenario.seed = 1", key + " = 600", "train.hidden_sizes = [ 16, 8 ]"});
+  other.identity_defaults = defaults;
+  try {
+    load_checkpoint(dir + "/checkpoint.pt", other);
+    FAIL() << "expected a CheckpointError";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(key + ": checkpoint has (absent), this run has 600"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(changed.progress.epoch, 0u);
 }
 
 TEST(Checkpoint, RefusesOtherLayerSizes) {

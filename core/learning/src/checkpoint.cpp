@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "recoil/core/atomic_write.hpp"
@@ -302,8 +303,9 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
       if (it == current.end()) note(key, line, "");
       else if (it->second != line) note(key, line, it->second);
     }
+    const std::set<std::string> defaults(s.identity_defaults.begin(), s.identity_defaults.end());
     for (const auto& [key, line] : current)
-      if (!saved.count(key)) note(key, "", line);
+      if (!saved.count(key) && !defaults.count(line)) note(key, "", line);
     if (!differences.empty()) {
       std::string message = path + ": this checkpoint belongs to another training; it differs in";
       for (const auto& d : differences) message += "\n  " + d;

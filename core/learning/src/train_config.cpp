@@ -215,4 +215,10 @@ TrainConfig read_train_config(const Scenario& scenario) {
   return c;
 }
 
+toml::table default_train_table() {
+  toml::table table;
+  table.insert("train", read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "defaults.toml")).resolved);
+  return table;
+}
+
 }  // namespace recoil::learning
