@@ -107,8 +107,8 @@ TEST(BestQualityPolicy, PolicyPtEqualsTheBestQualityChecksPolicyTensorForTensor)
   const TrainingDigest digest = write_training_summary(
       read_train_config(test::learning_scenario(text, test::small_training({"train.quality_scenario=" + quality}), dir)),
       dir, {});
-  EXPECT_EQ(digest.best_quality_epoch, best);
-  EXPECT_EQ(digest.best_quality_p_x_m, record->p_x_m);
+  EXPECT_EQ(digest.best_quality.value().epoch, best);
+  EXPECT_EQ(digest.best_quality.value().p_x_m, record->p_x_m);
   const std::string line = describe_training(digest, "s.toml", dir);
   EXPECT_NE(line.find("policy.pt is the best quality check's policy: epoch " + std::to_string(best)),
             std::string::npos)
@@ -130,9 +130,9 @@ TEST(BestQualityPolicy, WhenEveryCheckLostEpisodesTheDigestPicksTheFewestLost) {
                                         << "4,40,6.0,0,0.01,0.07,1\n"   // a tie: the earlier stays
                                         << "5,50,7.5,0,0.01,0.01,2\n";
   const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016);
-  EXPECT_EQ(d.best_quality_epoch, 3u);
-  EXPECT_DOUBLE_EQ(d.best_quality_p_x_m, 0.07);
-  EXPECT_EQ(d.best_quality_lost, 1u);
+  EXPECT_EQ(d.best_quality.value().epoch, 3u);
+  EXPECT_DOUBLE_EQ(d.best_quality.value().p_x_m, 0.07);
+  EXPECT_EQ(d.best_quality.value().lost, 1u);
 }
 
 // The same with the aim column: a limit of 3° sends the lower p_x off aim,
@@ -146,11 +146,11 @@ TEST(BestQualityPolicy, TheDigestRanksAChecksOffAimAfterThoseOnAimWithAsFewLost)
       << "3,30,4.5,0,0.01,0.03,0,7.0\n"   // lower p_x, off aim
       << "4,40,6.0,0,0.01,0.02,1,1.0\n";  // on aim, but one lost
   const TrainingDigest limited = digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0});
-  EXPECT_EQ(limited.best_quality_epoch, 2u);
-  EXPECT_DOUBLE_EQ(limited.best_quality_aim_error_deg, 2.5);
-  EXPECT_FALSE(limited.best_quality_off_aim);
+  EXPECT_EQ(limited.best_quality.value().epoch, 2u);
+  EXPECT_DOUBLE_EQ(limited.best_quality.value().aim_error_deg, 2.5);
+  EXPECT_FALSE(limited.best_quality.value().off_aim);
   const TrainingDigest unlimited = digest_train_log(dir + "/train_log.csv", 0.016);
-  EXPECT_EQ(unlimited.best_quality_epoch, 3u);
+  EXPECT_EQ(unlimited.best_quality.value().epoch, 3u);
 }
 
 // train.quality_max_worst_aim_error_deg: a check whose worst episode is above
@@ -165,13 +165,13 @@ TEST(BestQualityPolicy, TheDigestSendsACheckWithAWorstEpisodeAboveTheLimitOffAim
       << "3,30,4.5,0,0.01,0.04,0,3.5,0.05,4.5\n";  // lowest ‖p‖, worst 4.5°, but off aim in the mean
   const CheckRanking both{.max_aim_error_deg = 3.0, .max_worst_aim_error_deg = 5.0, .metric = QualityMetric::p_norm};
   const TrainingDigest d = digest_train_log(dir + "/train_log.csv", 0.016, both);
-  EXPECT_EQ(d.best_quality_epoch, 1u);
-  EXPECT_DOUBLE_EQ(d.best_quality_worst_aim_error_deg, 4.0);
-  EXPECT_FALSE(d.best_quality_off_aim);
+  EXPECT_EQ(d.best_quality.value().epoch, 1u);
+  EXPECT_DOUBLE_EQ(d.best_quality.value().worst_aim_error_deg, 4.0);
+  EXPECT_FALSE(d.best_quality.value().off_aim);
   const CheckRanking mean_only{.max_aim_error_deg = 3.0, .metric = QualityMetric::p_norm};
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, mean_only).best_quality_epoch, 2u);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, mean_only).best_quality.value().epoch, 2u);
   const CheckRanking worst_only{.max_worst_aim_error_deg = 5.0, .metric = QualityMetric::p_norm};
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, worst_only).best_quality_epoch, 3u);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, worst_only).best_quality.value().epoch, 3u);
 }
 
 TEST(BestQualityPolicy, AnUnknownAimIsAboveNoLimit) {
@@ -191,10 +191,10 @@ TEST(BestQualityPolicy, TheDigestRanksByPNormWhenThatIsTheMetric) {
       << "1,10,1.5,0,0.01,0.09,0,2.0,0.10\n"   // the lowest ‖p‖
       << "2,20,3.0,0,0.01,0.05,0,2.5,0.30\n";  // the lowest p_x, by climbing
   const CheckRanking by_norm{.max_aim_error_deg = 3.0, .metric = QualityMetric::p_norm};
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality_epoch, 1u);
-  EXPECT_DOUBLE_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality_p_norm_m,
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality.value().epoch, 1u);
+  EXPECT_DOUBLE_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_norm).best_quality.value().p_norm_m,
                    0.10);
-  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0}).best_quality_epoch, 2u);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0}).best_quality.value().epoch, 2u);
 }
 
 }  // namespace

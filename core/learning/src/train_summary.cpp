@@ -25,6 +25,21 @@ std::string number(double v, int decimals) {
   return number_text(v, NumberFormat::fixed(decimals));
 }
 
+// The summary's row of the shipped check; none without a check.
+std::string best_check_row(const std::optional<QualityScore>& best) {
+  if (!best) return "| shipped policy (policy.pt): the best quality check | none |\n";
+  const QualityScore& b = *best;
+  std::string aim;
+  if (std::isfinite(b.aim_error_deg)) {
+    aim = ", aim " + number(b.aim_error_deg, 2) + "°";
+    if (std::isfinite(b.worst_aim_error_deg)) aim += " (worst " + number(b.worst_aim_error_deg, 2) + "°)";
+    if (b.off_aim) aim += " (off aim)";
+  }
+  return "| shipped policy (policy.pt): the best quality check | epoch " + std::to_string(b.epoch) + ": p_x " +
+         number(b.p_x_m, 3) + " m" + (std::isfinite(b.p_norm_m) ? ", ‖p‖ " + number(b.p_norm_m, 3) + " m" : "") + ", " +
+         std::to_string(b.lost) + " episodes lost" + aim + " |\n";
+}
+
 }  // namespace
 
 std::string describe_training(const TrainingDigest& d, const std::string& scenario_file, const std::string& out_dir) {
@@ -45,9 +60,11 @@ std::string describe_training(const TrainingDigest& d, const std::string& scenar
     std::snprintf(text, sizeof text, "\n  quality check at epoch %u: p_x %.3f m, %u of the episodes lost",
                   d.last_quality_epoch, d.last_quality_p_x_m, d.last_quality_lost);
     line += text;
-    std::snprintf(text, sizeof text, "\n  policy.pt is the best quality check's policy: epoch %u, p_x %.3f m, %u lost",
-                  d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost);
-    line += text;
+    if (d.best_quality) {
+      std::snprintf(text, sizeof text, "\n  policy.pt is the best quality check's policy: epoch %u, p_x %.3f m, %u lost",
+                    d.best_quality->epoch, d.best_quality->p_x_m, d.best_quality->lost);
+      line += text;
+    }
     if (d.stop_at_p_x_m > 0) {
       if (d.quality_met_epoch > 0)
         std::snprintf(text, sizeof text, "; p_x <= %g m first at epoch %u, after %.1f s", d.stop_at_p_x_m,
@@ -120,19 +137,7 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, co
       const double worst_aim = value(cells, "quality_worst_aim_error_deg");
       const QualityScore check{epoch,    quality, d.last_quality_lost, aim, is_off_aim(aim, worst_aim, aim_limits),
                                norm,     worst_aim};
-      if (d.best_quality_epoch == 0 ||
-          better_quality(check,
-                         {d.best_quality_epoch, d.best_quality_p_x_m, d.best_quality_lost, d.best_quality_aim_error_deg,
-                          d.best_quality_off_aim, d.best_quality_p_norm_m},
-                         metric)) {
-        d.best_quality_epoch = epoch;
-        d.best_quality_p_x_m = quality;
-        d.best_quality_lost = d.last_quality_lost;
-        d.best_quality_aim_error_deg = aim;
-        d.best_quality_off_aim = check.off_aim;
-        d.best_quality_p_norm_m = norm;
-        d.best_quality_worst_aim_error_deg = worst_aim;
-      }
+      if (!d.best_quality || better_quality(check, *d.best_quality, metric)) d.best_quality = check;
       if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && !check.off_aim &&
           quality <= stop_at_p_x_m) {
         d.quality_met_epoch = epoch;
@@ -177,18 +182,7 @@ std::string training_summary_markdown(const TrainingDigest& d) {
   if (d.quality_checks > 0) {
     m << "| last quality check (train.quality_scenario) | epoch " << d.last_quality_epoch << ": p_x "
       << number(d.last_quality_p_x_m, 3) << " m, " << d.last_quality_lost << " episodes lost |\n"
-      << "| shipped policy (policy.pt): the best quality check | epoch " << d.best_quality_epoch << ": p_x "
-      << number(d.best_quality_p_x_m, 3) << " m"
-      << (std::isfinite(d.best_quality_p_norm_m) ? ", ‖p‖ " + number(d.best_quality_p_norm_m, 3) + " m" : std::string())
-      << ", " << d.best_quality_lost << " episodes lost"
-      << (std::isfinite(d.best_quality_aim_error_deg)
-              ? ", aim " + number(d.best_quality_aim_error_deg, 2) + "°" +
-                    (std::isfinite(d.best_quality_worst_aim_error_deg)
-                         ? " (worst " + number(d.best_quality_worst_aim_error_deg, 2) + "°)"
-                         : std::string()) +
-                    (d.best_quality_off_aim ? " (off aim)" : "")
-              : std::string())
-      << " |\n";
+      << best_check_row(d.best_quality);
     if (d.stop_at_p_x_m > 0)
       m << "| time to quality (p_x ≤ " << number(d.stop_at_p_x_m, 3) << " m, none lost) | "
         << (d.quality_met_epoch > 0 ? "epoch " + std::to_string(d.quality_met_epoch) + ", " +
@@ -233,13 +227,7 @@ TrainingDigest write_training_summary(const TrainConfig& config, const std::stri
        .metric = config.quality_metric});
   if (const std::optional<QualityScore> best =
           digest.quality_checks > 0 ? read_best_quality_record(out_dir) : std::nullopt) {
-    digest.best_quality_epoch = best->epoch;
-    digest.best_quality_p_x_m = best->p_x_m;
-    digest.best_quality_lost = best->lost;
-    digest.best_quality_aim_error_deg = best->aim_error_deg;
-    digest.best_quality_off_aim = best->off_aim;
-    digest.best_quality_p_norm_m = best->p_norm_m;
-    digest.best_quality_worst_aim_error_deg = best->worst_aim_error_deg;
+    digest.best_quality = best;
   }
   OutputFile summary_md(out_dir + "/summary.md");
   summary_md.stream() << training_summary_markdown(digest);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,15 +39,10 @@ struct TrainingDigest {
   uint32_t last_quality_epoch = 0;
   double last_quality_p_x_m = NAN;
   uint32_t last_quality_lost = 0;
-  // The best check (best_quality_policy.hpp: fewest lost, then lowest p_x,
-  // the earlier on a tie): policy.pt is its policy. 0 / NaN: no check.
-  uint32_t best_quality_epoch = 0;
-  double best_quality_p_x_m = NAN;
-  uint32_t best_quality_lost = 0;
-  double best_quality_aim_error_deg = NAN;  // NaN: no aim column or no aim
-  bool best_quality_off_aim = false;
-  double best_quality_p_norm_m = NAN;  // NaN: no ‖p‖ column
-  double best_quality_worst_aim_error_deg = NAN;  // NaN: no such column or no aim
+  // The best check (best_quality_policy.hpp's order: fewest lost, then on
+  // aim, then the ranking metric, the earlier on a tie): policy.pt is its
+  // policy. nullopt: no check. Its NaN fields: the log has no such column.
+  std::optional<QualityScore> best_quality;
   // Time to quality: the first check with p_x <= stop_at_p_x_m and no episode
   // lost (train.stop_at_p_x_m; 0 = none given), its epoch and wall_s. 0 / NaN: never.
   double stop_at_p_x_m = 0;
