@@ -25,6 +25,12 @@ void forget(const std::string& out_dir) {
   fs::remove(record_path(out_dir), ec);
 }
 
+// A record's number: exact (%.17g) so that a resumed training compares as the
+// unbroken one did, or nan (TOML's own spelling) when unknown.
+std::string record_number(double value) {
+  return std::isnan(value) ? "nan" : number_text(value, NumberFormat::significant(17));
+}
+
 }  // namespace
 
 bool is_off_aim(double mean_aim_deg, double worst_aim_deg, const AimLimits& limits) {
@@ -76,20 +82,14 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
     return false;
   }
   fs::rename(checked_policy_file, policy_path(out_dir_));
-  const std::string p_x = number_text(score.p_x_m, NumberFormat::significant(17));
   OutputFile record(record_path(out_dir_));
   record.stream() << "# The best quality check so far: policy_quality_best.pt is this epoch's policy, and\n"
                   << "# policy.pt is it once the training is done (fewest lost episodes, then on aim, then lowest train.quality_metric).\n"
-                  << "epoch = " << score.epoch << "\nquality_p_x_m = " << (std::isnan(score.p_x_m) ? "nan" : p_x)
-                  << "\nquality_lost = " << score.lost << "\nquality_aim_error_deg = "
-                  << (std::isnan(score.aim_error_deg) ? "nan" : number_text(score.aim_error_deg, NumberFormat::significant(17)))
-                  << "\nquality_off_aim = " << (score.off_aim ? "true" : "false") << "\nquality_p_norm_m = "
-                  << (std::isnan(score.p_norm_m) ? "nan" : number_text(score.p_norm_m, NumberFormat::significant(17)))
-                  << "\nquality_worst_aim_error_deg = "
-                  << (std::isnan(score.worst_aim_error_deg)
-                          ? "nan"
-                          : number_text(score.worst_aim_error_deg, NumberFormat::significant(17)))
-                  << "\n";
+                  << "epoch = " << score.epoch << "\nquality_p_x_m = " << record_number(score.p_x_m)
+                  << "\nquality_lost = " << score.lost << "\nquality_aim_error_deg = " << record_number(score.aim_error_deg)
+                  << "\nquality_off_aim = " << (score.off_aim ? "true" : "false")
+                  << "\nquality_p_norm_m = " << record_number(score.p_norm_m)
+                  << "\nquality_worst_aim_error_deg = " << record_number(score.worst_aim_error_deg) << "\n";
   record.commit();
   best_ = score;
   return true;
