@@ -144,15 +144,23 @@ TEST(Checkpoint, ResumesWithoutAKeyAddedSinceOnlyWhenThisRunHasItsDefault) {
   const std::string dir = test::scratch_folder("added_key");
   State saved(true);
   save_checkpoint(dir + "/checkpoint.pt", saved.view());
-  const std::vector<std::string> defaults = training_identity(default_train_table());
+  const std::vector<std::string> defaults = training_identity(default_training_document());
   const std::string key = "train.learning_rate_anneal_from_epoch";
   const auto default_line = std::find_if(defaults.begin(), defaults.end(),
                                          [&](const std::string& line) { return line.rfind(key + " = ", 0) == 0; });
   ASSERT_NE(default_line, defaults.end());
   EXPECT_EQ(*default_line, key + " = 0");
 
+  // ... and a scenario key the same way (reward.aim_exponent was added after this [train] key).
+  const auto default_exponent = std::find_if(defaults.begin(), defaults.end(), [](const std::string& line) {
+    return line.rfind("reward.aim_exponent = ", 0) == 0;
+  });
+  ASSERT_NE(default_exponent, defaults.end());
+  EXPECT_EQ(*default_exponent, "reward.aim_exponent = 1.0");
+
   State at_default(false);
-  CheckpointState view = at_default.view({"scenario.seed = 1", *default_line, "train.hidden_sizes = [ 16, 8 ]"});
+  CheckpointState view =
+      at_default.view({"scenario.seed = 1", *default_line, *default_exponent, "train.hidden_sizes = [ 16, 8 ]"});
   view.identity_defaults = defaults;
   EXPECT_TRUE(load_checkpoint(dir + "/checkpoint.pt", view).empty());
   EXPECT_EQ(at_default.progress.epoch, 7u);

@@ -122,4 +122,24 @@ TEST(Task, TheAimTermIsPaidOnlyNearTheShot) {
   EXPECT_NEAR(recoil::step_reward(EpisodeEnd::running, level, none, q, 0.006, 0.01, reward, aim), 1.0, 1e-12);
 }
 
+TEST(Task, AnAimExponentOfTwoPaysLessNearTheAimAndNothingBeyondTheScale) {
+  recoil::RewardParams reward;
+  reward.aim_weight = 2.0;  // θ_a = 0.25 rad
+  reward.aim_exponent = 2.0;
+  recoil::AimParams aim;
+  // 0.1 rad off: 2 · (1 − (0.1/0.25)²) = 1.68 (linear: 1.2); 0.2 rad off: 2 · (1 − 0.64) = 0.72 (linear: 0.4).
+  const double q_0_1[4] = {std::cos(0.05), 0, std::sin(0.05), 0};
+  const double q_0_2[4] = {std::cos(0.1), 0, std::sin(0.1), 0};
+  const double q_0_3[4] = {std::cos(0.15), 0, std::sin(0.15), 0};
+  EXPECT_NEAR(recoil::aim_reward(reward, aim, q_0_1, 0.0, 0.01), 1.68, 1e-12);
+  EXPECT_NEAR(recoil::aim_reward(reward, aim, q_0_2, 0.0, 0.01), 0.72, 1e-12);
+  EXPECT_EQ(recoil::aim_reward(reward, aim, q_0_3, 0.0, 0.01), 0.0);
+  // Each further 0.1 rad costs more than the one before: 0.32 then 0.96 (linear: 0.8 each).
+  const double q_level[4] = {1, 0, 0, 0};
+  EXPECT_NEAR(recoil::aim_reward(reward, aim, q_level, 0.0, 0.01) - recoil::aim_reward(reward, aim, q_0_1, 0.0, 0.01),
+              0.32, 1e-12);
+  EXPECT_NEAR(recoil::aim_reward(reward, aim, q_0_1, 0.0, 0.01) - recoil::aim_reward(reward, aim, q_0_2, 0.0, 0.01),
+              0.96, 1e-12);
+}
+
 }  // namespace

@@ -184,6 +184,8 @@ TEST(ScenarioErrors, BadAimRewardValuesAreRefused) {
   EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_scale_rad = 0.0\n"), "t.toml:2: reward.aim_scale_rad:", "got 0");
   EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_scale_rad = 4.0\n"), "t.toml:2: reward.aim_scale_rad:", "got 4");
   EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_window_s = -0.01\n"), "t.toml:2: reward.aim_window_s:", "got -0.01");
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_exponent = 0.1\n"), "t.toml:2: reward.aim_exponent:", "got 0.1");
+  EXPECT_SOME_MESSAGE(parse_errors("[reward]\naim_exponent = 9.0\n"), "t.toml:2: reward.aim_exponent:", "got 9");
 }
 
 TEST(ScenarioErrors, TheAimDirectionIsNormalisedAndDefaultsToWorldX) {

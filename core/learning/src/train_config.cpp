@@ -215,9 +215,10 @@ TrainConfig read_train_config(const Scenario& scenario) {
   return c;
 }
 
-toml::table default_train_table() {
-  toml::table table;
-  table.insert("train", read_train_config(parse_scenario("[scenario]\nenvs = 1024\n", "defaults.toml")).resolved);
+toml::table default_training_document() {
+  const Scenario defaults = parse_scenario("[scenario]\nenvs = 1024\n", "defaults.toml");
+  toml::table table = defaults.resolved;
+  table.insert_or_assign("train", read_train_config(defaults).resolved);
   return table;
 }
 

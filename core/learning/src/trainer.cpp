@@ -117,7 +117,7 @@ class Trainer {
       rebuild_environments(0);
       identity_ = training_identity(resolved_document());
       CheckpointState state = checkpoint_state();
-      state.identity_defaults = training_identity(default_train_table());
+      state.identity_defaults = training_identity(default_training_document());
       for (const auto& w : load_checkpoint(checkpoint_path, state))
         std::fprintf(stderr, "recoil train: warning: %s (the run continues, but not bit-identically)\n", w.c_str());
       set_learning_rate(*optimizer_, progress_.learning_rate);

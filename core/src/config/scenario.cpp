@@ -397,6 +397,7 @@ Scenario read_document(toml::table document, const std::string& file, const std:
     w.max_error_m = r.number("max_error_m", w.max_error_m, Range::positive());
     w.aim_weight = r.number("aim_weight", w.aim_weight, Range::non_negative());
     w.aim_scale_rad = r.number("aim_scale_rad", w.aim_scale_rad, {0.0, M_PI, true});
+    w.aim_exponent = r.number("aim_exponent", w.aim_exponent, Range::between(0.25, 8.0));
     w.aim_window_s = r.number("aim_window_s", w.aim_window_s, Range::non_negative());
     r.finish();
   }

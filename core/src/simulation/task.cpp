@@ -84,7 +84,9 @@ double aim_reward(const RewardParams& reward, const AimParams& aim, const double
   const double norm = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
   const double cosine = (b[0] * aim.direction[0] + b[1] * aim.direction[1] + b[2] * aim.direction[2]) / norm;
   const double angle_rad = std::acos(std::clamp(cosine, -1.0, 1.0));
-  return reward.aim_weight * std::max(0.0, 1.0 - angle_rad / reward.aim_scale_rad);
+  const double relative = angle_rad / reward.aim_scale_rad;
+  const double shaped = reward.aim_exponent == 1.0 ? relative : std::pow(relative, reward.aim_exponent);
+  return reward.aim_weight * std::max(0.0, 1.0 - shaped);
 }
 
 }  // namespace recoil

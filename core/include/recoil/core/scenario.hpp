@@ -120,11 +120,14 @@ struct RewardParams {
   double squared_error_cap_m = 0.0;
   double crash_penalty = 50.0;  // c (ours)
   double max_error_m = 3.0;     // e_m: the episode ends beyond this distance (ours)
-  // The aim term (docs/model.md §4), off by default: aim_weight · max(0, 1 − θ/aim_scale_rad),
+  // The aim term (docs/model.md §4), off by default: aim_weight · max(0, 1 − (θ/aim_scale_rad)^aim_exponent),
   // θ the angle between body x and aim.direction, paid on the steps that end
-  // within max(aim_window_s, policy_dt/2) of the shot.
+  // within max(aim_window_s, policy_dt/2) of the shot. An exponent above 1
+  // pays little for the last degrees near the aim and more for each degree
+  // further out, so it weighs the worst episodes' aim over the mean's.
   double aim_weight = 0.0;
   double aim_scale_rad = 0.25;
+  double aim_exponent = 1.0;
   double aim_window_s = 0.0;
 };
 

@@ -33,7 +33,8 @@ double step_reward(EpisodeEnd end, const double* position_m, const float* action
 
 // Body x (the cannon's axis) in the world frame, from a body → world quaternion.
 std::array<double, 3> body_x_in_world(const double* q_wxyz);
-// The reward's aim term (docs/model.md §4): reward.aim_weight · max(0, 1 − θ / reward.aim_scale_rad),
+// The reward's aim term (docs/model.md §4):
+// reward.aim_weight · max(0, 1 − (θ / reward.aim_scale_rad)^reward.aim_exponent),
 // θ the angle between body x and aim.direction, on a step that ends within
 // max(reward.aim_window_s, policy_dt_s / 2) of the shot (time_from_shot_s = t − t_shot); else 0.
 double aim_reward(const RewardParams& reward, const AimParams& aim, const double* q_wxyz, double time_from_shot_s,

@@ -58,7 +58,7 @@ struct TrainingProgress {
 struct CheckpointState {
   std::vector<std::string> identity;  // "key = value" lines; see training_identity()
   // "key = value" lines of keys at their defaults (training_identity() of
-  // default_train_table(), train_config.hpp):
+  // default_training_document(), train_config.hpp):
   // a key the checkpoint lacks, because it was added to recoil after the
   // checkpoint was written, is no difference when this run has it at its
   // default, since a key's default is the behaviour from before it existed.

@@ -219,9 +219,9 @@ struct TrainConfig {
 // Reads scenario.document["train"]; throws ScenarioError listing every problem.
 TrainConfig read_train_config(const Scenario& scenario);
 
-// {"train": every [train] key at its default} (the resolved table of an empty
-// [train]), for the checkpoint's identity check: a key added since a
-// checkpoint was written is no difference at its default.
-toml::table default_train_table();
+// Every scenario and [train] key at its default (the resolved document of a
+// scenario that sets nothing), for the checkpoint's identity check: a key
+// added since a checkpoint was written is no difference at its default.
+toml::table default_training_document();
 
 }  // namespace recoil::learning
