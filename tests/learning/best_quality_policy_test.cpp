@@ -197,5 +197,69 @@ TEST(BestQualityPolicy, TheDigestRanksByPNormWhenThatIsTheMetric) {
   EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, {.max_aim_error_deg = 3.0}).best_quality.value().epoch, 2u);
 }
 
+// By hand: p_x 0.066 against 0.06 is 1.1, ‖p‖ 0.072 against 0.08 is 0.9, the
+// worst aim 5.5° against 5° 1.1, the burst's 0.78 m against 0.6 m 1.3; the
+// unset aim target and the condition without one do not count.
+TEST(BestQualityPolicy, TheTargetRatioIsTheLargestMeasuredOverTargetAmongTheTargetsSet) {
+  QualityScore check{10, 0.066, 0, 2.9, false, 0.072, 5.5};
+  QualityTargets targets;
+  targets.p_x_m = 0.06;
+  targets.p_norm_m = 0.08;
+  targets.worst_aim_error_deg = 5.0;
+  EXPECT_DOUBLE_EQ(target_ratio(check, {}, targets), 1.1);
+  targets.condition_p_norm_m = {0.6, 0.0};
+  EXPECT_DOUBLE_EQ(target_ratio(check, {0.78, 9.0}, targets), 1.3);
+  EXPECT_DOUBLE_EQ(target_ratio(check, {0.3, 9.0}, targets), 1.1);
+  // A targeted value that is unknown makes the ratio unknown; no target at all too.
+  targets.aim_error_deg = 3.0;
+  check.aim_error_deg = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(target_ratio(check, {0.3, 9.0}, targets)));
+  EXPECT_FALSE(QualityTargets{}.any());
+  EXPECT_TRUE(std::isnan(target_ratio(check, {0.3, 9.0}, QualityTargets{})));
+  QualityTargets only_a_condition;
+  only_a_condition.condition_p_norm_m = {0.0, 0.5};
+  EXPECT_TRUE(only_a_condition.any());
+  EXPECT_DOUBLE_EQ(target_ratio(check, {0.3, 0.6}, only_a_condition), 1.2);
+}
+
+// Ranked on the target ratio, the check that misses its worst target by least
+// is the best, whatever its p_x; lost episodes and the aim limit still come first.
+TEST(BestQualityPolicy, RankedOnTheTargetRatioTheCheckNearestToEveryTargetWins) {
+  QualityScore low_p_x{10, 0.050, 0, 2.0, false, 0.060, 4.0, 1.40};  // the best p_x, the burst far off
+  QualityScore balanced{20, 0.066, 0, 2.0, false, 0.072, 4.5, 1.10};
+  EXPECT_TRUE(better_quality(balanced, low_p_x, QualityMetric::target_ratio));
+  EXPECT_FALSE(better_quality(balanced, low_p_x, QualityMetric::p_x));
+  QualityScore lost_one = balanced;
+  lost_one.lost = 1;
+  lost_one.target_ratio = 0.9;
+  EXPECT_FALSE(better_quality(lost_one, low_p_x, QualityMetric::target_ratio));
+  QualityScore unknown = balanced;
+  unknown.target_ratio = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(better_quality(unknown, low_p_x, QualityMetric::target_ratio));
+  EXPECT_TRUE(better_quality(low_p_x, unknown, QualityMetric::target_ratio));
+
+  // The record keeps the ratio exactly, so a member's best check ranks after a resume as before it.
+  const std::string dir = test::scratch_folder("ratio_record");
+  BestQualityPolicy best(dir, 0, QualityMetric::target_ratio);
+  std::ofstream(dir + "/checked.pt") << "policy";
+  balanced.target_ratio = 1.0 / 3.0;
+  ASSERT_TRUE(best.offer(balanced, dir + "/checked.pt"));
+  const std::optional<QualityScore> read = read_best_quality_record(dir);
+  ASSERT_TRUE(read.has_value());
+  EXPECT_EQ(read->target_ratio, 1.0 / 3.0);
+  EXPECT_EQ(read->epoch, 20u);
+
+  // The digest of a log ranks on its quality_target_ratio column the same way.
+  std::ofstream(dir + "/train_log.csv")
+      << "epoch,samples,wall_s,mean_return,kl,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m,"
+         "quality_worst_aim_error_deg,quality_target_ratio\n"
+      << "10,10,1.5,0,0.01,0.050,0,2.0,0.060,4.0,1.40\n"
+      << "20,20,3.0,0,0.01,0.066,0,2.0,0.072,4.5,1.10\n"
+      << "30,30,4.5,0,0.01,0.070,0,2.0,0.075,4.5,1.20\n";
+  const CheckRanking by_ratio{.metric = QualityMetric::target_ratio};
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, by_ratio).best_quality.value().epoch, 20u);
+  EXPECT_EQ(digest_train_log(dir + "/train_log.csv", 0.016, {}).best_quality.value().epoch, 10u);
+}
+
 }  // namespace
 }  // namespace recoil::learning

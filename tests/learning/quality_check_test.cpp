@@ -178,6 +178,37 @@ double evaluated_worst_aim_error_deg(const std::string& scenario_file, const std
   return worst;
 }
 
+// train.quality_targets: the logged target ratio is the larger of the
+// protocol's ‖p‖ against its target and the condition's against its own, each
+// as an evaluation of the shipped policy on a file of its own gives it.
+TEST(QualityChecks, TheTargetRatioIsTheWorstOfEachMeasuredNormAgainstItsTarget) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string dir = test::scratch_folder("target_ratio");
+  const std::string quality = write_quality_scenario(dir, text);
+  const std::string tight = dir + "/tight.toml";  // the condition as a file: episodes end 5 cm out
+  std::ofstream(tight) << text << "[reward]\nmax_error_m = 0.05\n";
+  options.out_dir = dir;
+  const TrainSummary summary = train(
+      test::learning_scenario(
+          text,
+          test::small_training({"train.epochs=2", "train.quality_scenario=" + quality, "train.quality_every=2",
+                                "train.quality_episodes=4", "train.quality_conditions=[\"reward.max_error_m=0.05\"]",
+                                "train.quality_metric=\"target_ratio\"", "train.quality_targets.p_norm_m=0.5",
+                                "train.quality_targets.condition_p_norm_m=[0.01]"}),
+          dir),
+      registry, options);
+  ASSERT_EQ(summary.epochs.size(), 2u);
+  const double protocol = evaluated_p_norm(quality, dir + "/policy.pt", 4) / 0.5;
+  const double condition = evaluated_p_norm(tight, dir + "/policy.pt", 4) / 0.01;
+  EXPECT_NE(protocol, condition);
+  EXPECT_NEAR(summary.epochs[1].quality_target_ratio, std::max(protocol, condition),
+              1e-12 * std::max(protocol, condition));
+  EXPECT_TRUE(std::isnan(summary.epochs[0].quality_target_ratio));  // no check at epoch 1
+}
+
 // train.quality_max_aim_error_deg: the log holds each check's mean aim error
 // (what an evaluation of that policy gives), and with a limit between two
 // checks' aims the shipped check is the one on aim, whatever their p_x.

@@ -79,6 +79,32 @@ TEST(TrainConfig, AnAnnealingMustStartBeforeTheLastEpoch) {
   EXPECT_DOUBLE_EQ(c.learning_rate_anneal_final_scale, 0.1);
 }
 
+TEST(TrainConfig, QualityTargetsNeedTheirChecksAndOneConditionTargetPerCondition) {
+  const std::string m = test::scenario_error_messages([] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 64\n[train]\nquality_metric = \"target_ratio\"\n"
+                                     "quality_conditions = [\"action.latency_steps=[2, 2]\"]\n"
+                                     "[train.quality_targets]\ncondition_p_norm_m = [0.6, 0.4]\n",
+                                     "t.toml"));
+  });
+  EXPECT_NE(m.find("t.toml:7: train.quality_targets.condition_p_norm_m: 2 targets for 1 train.quality_conditions"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("train.quality_targets: needs train.quality_scenario"), std::string::npos) << m;
+  const std::string none = test::scenario_error_messages([] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 64\n[train]\nquality_metric = \"target_ratio\"\n", "t.toml"));
+  });
+  EXPECT_NE(none.find("t.toml:4: train.quality_metric: \"target_ratio\" needs at least one target"), std::string::npos)
+      << none;
+  const std::string negative = test::scenario_error_messages([] {
+    read_train_config(parse_scenario(
+        "[scenario]\nenvs = 64\n[train.quality_targets]\np_x_m = -0.1\ncondition_p_norm_m = [0.5, \"x\"]\n", "t.toml"));
+  });
+  EXPECT_NE(negative.find("t.toml:4: train.quality_targets.p_x_m: must be in [0, 100]"), std::string::npos) << negative;
+  EXPECT_NE(negative.find("t.toml:5: train.quality_targets.condition_p_norm_m: expected an array of metres"),
+            std::string::npos)
+      << negative;
+}
+
 TEST(TrainConfig, MinibatchMustDivideTheBatch) {
   EXPECT_THROW(read_train_config(parse_scenario("[scenario]\nenvs = 10\n[train]\nhorizon_steps = 3\nminibatch_size = 7\n",
                                                 "t.toml")),

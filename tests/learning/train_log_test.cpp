@@ -45,19 +45,20 @@ EpochReport example_report() {
 }
 
 TEST(TrainLog, ARowHoldsEveryColumnInTheHeadersOrder) {
-  EXPECT_EQ(fields(kTrainLogColumns), 20u);
+  EXPECT_EQ(fields(kTrainLogColumns), 21u);
   EpochReport r = example_report();
   EXPECT_EQ(train_log_row(r),
-            "7,229376,12.5,-3.25,812.5,31,0.015625,0.333333333,2.5,0.0078125,0.003,0.75,0.125,0.625,nan,nan,nan,nan,nan,nan\n");
+            "7,229376,12.5,-3.25,812.5,31,0.015625,0.333333333,2.5,0.0078125,0.003,0.75,0.125,0.625,nan,nan,nan,nan,nan,nan,nan\n");
   r.eval_return = 41.0;
   r.quality_p_x_m = 0.0625;
   r.quality_lost = 0;
   r.quality_aim_error_deg = 2.25;
   r.quality_p_norm_m = 0.125;
   r.quality_worst_aim_error_deg = 4.75;
+  r.quality_target_ratio = 1.0625;
   const std::string row = train_log_row(r);
-  EXPECT_EQ(fields(row.substr(0, row.size() - 1)), 20u);
-  EXPECT_EQ(row.substr(row.size() - 29), ",41,0.0625,0,2.25,0.125,4.75\n");
+  EXPECT_EQ(fields(row.substr(0, row.size() - 1)), 21u);
+  EXPECT_EQ(row.substr(row.size() - 36), ",41,0.0625,0,2.25,0.125,4.75,1.0625\n");
   EXPECT_EQ(train_log_number(std::numeric_limits<double>::infinity()), "nan");
 }
 
@@ -96,7 +97,7 @@ TEST(TrainLog, AResumedLogOfAnEarlierVersionGetsNanInTheColumnsItLacked) {
   const std::string old_header = columns.substr(0, columns.find(",quality_aim_error_deg"));  // before both aim and ‖p‖
   std::ofstream(path) << old_header << "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0\n2,20,2,0,1,0,0,0,0,0,0,0,0,0,nan,nan,nan\n";
   { TrainLog log(path, 1); }
-  EXPECT_EQ(read(path), columns + "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0,nan,nan,nan\n");
+  EXPECT_EQ(read(path), columns + "\n1,10,1,0,1,0,0,0,0,0,0,0,0,0,nan,0.5,0,nan,nan,nan,nan\n");
 }
 
 TEST(TrainProgress, AQualityLineSaysTheAimAndWhetherItIsOffAim) {

@@ -1,5 +1,6 @@
 #include "recoil/learning/best_quality_policy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,10 +39,42 @@ bool is_off_aim(double mean_aim_deg, double worst_aim_deg, const AimLimits& limi
          (limits.max_worst_deg > 0 && worst_aim_deg > limits.max_worst_deg);
 }
 
+bool QualityTargets::any() const {
+  if (p_x_m > 0 || p_norm_m > 0 || aim_error_deg > 0 || worst_aim_error_deg > 0) return true;
+  for (double target : condition_p_norm_m)
+    if (target > 0) return true;
+  return false;
+}
+
+double target_ratio(const QualityScore& check, const std::vector<double>& condition_p_norm_m,
+                    const QualityTargets& targets) {
+  double ratio = -1;
+  bool unknown = false;
+  const auto against = [&](double measured, double target) {
+    if (!(target > 0)) return;
+    if (std::isnan(measured)) unknown = true;
+    else ratio = std::max(ratio, measured / target);
+  };
+  against(check.p_x_m, targets.p_x_m);
+  against(check.p_norm_m, targets.p_norm_m);
+  against(check.aim_error_deg, targets.aim_error_deg);
+  against(check.worst_aim_error_deg, targets.worst_aim_error_deg);
+  for (size_t i = 0; i < targets.condition_p_norm_m.size(); ++i)
+    against(i < condition_p_norm_m.size() ? condition_p_norm_m[i] : NAN, targets.condition_p_norm_m[i]);
+  return unknown || ratio < 0 ? std::numeric_limits<double>::quiet_NaN() : ratio;
+}
+
 bool better_quality(const QualityScore& candidate, const QualityScore& best, QualityMetric metric) {
   if (candidate.lost != best.lost) return candidate.lost < best.lost;
   if (candidate.off_aim != best.off_aim) return best.off_aim;
-  const auto value = [metric](const QualityScore& s) { return metric == QualityMetric::p_norm ? s.p_norm_m : s.p_x_m; };
+  const auto value = [metric](const QualityScore& s) {
+    switch (metric) {
+      case QualityMetric::p_norm: return s.p_norm_m;
+      case QualityMetric::target_ratio: return s.target_ratio;
+      case QualityMetric::p_x: break;
+    }
+    return s.p_x_m;
+  };
   if (std::isnan(value(candidate))) return false;
   if (std::isnan(value(best))) return true;
   return value(candidate) < value(best);
@@ -62,6 +95,7 @@ std::optional<QualityScore> read_best_quality_record(const std::string& out_dir)
     score.off_aim = record["quality_off_aim"].value_or(false);
     score.p_norm_m = record["quality_p_norm_m"].value_or(score.p_norm_m);
     score.worst_aim_error_deg = record["quality_worst_aim_error_deg"].value_or(score.worst_aim_error_deg);
+    score.target_ratio = record["quality_target_ratio"].value_or(score.target_ratio);
     return score;
   } catch (const toml::parse_error& e) {
     throw std::runtime_error(path + ": " + std::string(e.description()));
@@ -89,7 +123,8 @@ bool BestQualityPolicy::offer(const QualityScore& score, const std::string& chec
                   << "\nquality_lost = " << score.lost << "\nquality_aim_error_deg = " << record_number(score.aim_error_deg)
                   << "\nquality_off_aim = " << (score.off_aim ? "true" : "false")
                   << "\nquality_p_norm_m = " << record_number(score.p_norm_m)
-                  << "\nquality_worst_aim_error_deg = " << record_number(score.worst_aim_error_deg) << "\n";
+                  << "\nquality_worst_aim_error_deg = " << record_number(score.worst_aim_error_deg)
+                  << "\nquality_target_ratio = " << record_number(score.target_ratio) << "\n";
   record.commit();
   best_ = score;
   return true;

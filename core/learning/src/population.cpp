@@ -62,15 +62,16 @@ void write_population_csv(const PopulationResult& result, const std::string& out
   OutputFile csv((fs::path(out_dir) / "population.csv").string());
   auto& s = csv.stream();
   // Numbers as the training log writes them.
-  s << "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,wall_s,chosen\n";
+  s << "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,target_ratio,wall_s,chosen\n";
   for (const auto& m : result.members) {
     s << m.member << ',' << m.seed << ',' << outcome_name(m.outcome) << ',';
     if (m.best) {
       s << m.best->epoch << ',' << m.best->lost << ',' << train_log_number(m.best->aim_error_deg) << ','
         << (m.best->off_aim ? 1 : 0) << ',' << train_log_number(m.best->p_x_m) << ','
-        << train_log_number(m.best->p_norm_m) << ',' << train_log_number(m.best->worst_aim_error_deg);
+        << train_log_number(m.best->p_norm_m) << ',' << train_log_number(m.best->worst_aim_error_deg) << ','
+        << train_log_number(m.best->target_ratio);
     } else {
-      s << ",,,,,,";
+      s << ",,,,,,,";
     }
     s << ',' << train_log_number(m.wall_s) << ',' << (result.chosen == m.member ? 1 : 0) << '\n';
   }

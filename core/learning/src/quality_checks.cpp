@@ -18,7 +18,8 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       episodes_(config.quality_episodes),
       stop_at_p_x_m_(config.stop_at_p_x_m),
       aim_limits_{config.quality_max_aim_error_deg, config.quality_max_worst_aim_error_deg},
-      metric_(config.quality_metric) {
+      metric_(config.quality_metric),
+      targets_(config.quality_targets) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
   // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
@@ -80,10 +81,17 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
   check.p_norm_m = norm_sum / static_cast<double>(run.episodes.size());
   if (aimed > 0) check.aim_error_deg = aim_sum / aimed;
   check.off_aim = is_off_aim(check.aim_error_deg, check.worst_aim_error_deg, aim_limits_);
-  for (const pipeline::ScenarioSource& condition : conditions_)
-    for (const EpisodeMetrics& episode :
-         evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_).episodes)
+  std::vector<double> condition_p_norm_m;
+  for (const pipeline::ScenarioSource& condition : conditions_) {
+    const PolicyEvaluation flown = evaluate_policy(condition.for_policy(choice, episodes_), choice.name, {}, &registry_);
+    double condition_norm_sum = 0;
+    for (const EpisodeMetrics& episode : flown.episodes) {
       check.lost += episode.crashed ? 1u : 0u;
+      condition_norm_sum += episode.p_norm;
+    }
+    condition_p_norm_m.push_back(condition_norm_sum / static_cast<double>(flown.episodes.size()));
+  }
+  if (targets_.any()) check.target_ratio = target_ratio(check, condition_p_norm_m, targets_);
   // Kept when it is the best check so far (policy.pt at the end), else removed.
   best_->offer(check, file);
   return check;

@@ -1,6 +1,8 @@
 #include "recoil/learning/train_config.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -34,6 +36,27 @@ std::vector<int64_t> read_hidden_sizes(TableReader& reader, const toml::table* t
     return fallback;
   }
   return sizes;
+}
+
+// train.quality_targets.condition_p_norm_m = [0.6, 0.4, 0.1]: numbers ≥ 0, one
+// per train.quality_conditions (TableReader has no number-list reader).
+std::vector<double> read_condition_targets(TableReader& reader, Diagnostics& diagnostics) {
+  const toml::node* node = reader.take("condition_p_norm_m");
+  if (!node) return {};
+  reader.accept("condition_p_norm_m");
+  const toml::array* array = node->as_array();
+  bool ok = array != nullptr;
+  std::vector<double> targets;
+  for (size_t i = 0; ok && i < array->size(); ++i) {
+    const std::optional<double> value = (*array)[i].value<double>();
+    ok = value && std::isfinite(*value) && *value >= 0;
+    if (ok) targets.push_back(*value);
+  }
+  if (!ok) {
+    diagnostics.error(reader.location("condition_p_norm_m") + ": expected an array of metres, numbers >= 0");
+    return {};
+  }
+  return targets;
 }
 
 }  // namespace
@@ -134,8 +157,29 @@ TrainConfig read_train_config(const Scenario& scenario) {
   if (c.quality_max_worst_aim_error_deg > 0 && c.quality_scenario.empty())
     diagnostics.error(r.location("quality_max_worst_aim_error_deg") +
                       ": needs train.quality_scenario, the protocol it checks");
-  c.quality_metric = r.text("quality_metric", "p_x", {"p_x", "p_norm"}) == "p_norm" ? QualityMetric::p_norm
-                                                                                 : QualityMetric::p_x;
+  const std::string metric = r.text("quality_metric", "p_x", {"p_x", "p_norm", "target_ratio"});
+  c.quality_metric = metric == "p_norm"         ? QualityMetric::p_norm
+                     : metric == "target_ratio" ? QualityMetric::target_ratio
+                                                : QualityMetric::p_x;
+  {
+    TableReader t = r.child("quality_targets");
+    QualityTargets& q = c.quality_targets;
+    q.p_x_m = t.number("p_x_m", q.p_x_m, Range::between(0, 100));
+    q.p_norm_m = t.number("p_norm_m", q.p_norm_m, Range::between(0, 100));
+    q.aim_error_deg = t.number("aim_error_deg", q.aim_error_deg, Range::between(0, 180));
+    q.worst_aim_error_deg = t.number("worst_aim_error_deg", q.worst_aim_error_deg, Range::between(0, 180));
+    q.condition_p_norm_m = read_condition_targets(t, diagnostics);
+    if (!q.condition_p_norm_m.empty() && q.condition_p_norm_m.size() != c.quality_conditions.size())
+      diagnostics.error(t.location("condition_p_norm_m") + ": " + std::to_string(q.condition_p_norm_m.size()) +
+                        " targets for " + std::to_string(c.quality_conditions.size()) +
+                        " train.quality_conditions: one each, in their order (0: none)");
+    t.finish();
+    if (q.any() && c.quality_scenario.empty())
+      diagnostics.error(r.location("quality_targets") + ": needs train.quality_scenario, the protocol it checks");
+    if (c.quality_metric == QualityMetric::target_ratio && !q.any())
+      diagnostics.error(r.location("quality_metric") +
+                        ": \"target_ratio\" needs at least one target in [train.quality_targets]");
+  }
   c.stop_at_p_x_m = r.number("stop_at_p_x_m", c.stop_at_p_x_m, Range::between(0, 100));
   c.population = static_cast<uint32_t>(r.integer("population", c.population, Range::between(1, 1000)));
   c.population_parallel =

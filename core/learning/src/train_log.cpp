@@ -13,7 +13,7 @@ namespace recoil::learning {
 const char* const kTrainLogColumns =
     "epoch,samples,wall_s,mean_return,mean_episode_length,episodes,policy_loss,value_loss,entropy,kl,learning_rate,"
     "sim_s,inference_s,update_s,eval_return,quality_p_x_m,quality_lost,quality_aim_error_deg,quality_p_norm_m,"
-    "quality_worst_aim_error_deg";
+    "quality_worst_aim_error_deg,quality_target_ratio";
 
 std::string train_log_number(double value) {
   if (!std::isfinite(value)) return "nan";
@@ -27,7 +27,8 @@ std::string train_log_row(const EpochReport& r) {
          n(r.value_loss) + ',' + n(r.entropy) + ',' + n(r.kl) + ',' + n(r.learning_rate) + ',' + n(r.sim_s) + ',' +
          n(r.inference_s) + ',' + n(r.update_s) + ',' + n(r.eval_return) + ',' + n(r.quality_p_x_m) + ',' +
          (r.quality_lost < 0 ? std::string("nan") : std::to_string(r.quality_lost)) + ',' +
-         n(r.quality_aim_error_deg) + ',' + n(r.quality_p_norm_m) + ',' + n(r.quality_worst_aim_error_deg) + '\n';
+         n(r.quality_aim_error_deg) + ',' + n(r.quality_p_norm_m) + ',' + n(r.quality_worst_aim_error_deg) + ',' +
+         n(r.quality_target_ratio) + '\n';
 }
 
 TrainLog::TrainLog(std::string path, uint32_t kept_epochs) : path_(std::move(path)) {
@@ -95,8 +96,10 @@ std::string describe_quality_score(const QualityScore& check) {
   if (std::isfinite(check.aim_error_deg))
     std::snprintf(aim, sizeof aim, ", aim %.2f deg (worst %.2f)%s", check.aim_error_deg, check.worst_aim_error_deg,
                   check.off_aim ? " (off aim)" : "");
-  char line[200];
-  std::snprintf(line, sizeof line, "p_x %.4f m%s, %u lost%s", check.p_x_m, norm, check.lost, aim);
+  char ratio[48] = "";
+  if (std::isfinite(check.target_ratio)) std::snprintf(ratio, sizeof ratio, ", target ratio %.3f", check.target_ratio);
+  char line[240];
+  std::snprintf(line, sizeof line, "p_x %.4f m%s, %u lost%s%s", check.p_x_m, norm, check.lost, aim, ratio);
   return line;
 }
 

@@ -135,8 +135,8 @@ TrainingDigest digest_train_log(const std::string& path, double kl_threshold, co
       const double aim = value(cells, "quality_aim_error_deg");
       const double norm = value(cells, "quality_p_norm_m");
       const double worst_aim = value(cells, "quality_worst_aim_error_deg");
-      const QualityScore check{epoch,    quality, d.last_quality_lost, aim, is_off_aim(aim, worst_aim, aim_limits),
-                               norm,     worst_aim};
+      const QualityScore check{epoch,     quality, d.last_quality_lost, aim, is_off_aim(aim, worst_aim, aim_limits),
+                               norm,      worst_aim, value(cells, "quality_target_ratio")};
       if (!d.best_quality || better_quality(check, *d.best_quality, metric)) d.best_quality = check;
       if (stop_at_p_x_m > 0 && d.quality_met_epoch == 0 && d.last_quality_lost == 0 && !check.off_aim &&
           quality <= stop_at_p_x_m) {

@@ -173,6 +173,7 @@ class Trainer {
         report.quality_aim_error_deg = check.aim_error_deg;
         report.quality_p_norm_m = check.p_norm_m;
         report.quality_worst_aim_error_deg = check.worst_aim_error_deg;
+        report.quality_target_ratio = check.target_ratio;
         if (quality_->meets_stop_target(check)) progress_.quality_met_epoch = progress_.epoch;
         if (options_.progress)
           std::fprintf(stderr, "%s\n", quality_progress_line(check, quality_->best()->epoch).c_str());

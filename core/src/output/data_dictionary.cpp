@@ -144,6 +144,9 @@ Columns train_log_columns() {
       {"quality_p_norm_m", "m", "quality check: mean ‖p‖ over the protocol's episodes (nan: no check this epoch)"},
       {"quality_worst_aim_error_deg", "deg",
        "quality check: the largest aim error at the shot of the protocol's episodes (nan: no check, or no aim)"},
+      {"quality_target_ratio", "",
+       "quality check: the largest measured / target over train.quality_targets, at most 1 when it meets them all "
+       "(nan: no check, or no target)"},
   };
 }
 

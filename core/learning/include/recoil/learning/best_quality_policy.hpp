@@ -3,7 +3,8 @@
 //
 // The order of checks: fewer lost episodes first, then a check on aim
 // before one off aim (train.quality_max_aim_error_deg), then the lower mean
-// p_x, or ‖p‖ with train.quality_metric = "p_norm" (a NaN counts as the worst); on a tie the earlier epoch stays. So a
+// p_x, or ‖p‖ with train.quality_metric = "p_norm", or the target ratio with
+// "target_ratio" (train.quality_targets; a NaN counts as the worst); on a tie the earlier epoch stays. So a
 // check with nothing lost beats every check that lost episodes, and when
 // every check lost some, the one that lost the fewest (then the lowest p_x)
 // is the best. Off aim ranks after p_x would: a field policy that holds the
@@ -13,8 +14,9 @@
 // Files in the training's folder:
 //   policy_quality_best.pt    the best check's policy, as that check flew it
 //   policy_quality_best.toml  its epoch, p_x (exact, %.17g), lost episodes, aim
-//                             error, whether it was off aim and ‖p‖ (a record
-//                             without the last three: NaN, on aim, NaN)
+//                             error, whether it was off aim, ‖p‖, the worst
+//                             episode's aim and the target ratio (a record
+//                             without the later ones: NaN, on aim, NaN, ...)
 // No libtorch here: the policy file is moved and copied as a file.
 #pragma once
 
@@ -22,6 +24,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace recoil::learning {
 
@@ -33,7 +36,30 @@ struct QualityScore {
   bool off_aim = false;  // above an aim limit (is_off_aim)
   double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
   double worst_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // largest over the protocol's episodes
+  double target_ratio = std::numeric_limits<double>::quiet_NaN();  // target_ratio(); NaN without targets
 };
+
+// train.quality_targets: what a check should reach, each 0 = no target.
+// The check's target ratio is the largest measured / target over the targets
+// set: at most 1 when it meets every one, and ranked on it a check that
+// misses its worst target by 10 % beats one that meets all but one and
+// misses that by 30 %. So a user states the acceptance bar once and the
+// selection picks the check nearest to all of it, not the best on one number.
+struct QualityTargets {
+  double p_x_m = 0;                // mean p_x over the protocol's episodes
+  double p_norm_m = 0;             // mean ‖p‖ over them
+  double aim_error_deg = 0;        // mean aim error at the shot
+  double worst_aim_error_deg = 0;  // the worst episode's
+  // One per train.quality_conditions, in its order: that condition's mean ‖p‖ (0: none).
+  std::vector<double> condition_p_norm_m;
+  bool any() const;
+};
+
+// The largest measured / target over the targets set (condition_p_norm_m: each
+// condition's mean ‖p‖, in train.quality_conditions' order); NaN when no target
+// is set or a targeted value is unknown (NaN), e.g. an aim without shots.
+double target_ratio(const QualityScore& check, const std::vector<double>& condition_p_norm_m,
+                    const QualityTargets& targets);
 
 // The aim limits of train.quality_max_aim_error_deg (the mean over the
 // protocol's episodes) and train.quality_max_worst_aim_error_deg (the worst
@@ -49,7 +75,7 @@ bool is_off_aim(double mean_aim_deg, double worst_aim_deg, const AimLimits& limi
 // What ranks checks with as few lost and the same aim: train.quality_metric.
 // p_norm cannot trade one axis for another (a policy that climbs after the
 // shot to hold x ranks by its height error too).
-enum class QualityMetric { p_x, p_norm };
+enum class QualityMetric { p_x, p_norm, target_ratio };
 
 // True when `candidate` is a better check than `best` (the order above).
 bool better_quality(const QualityScore& candidate, const QualityScore& best,

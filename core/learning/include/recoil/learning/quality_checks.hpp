@@ -46,7 +46,8 @@ class QualityChecks {
   // start): kept as the best check's policy when it is, else removed. Its
   // score: p_x, ‖p‖ and aim over the protocol's episodes (the aim over those
   // that have one; NaN when none has, e.g. no aim.direction), lost over the
-  // protocol's and every condition's.
+  // protocol's and every condition's, and with train.quality_targets the
+  // target ratio (each condition's mean ‖p‖ against its target).
   QualityScore check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy);
 
   // A check with nothing lost, on aim and p_x at or below train.stop_at_p_x_m (when set) ends the training.
@@ -71,6 +72,7 @@ class QualityChecks {
   double stop_at_p_x_m_;
   AimLimits aim_limits_;  // train.quality_max_aim_error_deg, train.quality_max_worst_aim_error_deg
   QualityMetric metric_;
+  QualityTargets targets_;  // train.quality_targets: each check's target_ratio when any is set
   std::unique_ptr<pipeline::ScenarioSource> source_;
   std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol
   std::string out_dir_;

@@ -109,9 +109,13 @@ struct TrainConfig {
   // > 0: the same for the worst of the protocol's episodes: a check with one
   // episode above this many degrees is off aim. 0: no such limit.
   double quality_max_worst_aim_error_deg = 0;
-  // What ranks checks with as few lost and the same aim: "p_x" (the default)
-  // or "p_norm" (mean ‖p‖, which a policy cannot lower by trading height).
+  // What ranks checks with as few lost and the same aim: "p_x" (the default),
+  // "p_norm" (mean ‖p‖, which a policy cannot lower by trading height) or
+  // "target_ratio" (the largest measured / target over quality_targets).
   QualityMetric quality_metric = QualityMetric::p_x;
+  // [train.quality_targets]: the acceptance bar "target_ratio" ranks on
+  // (best_quality_policy.hpp); each check's ratio is logged whenever one is set.
+  QualityTargets quality_targets;
   double stop_at_p_x_m = 0;
   // A population (population.hpp): this many members of the training, each
   // from random weights with its own seed (member 1: the command's seed),

@@ -52,6 +52,7 @@ struct EpochReport {
   double quality_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // its mean aim error, else NaN
   double quality_p_norm_m = std::numeric_limits<double>::quiet_NaN();       // its mean ‖p‖, else NaN
   double quality_worst_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // its worst episode's aim error
+  double quality_target_ratio = std::numeric_limits<double>::quiet_NaN();  // its target ratio (train.quality_targets)
 };
 
 struct TrainSummary {
