@@ -107,6 +107,10 @@ TEST(TrainProgress, AQualityLineSaysTheAimAndWhetherItIsOffAim) {
   EXPECT_EQ(quality_progress_line({1, 0.0625, 2, 3.5, true, 0.125, 6.25}, 20),
             "recoil train:   quality check: p_x 0.0625 m, |p| 0.1250 m, 2 lost, aim 3.50 deg (worst 6.25) (off aim); the "
             "best so far: epoch 20");
+  // With train.quality_targets: the ratio and the target it misses by most.
+  EXPECT_EQ(quality_progress_line({1, 0.0625, 0, 2.5, false, 0.125, 4.5, 1.25, "disturbance.0.config.shots=3"}, 20),
+            "recoil train:   quality check: p_x 0.0625 m, |p| 0.1250 m, 0 lost, aim 2.50 deg (worst 4.50), target ratio "
+            "1.250 (disturbance.0.config.shots=3); the best so far: epoch 20");
 }
 
 TEST(TrainLog, AnUnwritableLogIsAnErrorNamingIt) {

@@ -19,7 +19,8 @@ QualityChecks::QualityChecks(const Scenario& training, const TrainConfig& config
       stop_at_p_x_m_(config.stop_at_p_x_m),
       aim_limits_{config.quality_max_aim_error_deg, config.quality_max_worst_aim_error_deg},
       metric_(config.quality_metric),
-      targets_(config.quality_targets) {
+      targets_(config.quality_targets),
+      condition_names_(config.quality_conditions) {
   std::vector<std::string> overrides = {"scenario.threads=" + std::to_string(training.threads)};
   if (config.quality_seed > 0) overrides.push_back("scenario.seed=" + std::to_string(config.quality_seed));
   // The quality protocol flown in the training's world (airframe, cannon, trigger, action, timing, history), not its own.
@@ -91,7 +92,11 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
     }
     condition_p_norm_m.push_back(condition_norm_sum / static_cast<double>(flown.episodes.size()));
   }
-  if (targets_.any()) check.target_ratio = target_ratio(check, condition_p_norm_m, targets_);
+  if (targets_.any()) {
+    const TargetRatio ratio = target_ratio(check, condition_p_norm_m, targets_);
+    check.target_ratio = ratio.ratio;
+    check.binding_target = target_name(ratio.binding, condition_names_);
+  }
   // Kept when it is the best check so far (policy.pt at the end), else removed.
   best_->offer(check, file);
   return check;

@@ -96,11 +96,15 @@ std::string describe_quality_score(const QualityScore& check) {
   if (std::isfinite(check.aim_error_deg))
     std::snprintf(aim, sizeof aim, ", aim %.2f deg (worst %.2f)%s", check.aim_error_deg, check.worst_aim_error_deg,
                   check.off_aim ? " (off aim)" : "");
-  char ratio[48] = "";
-  if (std::isfinite(check.target_ratio)) std::snprintf(ratio, sizeof ratio, ", target ratio %.3f", check.target_ratio);
-  char line[240];
-  std::snprintf(line, sizeof line, "p_x %.4f m%s, %u lost%s%s", check.p_x_m, norm, check.lost, aim, ratio);
-  return line;
+  std::string ratio;
+  if (std::isfinite(check.target_ratio)) {
+    char text[48];
+    std::snprintf(text, sizeof text, ", target ratio %.3f", check.target_ratio);
+    ratio = text + (check.binding_target.empty() ? std::string() : " (" + check.binding_target + ")");
+  }
+  char line[200];
+  std::snprintf(line, sizeof line, "p_x %.4f m%s, %u lost%s", check.p_x_m, norm, check.lost, aim);
+  return line + ratio;
 }
 
 std::string quality_progress_line(const QualityScore& check, uint32_t best_epoch) {

@@ -73,6 +73,7 @@ class QualityChecks {
   AimLimits aim_limits_;  // train.quality_max_aim_error_deg, train.quality_max_worst_aim_error_deg
   QualityMetric metric_;
   QualityTargets targets_;  // train.quality_targets: each check's target_ratio when any is set
+  std::vector<std::string> condition_names_;  // train.quality_conditions as written, to name a binding target
   std::unique_ptr<pipeline::ScenarioSource> source_;
   std::vector<pipeline::ScenarioSource> conditions_;  // train.quality_conditions, each on the protocol
   std::string out_dir_;
