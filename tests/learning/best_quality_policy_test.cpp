@@ -207,29 +207,27 @@ TEST(BestQualityPolicy, TheTargetRatioIsTheLargestMeasuredOverTargetAmongTheTarg
   targets.p_norm_m = 0.08;
   targets.worst_aim_error_deg = 5.0;
   EXPECT_DOUBLE_EQ(target_ratio(check, {}, targets).ratio, 1.15);
-  EXPECT_EQ(target_ratio(check, {}, targets).binding, 3);
+  EXPECT_EQ(target_ratio(check, {}, targets).binding, "worst aim");
   targets.condition_p_norm_m = {0.6, 0.0};
-  EXPECT_DOUBLE_EQ(target_ratio(check, {0.78, 9.0}, targets).ratio, 1.3);
-  EXPECT_EQ(target_ratio(check, {0.78, 9.0}, targets).binding, 4);
-  EXPECT_DOUBLE_EQ(target_ratio(check, {0.3, 9.0}, targets).ratio, 1.15);
   const std::vector<std::string> conditions = {"disturbance.0.config.shots=3", "action.latency_steps=[2, 2]"};
-  EXPECT_EQ(target_name(0, conditions), "p_x");
-  EXPECT_EQ(target_name(3, conditions), "worst aim");
-  EXPECT_EQ(target_name(4, conditions), "disturbance.0.config.shots=3");
-  EXPECT_EQ(target_name(6, conditions), "");
-  EXPECT_EQ(target_name(-1, conditions), "");
+  EXPECT_DOUBLE_EQ(target_ratio(check, {0.78, 9.0}, targets, conditions).ratio, 1.3);
+  EXPECT_EQ(target_ratio(check, {0.78, 9.0}, targets, conditions).binding, "disturbance.0.config.shots=3");
+  EXPECT_EQ(target_ratio(check, {0.78, 9.0}, targets).binding, "condition 1");  // no names given
+  EXPECT_DOUBLE_EQ(target_ratio(check, {0.3, 9.0}, targets, conditions).ratio, 1.15);
+  EXPECT_EQ(target_ratio(check, {0.3, 9.0}, targets, conditions).binding, "worst aim");
+  EXPECT_EQ(target_ratio({10, 0.09, 0, 2.9, false, 0.072, 4.0}, {0.3, 9.0}, targets, conditions).binding, "p_x");
   // A targeted value that is unknown makes the ratio unknown; no target at all too.
   targets.aim_error_deg = 3.0;
   check.aim_error_deg = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(std::isnan(target_ratio(check, {0.3, 9.0}, targets).ratio));
-  EXPECT_EQ(target_ratio(check, {0.3, 9.0}, targets).binding, -1);
+  EXPECT_EQ(target_ratio(check, {0.3, 9.0}, targets).binding, "");
   EXPECT_FALSE(QualityTargets{}.any());
   EXPECT_TRUE(std::isnan(target_ratio(check, {0.3, 9.0}, QualityTargets{}).ratio));
   QualityTargets only_a_condition;
   only_a_condition.condition_p_norm_m = {0.0, 0.5};
   EXPECT_TRUE(only_a_condition.any());
   EXPECT_DOUBLE_EQ(target_ratio(check, {0.3, 0.6}, only_a_condition).ratio, 1.2);
-  EXPECT_EQ(target_ratio(check, {0.3, 0.6}, only_a_condition).binding, 5);
+  EXPECT_EQ(target_ratio(check, {0.3, 0.6}, only_a_condition, conditions).binding, "action.latency_steps=[2, 2]");
 }
 
 // Ranked on the target ratio, the check that misses its worst target by least

@@ -47,36 +47,29 @@ bool QualityTargets::any() const {
 }
 
 TargetRatio target_ratio(const QualityScore& check, const std::vector<double>& condition_p_norm_m,
-                         const QualityTargets& targets) {
+                         const QualityTargets& targets, const std::vector<std::string>& condition_names) {
   TargetRatio worst;
   double ratio = -1;
   bool unknown = false;
-  const auto against = [&](int which, double measured, double target) {
+  const auto against = [&](const std::string& name, double measured, double target) {
     if (!(target > 0)) return;
     if (std::isnan(measured)) {
       unknown = true;
     } else if (measured / target > ratio) {
       ratio = measured / target;
-      worst.binding = which;
+      worst.binding = name;
     }
   };
-  against(0, check.p_x_m, targets.p_x_m);
-  against(1, check.p_norm_m, targets.p_norm_m);
-  against(2, check.aim_error_deg, targets.aim_error_deg);
-  against(3, check.worst_aim_error_deg, targets.worst_aim_error_deg);
+  against("p_x", check.p_x_m, targets.p_x_m);
+  against("p_norm", check.p_norm_m, targets.p_norm_m);
+  against("aim", check.aim_error_deg, targets.aim_error_deg);
+  against("worst aim", check.worst_aim_error_deg, targets.worst_aim_error_deg);
   for (size_t i = 0; i < targets.condition_p_norm_m.size(); ++i)
-    against(4 + static_cast<int>(i), i < condition_p_norm_m.size() ? condition_p_norm_m[i] : NAN,
-            targets.condition_p_norm_m[i]);
+    against(i < condition_names.size() ? condition_names[i] : "condition " + std::to_string(i + 1),
+            i < condition_p_norm_m.size() ? condition_p_norm_m[i] : NAN, targets.condition_p_norm_m[i]);
   if (unknown || ratio < 0) return {};
   worst.ratio = ratio;
   return worst;
-}
-
-std::string target_name(int binding, const std::vector<std::string>& conditions) {
-  static const char* const kProtocol[] = {"p_x", "p_norm", "aim", "worst aim"};
-  if (binding >= 0 && binding < 4) return kProtocol[binding];
-  const size_t condition = static_cast<size_t>(binding - 4);
-  return binding >= 4 && condition < conditions.size() ? conditions[condition] : "";
 }
 
 bool better_quality(const QualityScore& candidate, const QualityScore& best, QualityMetric metric) {

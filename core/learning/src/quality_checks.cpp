@@ -93,9 +93,9 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
     condition_p_norm_m.push_back(condition_norm_sum / static_cast<double>(flown.episodes.size()));
   }
   if (targets_.any()) {
-    const TargetRatio ratio = target_ratio(check, condition_p_norm_m, targets_);
+    const TargetRatio ratio = target_ratio(check, condition_p_norm_m, targets_, condition_names_);
     check.target_ratio = ratio.ratio;
-    check.binding_target = target_name(ratio.binding, condition_names_);
+    check.binding_target = ratio.binding;
   }
   // Kept when it is the best check so far (policy.pt at the end), else removed.
   best_->offer(check, file);

@@ -37,7 +37,7 @@ struct QualityScore {
   double p_norm_m = std::numeric_limits<double>::quiet_NaN();  // mean ‖p‖ over the protocol's episodes
   double worst_aim_error_deg = std::numeric_limits<double>::quiet_NaN();  // largest over the protocol's episodes
   double target_ratio = std::numeric_limits<double>::quiet_NaN();  // target_ratio(); NaN without targets
-  std::string binding_target{};  // the target it misses by most ("p_x", ...; target_name()); not recorded
+  std::string binding_target{};  // the target it misses by most (TargetRatio::binding); not recorded
 };
 
 // train.quality_targets: what a check should reach, each 0 = no target.
@@ -57,18 +57,17 @@ struct QualityTargets {
 };
 
 // The largest measured / target over the targets set (condition_p_norm_m: each
-// condition's mean ‖p‖, in train.quality_conditions' order), and which target
-// it is: the one to work on. ratio NaN (binding −1) when no target is set or a
-// targeted value is unknown (NaN), e.g. an aim without shots; on a tie the
-// first in the order p_x, ‖p‖, aim, worst aim, conditions.
+// condition's mean ‖p‖, condition_names its text, both in
+// train.quality_conditions' order), and which target it is: the one to work
+// on. ratio NaN (binding "") when no target is set or a targeted value is
+// unknown (NaN), e.g. an aim without shots; on a tie the first in the order
+// p_x, ‖p‖, aim, worst aim, conditions.
 struct TargetRatio {
   double ratio = std::numeric_limits<double>::quiet_NaN();
-  int binding = -1;  // 0 p_x, 1 ‖p‖, 2 aim, 3 worst aim, 4 + K condition K (0-based)
+  std::string binding;  // "p_x", "p_norm", "aim", "worst aim" or the condition's text
 };
 TargetRatio target_ratio(const QualityScore& check, const std::vector<double>& condition_p_norm_m,
-                         const QualityTargets& targets);
-// "p_x", "p_norm", "aim", "worst aim", the condition's text (conditions: train.quality_conditions), or "".
-std::string target_name(int binding, const std::vector<std::string>& conditions);
+                         const QualityTargets& targets, const std::vector<std::string>& condition_names = {});
 
 // The aim limits of train.quality_max_aim_error_deg (the mean over the
 // protocol's episodes) and train.quality_max_worst_aim_error_deg (the worst
