@@ -24,6 +24,7 @@ add_executable(learning_tests
   best_evaluation_policy_test.cpp
   curriculum_test.cpp
   population_test.cpp
+  networks_test.cpp
 )
 target_link_libraries(learning_tests PRIVATE GTest::gtest_main recoil_learning)
 target_compile_definitions(learning_tests PRIVATE RECOIL_PLUGIN_DIR="${RECOIL_PLUGIN_OUTPUT_DIR}" RECOIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

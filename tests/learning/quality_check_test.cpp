@@ -11,6 +11,7 @@
 
 #include "evaluated_metric.hpp"
 #include "learning_fixture.hpp"
+#include "recoil/learning/policy_file.hpp"
 #include "recoil/learning/quality_checks.hpp"
 #include "recoil/learning/train_config.hpp"
 #include "recoil/learning/train_summary.hpp"
@@ -30,6 +31,20 @@ std::string write_quality_scenario(const std::string& dir, const std::string& te
   const std::string file = dir + "/quality.toml";
   std::ofstream(file) << text << "[reward]\nmax_error_m = 20.0\n";
   return file;
+}
+
+// Every epoch's losses, KL and mean return are the same in both: the checks
+// changed nothing in the training.
+void expect_same_training(const TrainSummary& one, const TrainSummary& other) {
+  ASSERT_EQ(one.epochs.size(), other.epochs.size());
+  for (size_t i = 0; i < one.epochs.size(); ++i) {
+    const EpochReport &a = one.epochs[i], &b = other.epochs[i];
+    EXPECT_EQ(a.policy_loss, b.policy_loss) << "epoch " << i + 1;
+    EXPECT_EQ(a.value_loss, b.value_loss) << "epoch " << i + 1;
+    EXPECT_EQ(a.kl, b.kl) << "epoch " << i + 1;
+    EXPECT_TRUE(a.mean_return == b.mean_return || (std::isnan(a.mean_return) && std::isnan(b.mean_return)))
+        << "epoch " << i + 1 << ": " << a.mean_return << " against " << b.mean_return;
+  }
 }
 
 // What `recoil eval FILE --episodes N --policy X=policy` reports as mean p_x.
@@ -60,16 +75,8 @@ TEST(QualityChecks, ReportWhatAnEvaluationOfThePolicyGivesAndChangeNoTraining) {
             registry, options);
 
   ASSERT_EQ(without.epochs.size(), 3u);
-  ASSERT_EQ(with_checks.epochs.size(), 3u);
-  for (size_t i = 0; i < 3; ++i) {
-    const EpochReport &a = without.epochs[i], &b = with_checks.epochs[i];
-    EXPECT_EQ(a.policy_loss, b.policy_loss) << "epoch " << i + 1;
-    EXPECT_EQ(a.value_loss, b.value_loss) << "epoch " << i + 1;
-    EXPECT_EQ(a.kl, b.kl) << "epoch " << i + 1;
-    EXPECT_TRUE(a.mean_return == b.mean_return || (std::isnan(a.mean_return) && std::isnan(b.mean_return)))
-        << "epoch " << i + 1 << ": " << a.mean_return << " against " << b.mean_return;
-    EXPECT_TRUE(std::isnan(a.quality_p_x_m));
-  }
+  expect_same_training(without, with_checks);
+  for (const EpochReport& a : without.epochs) EXPECT_TRUE(std::isnan(a.quality_p_x_m));
   // Checks at epoch 2 (quality_every) and after the last, none at epoch 1.
   EXPECT_TRUE(std::isnan(with_checks.epochs[0].quality_p_x_m));
   EXPECT_EQ(with_checks.epochs[0].quality_lost, -1);
@@ -207,6 +214,67 @@ TEST(QualityChecks, TheTargetRatioIsTheWorstOfEachMeasuredNormAgainstItsTarget) 
   EXPECT_NEAR(summary.epochs[1].quality_target_ratio, std::max(protocol, condition),
               1e-12 * std::max(protocol, condition));
   EXPECT_TRUE(std::isnan(summary.epochs[0].quality_target_ratio));  // no check at epoch 1
+}
+
+// train.quality_actor_average_epochs = 2: after each epoch's update the
+// average moves half way to the actor, w̄_e = w̄_{e-1} + (w_e − w̄_{e-1}) / 2;
+// the checks fly w̄ and the training (PPO's actor) is the same as without.
+// One check, at the last epoch, so policy.pt is the average (or the actor) there.
+TEST(QualityChecks, AnAveragedActorIsWhatTheChecksFlyAndTheTrainingStaysTheSame) {
+  const std::string text = test::learning_scenario_text(16, 50);
+  PluginRegistry registry = test::test_registry();
+  TrainOptions options;
+  options.progress = false;
+  const std::string root = test::scratch_folder("averaged");
+  const std::string quality = write_quality_scenario(root, text);
+  auto run = [&](const std::string& name, uint32_t epochs, double average_epochs, uint32_t stop_after = 0) {
+    const std::string dir = root + "/" + name;
+    const std::string e = std::to_string(epochs);
+    options.out_dir = dir;
+    options.stop_after_epoch = stop_after;
+    options.resume = false;
+    const Scenario scenario = test::learning_scenario(
+        text,
+        test::small_training({"train.epochs=" + e, "train.quality_scenario=" + quality, "train.quality_every=" + e,
+                              "train.quality_episodes=4", "train.trim_hover=false",
+                              "train.checkpoint_every=1",
+                              "train.quality_actor_average_epochs=" + std::to_string(average_epochs)}),
+        dir);
+    TrainSummary summary = train(scenario, registry, options);
+    if (stop_after != 0) {
+      options.stop_after_epoch = 0;
+      options.resume = true;
+      summary = train(scenario, registry, options);
+    }
+    return summary;
+  };
+  const TrainSummary plain = run("plain", 3, 0);
+  const TrainSummary averaged = run("averaged", 3, 2);
+  run("averaged_2", 2, 2);
+  run("resumed", 3, 2, /*stop_after=*/2);
+
+  ASSERT_EQ(plain.epochs.size(), 3u);
+  expect_same_training(plain, averaged);
+  // The check flew another policy than the actor's.
+  EXPECT_NE(plain.epochs[2].quality_p_x_m, averaged.epochs[2].quality_p_x_m);
+  EXPECT_EQ(averaged.epochs[2].quality_p_x_m, evaluated_p_x(quality, root + "/averaged/policy.pt", 4));
+
+  const PolicyFile actor_3 = load_policy_file(root + "/plain/policy.pt");
+  const PolicyFile average_2 = load_policy_file(root + "/averaged_2/policy.pt");
+  const PolicyFile average_3 = load_policy_file(root + "/averaged/policy.pt");
+  const PolicyFile resumed_3 = load_policy_file(root + "/resumed/policy.pt");
+  const auto w = actor_3.actor->parameters(), before = average_2.actor->parameters(),
+             after = average_3.actor->parameters(), resumed = resumed_3.actor->parameters();
+  ASSERT_EQ(w.size(), after.size());
+  bool moved = false;
+  for (size_t i = 0; i < w.size(); ++i) {
+    const torch::Tensor expected = before[i] + 0.5 * (w[i] - before[i]);
+    EXPECT_TRUE(torch::allclose(after[i], expected, 0.0, 1e-6)) << "parameter " << i;
+    EXPECT_TRUE(torch::equal(after[i], resumed[i])) << "parameter " << i << ": the resume lost the average";
+    moved = moved || !torch::equal(after[i], w[i]);
+  }
+  EXPECT_TRUE(moved) << "the average is the actor itself";
+  EXPECT_EQ(average_3.observation_mean, actor_3.observation_mean);  // the same statistics: the training's
 }
 
 // train.quality_max_aim_error_deg: the log holds each check's mean aim error

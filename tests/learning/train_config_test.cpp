@@ -105,6 +105,19 @@ TEST(TrainConfig, QualityTargetsNeedTheirChecksAndOneConditionTargetPerCondition
       << negative;
 }
 
+TEST(TrainConfig, AnActorAverageIsZeroOrAtLeastOneEpochAndNeedsTheChecks) {
+  const std::string m = test::scenario_error_messages([] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 64\n[train]\nquality_actor_average_epochs = 0.5\n", "t.toml"));
+  });
+  EXPECT_NE(m.find("t.toml:4: train.quality_actor_average_epochs: 0 (off) or at least 1 epoch"), std::string::npos) << m;
+  EXPECT_NE(m.find("train.quality_actor_average_epochs: needs train.quality_scenario"), std::string::npos) << m;
+  const std::string negative = test::scenario_error_messages([] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 64\n[train]\nquality_actor_average_epochs = -1\n", "t.toml"));
+  });
+  EXPECT_NE(negative.find("t.toml:4: train.quality_actor_average_epochs: must be in [0, 10000]"), std::string::npos)
+      << negative;
+}
+
 TEST(TrainConfig, MinibatchMustDivideTheBatch) {
   EXPECT_THROW(read_train_config(parse_scenario("[scenario]\nenvs = 10\n[train]\nhorizon_steps = 3\nminibatch_size = 7\n",
                                                 "t.toml")),

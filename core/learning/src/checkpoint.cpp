@@ -238,6 +238,11 @@ void save_checkpoint(const std::string& path, const CheckpointState& s) {
       s.networks->save(networks);
       archive.write("networks", networks);
     }
+    if (s.averaged_actor) {
+      torch::serialize::OutputArchive averaged;
+      s.averaged_actor->save(averaged);
+      archive.write("averaged_actor", averaged);
+    }
     {
       torch::serialize::OutputArchive optimizer;
       s.optimizer->save(optimizer);
@@ -332,6 +337,7 @@ std::vector<std::string> load_checkpoint(const std::string& path, CheckpointStat
     if (p.env_seed_epoch > p.epoch) throw CheckpointError(path + ": inconsistent epochs");
 
     load_module_checked(*s.networks, r.sub("networks"), path);
+    if (s.averaged_actor) load_module_checked(*s.averaged_actor, r.sub("averaged_actor"), path);
     torch::serialize::InputArchive optimizer = r.sub("optimizer");
     s.optimizer->load(optimizer);
     read_normalizer(r.sub("observation_stats"), path, "observation_stats", *s.observation_stats);

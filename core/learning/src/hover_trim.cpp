@@ -30,10 +30,7 @@ std::array<double, RECOIL_ACTION_SIZE> hover_action(const PolicyFile& policy) {
 PolicyFile trimmed_at_hover(const PolicyFile& policy) {
   torch::NoGradGuard no_grad;
   const PolicyDescription& d = policy.description;
-  PolicyFile trimmed{d, Mlp(d.observation_size, d.hidden_sizes, d.action_size, d.activation), policy.observation_mean,
-                     policy.observation_variance};
-  const std::vector<torch::Tensor> from = policy.actor->parameters(), to = trimmed.actor->parameters();
-  for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+  PolicyFile trimmed{d, copy_of(policy.actor), policy.observation_mean, policy.observation_variance};
   const std::array<double, RECOIL_ACTION_SIZE> offset = hover_action(policy);
   char note[160];
   std::snprintf(note, sizeof note, "; trimmed at hover by (%.6g, %.6g, %.6g)", -offset[0], -offset[1], -offset[2]);

@@ -25,6 +25,28 @@ MlpImpl::MlpImpl(int64_t inputs, std::vector<int64_t> hidden_sizes, int64_t outp
   }
 }
 
+Mlp copy_of(const Mlp& mlp) {
+  Mlp copy(mlp->inputs(), mlp->hidden_sizes(), mlp->outputs(), mlp->activation());
+  torch::NoGradGuard no_grad;
+  const auto from = mlp->parameters();
+  auto to = copy->parameters();
+  for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+  return copy;
+}
+
+void move_average_towards(Mlp& average, const Mlp& current, double share) {
+  if (!(share > 0.0 && share <= 1.0)) throw std::invalid_argument("move_average_towards: share must be in (0, 1]");
+  auto to = average->parameters();
+  const auto from = current->parameters();
+  if (to.size() != from.size()) throw std::invalid_argument("move_average_towards: the MLPs differ in their layers");
+  torch::NoGradGuard no_grad;
+  for (size_t i = 0; i < to.size(); ++i) {
+    if (!to[i].sizes().equals(from[i].sizes()))
+      throw std::invalid_argument("move_average_towards: the MLPs differ in their layer sizes");
+    to[i].lerp_(from[i], share);
+  }
+}
+
 void activate_(torch::Tensor& x, Activation activation) {
   switch (activation) {
     case Activation::elu: at::elu_(x); return;

@@ -157,6 +157,14 @@ TrainConfig read_train_config(const Scenario& scenario) {
   if (c.quality_max_worst_aim_error_deg > 0 && c.quality_scenario.empty())
     diagnostics.error(r.location("quality_max_worst_aim_error_deg") +
                       ": needs train.quality_scenario, the protocol it checks");
+  c.quality_actor_average_epochs =
+      r.number("quality_actor_average_epochs", c.quality_actor_average_epochs, Range::between(0, 10000));
+  if (c.quality_actor_average_epochs > 0 && c.quality_actor_average_epochs < 1)
+    diagnostics.error(r.location("quality_actor_average_epochs") +
+                      ": 0 (off) or at least 1 epoch (1: the average is the actor itself)");
+  if (c.quality_actor_average_epochs > 0 && c.quality_scenario.empty())
+    diagnostics.error(r.location("quality_actor_average_epochs") +
+                      ": needs train.quality_scenario, whose checks fly the average");
   const std::string metric = r.text("quality_metric", "p_x", {"p_x", "p_norm", "target_ratio"});
   c.quality_metric = metric == "p_norm"         ? QualityMetric::p_norm
                      : metric == "target_ratio" ? QualityMetric::target_ratio

@@ -105,6 +105,8 @@ class Trainer {
     refresh_normalization();
     if (!config_.quality_scenario_path.empty())
       quality_ = std::make_unique<QualityChecks>(scenario, config_, registry);
+    // Here so that a resume can load it; a new training starts it from its first actor (run()).
+    if (config_.quality_actor_average_epochs > 0) averaged_actor_ = copy_of(networks_->actor);
   }
 
   TrainSummary run() {
@@ -136,6 +138,7 @@ class Trainer {
         observation_stats_.update(env_->buffers().observation.data(), num_envs_);
         refresh_normalization();
       }
+      if (averaged_actor_) averaged_actor_ = copy_of(networks_->actor);
     }
     const uint32_t resumed_epoch = options_.resume ? progress_.epoch : 0;
     TrainLog log(options_.out_dir + "/train_log.csv", resumed_epoch);
@@ -167,7 +170,7 @@ class Trainer {
         report.eval_return = evaluate_and_keep_best();
       if (quality_ && quality_->due(progress_.epoch, last_epoch)) {
         const QualityScore check =
-            quality_->check(progress_.epoch, [this](const std::string& path) { save_actor(path); });
+            quality_->check(progress_.epoch, [this](const std::string& path) { save_actor(path, checked_actor()); });
         report.quality_p_x_m = check.p_x_m;
         report.quality_lost = static_cast<int64_t>(check.lost);
         report.quality_aim_error_deg = check.aim_error_deg;
@@ -219,7 +222,8 @@ class Trainer {
       evaluation_ = std::make_unique<MeanActionEvaluation>(fixed, registry_, networks_->actor);
     }
     const double eval_return = evaluation_->run(normalization_);
-    best_evaluation_->offer({progress_.epoch, eval_return}, [this](const std::string& path) { save_actor(path); });
+    best_evaluation_->offer({progress_.epoch, eval_return},
+                            [this](const std::string& path) { save_actor(path, networks_->actor); });
     return eval_return;
   }
 
@@ -279,6 +283,7 @@ class Trainer {
     report.inference_s = seconds_since(rollout_start) - sim_s;
     const auto update_start = Clock::now();
     update(report);
+    if (averaged_actor_) move_average_towards(averaged_actor_, networks_->actor, 1.0 / config_.quality_actor_average_epochs);
     report.update_s = seconds_since(update_start);
 
     progress_.epoch += 1;
@@ -376,6 +381,7 @@ class Trainer {
     s.value_stats = &value_stats_;
     s.generator = generator_;
     s.progress = &progress_;
+    s.averaged_actor = averaged_actor_;
     return s;
   }
 
@@ -432,17 +438,20 @@ class Trainer {
     return d;
   }
 
-  // The actor as a policy file, trimmed at hover when train.trim_hover is on
-  // (hover_trim.hpp). The trainer's own actor stays untrimmed: checkpoints
-  // and a resume see the network PPO trained.
-  void save_actor(const std::string& path) {
+  // What the quality checks fly: the actor's weight average with
+  // train.quality_actor_average_epochs, else the actor.
+  const Mlp& checked_actor() const { return averaged_actor_ ? averaged_actor_ : networks_->actor; }
+
+  // An actor (the trainer's or its average) as a policy file, trimmed at
+  // hover when train.trim_hover is on (hover_trim.hpp). The trainer's own
+  // actor stays untrimmed: checkpoints and a resume see the network PPO trained.
+  void save_actor(const std::string& path, const Mlp& actor) {
     if (!config_.trim_hover) {
-      save_policy_file(path, policy_description(), networks_->actor, observation_stats_.mean(),
-                       observation_stats_.variance());
+      save_policy_file(path, policy_description(), actor, observation_stats_.mean(), observation_stats_.variance());
       return;
     }
-    const PolicyFile trimmed = trimmed_at_hover(
-        {policy_description(), networks_->actor, observation_stats_.mean(), observation_stats_.variance()});
+    const PolicyFile trimmed =
+        trimmed_at_hover({policy_description(), actor, observation_stats_.mean(), observation_stats_.variance()});
     save_policy_file(path, trimmed.description, trimmed.actor, trimmed.observation_mean, trimmed.observation_variance);
   }
 
@@ -450,7 +459,7 @@ class Trainer {
   void write_policy(bool finished) {
     const std::string unfinished = options_.out_dir + "/policy_unfinished.pt";
     if (!(finished && quality_ && quality_->ship(options_.out_dir + "/policy.pt")))
-      save_actor(finished ? options_.out_dir + "/policy.pt" : unfinished);
+      save_actor(finished ? options_.out_dir + "/policy.pt" : unfinished, networks_->actor);
     if (finished) {
       std::error_code ec;
       fs::remove(unfinished, ec);
@@ -480,6 +489,7 @@ class Trainer {
 
   at::Generator generator_;
   ActorCritic networks_{nullptr};
+  Mlp averaged_actor_{nullptr};  // train.quality_actor_average_epochs > 0: what the checks fly
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<RolloutCollector> rollout_;
   std::unique_ptr<Distillation> distillation_;             // train.teacher_policy

@@ -69,6 +69,9 @@ struct CheckpointState {
   RunningNormalizer* value_stats = nullptr;
   at::Generator generator;
   TrainingProgress* progress = nullptr;
+  // train.quality_actor_average_epochs > 0: the actor's weight average the
+  // checks fly (saved, and required on load, only when set).
+  Mlp averaged_actor{nullptr};
 };
 
 // The resolved scenario as sorted "dotted.key = value" lines, without what may

@@ -44,6 +44,15 @@ class MlpImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Mlp);
 
+// A new MLP of the same shape holding a copy of `mlp`'s weights (its own storage).
+Mlp copy_of(const Mlp& mlp);
+
+// One step of an exponential moving average of the weights, in place and
+// without autograd: average ← average + share · (current − average), weight
+// by weight (torch's lerp, which gives `current` exactly at share 1). Both
+// of one shape; share in (0, 1].
+void move_average_towards(Mlp& average, const Mlp& current, double share);
+
 // Applies the activation in place.
 void activate_(torch::Tensor& x, Activation activation);
 

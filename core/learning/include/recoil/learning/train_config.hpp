@@ -116,6 +116,13 @@ struct TrainConfig {
   // [train.quality_targets]: the acceptance bar "target_ratio" ranks on
   // (best_quality_policy.hpp); each check's ratio is logged whenever one is set.
   QualityTargets quality_targets;
+  // > 0: the checks fly, and so policy.pt is, not the actor of that epoch but
+  // an exponential moving average of its weights over about this many epochs
+  // (w̄ ← w̄ + (w − w̄) / N after every epoch's update, from the first actor):
+  // one epoch's weights carry its minibatches' noise, and checks ten epochs
+  // apart differ by 20-40 % in their error. PPO trains the actor itself
+  // either way, so the training is the same. 0: the checks fly the actor.
+  double quality_actor_average_epochs = 0;
   double stop_at_p_x_m = 0;
   // A population (population.hpp): this many members of the training, each
   // from random weights with its own seed (member 1: the command's seed),
