@@ -26,8 +26,7 @@ void start_from_policy(const TrainConfig& config, const std::string& scenario_fi
   }
   {
     torch::NoGradGuard no_grad;
-    const std::vector<torch::Tensor> from = policy.actor->parameters(), to = networks->actor->parameters();
-    for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+    copy_weights_into(networks->actor, policy.actor);
     if (config.rescale_initial_policy_actions) {
       // The mean action is the output layer's y = W h + b: row k scaled by
       // old / new commands the same physical value under the new scaling.

@@ -25,12 +25,16 @@ MlpImpl::MlpImpl(int64_t inputs, std::vector<int64_t> hidden_sizes, int64_t outp
   }
 }
 
+void copy_weights_into(Mlp& to, const Mlp& from) {
+  torch::NoGradGuard no_grad;
+  const auto source = from->parameters();
+  auto target = to->parameters();
+  for (size_t i = 0; i < target.size(); ++i) target[i].copy_(source[i]);
+}
+
 Mlp copy_of(const Mlp& mlp) {
   Mlp copy(mlp->inputs(), mlp->hidden_sizes(), mlp->outputs(), mlp->activation());
-  torch::NoGradGuard no_grad;
-  const auto from = mlp->parameters();
-  auto to = copy->parameters();
-  for (size_t i = 0; i < to.size(); ++i) to[i].copy_(from[i]);
+  copy_weights_into(copy, mlp);
   return copy;
 }
 

@@ -283,7 +283,8 @@ class Trainer {
     report.inference_s = seconds_since(rollout_start) - sim_s;
     const auto update_start = Clock::now();
     update(report);
-    if (averaged_actor_) move_average_towards(averaged_actor_, networks_->actor, 1.0 / config_.quality_actor_average_epochs);
+    if (averaged_actor_)
+      move_average_towards(averaged_actor_, networks_->actor, 1.0 / config_.quality_actor_average_epochs);
     report.update_s = seconds_since(update_start);
 
     progress_.epoch += 1;

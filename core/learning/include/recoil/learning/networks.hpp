@@ -44,6 +44,9 @@ class MlpImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Mlp);
 
+// Copies `from`'s weights into `to`, in place and without autograd; both of one shape.
+void copy_weights_into(Mlp& to, const Mlp& from);
+
 // A new MLP of the same shape holding a copy of `mlp`'s weights (its own storage).
 Mlp copy_of(const Mlp& mlp);
 
