@@ -217,4 +217,32 @@ TEST(VecEnvEpisode, HistoryFramesShiftByOneStepAndStartFilledWithTheFirstFrame) 
   EXPECT_EQ(obs[38 + 5], 0.0f);                                // two steps older: the start
 }
 
+// The SITL route steps at the physics rate and acts every physics_substeps
+// steps; with history_every_steps = 3 the frames the policy reads at step 6
+// are those of steps 6, 3 and 0 (free fall from rest: v_z = −g t), as a
+// policy trained at a step three times as long read them.
+TEST(VecEnvEpisode, HistoryFramesEverySoManyStepsAreThoseOfEveryThirdStep) {
+  auto registry = recoil::test::registry();
+  recoil::Scenario s = scenario("[controller]\nplugin = \"hover_hold\"\n[controller.config]\nspeed_scale = 0.0\n"
+                                "[observation]\nhistory_steps = 2\n[reward]\nmax_error_m = 100.0\n");
+  s.observation.history_every_steps = 3;
+  VecEnv env(s, registry);
+  env.reset_all();
+  const auto& obs = env.buffers().observation;
+  const double dt_s = env.scenario().timing.policy_dt_s;
+  const auto fall_m_s = [&](int steps) { return static_cast<float>(-9.81 * dt_s * steps); };
+  for (int step = 1; step <= 7; ++step) {
+    env.act();
+    env.step();
+    EXPECT_FLOAT_EQ(obs[5], fall_m_s(step)) << "newest frame after step " << step;
+    if (step == 6) {
+      EXPECT_FLOAT_EQ(obs[19 + 5], fall_m_s(3));
+      EXPECT_EQ(obs[38 + 5], 0.0f);
+    }
+  }
+  // Step 7: step 6's frame is kept, and the oldest is step 3's.
+  EXPECT_FLOAT_EQ(obs[19 + 5], fall_m_s(6));
+  EXPECT_FLOAT_EQ(obs[38 + 5], fall_m_s(3));
+}
+
 }  // namespace

@@ -111,11 +111,13 @@ TEST(SitlConfig, TwoRotorsOnOneOutputChannelAreRefusedNamingBoth) {
   EXPECT_EQ(px4::read_sitl_config(permuted).motor_channels, (std::vector<uint32_t>{4, 3, 2, 1}));
 }
 
-TEST(SitlScenario, SubStepsBecomeStepsOfTheSameEpisodeLength) {
+TEST(SitlScenario, SubStepsBecomeStepsOfTheSameEpisodeLengthAndTheHistoryKeepsThePolicyStep) {
   auto s = recoil::parse_scenario("[timing]\npolicy_dt_s = 0.02\nphysics_substeps = 5\nepisode_steps = 500\n", "s.toml");
   const auto flown = px4::sitl_scenario(s);
   EXPECT_DOUBLE_EQ(flown.timing.policy_dt_s, 0.004);
   EXPECT_EQ(flown.timing.physics_substeps, 1u);
   EXPECT_EQ(flown.timing.episode_steps, 2500u);
   EXPECT_EQ(flown.num_envs, 1u);
+  // A policy acting every 5 steps reads frames 5 steps apart: one of its own steps.
+  EXPECT_EQ(flown.observation.history_every_steps, 5u);
 }

@@ -23,34 +23,39 @@ await new Promise((resolve) => probe.bind(0, '127.0.0.1', resolve))
 const udpPort = probe.address().port
 probe.close()
 
-const r = await flySitl(recoil, source, scenario, path.join(work, 'run'),
-  ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort), '--policy-every', String(policyEvery),
-   '--motor-idle', '100', '--motor-max', '800'],
-  { sitlArgs: ['--offboard-udp', String(udpPort), '--set', 'timing.policy_dt_s=0.02', '--set', 'timing.physics_substeps=5',
-               '--set', 'timing.episode_steps=500', '--set', 'policy.plugin=position_hold'] })
-assert.equal(r.code, 0, r.stderr)
-const s = r.standin
-assert.deepEqual(s.violations, [])
-assert.equal(s.sensors, steps)
-assert.equal(s.replies, steps)
-assert.equal(s.setpoints, steps / policyEvery, 'one SET_ATTITUDE_TARGET per policy step')
-const rows = readCsv(path.join(work, 'run/timeseries.csv'))
-const f32 = Math.fround
-s.setpoint_values.forEach((sp, j) => {
-  const row = rows[j * policyEvery]
-  assert.equal(sp.type_mask, 128, 'attitude ignored: body rates and thrust')
-  assert.equal(sp.body_roll_rate + 0, f32(row.u_wx) + 0, `roll rate of setpoint ${j}`)
-  assert.equal(sp.body_pitch_rate + 0, f32(-row.u_wy) + 0, `pitch rate of setpoint ${j}`)
-  assert.ok(Math.abs(sp.thrust - f32((row.u_thrust + mass * gravity) / maxThrust)) <= 1e-7, `thrust of setpoint ${j}`)
-  for (let k = 1; k < policyEvery; k++) assert.equal(rows[j * policyEvery + k].u_wx, row.u_wx, 'held between policy steps')
-})
-let worst = 0, shot = false
-for (const row of rows) {
-  worst = Math.max(worst, Math.hypot(row.px, row.py, row.pz))
-  shot ||= row.fd_x !== 0
+// Without a history and with two frames of it: the route keeps the frames one
+// policy step apart (tests/physics: VecEnvEpisode.HistoryFramesEverySoMany...).
+for (const history of [0, 2]) {
+  const r = await flySitl(recoil, source, scenario, path.join(work, `run_h${history}`),
+    ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort), '--policy-every', String(policyEvery),
+     '--motor-idle', '100', '--motor-max', '800'],
+    { sitlArgs: ['--offboard-udp', String(udpPort), '--set', 'timing.policy_dt_s=0.02', '--set', 'timing.physics_substeps=5',
+                 '--set', 'timing.episode_steps=500', '--set', 'policy.plugin=position_hold',
+                 '--set', `observation.history_steps=${history}`] })
+  assert.equal(r.code, 0, r.stderr)
+  const s = r.standin
+  assert.deepEqual(s.violations, [])
+  assert.equal(s.sensors, steps)
+  assert.equal(s.replies, steps)
+  assert.equal(s.setpoints, steps / policyEvery, 'one SET_ATTITUDE_TARGET per policy step')
+  const rows = readCsv(path.join(work, `run_h${history}/timeseries.csv`))
+  const f32 = Math.fround
+  s.setpoint_values.forEach((sp, j) => {
+    const row = rows[j * policyEvery]
+    assert.equal(sp.type_mask, 128, 'attitude ignored: body rates and thrust')
+    assert.equal(sp.body_roll_rate + 0, f32(row.u_wx) + 0, `roll rate of setpoint ${j}`)
+    assert.equal(sp.body_pitch_rate + 0, f32(-row.u_wy) + 0, `pitch rate of setpoint ${j}`)
+    assert.ok(Math.abs(sp.thrust - f32((row.u_thrust + mass * gravity) / maxThrust)) <= 1e-7, `thrust of setpoint ${j}`)
+    for (let k = 1; k < policyEvery; k++) assert.equal(rows[j * policyEvery + k].u_wx, row.u_wx, 'held between policy steps')
+  })
+  let worst = 0, shot = false
+  for (const row of rows) {
+    worst = Math.max(worst, Math.hypot(row.px, row.py, row.pz))
+    shot ||= row.fd_x !== 0
+  }
+  assert.ok(shot, 'a shot landed')
+  assert.ok(worst < 3, `position_hold through PX4's route lost the set point: ${worst} m`)
+  console.log(`offboard, history ${history}: ${s.setpoints} setpoints at 50 Hz, ${s.replies} lockstep answers at 250 Hz; largest distance from the set point ${worst.toFixed(3)} m through the shot`)
+  console.log(r.stdout.trim().split('\n').pop())
 }
-assert.ok(shot, 'a shot landed')
-assert.ok(worst < 3, `position_hold through PX4's route lost the set point: ${worst} m`)
-console.log(`offboard: ${s.setpoints} setpoints at 50 Hz, ${s.replies} lockstep answers at 250 Hz; largest distance from the set point ${worst.toFixed(3)} m through the shot`)
-console.log(r.stdout.trim().split('\n').pop())
 fs.rmSync(work, { recursive: true, force: true })

@@ -99,6 +99,7 @@ Scenario sitl_scenario(const Scenario& scenario) {
   s.timing.episode_steps *= substeps;
   s.action.latency_min_steps *= substeps;
   s.action.latency_max_steps *= substeps;
+  s.observation.history_every_steps = substeps;  // the policy's frames stay one policy step apart
   return s;
 }
 
@@ -108,10 +109,6 @@ SitlResult run_sitl(const Scenario& scenario, PluginRegistry& registry, const Si
   const SitlConfig config = read_sitl_config(s);
   TcpServer server(options.port);  // a port in use fails before anything else is built
   const bool offboard = options.offboard_udp_port != 0;
-  if (offboard && s.observation.history_steps != 0)
-    throw std::invalid_argument(scenario.file + ": observation.history_steps = " +
-                                std::to_string(s.observation.history_steps) +
-                                ": the offboard route steps at the IMU rate and keeps no policy-rate history; use 0");
   VecEnv env(s, registry, /*load_policy=*/offboard);
   env.set_host_rotor_commands(true);
   std::vector<std::unique_ptr<SitlRecorder>> recorders;

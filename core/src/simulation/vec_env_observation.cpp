@@ -25,7 +25,11 @@ void VecEnv::write_observation(uint32_t env, bool fill_history) {
   EnvBuffers& b = buffers_;
   float* obs = &b.observation[static_cast<size_t>(observation_size_) * env];
   constexpr uint32_t frame = RECOIL_OBS_FRAME_SIZE;
-  if (!fill_history && observation_size_ > frame)  // age the history by one step
+  // Age the history by a frame, unless the frame now current is not one to
+  // keep (history_every_steps > 1: only every that many steps' frame is).
+  const uint32_t every = scenario_.observation.history_every_steps;
+  const bool keep_current = every <= 1 || (b.step_in_episode[env] - 1) % every == 0;
+  if (!fill_history && observation_size_ > frame && keep_current)
     std::memmove(obs + frame, obs, sizeof(float) * (observation_size_ - frame));
   const ObservationParams& noise = scenario_.observation;
   uint64_t* rng = &noise_rng_[env];

@@ -48,6 +48,11 @@ struct ActionParams {
 
 struct ObservationParams {
   uint32_t history_steps = 0;  // H: previous frames appended to the current one
+  // The history's frames are this many steps apart (no file key). The SITL
+  // route steps at the physics rate and sets it to the scenario's
+  // physics_substeps, so that a policy acting every that many steps still
+  // reads frames one policy step apart, as it was trained.
+  uint32_t history_every_steps = 1;
   double position_noise_m = 0, velocity_noise_m_s = 0, attitude_noise = 0, body_rate_noise_rad_s = 0;  // Gaussian σ
 };
 

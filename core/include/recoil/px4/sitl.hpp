@@ -62,7 +62,8 @@ struct SitlResult {
 
 // The scenario as sitl flies it: one environment on one thread, one
 // episode, the policy step shortened to the physics sub-step (each step is
-// one IMU sample and one actuator answer).
+// one IMU sample and one actuator answer), the history's frames kept one
+// policy step apart.
 Scenario sitl_scenario(const Scenario& scenario);
 
 // Flies one episode of `scenario` with PX4 (or a stand-in) as the
