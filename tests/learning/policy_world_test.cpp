@@ -237,7 +237,8 @@ TEST(PolicyWorld, TheWorldRecordSurvivesSaveAndLoadAndIsCheckedByTheChecksum) {
 
 // The field training widens the paper world's cannon and adds wind: the world
 // its policies record is the paper world with the training's world_set (±6 rad/s,
-// the thrust once the weight), the cannon as the world file gives it, no wind.
+// the thrust once the weight, five frames of history), the cannon as the world
+// file gives it, no wind.
 TEST(PolicyWorld, AWideningTrainingRecordsItsWorldWithoutTheWideningOrTheAddedWind) {
   const Scenario training =
       load_scenario(std::string(RECOIL_SOURCE_DIR) + "/scenarios/train_field.toml", {"scenario.envs=1", kPlugins});
@@ -252,11 +253,14 @@ TEST(PolicyWorld, AWideningTrainingRecordsItsWorldWithoutTheWideningOrTheAddedWi
   EXPECT_DOUBLE_EQ(world["disturbance"][0]["config"]["duration_s"].value_or(0.0), 0.01);
   EXPECT_DOUBLE_EQ(world["action"]["max_body_rate_rad_s"].value_or(0.0), 6.0);
   EXPECT_NEAR(world["action"]["max_collective_thrust_n"].value_or(0.0), 3.1 * 9.81, 1e-9);
-  // Against the paper world flown with that scaling: only the action scaling differs.
+  EXPECT_EQ(world["observation"]["history_steps"].value_or(int64_t{0}), 5);
+  // Against the paper world flown with the policy's own scaling and history
+  // (what recoil eval applies): nothing else differs.
   pipeline::PolicyRecord record;
   record.world = world;
   const std::string mismatch = pipeline::world_mismatch(record, paper_world({"action.max_body_rate_rad_s=6.0",
-                                                                             "action.max_collective_thrust_n=30.411"}));
+                                                                             "action.max_collective_thrust_n=30.411",
+                                                                             "observation.history_steps=5"}));
   EXPECT_EQ(mismatch, "");
 }
 
