@@ -245,4 +245,41 @@ TEST(VecEnvEpisode, HistoryFramesEverySoManyStepsAreThoseOfEveryThirdStep) {
   EXPECT_FLOAT_EQ(obs[38 + 5], fall_m_s(3));
 }
 
+#if RECOIL_TEST_HAS_MLP_PLUGIN  // the mlp plugin is built only with libtorch (RECOIL_WITH_TORCH)
+// A trained policy refuses a step other than the one it was trained at. On
+// the SITL route the environment steps at the physics rate (here 2.5 ms) and
+// the policy acts every history_every_steps steps (4: 10 ms, it_policy.pt's
+// step), so the policy must be told 10 ms, not the physics step: before, the
+// route refused every trained policy with sub-steps.
+TEST(VecEnvEpisode, APolicyActingEverySoManyStepsIsToldItsOwnStepSoATrainedPolicyFliesThere) {
+  auto registry = recoil::test::registry();
+  recoil::Scenario s = recoil::parse_scenario(
+      "[scenario]\nenvs = 2\nthreads = 1\n[timing]\npolicy_dt_s = 0.0025\n"
+      "[initial]\nposition_m = [0.3, 0.3, 0.3]\nvelocity_m_s = [0.5, 0.5, 0.5]\n[trigger]\nplugin = \"pulse\"\n"
+      "[disturbance]\nplugin = \"none\"\n[policy]\nplugin = \"mlp\"\n[policy.config]\nfile = \"" +
+          recoil::test::source_path("scenarios/policies/it_policy.pt") + "\"\nthreads = 1\n",
+      "vec_env_episode.toml");
+  try {
+    VecEnv refused(s, registry, /*load_policy=*/true);
+    FAIL() << "a policy trained at 10 ms flew at 2.5 ms";
+  } catch (const recoil::PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("timing.policy_dt_s"), std::string::npos) << e.what();
+  }
+  s.observation.history_every_steps = 4;
+  VecEnv env(s, registry, /*load_policy=*/true);
+  env.reset_all();
+  env.act();
+  // The same start flown at the policy's own 10 ms: the same first action.
+  recoil::Scenario own = s;
+  own.timing.policy_dt_s = 0.01;
+  own.observation.history_every_steps = 1;
+  VecEnv reference(own, registry, /*load_policy=*/true);
+  reference.reset_all();
+  reference.act();
+  EXPECT_EQ(env.buffers().observation, reference.buffers().observation);
+  EXPECT_EQ(env.buffers().action, reference.buffers().action);
+  EXPECT_NE(env.buffers().action, std::vector<float>(env.buffers().action.size(), 0.f));
+}
+#endif
+
 }  // namespace

@@ -3,12 +3,15 @@
 // the rate loop (250 Hz). The stand-in receives one SET_ATTITUDE_TARGET per
 // policy step, each equal to the policy's action in timeseries.csv to float
 // precision, answers in lockstep, and the flight through the shot stays near
-// the set point.
+// the set point. Then the shipped field policy (100 Hz, five frames of
+// history) through the stand-in at 400 Hz: it holds the shot about as well as
+// in recoil's own loop (`recoil rollout`, rate_pid) from the same start.
 //   node sitl_offboard.mjs RECOIL SOURCE_DIR WORK_DIR
 import fs from 'node:fs'
 import dgram from 'node:dgram'
 import path from 'node:path'
 import assert from 'node:assert/strict'
+import { spawnSync } from 'node:child_process'
 import { flySitl, readCsv } from './sitl_run.mjs'
 
 const [recoil, source, work] = process.argv.slice(2)
@@ -57,5 +60,39 @@ for (const history of [0, 2]) {
   assert.ok(worst < 3, `position_hold through PX4's route lost the set point: ${worst} m`)
   console.log(`offboard, history ${history}: ${s.setpoints} setpoints at 50 Hz, ${s.replies} lockstep answers at 250 Hz; largest distance from the set point ${worst.toFixed(3)} m through the shot`)
   console.log(r.stdout.trim().split('\n').pop())
+}
+
+// field.pt as trained: 100 Hz, five frames 10 ms apart, its own action scaling
+// (±6 rad/s, ±1 weight), through the stand-in's rate loop at 400 Hz; and the
+// same scenario flown by `recoil rollout` with rate_pid, from the same start.
+{
+  const every = 4
+  const fieldSets = ['--set', 'timing.policy_dt_s=0.01', '--set', `timing.physics_substeps=${every}`,
+    '--set', 'timing.episode_steps=1000', '--set', 'policy.plugin=mlp',
+    '--set', `policy.config.file=${path.join(source, 'scenarios/policies/field.pt')}`,
+    '--set', 'observation.history_steps=5', '--set', 'action.max_body_rate_rad_s=6',
+    '--set', `action.max_collective_thrust_n=${mass * gravity}`]
+  const r = await flySitl(recoil, source, scenario, path.join(work, 'run_field'),
+    ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort), '--policy-every', String(every),
+     '--motor-idle', '100', '--motor-max', '800'],
+    { sitlArgs: ['--offboard-udp', String(udpPort), ...fieldSets] })
+  assert.equal(r.code, 0, r.stderr)
+  assert.deepEqual(r.standin.violations, [])
+  assert.equal(r.standin.setpoints, 1000, 'one SET_ATTITUDE_TARGET per 10 ms policy step')
+  const rollout = spawnSync(recoil, ['rollout', scenario, '--out', path.join(work, 'rollout_field'),
+    '--set', 'controller.plugin=rate_pid', ...fieldSets], { encoding: 'utf8' })
+  assert.equal(rollout.status, 0, rollout.stderr)
+  const rms = (rows, f) => Math.sqrt(rows.reduce((a, row) => a + f(row) ** 2, 0) / rows.length)
+  const flights = {}
+  for (const [name, dir] of [['PX4 route', 'run_field'], ['rollout', 'rollout_field']]) {
+    const rows = readCsv(path.join(work, dir, 'timeseries.csv'))
+    assert.ok(rows.some((row) => row.fd_x !== 0), `${name}: a shot landed`)
+    flights[name] = { p_x: rms(rows, (row) => row.px), worst: Math.max(...rows.map((row) => Math.hypot(row.px, row.py, row.pz))) }
+  }
+  const px4 = flights['PX4 route'], own = flights.rollout
+  console.log(`field.pt, PX4 route at 400 Hz: p_x ${px4.p_x.toFixed(3)} m, largest distance ${px4.worst.toFixed(3)} m; ` +
+              `recoil's own loop: p_x ${own.p_x.toFixed(3)} m, largest ${own.worst.toFixed(3)} m`)
+  assert.ok(px4.p_x < 1.5 * own.p_x, 'field.pt through the PX4 route holds x far worse than in recoil\'s loop')
+  assert.ok(px4.worst < 1.5 * own.worst, 'field.pt through the PX4 route strays far further than in recoil\'s loop')
 }
 fs.rmSync(work, { recursive: true, force: true })

@@ -10,6 +10,16 @@
 
 namespace recoil {
 
+namespace {
+
+// The step the policy acts at: the policy step, or on the SITL route (which
+// steps at the physics rate) every history_every_steps of its steps.
+double policy_step_s(const Scenario& scenario) {
+  return scenario.timing.policy_dt_s * scenario.observation.history_every_steps;
+}
+
+}  // namespace
+
 VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_policy)
     : scenario_(scenario),
       num_envs_(scenario.num_envs),
@@ -84,7 +94,12 @@ VecEnv::VecEnv(const Scenario& scenario, PluginRegistry& registry, bool load_pol
     const uint32_t stream = index == 0 ? kPluginStreamBase + static_cast<uint32_t>(kind) : kExtraDisturbanceStreamBase + index;
     for (uint32_t i = 0; i < n; ++i) slot->rng[i] = stream_seed(scenario.seed, stream, i);
     try {
-      slot->instance = std::make_unique<PluginInstance>(plugin.library, std::move(plugin.config), setup_);
+      // The policy is told the step it acts at: on the SITL route the
+      // environment steps at the physics rate and the policy acts every
+      // history_every_steps steps, and a trained policy refuses another rate.
+      recoil_setup setup = setup_;
+      if (kind == RECOIL_KIND_POLICY) setup.policy_dt_s = policy_step_s(scenario_);
+      slot->instance = std::make_unique<PluginInstance>(plugin.library, std::move(plugin.config), setup);
     } catch (const PluginError& e) {
       // Of stacked disturbances, say which entry refused its settings.
       if (kind == RECOIL_KIND_DISTURBANCE && scenario_.disturbances.size() > 1)
@@ -205,7 +220,7 @@ void VecEnv::reset_all() {
   if (policy_) {
     std::vector<uint32_t> all(num_envs_);
     for (uint32_t i = 0; i < num_envs_; ++i) all[i] = i;
-    policy_->instance->reset(make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_), all.data(), num_envs_);
+    policy_->instance->reset(make_batch(0, num_envs_, policy_step_s(scenario_), *policy_), all.data(), num_envs_);
   }
   ended_.clear();
 }
@@ -213,7 +228,7 @@ void VecEnv::reset_all() {
 void VecEnv::act() {
   if (!policy_) throw PluginError("this environment was built without a policy plugin");
   auto run_policy = [this](uint32_t first, uint32_t count) {
-    const recoil_batch batch = make_batch(first, count, scenario_.timing.policy_dt_s, *policy_);
+    const recoil_batch batch = make_batch(first, count, policy_step_s(scenario_), *policy_);
     policy_->instance->step(batch);
     // The ABI's [-1, 1], to rounding (kActionTolerance); NaN fails the test too.
     const float* action = buffers_.action.data();
@@ -419,7 +434,7 @@ void VecEnv::step() {
   if (policy_ && !ended_.empty()) {
     std::vector<uint32_t> envs;
     for (const auto& e : ended_) envs.push_back(e.env);
-    policy_->instance->reset(make_batch(0, num_envs_, scenario_.timing.policy_dt_s, *policy_), envs.data(),
+    policy_->instance->reset(make_batch(0, num_envs_, policy_step_s(scenario_), *policy_), envs.data(),
                              static_cast<uint32_t>(envs.size()));
   }
 }
