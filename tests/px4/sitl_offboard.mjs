@@ -25,13 +25,15 @@ const probe = dgram.createSocket('udp4')
 await new Promise((resolve) => probe.bind(0, '127.0.0.1', resolve))
 const udpPort = probe.address().port
 probe.close()
+// The stand-in as the rate loop of the offboard route, the policy acting every `every` of its steps.
+const offboardStandin = (every) => ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort),
+  '--policy-every', String(every), '--motor-idle', '100', '--motor-max', '800']
 
 // Without a history and with two frames of it: the route keeps the frames one
 // policy step apart (tests/physics: VecEnvEpisode.HistoryFramesEverySoMany...).
 for (const history of [0, 2]) {
   const r = await flySitl(recoil, source, scenario, path.join(work, `run_h${history}`),
-    ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort), '--policy-every', String(policyEvery),
-     '--motor-idle', '100', '--motor-max', '800'],
+    offboardStandin(policyEvery),
     { sitlArgs: ['--offboard-udp', String(udpPort), '--set', 'timing.policy_dt_s=0.02', '--set', 'timing.physics_substeps=5',
                  '--set', 'timing.episode_steps=500', '--set', 'policy.plugin=position_hold',
                  '--set', `observation.history_steps=${history}`] })
@@ -73,8 +75,7 @@ for (const history of [0, 2]) {
     '--set', 'observation.history_steps=5', '--set', 'action.max_body_rate_rad_s=6',
     '--set', `action.max_collective_thrust_n=${mass * gravity}`]
   const r = await flySitl(recoil, source, scenario, path.join(work, 'run_field'),
-    ['--gain', '0.05', '--yaw-gain', '0.4', '--offboard-port', String(udpPort), '--policy-every', String(every),
-     '--motor-idle', '100', '--motor-max', '800'],
+    offboardStandin(every),
     { sitlArgs: ['--offboard-udp', String(udpPort), ...fieldSets] })
   assert.equal(r.code, 0, r.stderr)
   assert.deepEqual(r.standin.violations, [])
