@@ -81,6 +81,7 @@ add_library(recoil_core STATIC
   src/bound/bound_report.cpp
   src/bound/episode_problem.cpp
   src/bound/levenberg_marquardt.cpp
+  src/bound/warned_problem.cpp
 )
 target_include_directories(recoil_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 

@@ -14,6 +14,7 @@
 #include "recoil/pipeline/eval_config.hpp"
 #include "recoil/pipeline/evaluation_run.hpp"
 #include "test_support.hpp"
+#include "warned_problem.hpp"  // core/src/bound: the warned bound's problem
 
 namespace {
 
@@ -196,6 +197,119 @@ TEST(Bound, NeverWorseThanTheControllersOnASmallSuite) {
   EXPECT_TRUE(c.beaten.empty()) << c.beaten.front();
   for (size_t e = 0; e < c.episodes.size(); ++e)
     for (const auto& run : c.controllers) EXPECT_LE(c.bound.episodes[e].p_x, run.episodes[e].p_x + 1e-12) << run.name;
+}
+
+// The warned bound: every landing flies the same actions until its shot
+// lands (a warned controller cannot tell the landings apart before), each
+// lands where the jitter's middles put it, and the optimiser's value is the
+// simulator's.
+TEST(BoundWarned, EveryLandingFliesTheSameActionsUntilItsShotLands) {
+  auto registry = recoil::test::registry();
+  std::vector<recoil::pipeline::PolicyChoice> policies;
+  for (const std::string& spec : std::vector<std::string>{
+           "anticipating_hold=" + recoil::test::source_path("scenarios/policies/anticipating_hold.toml"),
+           "lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml")})
+    policies.push_back(recoil::pipeline::parse_policy_choice(spec));
+  BoundOptions options;
+  options.max_iterations = 3;
+  options.landings = 4;
+  const auto source = short_paper();
+  const ConditionBound c = bound_condition(source, policies, 2, options, registry);
+  const std::vector<double> expected_offsets = {-0.0375, -0.0125, 0.0125, 0.0375};  // the middles of four parts of ±0.05 s
+  ASSERT_EQ(c.landings.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(c.landings[k], expected_offsets[k], 1e-12);
+  ASSERT_EQ(c.bound.traces.size(), 8u);  // landing after landing, two episodes each
+  const recoil::Scenario scenario = source.shared();
+  for (size_t e = 0; e < 2; ++e) {
+    for (size_t k = 0; k < 4; ++k) {
+      const auto& t = c.bound.traces[2 * k + e];
+      EXPECT_NEAR(t.shot_time_s, t.fire_time_s + scenario.shot.lead_time_s + expected_offsets[k], 1e-9);
+    }
+    for (size_t k = 0; k + 1 < 4; ++k) {
+      const auto &early = c.bound.traces[2 * k + e], &late = c.bound.traces[2 * (k + 1) + e];
+      const size_t landing_step = static_cast<size_t>(std::floor(early.shot_time_s / 0.01 + 1e-9));
+      bool apart_after = false;
+      for (size_t i = 0; i < early.action.size(); ++i) {
+        if (i <= landing_step) {
+          EXPECT_EQ(early.action[i], late.action[i]) << "episode " << e << ", landings " << k << " and " << k + 1
+                                                      << ", step " << i << " (the earlier lands in step " << landing_step
+                                                      << ")";
+        } else {
+          apart_after = apart_after || early.action[i] != late.action[i];
+        }
+      }
+      EXPECT_TRUE(apart_after) << "after the earlier shot lands, its landing has actions of its own";
+    }
+    const auto& chosen = c.episodes[e].starts[c.episodes[e].chosen];
+    EXPECT_NEAR(chosen.optimised_m, c.episodes[e].validated_m, 1e-9) << "the optimiser's flights are the simulator's";
+    EXPECT_LT(chosen.optimised_m, chosen.initial_m);
+  }
+  EXPECT_TRUE(c.beaten.empty());
+}
+
+// The warned problem forms its Jacobian landing by landing: the same numbers
+// as forward differences flying every landing for every parameter.
+TEST(BoundWarned, JacobianByLandingsEqualsTheFullForwardDifferences) {
+  auto registry = recoil::test::registry();
+  const auto source = short_paper();
+  const auto oracle =
+      recoil::pipeline::parse_policy_choice("lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml"));
+  std::vector<std::unique_ptr<EpisodeProblem>> landings;
+  std::vector<double> landing_steps;
+  ActionWindow window;
+  std::vector<recoil::Scenario> scenarios;
+  std::vector<std::vector<uint8_t>> snapshots;
+  for (double offset : {-0.03, 0.03}) {
+    const auto landing = short_paper({"shot.jitter_s=0", "shot.lead_error_s=[" + std::to_string(offset) + ", " +
+                                      std::to_string(offset) + "]"});
+    scenarios.push_back(landing.for_policy(oracle, 1));
+    recoil::VecEnv start(scenarios.back(), registry, false);
+    start.reset_all();
+    snapshots.push_back(start.snapshot());
+    landing_steps.push_back(std::floor(start.buffers().shot_time_s[0] / 0.01 + 1e-9));
+    if (window.knots.empty())
+      window = episode_window(start.buffers().fire_time_s[0], start.buffers().shot_time_s[0] + 0.06,
+                              scenarios.back().shot.lead_time_s, 0.01, 300, 0.0);
+  }
+  for (double step : landing_steps) window.knots.push_back(static_cast<uint32_t>(step)), window.knots.push_back(static_cast<uint32_t>(step) + 1);
+  std::sort(window.knots.begin(), window.knots.end());
+  window.knots.erase(std::unique(window.knots.begin(), window.knots.end()), window.knots.end());
+  for (size_t k = 0; k < 2; ++k)  // both start from hover: the same actions until either shot lands
+    landings.push_back(std::make_unique<EpisodeProblem>(scenarios[k], registry, snapshots[k], 1, 0, std::vector<Action>{},
+                                                        window, EpisodeProblemSetup{}));
+  WarnedEpisodeProblem problem(std::move(landings));
+  const size_t knots = window.knots.size();
+  EXPECT_EQ(problem.parameter_count(), 3 * (problem.shared_knots(1) + (knots - problem.shared_knots(0)) +
+                                            (knots - problem.shared_knots(1))));
+  EXPECT_LT(problem.shared_knots(0), problem.shared_knots(1));
+  Eigen::VectorXd parameters = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(problem.parameter_count()), 0.01);
+  const Eigen::VectorXd steps = problem.signed_steps(1e-3);
+  Eigen::VectorXd by_landing_residual, full_residual;
+  const Eigen::MatrixXd by_landing = problem.jacobian(parameters, steps, by_landing_residual);
+  const Eigen::MatrixXd full = forward_difference_jacobian(problem, parameters, steps, full_residual);
+  EXPECT_EQ((by_landing_residual - full_residual).norm(), 0.0);
+  EXPECT_LE((by_landing - full).cwiseAbs().maxCoeff(), 1e-9 * (1 + full.cwiseAbs().maxCoeff()));
+  EXPECT_GT(full.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(BoundWarned, RefusesALeadErrorBeyondTheJitterAndAMissionOfShots) {
+  auto registry = recoil::test::registry();
+  const std::vector<recoil::pipeline::PolicyChoice> policies = {
+      recoil::pipeline::parse_policy_choice("lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml"))};
+  BoundOptions options;
+  options.landings = 3;
+  try {
+    bound_condition(short_paper({"shot.lead_error_s=[-0.1, 0.1]"}), policies, 1, options, registry);
+    ADD_FAILURE() << "a lead error was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shot.lead_error_s"), std::string::npos) << e.what();
+  }
+  try {
+    bound_condition(short_paper({"shot.shots_max=2"}), policies, 1, options, registry);
+    ADD_FAILURE() << "a mission was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shots_max"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -298,5 +298,43 @@ TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) 
   EXPECT_EQ(compared, 2);
 }
 
+// `recoil bound --policy NAME=... --policy-set NAME:key=value`: a controller
+// beside the scenario's, flown with its own setting, as `recoil eval` flies it.
+TEST(PolicyWorld, TheBoundFliesAControllerGivenBesideTheScenariosWithItsOwnSetting) {
+  const pipeline::ScenarioSource source(kPaper, {"timing.episode_steps=300", "shot.fire_time_min_s=1.0",
+                                                 "shot.fire_time_max_s=1.3", "eval.episodes=2", "scenario.threads=1", kPlugins});
+  const std::string out = test::scratch_folder("bound_more_policies");
+  bound::BoundRequest request;
+  request.out_dir = out;
+  request.options.starts = 1;
+  request.options.max_iterations = 1;
+  request.read_record = read_policy_record;
+  pipeline::PolicyChoice added =
+      pipeline::parse_policy_choice("hold6=" + std::string(RECOIL_SOURCE_DIR) + "/scenarios/policies/anticipating_hold.toml");
+  request.more_policies.push_back(added);
+  request.policy_settings = {"hold6:action.max_body_rate_rad_s=6.0"};
+  bound::run_bound(source, request);
+  pipeline::add_policy_setting(added, "action.max_body_rate_rad_s=6.0");
+  PluginRegistry registry = test::test_registry();
+  const PolicyEvaluation six = evaluate_policy(source.for_policy(added, 2), "hold6", {}, &registry);
+  double p_norm = 0;
+  for (const auto& e : six.episodes) p_norm += e.p_norm / 2;
+  std::ifstream metrics(out + "/metrics.csv");
+  std::string line;
+  bool found = false;
+  while (std::getline(metrics, line))
+    if (line.rfind("hold6,", 0) == 0) {
+      std::vector<std::string> cells;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12);  // column p_norm: flown at ±6 rad/s
+      found = true;
+    }
+  EXPECT_TRUE(found) << "no hold6 row in metrics.csv";
+  // ... which is not its flight at the scenario's ±3 rad/s.
+  const PolicyEvaluation three = evaluate_policy(source.for_policy(request.more_policies.front(), 2), "hold6", {}, &registry);
+  EXPECT_GT(std::abs(three.episodes[0].p_norm - six.episodes[0].p_norm), 1e-6);
+}
+
 }  // namespace
 }  // namespace recoil::learning

@@ -1,6 +1,7 @@
 // `recoil bound SCENARIO [--suite FILE] [--episodes N] [--objective p_x|p_norm]
-// [--aim DEG] --out DIR`: per episode, the best flight found with perfect
-// knowledge, beside the controllers (core/src/bound/, docs/bound.md).
+// [--aim DEG] [--warned [--landings N]] --out DIR`: per episode, the best
+// flight found with perfect knowledge (or knowing only the warning), beside
+// the controllers (core/src/bound/, docs/bound.md).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -20,7 +21,9 @@ namespace {
 struct BoundArgs {
   ScenarioArgs scenario;
   std::string suite, out, objective = "p_norm";
-  uint32_t episodes = 0, starts = 3;
+  std::vector<std::string> policies, policy_sets;
+  uint32_t episodes = 0, starts = 3, landings = 5;
+  bool warned = false;
   int iterations = 8;
   double aim_deg = -1;
 };
@@ -37,6 +40,9 @@ int bound(const BoundArgs& args) {
     request.options.aim_limit_deg = args.aim_deg;
     request.options.starts = args.starts;
     request.options.max_iterations = args.iterations;
+    request.options.landings = args.warned ? args.landings : 0;
+    for (const auto& text : args.policies) request.more_policies.push_back(pipeline::parse_policy_choice(text));
+    request.policy_settings = args.policy_sets;
     request.options.progress = [](const std::string& line) { std::fprintf(stderr, "recoil bound: %s\n", line.c_str()); };
 #ifdef RECOIL_WITH_TORCH
     request.read_record = learning::read_policy_record;
@@ -44,9 +50,12 @@ int bound(const BoundArgs& args) {
     request.command = "recoil bound " + args.scenario.file;
     for (const auto& o : args.scenario.overrides) request.command += " --set " + o;
     if (!args.suite.empty()) request.command += " --suite " + args.suite;
+    for (const auto& p : args.policies) request.command += " --policy " + p;
+    for (const auto& p : args.policy_sets) request.command += " --policy-set " + p;
     if (args.episodes) request.command += " --episodes " + std::to_string(args.episodes);
     request.command += " --objective " + args.objective;
     if (args.aim_deg >= 0) request.command += " --aim " + std::to_string(args.aim_deg);
+    if (args.warned) request.command += " --warned --landings " + std::to_string(args.landings);
     const std::string table = bound::run_bound(source, request);
     std::printf("%s\nwritten to %s (bound.md, bound.csv, bound_ratio.png)\n", table.c_str(), args.out.c_str());
     return 0;
@@ -74,6 +83,13 @@ Command register_bound(CLI::App& app) {
       ->check(CLI::Range(1u, 3u));
   cmd->add_option("--iterations", args->iterations, "Levenberg-Marquardt iterations per start (default 8)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--policy", args->policies,
+                  "A controller beside the scenario's: NAME=path/policy.pt, NAME=plugin:<name>, NAME=policy.toml");
+  cmd->add_option("--policy-set", args->policy_sets, "NAME:key=value, a setting of that controller only");
+  cmd->add_flag("--warned", args->warned,
+               "Know the warning but not where in its jitter the shot lands: one flight over several landing times");
+  cmd->add_option("--landings", args->landings, "With --warned: landing times across the jitter (default 5)")
+      ->check(CLI::Range(1u, 20u));
   cmd->add_option("--out", args->out, "Output folder")->required();
   return {cmd, [args] { return bound(*args); }, true};
 }

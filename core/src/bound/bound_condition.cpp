@@ -8,6 +8,7 @@
 
 #include "episode_problem.hpp"
 #include "recoil/bound/bound.hpp"
+#include "warned_problem.hpp"
 #include "recoil/core/number_text.hpp"
 
 namespace recoil::bound {
@@ -20,6 +21,12 @@ double objective_of(const EpisodeMetrics& m, bool p_x) { return p_x ? m.p_x : m.
 // (by more than 0.01°: the bound meets its penalty to about that).
 bool misses_aim(const EpisodeMetrics& m, double limit_deg) {
   return limit_deg >= 0 && !std::isnan(m.aim_error_deg) && m.aim_error_deg > limit_deg + 0.01;
+}
+
+size_t aim_misses(const PolicyEvaluation& flights, double limit_deg) {
+  size_t count = 0;
+  for (const auto& m : flights.episodes) count += misses_aim(m, limit_deg) ? 1 : 0;
+  return count;
 }
 
 // The controller's actions rescaled to the bound's action scaling: the same commands.
@@ -36,6 +43,209 @@ std::vector<Action> guess_from(const EpisodeTrace& trace, const Scenario& bound)
 }
 
 std::string number(double v) { return number_text(v, NumberFormat::fixed(4)); }
+
+// The warned bound's landings: the shot `offset` s after the expected shot,
+// the middles of `count` equal parts of the jitter's ±jitter_s.
+std::vector<double> landing_offsets(double jitter_s, uint32_t count) {
+  if (jitter_s <= 0) return {0.0};
+  std::vector<double> out;
+  for (uint32_t k = 0; k < count; ++k) out.push_back(-jitter_s + (k + 0.5) * 2 * jitter_s / count);
+  return out;
+}
+
+// The scenario with every shot landing `offset_s` after its expected time:
+// no jitter, the lead error fixed at the offset. The draws are the same in
+// number, so every other draw of every episode stays as it was.
+pipeline::ScenarioSource landing_source(const pipeline::ScenarioSource& source, double offset_s) {
+  std::vector<ScenarioPatch> patches = source.given_patches();
+  patches.push_back(scenario_patch("shot.jitter_s", toml::value<double>(0.0), "recoil bound --warned"));
+  patches.push_back(scenario_patch("shot.lead_error_s", toml::array{offset_s, offset_s}, "recoil bound --warned"));
+  return source.with_patches(source.overrides(), std::move(patches));
+}
+
+// The step in which a shot at `shot_time_s` lands (+inf: none).
+double landing_step(double shot_time_s, double dt_s) {
+  return std::isfinite(shot_time_s) ? std::floor(shot_time_s / dt_s + 1e-9) : INFINITY;
+}
+
+// Guesses that agree up to each landing's step. At every step the landings
+// not yet landed fly the same action: that of one of them, in its own
+// flight, at `share` of the way from the earliest (0) to the latest (1) of
+// them by landing time; a landed one flies its own flight. A controller that
+// reads only the warning flies the same in every landing until the shot
+// lands anyway; the rule makes any start (lq_oracle's, told the shot) one
+// that a warned controller could fly, its moves timed for the earliest, the
+// middle or the latest of the landings still to come.
+std::vector<std::vector<Action>> non_anticipative(const std::vector<std::vector<Action>>& flights,
+                                                  const std::vector<double>& landing_steps, double share) {
+  std::vector<size_t> order(flights.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return landing_steps[a] < landing_steps[b]; });
+  std::vector<std::vector<Action>> out = flights;
+  size_t length = 0;
+  for (const auto& f : flights) length = std::max(length, f.size());
+  for (size_t i = 0; i < length; ++i) {
+    std::vector<size_t> waiting;  // landing at or after step i, earliest first
+    for (size_t k : order)
+      if (double(i) <= landing_steps[k]) waiting.push_back(k);
+    if (waiting.empty()) continue;
+    const auto chosen = static_cast<size_t>(std::lround(share * double(waiting.size() - 1)));
+    const std::vector<Action>& leader = flights[waiting[chosen]];
+    for (size_t k : waiting)
+      if (i < out[k].size()) out[k][i] = i < leader.size() ? leader[i] : Action{0, 0, 0};
+  }
+  return out;
+}
+
+// The episode's best controller but `excluded`: kept airframes first, then
+// the aim limit, then the objective.
+const PolicyEvaluation* best_controller(const std::vector<PolicyEvaluation>& runs, const PolicyEvaluation* excluded,
+                                        uint32_t e, const BoundOptions& options) {
+  const PolicyEvaluation* best = nullptr;
+  auto better = [&](const PolicyEvaluation& a, const PolicyEvaluation& b) {
+    const EpisodeMetrics &ma = a.episodes[e], &mb = b.episodes[e];
+    if (ma.crashed != mb.crashed) return !ma.crashed;
+    const bool aim_a = misses_aim(ma, options.aim_limit_deg), aim_b = misses_aim(mb, options.aim_limit_deg);
+    if (aim_a != aim_b) return !aim_a;
+    return objective_of(ma, options.p_x) < objective_of(mb, options.p_x);
+  };
+  for (const auto& run : runs)
+    if (&run != excluded && (!best || better(run, *best))) best = &run;
+  return best;
+}
+
+// The warned bound (BoundOptions::landings): per episode one problem over
+// the landings the warning's jitter allows (WarnedEpisodeProblem), its
+// window from the warning on; the starts as the bound's, each flown in every
+// landing and made non-anticipative; the chosen actions flown again, landing
+// by landing, in fresh simulators. out.bound holds every landing's flights,
+// landing by landing (episodes × landings).
+void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<pipeline::PolicyChoice>& policies,
+                     const pipeline::PolicyChoice& bound_choice, const std::string& oracle_name, uint32_t episodes,
+                     const BoundOptions& options, const EpisodeProblemSetup& setup, const LmOptions& lm,
+                     PluginRegistry& registry, const std::function<void(const std::string&)>& say, ConditionBound& out) {
+  const Scenario& shared = source.shared();
+  if (shared.shot.lead_error_s.min != 0 || shared.shot.lead_error_s.max != 0)
+    throw std::invalid_argument("recoil bound --warned: the scenario's shot.lead_error_s moves the shot beyond the "
+                                "warning's jitter; the warned bound covers the jitter alone (set it to [0, 0])");
+  if (shared.shot.shots_max > 1)
+    throw std::invalid_argument("recoil bound --warned: a mission of several shots ([shot] shots_max " +
+                                std::to_string(shared.shot.shots_max) + "); the warned bound covers one warned shot");
+  const std::vector<double> offsets = landing_offsets(shared.shot.jitter_s, options.landings);
+  const size_t K = offsets.size();
+  std::vector<Scenario> scenarios;                             // the bound's scenario per landing
+  std::vector<std::vector<uint8_t>> snapshots;                 // its episodes' starts
+  std::vector<std::vector<PolicyEvaluation>> flights(K);       // every controller in every landing
+  std::vector<std::vector<double>> fire_s(K), shot_s(K);      // [landing][episode]
+  for (size_t k = 0; k < K; ++k) {
+    const pipeline::ScenarioSource landing = landing_source(source, offsets[k]);
+    for (const auto& policy : policies)
+      flights[k].push_back(evaluate_policy(landing.for_policy(policy, episodes), policy.name, {}, &registry));
+    scenarios.push_back(landing.for_policy(bound_choice, episodes));
+    VecEnv env(scenarios.back(), registry, false);
+    env.reset_all();
+    snapshots.push_back(env.snapshot());
+    fire_s[k] = env.buffers().fire_time_s;
+    shot_s[k] = env.buffers().shot_time_s;
+  }
+  say("flew " + std::to_string(policies.size()) + " controllers in " + std::to_string(K) +
+      " landings across the warning's jitter");
+  const uint32_t steps = scenarios.front().timing.episode_steps;
+  const double dt = scenarios.front().timing.policy_dt_s;
+  std::vector<std::vector<std::vector<Action>>> chosen(K, std::vector<std::vector<Action>>(episodes));
+  for (uint32_t e = 0; e < episodes; ++e) {
+    std::vector<double> shot_steps;
+    double latest_shot = -INFINITY, fire = INFINITY;
+    for (size_t k = 0; k < K; ++k) {
+      const double shot = shot_s[k][e];
+      fire = fire_s[k][e];
+      shot_steps.push_back(landing_step(shot, dt));
+      if (std::isfinite(shot)) latest_shot = std::max(latest_shot, shot);
+    }
+    // From the warning on (a controller cannot act on it before), dense past
+    // the latest landing, with knots at each landing's step and the next: the
+    // landed flights part there.
+    ActionWindow window = episode_window(fire, std::isfinite(latest_shot) ? latest_shot : INFINITY,
+                                         scenarios.front().shot.lead_time_s, dt, steps, 0.0);
+    for (double step : shot_steps)
+      for (double knot : {step, step + 1})
+        if (std::isfinite(knot) && knot >= window.first_step && knot < steps - 1)
+          window.knots.push_back(static_cast<uint32_t>(knot));
+    std::sort(window.knots.begin(), window.knots.end());
+    window.knots.erase(std::unique(window.knots.begin(), window.knots.end()), window.knots.end());
+
+    std::vector<std::pair<std::string, std::vector<std::vector<Action>>>> starts;
+    auto flown_by = [&](const std::string& name, double share) {
+      std::vector<std::vector<Action>> guesses;
+      for (size_t k = 0; k < K; ++k)
+        for (const auto& run : flights[k])
+          if (run.name == name) guesses.push_back(guess_from(run.traces[e], scenarios[k]));
+      return non_anticipative(guesses, shot_steps, share);
+    };
+    const PolicyEvaluation* oracle = nullptr;
+    for (const auto& run : out.controllers)
+      if (run.name == oracle_name) oracle = &run;
+    const PolicyEvaluation* best = best_controller(out.controllers, oracle, e, options);
+    // The oracle's flight timed for the earliest, the middle and the latest
+    // landing still to come: which is best differs from drone to drone.
+    if (oracle && K > 1)
+      for (const auto& [timing, share] : {std::pair{"earliest", 0.0}, {"middle", 0.5}, {"latest", 1.0}})
+        starts.push_back({oracle->name + " (" + timing + ")", flown_by(oracle->name, share)});
+    else if (oracle)
+      starts.push_back({oracle->name, flown_by(oracle->name, 0.5)});
+    if (best && options.starts >= 2) starts.push_back({"best: " + best->name, flown_by(best->name, 0.5)});
+    if (options.starts >= 3 && !starts.empty()) {
+      std::vector<std::vector<Action>> hover = starts.front().second;
+      for (auto& actions : hover) {
+        actions.resize(steps, Action{0, 0, 0});
+        std::fill(actions.begin() + window.first_step, actions.end(), Action{0, 0, 0});
+      }
+      starts.push_back({"hover", hover});
+    }
+    if (starts.empty()) throw std::invalid_argument("recoil bound: no controller to start from");
+    EpisodeBound result;
+    double best_cost = INFINITY;
+    for (auto& [name, guesses] : starts) {
+      std::vector<std::unique_ptr<EpisodeProblem>> landings;
+      for (size_t k = 0; k < K; ++k)
+        landings.push_back(std::make_unique<EpisodeProblem>(scenarios[k], registry, snapshots[k], episodes, e,
+                                                            guesses[k], window, setup));
+      WarnedEpisodeProblem problem(std::move(landings));
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.parameter_count()));
+      const LmResult r = levenberg_marquardt(problem, zero, problem.signed_steps(options.step), lm);
+      const auto residuals = problem.evaluate({zero, r.parameters});
+      const double rmse0 = problem.objective_m(residuals[0]);
+      double rmse = problem.objective_m(residuals[1]);
+      Eigen::VectorXd parameters = r.parameters;
+      if (rmse > rmse0) rmse = rmse0, parameters.setZero();
+      result.starts.push_back({name, rmse0, rmse, r.iterations});
+      if (rmse < best_cost) {
+        best_cost = rmse;
+        result.chosen = result.starts.size() - 1;
+        const auto actions = problem.actions(parameters);
+        for (size_t k = 0; k < K; ++k) chosen[k][e] = actions[k];
+      }
+      say("episode " + std::to_string(e + 1) + "/" + std::to_string(episodes) + ", start " + name + " in " +
+          std::to_string(K) + " landings: " + number(rmse0) + " -> " + number(rmse) + " m (" +
+          std::to_string(r.iterations) + " iterations)");
+    }
+    out.episodes.push_back(result);
+  }
+  out.bound = PolicyEvaluation{};
+  std::vector<double> validated(episodes, 0.0);
+  for (size_t k = 0; k < K; ++k) {
+    PolicyEvaluation landing = fly_actions(scenarios[k], chosen[k], registry, "bound");
+    for (uint32_t e = 0; e < episodes; ++e) validated[e] += objective_of(landing.episodes[e], options.p_x) / double(K);
+    if (k == 0) {
+      out.bound = std::move(landing);
+      continue;
+    }
+    out.bound.traces.insert(out.bound.traces.end(), landing.traces.begin(), landing.traces.end());
+    out.bound.episodes.insert(out.bound.episodes.end(), landing.episodes.begin(), landing.episodes.end());
+  }
+  for (uint32_t e = 0; e < episodes; ++e) out.episodes[e].validated_m = validated[e];
+  out.landings = offsets;
+}
 
 }  // namespace
 
@@ -111,19 +321,15 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
   LmOptions lm;
   lm.max_iterations = options.max_iterations;
   const uint32_t steps = scenario.timing.episode_steps;
+  if (options.landings > 0) {
+    warned_episodes(source, policies, unused, oracle_name, episodes, options, setup, lm, registry, say, out);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+    out.aim_misses = aim_misses(out.bound, options.aim_limit_deg);
+    return out;
+  }
   std::vector<std::vector<Action>> chosen(episodes);
   for (uint32_t e = 0; e < episodes; ++e) {
-    // The episode's best controller: kept airframes first, then the objective.
-    const PolicyEvaluation* best = nullptr;
-    auto better = [&](const PolicyEvaluation& a, const PolicyEvaluation& b) {
-      const EpisodeMetrics &ma = a.episodes[e], &mb = b.episodes[e];
-      if (ma.crashed != mb.crashed) return !ma.crashed;
-      const bool aim_a = misses_aim(ma, options.aim_limit_deg), aim_b = misses_aim(mb, options.aim_limit_deg);
-      if (aim_a != aim_b) return !aim_a;
-      return objective_of(ma, options.p_x) < objective_of(mb, options.p_x);
-    };
-    for (const auto& run : out.controllers)
-      if (&run != oracle && (!best || better(run, *best))) best = &run;
+    const PolicyEvaluation* best = best_controller(out.controllers, oracle, e, options);
     std::vector<std::pair<std::string, std::vector<Action>>> starts;
     if (oracle) starts.push_back({oracle->name, guess_from(oracle->traces[e], scenario)});
     if (best && options.starts >= 2) starts.push_back({"best: " + best->name, guess_from(best->traces[e], scenario)});
@@ -174,6 +380,7 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
     }
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  out.aim_misses = aim_misses(out.bound, options.aim_limit_deg);
   return out;
 }
 

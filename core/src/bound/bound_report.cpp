@@ -71,6 +71,8 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
   std::vector<ConditionBound> results;
   pipeline::RobustnessSuite suite;
   std::vector<pipeline::PolicyChoice> policies = config.policies;
+  policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
+  for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);
   pipeline::attach_policy_records(policies, request.read_record);  // each flies as `recoil eval` flies it
   if (request.suite_file.empty()) {
     const uint32_t episodes = request.episodes ? request.episodes : config.episodes;
@@ -80,6 +82,8 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     if (request.episodes) suite.episodes = request.episodes;
     pipeline::check_robustness_suite(source, suite);
     policies = pipeline::robustness_policies(config.policies, suite);
+    policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
+    for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);
     pipeline::attach_policy_records(policies, request.read_record);
     for (const auto& condition : suite.conditions)
       results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
@@ -119,6 +123,9 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
           << starts_table(c) << "\nThe optimiser's value against the chosen actions flown again in a fresh simulator: "
           << "at most " << format_number(optimiser_vs_flight(c), 6) << " m apart; " << format_number(c.seconds, 1)
           << " s.\n";
+    if (request.options.aim_limit_deg >= 0)
+      table << "\nFlights of the bound beyond the aim limit (by more than 0.01°): " << c.aim_misses << " of "
+            << c.bound.episodes.size() << ".\n";
     for (const auto& line : c.beaten) table << "\n- **beaten**: " << line;
     if (!c.beaten.empty()) table << "\n";
     if (results.size() == 1) {
@@ -140,13 +147,26 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
   }
   if (results.size() > 1) pipeline::write_robustness(request.out_dir, robustness, suite, request.command, true);
   write_ratio_plot(request.out_dir, metric, rows, columns, ratio, lost);
-  md << "# The bound: the best flight found with perfect knowledge\n\n`" << request.command << "`\n\n"
+  const bool warned = !results.front().landings.empty();
+  md << (warned ? "# The warned bound: the best flight found knowing the warning, not where in its jitter the shot lands\n\n`"
+                : "# The bound: the best flight found with perfect knowledge\n\n`")
+     << request.command << "`\n\n"
      << "Objective: " << metric << (request.options.aim_limit_deg >= 0
                                         ? ", aim error at the shot ≤ " + format_number(request.options.aim_limit_deg, 1) + "°"
                                         : std::string())
      << ". A local optimiser's result: the best achievable value found, not a proof that nothing does better "
         "(docs/bound.md). bound.csv has every episode's starts; bound_ratio.png each controller's "
-     << metric << " over the bound's.\n" << table.str();
+     << metric << " over the bound's.\n";
+  if (warned) {
+    md << "\nThe flights act from the warning on and may know the episode's airframe, wind and shot force, but not "
+          "where in the warning's jitter the shot lands: each episode is flown with the shot at ";
+    for (size_t k = 0; k < results.front().landings.size(); ++k)
+      md << (k ? ", " : "") << format_number(results.front().landings[k], 3);
+    md << " s from the expected time, one set of actions until it lands and each landing's own after; the bound's "
+          "value is the mean over those landings (its rows in episodes.csv: every landing's flights, landing after "
+          "landing). The controllers fly the protocol's own draw of the jitter.\n";
+  }
+  md << table.str();
   write_file_atomically((fs::path(request.out_dir) / "bound.md").string(), md.str());
   std::vector<PluginGroup> groups;  // the plugin files each controller flew with
   for (const auto& run : results.front().controllers) groups.push_back({run.name, run.plugins});

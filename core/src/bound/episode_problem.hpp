@@ -85,6 +85,8 @@ class EpisodeProblem : public BatchResiduals {
   // objective's axes only, the steps before the window included.
   double objective_m(const Eigen::VectorXd& residual) const;
   const ActionWindow& window() const { return window_; }
+  double shot_time_s() const { return shot_time_s_; }  // the episode's first shot (+inf: none)
+  double policy_dt_s() const { return scenario_.timing.policy_dt_s; }
 
  private:
   void fly(VecEnv& env, const std::vector<Eigen::VectorXd>& parameters, size_t first, size_t count,

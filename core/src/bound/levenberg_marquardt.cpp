@@ -32,7 +32,7 @@ LmResult levenberg_marquardt(BatchResiduals& problem, const Eigen::VectorXd& sta
   bool moved = true;  // a new point: form its Jacobian
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     if (moved) {
-      const Eigen::MatrixXd jacobian = forward_difference_jacobian(problem, result.parameters, signed_steps, residual);
+      const Eigen::MatrixXd jacobian = problem.jacobian(result.parameters, signed_steps, residual);
       result.evaluations += static_cast<size_t>(result.parameters.size()) + 1;
       ++result.iterations;
       cost = residual.squaredNorm();

@@ -26,9 +26,15 @@ namespace recoil::bound {
 struct BoundOptions {
   bool p_x = false;             // the objective: p_x, else ‖p‖
   double aim_limit_deg = -1;    // ≥ 0: aim error at the shot at most this (a penalty of 1 m per degree beyond)
-  uint32_t starts = 3;          // 1: lq_oracle's flight; 2: + the episode's best controller's; 3: + hover
+  uint32_t starts = 3;          // 1: lq_oracle's flight (warned: timed for the earliest, middle, latest landing); 2: + the episode's best controller's; 3: + hover
   int max_iterations = 8;       // Levenberg–Marquardt iterations per start
   double step = 1e-3;           // forward-difference step, normalised action units
+  // > 0: the warned bound. The flight may know everything of the episode but
+  // where in the warning's jitter (±shot.jitter_s) the shot lands: it flies
+  // this many landing times at once (the middles of equal parts of the
+  // jitter), acts from the warning on, with one set of actions until a shot
+  // lands and each landing's own after (docs/bound.md, "What a warning allows").
+  uint32_t landings = 0;
   std::function<void(const std::string&)> progress;
 };
 
@@ -49,7 +55,17 @@ struct ConditionBound {
   std::vector<PolicyEvaluation> controllers;  // every policy, on the same episodes
   PolicyEvaluation bound;                     // the validated flights, named "bound"
   std::vector<EpisodeBound> episodes;
+  // With an aim limit: the bound's flights whose aim error at the shot is
+  // beyond it (by more than 0.01°: the penalty is not a hard constraint).
+  size_t aim_misses = 0;
   std::vector<std::string> beaten;            // every episode where a controller did better: a bug to find
+                                              // (not checked for the warned bound: see landings)
+  // The warned bound's landings, s after the expected shot (empty: perfect
+  // knowledge). Then `bound` holds each landing's flights, landing after
+  // landing (episodes × landings), and an episode's validated_m is the mean
+  // over its landings. A controller flies one landing per episode, and may
+  // have a better one than the bound's mean: no episode is checked.
+  std::vector<double> landings;
   double seconds = 0;                         // wall time of the optimisation and validation
 };
 
@@ -69,6 +85,10 @@ struct BoundRequest {
   std::string suite_file;  // "": the scenario's protocol; else every condition of the suite
   uint32_t episodes = 0;   // 0: the scenario's [eval] episodes (the suite's with a suite)
   BoundOptions options;
+  // Controllers beside the scenario's [[eval.policy]] ones (`--policy`), and
+  // "NAME:key=value" settings of any of them (`--policy-set`).
+  std::vector<pipeline::PolicyChoice> more_policies;
+  std::vector<std::string> policy_settings;
   std::string command;     // the command line, for bound.md
   // Reads a policy file's record, so that each flies with the action scaling
   // and history it was trained with, as `recoil eval` flies it (null: none read).

@@ -14,18 +14,27 @@
 
 namespace recoil::bound {
 
+class BatchResiduals;
+
+// Column j = (r(θ + s_j e_j) − r(θ)) / s_j, s_j = signed_steps[j] (its sign
+// picks the side, e.g. away from a bound); `residual` gets r(θ).
+Eigen::MatrixXd forward_difference_jacobian(BatchResiduals& problem, const Eigen::VectorXd& parameters,
+                                            const Eigen::VectorXd& signed_steps, Eigen::VectorXd& residual);
+
 class BatchResiduals {
  public:
   virtual ~BatchResiduals() = default;
   virtual size_t parameter_count() const = 0;
   // The residual vector of each parameter vector (all of one length).
   virtual std::vector<Eigen::VectorXd> evaluate(const std::vector<Eigen::VectorXd>& parameters) = 0;
+  // The Jacobian at `parameters` as forward_difference_jacobian defines it;
+  // a problem whose residuals fall into blocks that only some parameters
+  // move may form it with fewer evaluations.
+  virtual Eigen::MatrixXd jacobian(const Eigen::VectorXd& parameters, const Eigen::VectorXd& signed_steps,
+                                   Eigen::VectorXd& residual) {
+    return forward_difference_jacobian(*this, parameters, signed_steps, residual);
+  }
 };
-
-// Column j = (r(θ + s_j e_j) − r(θ)) / s_j, s_j = signed_steps[j] (its sign
-// picks the side, e.g. away from a bound); `residual` gets r(θ).
-Eigen::MatrixXd forward_difference_jacobian(BatchResiduals& problem, const Eigen::VectorXd& parameters,
-                                            const Eigen::VectorXd& signed_steps, Eigen::VectorXd& residual);
 
 struct LmOptions {
   int max_iterations = 10;
