@@ -312,4 +312,28 @@ TEST(BoundWarned, RefusesALeadErrorBeyondTheJitterAndAMissionOfShots) {
   }
 }
 
+// Held on aim, the warned bound's flights stay within the limit at every
+// landing, to the few hundredths of a degree a penalty allows: it is ten
+// times the bound's (at 1 m per degree these landings end up to 0.09°
+// beyond, and the hexacopter's up to 3.5°), and bound.md counts the rest.
+TEST(BoundWarned, HeldOnAimEveryLandingMeetsTheShotWithinTheLimit) {
+  auto registry = recoil::test::registry();
+  const std::vector<recoil::pipeline::PolicyChoice> policies = {recoil::pipeline::parse_policy_choice(
+      "lq_oracle_aim=" + recoil::test::source_path("scenarios/policies/lq_oracle_aim.toml"))};
+  BoundOptions options;
+  options.aim_limit_deg = 3;
+  options.p_x = true;
+  options.starts = 1;
+  options.landings = 3;
+  const ConditionBound c = bound_condition(short_paper(), policies, 2, options, registry);
+  ASSERT_EQ(c.bound.episodes.size(), 6u);
+  for (const auto& m : c.bound.episodes) {
+    EXPECT_FALSE(m.crashed);
+    EXPECT_LE(m.aim_error_deg, 3.05);  // a penalty, met to a few hundredths of a degree
+  }
+  EXPECT_EQ(c.aim_misses, static_cast<size_t>(std::count_if(c.bound.episodes.begin(), c.bound.episodes.end(), [](const auto& m) {
+              return m.aim_error_deg > 3.01;
+            })));
+}
+
 }  // namespace

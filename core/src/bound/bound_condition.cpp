@@ -131,6 +131,12 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
   if (shared.shot.shots_max > 1)
     throw std::invalid_argument("recoil bound --warned: a mission of several shots ([shot] shots_max " +
                                 std::to_string(shared.shot.shots_max) + "); the warned bound covers one warned shot");
+  // The aim penalty ten times the bound's (10 m per degree): its starts are
+  // far from any flight on aim (each waiting landing flies another's
+  // actions), and at 1 m per degree 35 of the hexacopter's 80 landings ended
+  // beyond the 3° limit, at up to 6.5°, traded for position (at 10: 9, at up to 4.1°).
+  EpisodeProblemSetup landing_setup = setup;
+  landing_setup.aim_weight_m_per_deg = 10.0 * setup.aim_weight_m_per_deg;
   const std::vector<double> offsets = landing_offsets(shared.shot.jitter_s, options.landings);
   const size_t K = offsets.size();
   std::vector<Scenario> scenarios;                             // the bound's scenario per landing
@@ -209,20 +215,22 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
       std::vector<std::unique_ptr<EpisodeProblem>> landings;
       for (size_t k = 0; k < K; ++k)
         landings.push_back(std::make_unique<EpisodeProblem>(scenarios[k], registry, snapshots[k], episodes, e,
-                                                            guesses[k], window, setup));
+                                                            guesses[k], window, landing_setup));
       WarnedEpisodeProblem problem(std::move(landings));
       const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.parameter_count()));
       const LmResult r = levenberg_marquardt(problem, zero, problem.signed_steps(options.step), lm);
       const auto residuals = problem.evaluate({zero, r.parameters});
       const double rmse0 = problem.objective_m(residuals[0]);
-      double rmse = problem.objective_m(residuals[1]);
-      Eigen::VectorXd parameters = r.parameters;
-      if (rmse > rmse0) rmse = rmse0, parameters.setZero();
+      const double rmse = problem.objective_m(residuals[1]);
       result.starts.push_back({name, rmse0, rmse, r.iterations});
-      if (rmse < best_cost) {
-        best_cost = rmse;
+      // Chosen on the whole cost the optimiser lowers, the aim penalty and
+      // the lost landings in it: from a start that loses landings, eight
+      // iterations can end with a low p_x and some landings far off aim.
+      const double cost = residuals[1].squaredNorm();
+      if (cost < best_cost) {
+        best_cost = cost;
         result.chosen = result.starts.size() - 1;
-        const auto actions = problem.actions(parameters);
+        const auto actions = problem.actions(r.parameters);
         for (size_t k = 0; k < K; ++k) chosen[k][e] = actions[k];
       }
       say("episode " + std::to_string(e + 1) + "/" + std::to_string(episodes) + ", start " + name + " in " +
