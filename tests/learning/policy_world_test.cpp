@@ -264,6 +264,19 @@ TEST(PolicyWorld, AWideningTrainingRecordsItsWorldWithoutTheWideningOrTheAddedWi
   EXPECT_EQ(mismatch, "");
 }
 
+// The cells of metrics.csv's row for `policy` in `folder` (empty: none).
+std::vector<std::string> metrics_row(const std::string& folder, const std::string& policy) {
+  std::ifstream metrics(folder + "/metrics.csv");
+  for (std::string line; std::getline(metrics, line);)
+    if (line.rfind(policy + ",", 0) == 0) {
+      std::vector<std::string> cells;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      return cells;
+    }
+  return {};
+}
+
 // recoil bound flies each policy file as recoil eval does, with its recorded
 // action scaling: before, it flew it_robust at the scenario's ±3 rad/s and
 // reported its ‖p‖ 2.9 × the evaluation's.
@@ -280,21 +293,17 @@ TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) 
   pipeline::EvalConfig config = pipeline::read_eval_config(source.shared());
   pipeline::attach_policy_records(config.policies, read_policy_record);
   PluginRegistry registry = test::test_registry();
-  std::ifstream metrics(out + "/metrics.csv");
-  std::string line;
   int compared = 0;
-  while (std::getline(metrics, line))
-    for (const auto& policy : config.policies)
-      if ((policy.name == "it_robust" || policy.name == "field") && line.rfind(policy.name + ",", 0) == 0) {
-        const PolicyEvaluation run = evaluate_policy(source.for_policy(policy, 2), policy.name, {}, &registry);
-        double p_norm = 0;
-        for (const auto& e : run.episodes) p_norm += e.p_norm / 2;
-        std::vector<std::string> cells;
-        std::stringstream row(line);
-        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-        EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12) << policy.name;  // column p_norm
-        ++compared;
-      }
+  for (const auto& policy : config.policies)
+    if (policy.name == "it_robust" || policy.name == "field") {
+      const PolicyEvaluation run = evaluate_policy(source.for_policy(policy, 2), policy.name, {}, &registry);
+      double p_norm = 0;
+      for (const auto& e : run.episodes) p_norm += e.p_norm / 2;
+      const std::vector<std::string> cells = metrics_row(out, policy.name);
+      ASSERT_GT(cells.size(), 8u) << policy.name;
+      EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12) << policy.name;  // column p_norm
+      ++compared;
+    }
   EXPECT_EQ(compared, 2);
 }
 
@@ -319,18 +328,9 @@ TEST(PolicyWorld, TheBoundFliesAControllerGivenBesideTheScenariosWithItsOwnSetti
   const PolicyEvaluation six = evaluate_policy(source.for_policy(added, 2), "hold6", {}, &registry);
   double p_norm = 0;
   for (const auto& e : six.episodes) p_norm += e.p_norm / 2;
-  std::ifstream metrics(out + "/metrics.csv");
-  std::string line;
-  bool found = false;
-  while (std::getline(metrics, line))
-    if (line.rfind("hold6,", 0) == 0) {
-      std::vector<std::string> cells;
-      std::stringstream row(line);
-      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-      EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12);  // column p_norm: flown at ±6 rad/s
-      found = true;
-    }
-  EXPECT_TRUE(found) << "no hold6 row in metrics.csv";
+  const std::vector<std::string> cells = metrics_row(out, "hold6");
+  ASSERT_GT(cells.size(), 8u) << "no hold6 row in metrics.csv";
+  EXPECT_NEAR(std::stod(cells.at(8)), p_norm, 1e-12);  // column p_norm: flown at ±6 rad/s
   // ... which is not its flight at the scenario's ±3 rad/s.
   const PolicyEvaluation three = evaluate_policy(source.for_policy(request.more_policies.front(), 2), "hold6", {}, &registry);
   EXPECT_GT(std::abs(three.episodes[0].p_norm - six.episodes[0].p_norm), 1e-6);

@@ -44,6 +44,14 @@ std::vector<Action> guess_from(const EpisodeTrace& trace, const Scenario& bound)
 
 std::string number(double v) { return number_text(v, NumberFormat::fixed(4)); }
 
+// The hover start: `flight`'s actions before the window's first step, zero
+// actions (hover thrust, no rates) from there to the episode's end.
+std::vector<Action> hover_from(std::vector<Action> flight, uint32_t first_step, uint32_t steps) {
+  flight.resize(steps, Action{0, 0, 0});
+  std::fill(flight.begin() + first_step, flight.end(), Action{0, 0, 0});
+  return flight;
+}
+
 // The warned bound's landings: the shot `offset` s after the expected shot,
 // the middles of `count` equal parts of the jitter's ±jitter_s.
 std::vector<double> landing_offsets(double jitter_s, uint32_t count) {
@@ -201,11 +209,8 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
       starts.push_back({oracle->name, flown_by(oracle->name, 0.5)});
     if (best && options.starts >= 2) starts.push_back({"best: " + best->name, flown_by(best->name, 0.5)});
     if (options.starts >= 3 && !starts.empty()) {
-      std::vector<std::vector<Action>> hover = starts.front().second;
-      for (auto& actions : hover) {
-        actions.resize(steps, Action{0, 0, 0});
-        std::fill(actions.begin() + window.first_step, actions.end(), Action{0, 0, 0});
-      }
+      std::vector<std::vector<Action>> hover;
+      for (const auto& flight : starts.front().second) hover.push_back(hover_from(flight, window.first_step, steps));
       starts.push_back({"hover", hover});
     }
     if (starts.empty()) throw std::invalid_argument("recoil bound: no controller to start from");
@@ -344,10 +349,7 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
     const ActionWindow window = episode_window(start_env.buffers().fire_time_s[e], start_env.buffers().shot_time_s[e],
                                                scenario.shot.lead_time_s, scenario.timing.policy_dt_s, steps);
     if (options.starts >= 3 && !starts.empty()) {
-      std::vector<Action> hover = starts.front().second;
-      hover.resize(steps, Action{0, 0, 0});
-      std::fill(hover.begin() + window.first_step, hover.end(), Action{0, 0, 0});
-      starts.push_back({"hover", hover});
+      starts.push_back({"hover", hover_from(starts.front().second, window.first_step, steps)});
     }
     if (starts.empty()) throw std::invalid_argument("recoil bound: no controller to start from");
     EpisodeBound result;
