@@ -292,7 +292,7 @@ TEST(BoundWarned, JacobianByLandingsEqualsTheFullForwardDifferences) {
   EXPECT_GT(full.cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(BoundWarned, RefusesALeadErrorBeyondTheJitterAndAMissionOfShots) {
+TEST(BoundWarned, RefusesALeadErrorBeyondTheJitterAMissionOfShotsAndAnUnannouncedShot) {
   auto registry = recoil::test::registry();
   const std::vector<recoil::pipeline::PolicyChoice> policies = {
       recoil::pipeline::parse_policy_choice("lq_oracle=" + recoil::test::source_path("scenarios/policies/lq_oracle.toml"))};
@@ -309,6 +309,12 @@ TEST(BoundWarned, RefusesALeadErrorBeyondTheJitterAndAMissionOfShots) {
     ADD_FAILURE() << "a mission was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("shots_max"), std::string::npos) << e.what();
+  }
+  try {
+    bound_condition(short_paper({"shot.unannounced_probability=1.0"}), policies, 1, options, registry);
+    ADD_FAILURE() << "an unannounced shot was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unannounced"), std::string::npos) << e.what();
   }
 }
 

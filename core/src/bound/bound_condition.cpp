@@ -133,12 +133,7 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
                      const BoundOptions& options, const EpisodeProblemSetup& setup, const LmOptions& lm,
                      PluginRegistry& registry, const std::function<void(const std::string&)>& say, ConditionBound& out) {
   const Scenario& shared = source.shared();
-  if (shared.shot.lead_error_s.min != 0 || shared.shot.lead_error_s.max != 0)
-    throw std::invalid_argument("recoil bound --warned: the scenario's shot.lead_error_s moves the shot beyond the "
-                                "warning's jitter; the warned bound covers the jitter alone (set it to [0, 0])");
-  if (shared.shot.shots_max > 1)
-    throw std::invalid_argument("recoil bound --warned: a mission of several shots ([shot] shots_max " +
-                                std::to_string(shared.shot.shots_max) + "); the warned bound covers one warned shot");
+  check_warned_scenario(shared, out.condition.empty() ? "the scenario" : "condition '" + out.condition + "'");
   // The aim penalty ten times the bound's (10 m per degree): its starts are
   // far from any flight on aim (each waiting landing flies another's
   // actions), and at 1 m per degree 35 of the hexacopter's 80 landings ended
@@ -172,7 +167,7 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
     double latest_shot = -INFINITY, fire = INFINITY;
     for (size_t k = 0; k < K; ++k) {
       const double shot = shot_s[k][e];
-      fire = fire_s[k][e];
+      fire = std::min(fire, std::min(fire_s[k][e], shot));  // the warning, or the earliest shot if earlier
       shot_steps.push_back(landing_step(shot, dt));
       if (std::isfinite(shot)) latest_shot = std::max(latest_shot, shot);
     }
@@ -261,6 +256,20 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
 }
 
 }  // namespace
+
+void check_warned_scenario(const Scenario& scenario, const std::string& what) {
+  const ShotParams& shot = scenario.shot;
+  if (shot.lead_error_s.min != 0 || shot.lead_error_s.max != 0)
+    throw std::invalid_argument("recoil bound --warned: " + what + " has a shot.lead_error_s, which moves the shot "
+                                "beyond the warning's jitter; the warned bound covers the jitter alone");
+  if (shot.shots_max > 1)
+    throw std::invalid_argument("recoil bound --warned: " + what + " is a mission of several shots (shot.shots_max " +
+                                std::to_string(shot.shots_max) + "); the warned bound covers one warned shot");
+  if (shot.unannounced_probability > 0)
+    throw std::invalid_argument("recoil bound --warned: " + what + " has unannounced shots "
+                                "(shot.unannounced_probability); nothing warns of them, so only the perfect-knowledge "
+                                "bound applies");
+}
 
 PolicyEvaluation fly_actions(const Scenario& scenario, const std::vector<std::vector<Action>>& actions,
                              PluginRegistry& registry, const std::string& name) {

@@ -81,6 +81,10 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     suite = pipeline::load_robustness_suite(request.suite_file);
     if (request.episodes) suite.episodes = request.episodes;
     pipeline::check_robustness_suite(source, suite);
+    if (request.options.landings > 0)  // before any condition is flown
+      for (const auto& condition : suite.conditions)
+        check_warned_scenario(pipeline::condition_source(source, suite, condition).shared(),
+                              "condition '" + condition.name + "'");
     policies = pipeline::robustness_policies(config.policies, suite);
     policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
     for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);

@@ -74,6 +74,11 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
                                uint32_t episodes, const BoundOptions& options, PluginRegistry& registry,
                                const std::string& condition = "");
 
+// Throws std::invalid_argument, naming `what`, for a scenario the warned
+// bound does not cover: a lead error beyond the jitter, a mission of several
+// shots, unannounced shots.
+void check_warned_scenario(const Scenario& scenario, const std::string& what);
+
 // Flies every episode's actions (normalised, one per step) through a fresh
 // simulator of `scenario` (scenario.num_envs = the episode count, one each)
 // and scores them as `recoil eval` does.
