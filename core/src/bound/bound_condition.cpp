@@ -129,7 +129,7 @@ const PolicyEvaluation* best_controller(const std::vector<PolicyEvaluation>& run
 // by landing, in fresh simulators. out.bound holds every landing's flights,
 // landing by landing (episodes × landings).
 void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<pipeline::PolicyChoice>& policies,
-                     const pipeline::PolicyChoice& bound_choice, const std::string& oracle_name, uint32_t episodes,
+                     const pipeline::PolicyChoice& bound_choice, const PolicyEvaluation* oracle, uint32_t episodes,
                      const BoundOptions& options, const EpisodeProblemSetup& setup, const LmOptions& lm,
                      PluginRegistry& registry, const std::function<void(const std::string&)>& say, ConditionBound& out) {
   const Scenario& shared = source.shared();
@@ -191,9 +191,6 @@ void warned_episodes(const pipeline::ScenarioSource& source, const std::vector<p
           if (run.name == name) guesses.push_back(guess_from(run.traces[e], scenarios[k]));
       return non_anticipative(guesses, shot_steps, share);
     };
-    const PolicyEvaluation* oracle = nullptr;
-    for (const auto& run : out.controllers)
-      if (run.name == oracle_name) oracle = &run;
     const PolicyEvaluation* best = best_controller(out.controllers, oracle, e, options);
     // The oracle's flight timed for the earliest, the middle and the latest
     // landing still to come: which is best differs from drone to drone.
@@ -328,11 +325,6 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
   unused.given = "plugin:position_hold";
   unused.settings.push_back(pipeline::parse_setting("action.max_body_rate_rad_s=" + std::to_string(max_rate), "bound"));
   unused.settings.push_back(pipeline::parse_setting("action.max_collective_thrust_n=" + std::to_string(max_thrust), "bound"));
-  Scenario scenario = source.for_policy(unused, episodes);
-  VecEnv start_env(scenario, registry, false);
-  start_env.reset_all();
-  const std::vector<uint8_t> start_snapshot = start_env.snapshot();
-
   const std::string oracle_name = options.aim_limit_deg >= 0 ? "lq_oracle_aim" : "lq_oracle";
   const PolicyEvaluation* oracle = nullptr;
   for (const auto& run : out.controllers)
@@ -342,13 +334,17 @@ ConditionBound bound_condition(const pipeline::ScenarioSource& source, const std
   setup.aim_limit_deg = options.aim_limit_deg;
   LmOptions lm;
   lm.max_iterations = options.max_iterations;
-  const uint32_t steps = scenario.timing.episode_steps;
   if (options.landings > 0) {
-    warned_episodes(source, policies, unused, oracle_name, episodes, options, setup, lm, registry, say, out);
+    warned_episodes(source, policies, unused, oracle, episodes, options, setup, lm, registry, say, out);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
     out.aim_misses = aim_misses(out.bound, options.aim_limit_deg);
     return out;
   }
+  Scenario scenario = source.for_policy(unused, episodes);
+  VecEnv start_env(scenario, registry, false);
+  start_env.reset_all();
+  const std::vector<uint8_t> start_snapshot = start_env.snapshot();
+  const uint32_t steps = scenario.timing.episode_steps;
   std::vector<std::vector<Action>> chosen(episodes);
   for (uint32_t e = 0; e < episodes; ++e) {
     const PolicyEvaluation* best = best_controller(out.controllers, oracle, e, options);

@@ -70,13 +70,17 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
   PluginRegistry registry(source.shared().plugin_search_path);
   std::vector<ConditionBound> results;
   pipeline::RobustnessSuite suite;
-  std::vector<pipeline::PolicyChoice> policies = config.policies;
-  policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
-  for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);
-  pipeline::attach_policy_records(policies, request.read_record);  // each flies as `recoil eval` flies it
+  // The scenario's (or the suite's) controllers, those given beside them,
+  // their settings, and each policy file's record: each flies as `recoil eval` flies it.
+  auto controllers = [&](std::vector<pipeline::PolicyChoice> policies) {
+    policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
+    for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);
+    pipeline::attach_policy_records(policies, request.read_record);
+    return policies;
+  };
   if (request.suite_file.empty()) {
     const uint32_t episodes = request.episodes ? request.episodes : config.episodes;
-    results.push_back(bound_condition(source, policies, episodes, request.options, registry));
+    results.push_back(bound_condition(source, controllers(config.policies), episodes, request.options, registry));
   } else {
     suite = pipeline::load_robustness_suite(request.suite_file);
     if (request.episodes) suite.episodes = request.episodes;
@@ -85,10 +89,7 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
       for (const auto& condition : suite.conditions)
         check_warned_scenario(pipeline::condition_source(source, suite, condition).shared(),
                               "condition '" + condition.name + "'");
-    policies = pipeline::robustness_policies(config.policies, suite);
-    policies.insert(policies.end(), request.more_policies.begin(), request.more_policies.end());
-    for (const auto& setting : request.policy_settings) pipeline::add_policy_setting(policies, setting);
-    pipeline::attach_policy_records(policies, request.read_record);
+    const std::vector<pipeline::PolicyChoice> policies = controllers(pipeline::robustness_policies(config.policies, suite));
     for (const auto& condition : suite.conditions)
       results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
                                         request.options, registry, condition.name));
