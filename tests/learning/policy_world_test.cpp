@@ -277,18 +277,28 @@ std::vector<std::string> metrics_row(const std::string& folder, const std::strin
   return {};
 }
 
-// recoil bound flies each policy file as recoil eval does, with its recorded
-// action scaling: before, it flew it_robust at the scenario's ±3 rad/s and
-// reported its ‖p‖ 2.9 × the evaluation's.
-TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) {
-  const pipeline::ScenarioSource source(kPaper, {"timing.episode_steps=300", "shot.fire_time_min_s=1.0",
-                                                 "shot.fire_time_max_s=1.3", "eval.episodes=2", "scenario.threads=1", kPlugins});
-  const std::string out = test::scratch_folder("bound_records");
+// Two short episodes of the paper protocol, and a bound of one start and one
+// iteration written to `out`: quick, and enough to see how each controller flies.
+pipeline::ScenarioSource short_bound_protocol() {
+  return pipeline::ScenarioSource(kPaper, {"timing.episode_steps=300", "shot.fire_time_min_s=1.0",
+                                           "shot.fire_time_max_s=1.3", "eval.episodes=2", "scenario.threads=1", kPlugins});
+}
+bound::BoundRequest one_iteration_bound(const std::string& out) {
   bound::BoundRequest request;
   request.out_dir = out;
   request.options.starts = 1;
   request.options.max_iterations = 1;
   request.read_record = read_policy_record;
+  return request;
+}
+
+// recoil bound flies each policy file as recoil eval does, with its recorded
+// action scaling: before, it flew it_robust at the scenario's ±3 rad/s and
+// reported its ‖p‖ 2.9 × the evaluation's.
+TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) {
+  const pipeline::ScenarioSource source = short_bound_protocol();
+  const std::string out = test::scratch_folder("bound_records");
+  bound::BoundRequest request = one_iteration_bound(out);
   bound::run_bound(source, request);
   pipeline::EvalConfig config = pipeline::read_eval_config(source.shared());
   pipeline::attach_policy_records(config.policies, read_policy_record);
@@ -310,14 +320,9 @@ TEST(PolicyWorld, TheBoundFliesEachPolicyFileWithItsOwnActionScalingAsEvalDoes) 
 // `recoil bound --policy NAME=... --policy-set NAME:key=value`: a controller
 // beside the scenario's, flown with its own setting, as `recoil eval` flies it.
 TEST(PolicyWorld, TheBoundFliesAControllerGivenBesideTheScenariosWithItsOwnSetting) {
-  const pipeline::ScenarioSource source(kPaper, {"timing.episode_steps=300", "shot.fire_time_min_s=1.0",
-                                                 "shot.fire_time_max_s=1.3", "eval.episodes=2", "scenario.threads=1", kPlugins});
+  const pipeline::ScenarioSource source = short_bound_protocol();
   const std::string out = test::scratch_folder("bound_more_policies");
-  bound::BoundRequest request;
-  request.out_dir = out;
-  request.options.starts = 1;
-  request.options.max_iterations = 1;
-  request.read_record = read_policy_record;
+  bound::BoundRequest request = one_iteration_bound(out);
   pipeline::PolicyChoice added =
       pipeline::parse_policy_choice("hold6=" + std::string(RECOIL_SOURCE_DIR) + "/scenarios/policies/anticipating_hold.toml");
   request.more_policies.push_back(added);
