@@ -341,5 +341,24 @@ TEST(PolicyWorld, TheBoundFliesAControllerGivenBesideTheScenariosWithItsOwnSetti
   EXPECT_GT(std::abs(three.episodes[0].p_norm - six.episodes[0].p_norm), 1e-6);
 }
 
+// `recoil bound --warned --suite`: a suite with a condition the warned bound
+// does not cover (the unannounced shot) is refused naming it, and leaves no
+// output folder.
+TEST(PolicyWorld, TheWarnedBoundRefusesASuiteNamingTheConditionItDoesNotCoverAndWritesNothing) {
+  const pipeline::ScenarioSource source = short_bound_protocol();
+  const std::string out = test::scratch_folder("bound_warned_suite") + "/out";
+  bound::BoundRequest request = one_iteration_bound(out);
+  request.options.landings = 5;
+  request.episodes = 1;
+  request.suite_file = std::string(RECOIL_SOURCE_DIR) + "/scenarios/robustness.toml";
+  try {
+    bound::run_bound(source, request);
+    ADD_FAILURE() << "a suite with an unannounced shot was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("condition 'unannounced shot'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
 }  // namespace recoil::learning

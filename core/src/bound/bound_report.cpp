@@ -85,14 +85,15 @@ std::string run_bound(const pipeline::ScenarioSource& source, const BoundRequest
     suite = pipeline::load_robustness_suite(request.suite_file);
     if (request.episodes) suite.episodes = request.episodes;
     pipeline::check_robustness_suite(source, suite);
+    std::vector<pipeline::ScenarioSource> conditions;  // each resolved once, checked and then flown
+    for (const auto& condition : suite.conditions) conditions.push_back(pipeline::condition_source(source, suite, condition));
     if (request.options.landings > 0)  // before any condition is flown
-      for (const auto& condition : suite.conditions)
-        check_warned_scenario(pipeline::condition_source(source, suite, condition).shared(),
-                              "condition '" + condition.name + "'");
+      for (size_t i = 0; i < conditions.size(); ++i)
+        check_warned_scenario(conditions[i].shared(), "condition '" + suite.conditions[i].name + "'");
     const std::vector<pipeline::PolicyChoice> policies = controllers(pipeline::robustness_policies(config.policies, suite));
-    for (const auto& condition : suite.conditions)
-      results.push_back(bound_condition(pipeline::condition_source(source, suite, condition), policies, suite.episodes,
-                                        request.options, registry, condition.name));
+    for (size_t i = 0; i < conditions.size(); ++i)
+      results.push_back(bound_condition(conditions[i], policies, suite.episodes, request.options, registry,
+                                        suite.conditions[i].name));
   }
   fs::create_directories(request.out_dir);  // only now: a refused input leaves no folder behind
   const bool p_x = request.options.p_x;
