@@ -78,6 +78,27 @@ TEST(Cli, ValidateShippedScenarioExitsZero) {
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
+// A world file holds only world keys, and the shipped protocol, its suite (whose
+// relative conditions need the cannon's force and duration) and the field
+// recipe must all accept every world shipped, not just the paper drone's.
+TEST(Cli, EveryShippedWorldValidatesWithTheProtocolItsSuiteAndTheFieldRecipe) {
+  std::vector<std::string> worlds;
+  for (const auto& e : fs::directory_iterator(recoil::test::source_path("scenarios/worlds")))
+    if (e.path().extension() == ".toml") worlds.push_back(e.path().string());
+  EXPECT_GE(worlds.size(), 4u);
+  for (const auto& world : worlds) {
+    const CliRun paper =
+        recoil_cli("validate " + quote(recoil::test::source_path("scenarios/paper.toml")) + " --world " + quote(world));
+    EXPECT_EXIT_CODE(paper, 0) << world;
+    EXPECT_CONTAINS(paper.out, "robustness suite 'robustness' (17 conditions) checked against it");
+#ifdef RECOIL_WITH_TORCH
+    const CliRun field = recoil_cli("validate " + quote(recoil::test::source_path("scenarios/train_field.toml")) +
+                                    " --world " + quote(world));
+    EXPECT_EXIT_CODE(field, 0) << world;
+#endif
+  }
+}
+
 TEST(Cli, ValidateBadScenarioPrintsFileLineKeyMessageAndExitsOne) {
   const std::string file = recoil::test::fixture_scenario("misspelt_key.toml");
   const CliRun r = recoil_cli("validate " + quote(file));
