@@ -74,3 +74,10 @@ add_test(NAME TrainCommand.APopulationShipsTheMemberWhoseBestCheckRanksFirstAndM
           ${PROJECT_SOURCE_DIR}/scenarios/train_it_policy.toml)
 set_tests_properties(TrainCommand.APopulationShipsTheMemberWhoseBestCheckRanksFirstAndMemberOneIsThePlainTraining
   PROPERTIES TIMEOUT 300)
+
+# train.population_selection_episodes: the members flown again on other episodes rank on those flights, not on their records.
+add_test(NAME TrainCommand.APopulationFlownAgainShipsTheMemberThatRanksFirstOnTheOtherEpisodes
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/population_flown_again.sh $<TARGET_FILE:recoil>
+          ${PROJECT_SOURCE_DIR}/scenarios/train_field.toml ${PROJECT_SOURCE_DIR}/scenarios/policies/field.pt
+          ${PROJECT_SOURCE_DIR}/scenarios/paper.toml)
+set_tests_properties(TrainCommand.APopulationFlownAgainShipsTheMemberThatRanksFirstOnTheOtherEpisodes PROPERTIES TIMEOUT 300)

@@ -136,6 +136,22 @@ TEST(Checkpoint, RefusesAnotherTrainingNamingTheDifference) {
   EXPECT_EQ(other.progress.epoch, 0u) << "nothing may be loaded from a refused checkpoint";
 }
 
+// The population's keys (train.population, _parallel, _selection_episodes,
+// _selection_seed) change no member's training: a member of the field recipe
+// resumes a checkpoint written before the recipe set them, or before they existed.
+TEST(Checkpoint, ThePopulationKeysAreNotPartOfATrainingsIdentity) {
+  toml::table document = default_training_document();
+  auto* train = document["train"].as_table();
+  ASSERT_NE(train, nullptr);
+  train->insert_or_assign("population", 2);
+  train->insert_or_assign("population_selection_episodes", 128);
+  train->insert_or_assign("population_selection_seed", 5151);
+  train->insert_or_assign("epochs", 2000);
+  for (const std::string& line : training_identity(document))
+    EXPECT_NE(line.rfind("train.population", 0), 0u) << line;
+  EXPECT_EQ(training_identity(document), training_identity(default_training_document()));
+}
+
 // A checkpoint written before a [train] key existed resumes when this run
 // has the key at its default (the behaviour from before it), and not when
 // this run sets it otherwise. Before, every key added to recoil made every

@@ -17,12 +17,12 @@ small=(--seed 3 --set scenario.envs=16 --set scenario.threads=1 --set timing.epi
 cat "$out/pop.txt"
 grep -q 'a population of 3 members, 2 at a time' "$out/pop.err"
 csv="$out/pop/population.csv"
-test "$(head -1 "$csv")" = "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,target_ratio,wall_s,chosen"
+test "$(head -1 "$csv" | cut -d, -f1-11,19-20)" = "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,target_ratio,wall_s,chosen"
 test "$(tail -n +2 "$csv" | cut -d, -f1-3 | tr '\n' ' ')" = "1,3,trained 2,1003,trained 3,2003,trained "
-test "$(tail -n +2 "$csv" | awk -F, '$13 == 1' | wc -l)" -eq 1
+test "$(tail -n +2 "$csv" | awk -F, '$20 == 1' | wc -l)" -eq 1
 # The chosen member is the first by (lost, p_x), computed here from the rows.
 expected=$(tail -n +2 "$csv" | sort -t, -k5,5n -k8,8g -k1,1n | head -1 | cut -d, -f1)
-chosen=$(tail -n +2 "$csv" | awk -F, '$13 == 1 { print $1 }')
+chosen=$(tail -n +2 "$csv" | awk -F, '$20 == 1 { print $1 }')
 test "$chosen" = "$expected" || { echo "chose member $chosen, expected $expected"; cat "$csv"; exit 1; }
 # Its files are the population's.
 cmp "$out/pop/policy.pt" "$out/pop/member_$chosen/policy.pt"

@@ -71,5 +71,27 @@ TEST(Population, ATieKeepsTheLowerMemberAndFailedOrInterruptedMembersAreNeverCho
   EXPECT_FALSE(choose_population_member({no_check}, QualityMetric::p_x));
 }
 
+TEST(Population, MembersFlownAgainRankOnThoseFlightsNotOnTheirBestChecks) {
+  // Member 1's best check ranks first (p_x 0.04 against 0.05) but flown again
+  // it loses an airframe, and member 2 does not: member 2 is chosen.
+  std::vector<PopulationMember> members = {member(1, MemberOutcome::trained, 0, 0.04),
+                                           member(2, MemberOutcome::trained, 0, 0.05)};
+  EXPECT_EQ(choose_population_member(members, QualityMetric::p_x), 1u);
+  members[0].again = members[0].best;
+  members[0].again->lost = 2;
+  members[1].again = members[1].best;
+  EXPECT_EQ(choose_population_member(members, QualityMetric::p_x), 2u);
+  // The same on the target ratio.
+  members[0].again->lost = 0;
+  members[0].best->target_ratio = 0.83;
+  members[0].again->target_ratio = 0.98;
+  members[1].best->target_ratio = 0.91;
+  members[1].again->target_ratio = 0.87;
+  EXPECT_EQ(choose_population_member(members, QualityMetric::target_ratio), 2u);
+  // A member without flights is not compared with flown ones (its flights failed).
+  members[1].again.reset();
+  EXPECT_EQ(choose_population_member(members, QualityMetric::target_ratio), 1u);
+}
+
 }  // namespace
 }  // namespace recoil::learning

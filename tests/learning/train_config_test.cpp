@@ -118,6 +118,34 @@ TEST(TrainConfig, AnActorAverageIsZeroOrAtLeastOneEpochAndNeedsTheChecks) {
       << negative;
 }
 
+TEST(TrainConfig, FlyingTheMembersAgainNeedsTheChecksAndASeedOfItsOwn) {
+  const std::string no_seed = test::scenario_error_messages([] {
+    read_train_config(
+        parse_scenario("[scenario]\nenvs = 256\n[train]\npopulation_selection_episodes = 128\n", "t.toml"));
+  });
+  EXPECT_NE(no_seed.find("t.toml:4: train.population_selection_episodes: needs train.quality_scenario"),
+            std::string::npos)
+      << no_seed;
+  EXPECT_NE(no_seed.find("train.population_selection_episodes: needs train.population_selection_seed (> 0)"),
+            std::string::npos)
+      << no_seed;
+  const std::string protocol = "quality_scenario = \"" + std::string(RECOIL_SOURCE_DIR) + "/scenarios/paper.toml\"\n";
+  const std::string same_seed = test::scenario_error_messages([&] {
+    read_train_config(parse_scenario("[scenario]\nenvs = 256\n[train]\n" + protocol +
+                                         "quality_seed = 42\npopulation_selection_episodes = 128\n"
+                                         "population_selection_seed = 42\n",
+                                     "t.toml"));
+  });
+  EXPECT_NE(same_seed.find("t.toml:7: train.population_selection_seed: is train.quality_seed"), std::string::npos)
+      << same_seed;
+  const TrainConfig c = read_train_config(parse_scenario("[scenario]\nenvs = 256\n[train]\n" + protocol +
+                                                             "quality_seed = 42\npopulation_selection_episodes = 128\n"
+                                                             "population_selection_seed = 43\n",
+                                                         "t.toml"));
+  EXPECT_EQ(c.population_selection_episodes, 128u);
+  EXPECT_EQ(c.population_selection_seed, 43u);
+}
+
 TEST(TrainConfig, MinibatchMustDivideTheBatch) {
   EXPECT_THROW(read_train_config(parse_scenario("[scenario]\nenvs = 10\n[train]\nhorizon_steps = 3\nminibatch_size = 7\n",
                                                 "t.toml")),

@@ -13,6 +13,7 @@
 #include "recoil/core/scenario.hpp"
 #include "recoil/core/thread_pool.hpp"
 #include "recoil/learning/population.hpp"
+#include "recoil/learning/quality_checks.hpp"
 #include "recoil/learning/train_summary.hpp"
 #include "recoil/learning/trainer.hpp"
 #include "recoil/pipeline/child_process.hpp"
@@ -44,6 +45,16 @@ int train_population(const TrainArgs& args, const Scenario& scenario, const lear
   request.metric = config.quality_metric;
   request.resume = args.resume;
   request.epochs = config.epochs;
+  // Read before any member trains, so that a bad quality scenario fails now.
+  PluginRegistry registry(scenario.plugin_search_path);
+  if (config.population_selection_episodes > 0) {
+    // The cores the members had between them (a sweep job's share stays its share).
+    const uint32_t threads = std::min(cores, std::min(request.parallel, request.members) *
+                                                 std::max(1u, resolve_thread_count(config.threads)));
+    request.fly_again = learning::population_selection_flights(scenario, config, registry, threads);
+    request.fly_again_label = std::to_string(config.population_selection_episodes) + " episodes of seed " +
+                              std::to_string(config.population_selection_seed) + " and each quality condition";
+  }
   std::fprintf(stderr, "recoil train: a population of %u members, %u at a time, in %s\n", request.members,
                request.parallel, args.out_dir.c_str());
   const learning::PopulationResult result = learning::train_population(

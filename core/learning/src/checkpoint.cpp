@@ -42,7 +42,7 @@ void flatten(const toml::table& table, const std::string& prefix, std::vector<st
 // written before the keys existed resumes under them.
 bool ignored_in_identity(const std::string& key) {
   return key == "train.epochs" || key == "train.checkpoint_every" || key == "scenario.episodes" ||
-         key == "train.population" || key == "train.population_parallel" || key == "policy" ||
+         key.rfind("train.population", 0) == 0 || key == "policy" ||
          key.rfind("policy.", 0) == 0;
 }
 

@@ -1,5 +1,6 @@
 #include "recoil/learning/population.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -62,18 +63,24 @@ void write_population_csv(const PopulationResult& result, const std::string& out
   OutputFile csv((fs::path(out_dir) / "population.csv").string());
   auto& s = csv.stream();
   // Numbers as the training log writes them.
-  s << "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,target_ratio,wall_s,chosen\n";
+  s << "member,seed,outcome,best_epoch,lost,aim_error_deg,off_aim,p_x_m,p_norm_m,worst_aim_error_deg,target_ratio,"
+       "again_lost,again_aim_error_deg,again_off_aim,again_p_x_m,again_p_norm_m,again_worst_aim_error_deg,"
+       "again_target_ratio,wall_s,chosen\n";
+  auto score = [&s](const std::optional<QualityScore>& q, bool with_epoch) {
+    if (!q) {
+      s << (with_epoch ? ",,,,,,,," : ",,,,,,,");
+      return;
+    }
+    if (with_epoch) s << q->epoch << ',';
+    s << q->lost << ',' << train_log_number(q->aim_error_deg) << ',' << (q->off_aim ? 1 : 0) << ','
+      << train_log_number(q->p_x_m) << ',' << train_log_number(q->p_norm_m) << ','
+      << train_log_number(q->worst_aim_error_deg) << ',' << train_log_number(q->target_ratio) << ',';
+  };
   for (const auto& m : result.members) {
     s << m.member << ',' << m.seed << ',' << outcome_name(m.outcome) << ',';
-    if (m.best) {
-      s << m.best->epoch << ',' << m.best->lost << ',' << train_log_number(m.best->aim_error_deg) << ','
-        << (m.best->off_aim ? 1 : 0) << ',' << train_log_number(m.best->p_x_m) << ','
-        << train_log_number(m.best->p_norm_m) << ',' << train_log_number(m.best->worst_aim_error_deg) << ','
-        << train_log_number(m.best->target_ratio);
-    } else {
-      s << ",,,,,,,";
-    }
-    s << ',' << train_log_number(m.wall_s) << ',' << (result.chosen == m.member ? 1 : 0) << '\n';
+    score(m.best, true);
+    score(m.again, false);
+    s << train_log_number(m.wall_s) << ',' << (result.chosen == m.member ? 1 : 0) << '\n';
   }
   csv.commit();
 }
@@ -103,6 +110,31 @@ void copy_chosen_member(const PopulationMember& m, const std::string& out_dir) {
   }
 }
 
+// The final ranking's flights (PopulationRequest::fly_again), one member after
+// the other on the cores the members had; a member whose flights fail is failed.
+void fly_members_again(const PopulationRequest& request, PopulationResult& result,
+                       const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  say("population: flying each member's best check again on " + request.fly_again_label + " to rank them");
+  for (PopulationMember& m : result.members) {
+    if (!m.best || (m.outcome != MemberOutcome::trained && m.outcome != MemberOutcome::kept)) continue;
+    const std::string label = "member " + std::to_string(m.member) + "/" + std::to_string(request.members);
+    try {
+      const auto start = Clock::now();
+      m.again = request.fly_again((fs::path(m.out_dir) / "policy.pt").string(), m.best->epoch);
+      char wall[32];
+      std::snprintf(wall, sizeof wall, " (%.0f s)", std::chrono::duration<double>(Clock::now() - start).count());
+      say(label + " flown again" + wall + ": " + describe_quality_score(*m.again));
+    } catch (const std::exception& e) {
+      m.outcome = MemberOutcome::failed;
+      m.failure = std::string("flying its best check again: ") + e.what();
+      say(label + " failed: " + m.failure);
+    }
+  }
+}
+
 }  // namespace
 
 uint64_t population_member_seed(uint64_t seed, uint32_t member) {
@@ -110,12 +142,19 @@ uint64_t population_member_seed(uint64_t seed, uint32_t member) {
 }
 
 std::optional<uint32_t> choose_population_member(const std::vector<PopulationMember>& members, QualityMetric metric) {
+  auto eligible = [](const PopulationMember& m) {
+    return m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept);
+  };
+  // Flown again: every member ranks on those flights (one without is not comparable).
+  const bool flown_again =
+      std::any_of(members.begin(), members.end(), [&](const auto& m) { return eligible(m) && m.again; });
   std::optional<uint32_t> chosen;
   const QualityScore* best = nullptr;
   for (const auto& m : members) {
-    if (!m.best || (m.outcome != MemberOutcome::trained && m.outcome != MemberOutcome::kept)) continue;
-    if (!best || better_quality(*m.best, *best, metric)) {
-      best = &*m.best;
+    if (!eligible(m) || (flown_again && !m.again)) continue;
+    const QualityScore& score = flown_again ? *m.again : *m.best;
+    if (!best || better_quality(score, *best, metric)) {
+      best = &score;
       chosen = m.member;
     }
   }
@@ -248,12 +287,13 @@ PopulationResult train_population(const PopulationRequest& request,
   all_done.notify_all();
   monitor.join();
 
-  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   result.interrupted = stop_requested();
   for (size_t i = 0; i < result.members.size(); ++i) {
     if (state[i] == State::waiting) result.members[i].outcome = MemberOutcome::not_started;  // stopped before its turn
     if (result.members[i].outcome == MemberOutcome::interrupted) result.interrupted = true;
   }
+  if (!result.interrupted && request.fly_again) fly_members_again(request, result, progress);
+  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();  // the flights too
   if (!result.interrupted) {
     result.chosen = choose_population_member(result.members, request.metric);
     if (!result.chosen) {
@@ -273,10 +313,12 @@ std::string describe_population(const PopulationResult& result, const std::strin
                      "/population.csv):\n";
   for (const auto& m : result.members) {
     text += "  member " + std::to_string(m.member) + " (seed " + std::to_string(m.seed) + "): ";
-    if (m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept))
+    if (m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept)) {
       text += describe_check(*m.best);
-    else
+      if (m.again) text += "\n    flown again: " + describe_quality_score(*m.again);
+    } else {
       text += std::string(outcome_name(m.outcome)) + (m.failure.empty() ? "" : ": " + m.failure);
+    }
     text += result.chosen == m.member ? "  <- chosen\n" : "\n";
   }
   if (result.chosen)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 
 #include "recoil/core/output_file.hpp"
 #include "recoil/core/resolved_scenario.hpp"
@@ -59,10 +60,17 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
   const std::string file =
       std::filesystem::absolute(out_dir_ + "/quality_check.pt").lexically_normal().string();
   save_policy(file);
+  const QualityScore check = score(epoch, file);
+  // Kept when it is the best check so far (policy.pt at the end), else removed.
+  best_->offer(check, file);
+  return check;
+}
+
+QualityScore QualityChecks::score(uint32_t epoch, const std::string& policy_file) const {
   pipeline::PolicyChoice choice;
   choice.name = "quality check";
   choice.source = pipeline::PolicySource::policy_file;
-  choice.path = file;
+  choice.path = policy_file;
   const PolicyEvaluation run = evaluate_policy(scenario_for(choice), choice.name, {}, &registry_);
   QualityScore check;
   check.epoch = epoch;
@@ -97,14 +105,23 @@ QualityScore QualityChecks::check(uint32_t epoch, const std::function<void(const
     check.target_ratio = ratio.ratio;
     check.binding_target = ratio.binding;
   }
-  // Kept when it is the best check so far (policy.pt at the end), else removed.
-  best_->offer(check, file);
   return check;
 }
 
 std::optional<QualityScore> QualityChecks::best() const {
   if (!best_) return std::nullopt;
   return best_->best();
+}
+
+std::function<QualityScore(const std::string& policy_file, uint32_t epoch)> population_selection_flights(
+    const Scenario& training, const TrainConfig& config, PluginRegistry& registry, uint32_t threads) {
+  auto world = std::make_shared<Scenario>(training);
+  world->threads = threads;  // 0: every core
+  TrainConfig selection = config;
+  selection.quality_episodes = config.population_selection_episodes;
+  selection.quality_seed = config.population_selection_seed;
+  auto flights = std::make_shared<QualityChecks>(*world, selection, registry);
+  return [world, flights](const std::string& policy_file, uint32_t epoch) { return flights->score(epoch, policy_file); };
 }
 
 bool QualityChecks::ship(const std::string& policy_file) const { return best_ && best_->ship(policy_file); }

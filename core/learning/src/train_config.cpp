@@ -194,6 +194,20 @@ TrainConfig read_train_config(const Scenario& scenario) {
       static_cast<uint32_t>(r.integer("population_parallel", c.population_parallel, Range::between(0, 256)));
   if (c.population > 1 && c.quality_scenario.empty())
     diagnostics.error(r.location("population") + ": needs train.quality_scenario, whose checks rank the members");
+  c.population_selection_episodes = static_cast<uint32_t>(
+      r.integer("population_selection_episodes", c.population_selection_episodes, Range::between(0, 100000)));
+  c.population_selection_seed = static_cast<uint64_t>(
+      r.integer("population_selection_seed", 0, Range::between(0, 9.0e15)));
+  if (c.population_selection_episodes > 0 && c.quality_scenario.empty())
+    diagnostics.error(r.location("population_selection_episodes") +
+                      ": needs train.quality_scenario, the protocol the members fly again");
+  if (c.population_selection_episodes > 0 && c.population_selection_seed == 0)
+    diagnostics.error(r.location("population_selection_episodes") +
+                      ": needs train.population_selection_seed (> 0), a seed no check and no evaluation uses");
+  if (c.population_selection_episodes > 0 && c.population_selection_seed != 0 &&
+      c.population_selection_seed == c.quality_seed)
+    diagnostics.error(r.location("population_selection_seed") +
+                      ": is train.quality_seed: the members would fly again the episodes their checks were chosen on");
   c.initial_policy = r.text("initial_policy", "");
   if (!c.initial_policy.empty()) {
     c.initial_policy_path = resolve_near(scenario.base_dir, c.initial_policy);

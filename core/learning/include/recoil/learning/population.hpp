@@ -5,13 +5,17 @@
 // PPO from scratch is a seed lottery (docs/results/field.md: the same recipe
 // gives p_x 0.08-0.13 m on five seeds); the population draws several tickets
 // and keeps the best one, judged on the check episodes alone (train.quality_seed),
-// never on an evaluation's.
+// never on an evaluation's. With train.population_selection_episodes the
+// members rank instead on their best checks flown again on other episodes
+// (train.population_selection_seed): a best check is the best of many on the
+// same 32 episodes, and flatters its member.
 //
 // Each member is a child `recoil train` (so it is the very training that
 // `recoil train FILE --seed S` gives, bit for bit), train.population_parallel
 // at a time. Files in OUT:
 //   member_K/          member K's training folder (its train.log: what it printed)
-//   population.csv     one row per member: seed, outcome, its best check, wall time
+//   population.csv     one row per member: seed, outcome, its best check, that
+//                      check flown again (again_*), wall time
 //   policy.pt, train_log.csv, summary.md, scenario.toml, policy_quality_best.toml,
 //   training.png       copies of the chosen member's (policy.pt last)
 // No libtorch here: members are processes, their results files.
@@ -43,6 +47,11 @@ struct PopulationRequest {
   bool resume = false;                 // members with a checkpoint resume, finished ones are kept;
                                        // without it, a folder with a checkpoint is refused
   uint32_t epochs = 0;                 // train.epochs, for the progress lines
+  // train.population_selection_episodes > 0: scores a finished member's
+  // policy.pt (population_selection_flights, quality_checks.hpp); the members
+  // rank on these scores. Empty: on their best checks.
+  std::function<QualityScore(const std::string& policy_file, uint32_t epoch)> fly_again;
+  std::string fly_again_label;         // what fly_again flies, for the progress line ("128 episodes of seed 5151")
 };
 
 enum class MemberOutcome { trained, kept, failed, interrupted, not_started };
@@ -54,6 +63,7 @@ struct PopulationMember {
   MemberOutcome outcome = MemberOutcome::failed;
   std::string failure;                 // why, when failed
   std::optional<QualityScore> best;    // its best check (policy_quality_best.toml)
+  std::optional<QualityScore> again;   // that check's policy flown again (PopulationRequest::fly_again)
   double wall_s = 0;                   // this command's time on it (0: kept from before)
 };
 
@@ -65,7 +75,8 @@ struct PopulationResult {
 };
 
 // The member that ranks first among those that trained or were kept (on a
-// tie the lower member number); nullopt when none has a best check.
+// tie the lower member number), on its score flown again when the population
+// flew its members again, else on its best check; nullopt when none has one.
 std::optional<uint32_t> choose_population_member(const std::vector<PopulationMember>& members, QualityMetric metric);
 
 // Runs the members (SIGINT/SIGTERM reach them as SIGHUP: they checkpoint and stop),

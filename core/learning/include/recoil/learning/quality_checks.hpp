@@ -50,6 +50,10 @@ class QualityChecks {
   // target ratio (each condition's mean ‖p‖ against its target).
   QualityScore check(uint32_t epoch, const std::function<void(const std::string& path)>& save_policy);
 
+  // The score a check of `policy_file` gets (check's numbers, recorded as
+  // epoch `epoch`), kept nowhere: needs no start.
+  QualityScore score(uint32_t epoch, const std::string& policy_file) const;
+
   // A check with nothing lost, on aim and p_x at or below train.stop_at_p_x_m (when set) ends the training.
   bool meets_stop_target(const QualityScore& check) const {
     return stop_at_p_x_m_ > 0 && check.lost == 0 && !check.off_aim && check.p_x_m <= stop_at_p_x_m_;
@@ -79,5 +83,14 @@ class QualityChecks {
   std::string out_dir_;
   std::optional<BestQualityPolicy> best_;
 };
+
+// The population's final ranking (train.population_selection_episodes): a
+// member's policy file flown as a check flies, on population_selection_episodes
+// episodes with population_selection_seed, in the world of `training` and on
+// `threads` threads (0: every core; the members are done by then). Reads
+// the quality scenario now (throws ScenarioError for it); `registry` must
+// outlive the function.
+std::function<QualityScore(const std::string& policy_file, uint32_t epoch)> population_selection_flights(
+    const Scenario& training, const TrainConfig& config, PluginRegistry& registry, uint32_t threads);
 
 }  // namespace recoil::learning

@@ -132,6 +132,16 @@ struct TrainConfig {
   // quality checks (train.quality_scenario), which rank the members.
   uint32_t population = 1;
   uint32_t population_parallel = 0;
+  // > 0 (with population > 1): once every member is done, each member's
+  // policy.pt (its best check's policy) flies again, as a check flies, on
+  // this many episodes of the quality scenario and of each quality
+  // condition, with population_selection_seed in quality_seed's place, and
+  // the members rank on those flights in the checks' order. A member's best
+  // check is the best of a couple of hundred checks on the same 32 episodes,
+  // so it flatters the member, and two members close on it are often in the
+  // other order on other episodes. 0: the members rank on their best checks.
+  uint32_t population_selection_episodes = 0;
+  uint64_t population_selection_seed = 0;  // > 0 and not quality_seed, when the above is
 
   // Fine-tuning. initial_policy: an mlp policy file (relative to the scenario
   // file; "" = none) whose actor weights and observation statistics the
