@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "commands.hpp"
@@ -45,13 +46,14 @@ int train_population(const TrainArgs& args, const Scenario& scenario, const lear
   request.metric = config.quality_metric;
   request.resume = args.resume;
   request.epochs = config.epochs;
-  // Read before any member trains, so that a bad quality scenario fails now.
-  PluginRegistry registry(scenario.plugin_search_path);
+  std::optional<PluginRegistry> registry;  // the final ranking's plugins; outlives request.fly_again
   if (config.population_selection_episodes > 0) {
-    // The cores the members had between them (a sweep job's share stays its share).
+    // Read before any member trains, so that a bad quality scenario fails now; on the
+    // cores the members had between them (a sweep job's share stays its share).
+    registry.emplace(scenario.plugin_search_path);
     const uint32_t threads = std::min(cores, std::min(request.parallel, request.members) *
                                                  std::max(1u, resolve_thread_count(config.threads)));
-    request.fly_again = learning::population_selection_flights(scenario, config, registry, threads);
+    request.fly_again = learning::population_selection_flights(scenario, config, *registry, threads);
     request.fly_again_label = std::to_string(config.population_selection_episodes) + " episodes of seed " +
                               std::to_string(config.population_selection_seed) + " and each quality condition";
   }

@@ -110,6 +110,11 @@ void copy_chosen_member(const PopulationMember& m, const std::string& out_dir) {
   }
 }
 
+// A member that trained or was kept, with its best check: one that can be flown again and chosen.
+bool finished_with_check(const PopulationMember& m) {
+  return m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept);
+}
+
 // The final ranking's flights (PopulationRequest::fly_again), one member after
 // the other on the cores the members had; a member whose flights fail is failed.
 void fly_members_again(const PopulationRequest& request, PopulationResult& result,
@@ -119,7 +124,7 @@ void fly_members_again(const PopulationRequest& request, PopulationResult& resul
   };
   say("population: flying each member's best check again on " + request.fly_again_label + " to rank them");
   for (PopulationMember& m : result.members) {
-    if (!m.best || (m.outcome != MemberOutcome::trained && m.outcome != MemberOutcome::kept)) continue;
+    if (!finished_with_check(m)) continue;
     const std::string label = "member " + std::to_string(m.member) + "/" + std::to_string(request.members);
     try {
       const auto start = Clock::now();
@@ -142,16 +147,13 @@ uint64_t population_member_seed(uint64_t seed, uint32_t member) {
 }
 
 std::optional<uint32_t> choose_population_member(const std::vector<PopulationMember>& members, QualityMetric metric) {
-  auto eligible = [](const PopulationMember& m) {
-    return m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept);
-  };
   // Flown again: every member ranks on those flights (one without is not comparable).
   const bool flown_again =
-      std::any_of(members.begin(), members.end(), [&](const auto& m) { return eligible(m) && m.again; });
+      std::any_of(members.begin(), members.end(), [](const auto& m) { return finished_with_check(m) && m.again; });
   std::optional<uint32_t> chosen;
   const QualityScore* best = nullptr;
   for (const auto& m : members) {
-    if (!eligible(m) || (flown_again && !m.again)) continue;
+    if (!finished_with_check(m) || (flown_again && !m.again)) continue;
     const QualityScore& score = flown_again ? *m.again : *m.best;
     if (!best || better_quality(score, *best, metric)) {
       best = &score;
@@ -313,7 +315,7 @@ std::string describe_population(const PopulationResult& result, const std::strin
                      "/population.csv):\n";
   for (const auto& m : result.members) {
     text += "  member " + std::to_string(m.member) + " (seed " + std::to_string(m.seed) + "): ";
-    if (m.best && (m.outcome == MemberOutcome::trained || m.outcome == MemberOutcome::kept)) {
+    if (finished_with_check(m)) {
       text += describe_check(*m.best);
       if (m.again) text += "\n    flown again: " + describe_quality_score(*m.again);
     } else {
